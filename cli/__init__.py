@@ -1,0 +1,1 @@
+"""gantry command-line interface (thin layer over the gantry library)."""

@@ -1,0 +1,1 @@
+"""Input/output: experiment files, result files, MCAP logs."""

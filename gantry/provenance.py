@@ -1,0 +1,56 @@
+"""Provenance records: package, solver and library versions, git commit.
+
+Every result gantry writes carries :func:`provenance` so that a number can be
+traced back to the code and solvers that computed it.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import platform
+import subprocess
+from functools import lru_cache
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import gantry
+
+_PACKAGES = ("numpy", "scipy", "cvxpy", "clarabel", "control", "slycot", "mcap", "pydantic", "matplotlib")
+
+
+@lru_cache(maxsize=1)
+def versions() -> dict[str, str]:
+    """Versions of gantry, Python and the numerical packages it relies on."""
+    out = {"gantry": gantry.__version__, "python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+@lru_cache(maxsize=1)
+def git_commit() -> str:
+    """The git commit of the source tree (with ``+dirty`` if modified), or "unknown"."""
+    here = Path(__file__).resolve().parent
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                             text=True, timeout=5, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                               capture_output=True, text=True, timeout=5).stdout.strip()
+        return sha + ("+dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def provenance(**extra: Any) -> dict[str, Any]:
+    """A provenance record: versions, git commit, UTC time, plus ``extra`` fields."""
+    rec: dict[str, Any] = {
+        "versions": versions(),
+        "git_commit": git_commit(),
+        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+    rec.update(extra)
+    return rec

@@ -1,0 +1,1 @@
+"""H-infinity synthesis: generalized plants, LMI (LTI and LPV) and Riccati."""
