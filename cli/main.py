@@ -1,0 +1,174 @@
+"""The ``gantry`` command line: a thin layer over :mod:`gantry.runner`.
+
+Each command parses arguments, loads and validates the experiment, calls one
+library function and prints its summary. Only this module prints or exits.
+
+Exit codes (stable, for scripts):
+
+==== =====================================================================
+0    success
+1    ``gantry check``: a settling time or gamma moved beyond its tolerance
+2    bad input: experiment file, field or parameter (message names it)
+3    synthesis failed: infeasible, solver failure, or a failed verification
+4    simulation failed
+70   internal error (a bug: please report it with the traceback)
+==== =====================================================================
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+
+from gantry import errors
+
+app = typer.Typer(add_completion=False, no_args_is_help=False, help=__doc__.split("\n\n")[0],
+                  pretty_exceptions_enable=False)
+bench_app = typer.Typer(add_completion=False, help="Benchmarks against other published results.")
+app.add_typer(bench_app, name="bench")
+
+console = Console()
+err_console = Console(stderr=True)
+
+DEFAULT_EXPERIMENT = Path("experiments/default.yaml")
+
+EXIT_OK, EXIT_CHECK, EXIT_INPUT, EXIT_SYNTHESIS, EXIT_SIMULATION, EXIT_INTERNAL = 0, 1, 2, 3, 4, 70
+
+
+def _exit_code(exc: BaseException) -> int:
+    if isinstance(exc, (errors.ConfigError, errors.DimensionError, errors.StabilizabilityError)):
+        return EXIT_INPUT
+    if isinstance(exc, (errors.InfeasibleError, errors.SolverError, errors.VerificationError)):
+        return EXIT_SYNTHESIS
+    if isinstance(exc, errors.SimulationError):
+        return EXIT_SIMULATION
+    return EXIT_INTERNAL
+
+
+def _run(fn, *args, **kwargs):
+    """Call a library function; map gantry errors to messages and exit codes."""
+    try:
+        return fn(*args, **kwargs)
+    except errors.GantryError as exc:
+        err_console.print(f"[bold red]error:[/bold red] {exc}", highlight=False, markup=True)
+        raise typer.Exit(_exit_code(exc)) from None
+    except KeyboardInterrupt:
+        err_console.print("interrupted")
+        raise typer.Exit(130) from None
+
+
+def _experiment_path(path: Optional[Path]) -> Path:
+    if path is None:
+        path = DEFAULT_EXPERIMENT
+        if not path.exists():
+            # installed elsewhere: fall back to the experiments bundled next to the package
+            here = Path(__file__).resolve().parent.parent / "experiments" / "default.yaml"
+            path = here
+    return path
+
+
+ExperimentArg = typer.Argument(None, help="Experiment YAML file (default: experiments/default.yaml).",
+                               show_default=False)
+JobsOpt = typer.Option(1, "--jobs", "-j", min=1, help="Parallel worker processes.")
+ForceOpt = typer.Option(False, "--force", help="Redo cached designs.")
+ResultsOpt = typer.Option(Path("results"), "--results", help="Results root directory.")
+ExecutorOpt = typer.Option("local", "--executor", help="Executor for scenarios and sweeps: local or dask.")
+SchedulerOpt = typer.Option(None, "--scheduler", help="Dask scheduler address (with --executor dask).")
+
+
+def _runner():
+    from gantry import runner
+
+    return runner
+
+
+def _options(jobs: int, executor: str, scheduler: Optional[str], results: Path, force: bool = False):
+    r = _runner()
+    return r.RunOptions(jobs=jobs, executor=executor, scheduler=scheduler, results_root=results, force=force,
+                        console=console)
+
+
+@app.command()
+def design(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
+           results: Path = ResultsOpt, executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
+    """Synthesize, verify and store the experiment's controllers."""
+    r = _runner()
+    summary = _run(r.design, _experiment_path(experiment), _options(jobs, executor, scheduler, results, force))
+    r.print_summary(summary, console)
+
+
+@app.command()
+def simulate(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
+             results: Path = ResultsOpt, executor: str = ExecutorOpt,
+             scheduler: Optional[str] = SchedulerOpt) -> None:
+    """Run the experiment's closed-loop scenarios; write MCAP logs and settling times."""
+    r = _runner()
+    summary = _run(r.simulate, _experiment_path(experiment), _options(jobs, executor, scheduler, results, force))
+    r.print_summary(summary, console)
+
+
+@app.command()
+def report(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt) -> None:
+    """Write report.md, tables.json, CSV tables and figures; print the tables."""
+    r = _runner()
+    summary = _run(r.report, _experiment_path(experiment), _options(jobs, "local", None, results))
+    r.print_summary(summary, console)
+
+
+@app.command()
+def run(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
+        results: Path = ResultsOpt, executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
+    """design + simulate + report."""
+    r = _runner()
+    summary = _run(r.run, _experiment_path(experiment), _options(jobs, executor, scheduler, results, force))
+    r.print_summary(summary, console)
+
+
+@app.command()
+def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] = typer.Option(
+        None, "--baseline", help="Baseline JSON (default results/baseline/<name>.json)."),
+        jobs: int = JobsOpt, results: Path = ResultsOpt,
+        update: bool = typer.Option(False, "--update", help="Write the current values as the new baseline.")) -> None:
+    """Rerun and compare settling times and gammas with the committed baseline."""
+    r = _runner()
+    outcome = _run(r.check, _experiment_path(experiment), _options(jobs, "local", None, results),
+                   baseline=baseline, update=update)
+    r.print_summary(outcome, console)
+    if not outcome.get("passed", False):
+        raise typer.Exit(EXIT_CHECK)
+
+
+@app.command()
+def robustness(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt) -> None:
+    """Structured-singular-value robustness margins of the experiment's controllers."""
+    r = _runner()
+    summary = _run(r.robustness, _experiment_path(experiment), _options(jobs, "local", None, results))
+    r.print_summary(summary, console)
+
+
+@bench_app.command("namerikawa")
+def bench_namerikawa(results: Path = ResultsOpt) -> None:
+    """Namerikawa (1996) benchmark plants: computed vs printed values."""
+    r = _runner()
+    summary = _run(r.bench_namerikawa, _options(1, "local", None, results))
+    r.print_summary(summary, console)
+
+
+def main() -> None:  # pragma: no cover - console entry
+    try:
+        app()
+    except SystemExit:
+        raise
+    except Exception:  # internal error: show the traceback, exit 70
+        import traceback
+
+        traceback.print_exc()
+        sys.exit(EXIT_INTERNAL)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

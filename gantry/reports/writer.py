@@ -1,0 +1,151 @@
+"""Report output: ``tables.json``, one CSV per table, ``report.md``, terminal tables.
+
+``tables.json`` has the shape::
+
+    {"tables": {"2.2": [row, ...], "3.1": [...], ...},
+     "titles": {"2.2": "...", ...},
+     "experiment": {...resolved experiment...},
+     "provenance": {...versions, git commit...}}
+
+Each row carries the computed values under the key used in
+``thesis_tables.yaml`` and the thesis's value under the same key plus
+``_thesis``. The thesis's values are references shown beside computed ones.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+from gantry.io.results import atomic_write_text, write_csv, write_json
+
+
+@dataclass
+class TableSpec:
+    """One report table: id (thesis numbering), title, rows, display columns, notes."""
+
+    id: str
+    title: str
+    rows: list[dict[str, Any]]
+    columns: list[str] | None = None
+    notes: str = ""
+
+    @property
+    def display_columns(self) -> list[str]:
+        if self.columns is not None:
+            return self.columns
+        cols: list[str] = []
+        for row in self.rows:
+            for k in row:
+                if k not in cols:
+                    cols.append(k)
+        return cols
+
+    @property
+    def file_stem(self) -> str:
+        return "table_" + self.id.replace(".", "_").replace(" ", "_").lower()
+
+
+def fmt(value: Any, digits: int = 5) -> str:
+    """Format a cell: numbers to ``digits`` significant digits, None as an em dash."""
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if value == 0:
+            return "0"
+        if abs(value) >= 1e6 or abs(value) < 1e-3:
+            return f"{value:.{digits - 1}e}"
+        return f"{value:.{digits}g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(fmt(v, digits) for v in value)
+    return str(value)
+
+
+def markdown_table(spec: TableSpec) -> str:
+    """The table as GitHub-flavoured Markdown."""
+    cols = spec.display_columns
+    lines = ["| " + " | ".join(cols) + " |", "|" + "|".join(" --- " for _ in cols) + "|"]
+    for row in spec.rows:
+        lines.append("| " + " | ".join(fmt(row.get(c)) for c in cols) + " |")
+    return "\n".join(lines)
+
+
+def write_tables(out_dir: Path, tables: Sequence[TableSpec], *, experiment: dict[str, Any] | None = None,
+                 provenance: dict[str, Any] | None = None, extra: dict[str, Any] | None = None) -> Path:
+    """Write ``tables.json`` and one CSV per table into ``out_dir``."""
+    out_dir = Path(out_dir)
+    payload: dict[str, Any] = {
+        "tables": {t.id: t.rows for t in tables},
+        "titles": {t.id: t.title for t in tables},
+        "experiment": experiment or {},
+        "provenance": provenance or {},
+    }
+    if extra:
+        payload.update(extra)
+    for t in tables:
+        cols = t.display_columns
+        all_cols = cols + [k for r in t.rows for k in r if k not in cols]
+        seen: list[str] = []
+        for c in all_cols:
+            if c not in seen:
+                seen.append(c)
+        write_csv(out_dir / f"{t.file_stem}.csv", t.rows, columns=seen)
+    return write_json(out_dir / "tables.json", payload)
+
+
+def write_markdown(out_dir: Path, title: str, tables: Sequence[TableSpec], *,
+                   intro: str = "", figures: Iterable[tuple[str, str]] = (),
+                   sections: Iterable[tuple[str, str]] = (), provenance: dict[str, Any] | None = None) -> Path:
+    """Write ``report.md``: intro, each table with its notes, figures, extra sections, provenance."""
+    parts = [f"# {title}", ""]
+    if intro:
+        parts += [intro, ""]
+    for t in tables:
+        parts += [f"## Table {t.id}: {t.title}", "", markdown_table(t), ""]
+        if t.notes:
+            parts += [t.notes, ""]
+        parts += [f"CSV: [{t.file_stem}.csv]({t.file_stem}.csv)", ""]
+    figs = list(figures)
+    if figs:
+        parts += ["## Figures", ""]
+        for caption, rel in figs:
+            parts += [f"### {caption}", "", f"![{caption}]({rel})", ""]
+    for heading, body in sections:
+        parts += [f"## {heading}", "", body, ""]
+    if provenance:
+        parts += ["## Provenance", "", "```", *(f"{k}: {v}" for k, v in _flatten(provenance)), "```", ""]
+    return atomic_write_text(Path(out_dir) / "report.md", "\n".join(parts))
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    out: list[tuple[str, Any]] = []
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out += _flatten(v, key + ".")
+        else:
+            out.append((key, v))
+    return out
+
+
+def print_tables(tables: Sequence[TableSpec], console) -> None:
+    """Print the tables to a rich console, readable in a terminal."""
+    from rich.table import Table
+
+    for t in tables:
+        tab = Table(title=f"Table {t.id}: {t.title}", title_justify="left", show_lines=False)
+        cols = t.display_columns
+        for c in cols:
+            tab.add_column(c, justify="right" if c.endswith(("_thesis", "_ms", "_diff")) else "left",
+                           overflow="fold")
+        for row in t.rows:
+            tab.add_row(*(fmt(row.get(c)) for c in cols))
+        console.print(tab)

@@ -1,0 +1,33 @@
+"""Progress bars for long work (rich), silent when no console is given."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Iterator
+
+
+class _Null:
+    def advance(self, n: int = 1) -> None:  # noqa: D401 - trivial
+        pass
+
+
+class _Bar:
+    def __init__(self, progress, task) -> None:
+        self._p, self._t = progress, task
+
+    def advance(self, n: int = 1) -> None:
+        self._p.advance(self._t, n)
+
+
+@contextmanager
+def progress_bar(console, description: str, total: int) -> Iterator[_Bar | _Null]:
+    """A rich progress bar on ``console`` (no-op if console is None)."""
+    if console is None:
+        yield _Null()
+        return
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=console, transient=False) as prog:
+        task = prog.add_task(description, total=total)
+        yield _Bar(prog, task)

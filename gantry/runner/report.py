@@ -1,0 +1,166 @@
+"""Collect the report tables of an experiment and write them.
+
+Foundation tables (2.2, eig, 3.1, 5.1, 5.2, A.1) are computed here from the
+library; the settling-time tables (4.1-4.4, 5.3) and the gamma table are
+built from what ``gantry design`` and ``gantry simulate`` stored under the
+experiment's result directory.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Callable
+
+from gantry.reference import thesis_tables
+from gantry.reports.writer import TableSpec
+
+# --------------------------------------------------------------------------- foundation
+
+
+def _t22(params, ctx) -> TableSpec:
+    from gantry.reports.model_tables import table_2_2_rows
+
+    rows = table_2_2_rows(params, N=5)
+    cols = ["mode"] + [c for k in ("omega", "alpha", "c1", "c2", "c3", "c4", "zeta") for c in (k, f"{k}_thesis")]
+    return TableSpec("2.2", "Beam modes of the prototype (2.7)-(2.9)", rows, cols,
+                     notes="Computed by `gantry.model.modes.beam_modes` (frequency equation after (2.7), "
+                           "normalization (2.9)); `_thesis` columns are the printed Table 2.2.")
+
+
+def _teig(params, ctx) -> TableSpec:
+    from gantry.reports.model_tables import eigenvalue_rows
+
+    rows = eigenvalue_rows(params, N=5)
+    cols = ["x_H"] + [f"{k}_{i}" for i in range(1, 6) for k in ("omega",)] + ["zeta_1"]
+    return TableSpec("eig", "Bending frequencies [rad/s] of the 12th-order beam model (2.22) vs head position",
+                     rows, cols,
+                     notes="Undamped natural frequencies of the flexible modes of (2.22) with N = 5. The first "
+                           "bending frequency falls as the head moves toward the tip. The complex eigenvalues "
+                           "are in the CSV (`eigenvalues` column). Table 2.2's 579.41 rad/s is the beam without head.")
+
+
+def _t31(params, ctx) -> TableSpec:
+    from gantry.reports.foundation import table_3_1_rows
+
+    rows = table_3_1_rows()
+    return TableSpec("3.1", "Reference motion profiles and ideal positioning times", rows,
+                     ["distance_mm", "type", "v_max", "a_max", "t_r", "ideal_ms", "ideal_ms_thesis"],
+                     notes="Ideal positioning time = the time at which the ideal reference enters the +-10 um "
+                           "corridor around the target for good (docs/motion.md).")
+
+
+def _t51(params, ctx) -> TableSpec:
+    from gantry.reports.foundation import table_5_1_rows
+
+    rows = table_5_1_rows()
+    return TableSpec("5.1", "Ideal positioning times for reduced beam mass (0.5 m, t_r = 0.01 s, |F| <= 890 N)", rows,
+                     ["beam_mass_pct", "total_mass_pct", "total_mass_pct_thesis", "a_max", "a_max_thesis",
+                      "v_max", "v_max_thesis", "T_s_ms", "T_s_ms_thesis", "T_s_ms_at_thesis_params"],
+                     notes="`a_max`, `v_max`, `T_s_ms`: our optimum; `T_s_ms_at_thesis_params`: the profile duration "
+                           "for the thesis's rounded (a_max, v_max).")
+
+
+def _t52(params, ctx) -> TableSpec:
+    from gantry.reports.foundation import table_5_2_rows
+
+    rows = table_5_2_rows()
+    return TableSpec("5.2", "Modified beam designs (hollow square section)", rows,
+                     ["beam_mass_pct", "I_z_pct", "b_cm", "b_cm_thesis", "b_i_cm", "b_i_cm_thesis",
+                      "a_max", "sigma_max", "sigma_max_thesis"])
+
+
+def _ta1(params, ctx) -> TableSpec:
+    from gantry.reports.foundation import table_a_1_rows
+
+    rows = table_a_1_rows()
+    return TableSpec("A.1", "Modified beam designs, extended (shear stresses)", rows,
+                     ["beam_mass_pct", "b_cm", "b_i_cm", "sigma_max", "sigma_max_thesis", "tau_max_1",
+                      "tau_max_1_thesis", "tau_max_2", "tau_max_2_thesis"])
+
+
+# --------------------------------------------------------------------------- designs & scenarios
+
+THESIS_HEAD_KEYS = ("0.2", "0.4", "0.6", "moving")
+
+
+def _load_index(out_dir: Path, name: str) -> list[dict[str, Any]]:
+    p = out_dir / name
+    if not p.exists():
+        return []
+    return json.loads(p.read_text())
+
+
+def _tgamma(params, ctx) -> TableSpec:
+    designs = _load_index(ctx["out_dir"], "designs/index.json")
+    ref = thesis_tables()["designs"]
+    rows = []
+    for d in designs:
+        r = {"controller": d["id"], "type": d["type"], "gamma": d.get("gamma"),
+             "gamma_thesis": ref.get(d["type"], {}).get("gamma"), "verified_norm": d.get("verified_norm"),
+             "variable_bound": d.get("variable_bound"), "solver_status": d.get("solver_status"),
+             "dense_max_eig": d.get("dense_max_eig")}
+        rows.append(r)
+    return TableSpec("gamma", "L2-gain bounds of the designs", rows,
+                     ["controller", "type", "gamma", "gamma_thesis", "verified_norm", "dense_max_eig",
+                      "variable_bound", "solver_status"],
+                     notes="gamma: the bound certified by our LMI solution; verified_norm: the independently "
+                           "computed closed-loop H-inf norm (LTI) or the dense-grid check (GS). The GS problems "
+                           "and the LTI problem with W_z2 = 1e-10 are singular: gamma depends on the variable bound.")
+
+
+def _settling_table(table_id: str, title: str, key: str):
+    def build(params, ctx) -> TableSpec:
+        scen = [s for s in _load_index(ctx["out_dir"], "scenarios/index.json") if s.get("table") == table_id]
+        ref = thesis_tables().get(f"table_{table_id.replace('.', '_')}", {})
+        rows = []
+        for s in scen:
+            if key == "head":
+                case = s["head"]
+            else:
+                case = str(s["distance_mm"])
+            thesis_pair = (ref.get(s["controller"], {}) or {}).get(case)
+            row: dict[str, Any] = {"controller": s["controller"]}
+            if key == "head":
+                row["head"] = case
+            else:
+                row["distance_mm"] = s["distance_mm"]
+            for part, idx in (("joint", 0), ("tip", 1)):
+                st = s["settling"][part]
+                val = st["time_ms"] if st["settled"] else None
+                row[f"{part}_ms"] = val
+                row[f"{part}_ms_thesis"] = thesis_pair[idx] if thesis_pair else None
+                row[f"{part}_ms_diff"] = (val - thesis_pair[idx]) if (val is not None and thesis_pair) else None
+                if not st["settled"]:
+                    row[f"{part}_reason"] = st.get("reason")
+            for part in ("head_y", "head_x"):
+                st = s["settling"].get(part)
+                if st is not None:
+                    row[f"{part}_ms"] = st["time_ms"] if st["settled"] else None
+            rows.append(row)
+        cols = ["controller", key if key == "head" else "distance_mm", "joint_ms", "joint_ms_thesis", "joint_ms_diff",
+                "tip_ms", "tip_ms_thesis", "tip_ms_diff", "head_y_ms", "head_x_ms"]
+        return TableSpec(table_id, title, rows, cols, notes=ctx.get("notes", {}).get(table_id, ""))
+    return build
+
+
+TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
+    "2.2": _t22,
+    "eig": _teig,
+    "3.1": _t31,
+    "5.1": _t51,
+    "5.2": _t52,
+    "A.1": _ta1,
+    "gamma": _tgamma,
+    "4.1": _settling_table("4.1", "+-10 um settling times [ms], smooth 0.5 m beam motion", "head"),
+    "4.2": _settling_table("4.2", "+-10 um settling times [ms], bang-bang 0.5 m beam motion", "head"),
+    "4.3": _settling_table("4.3", "+-10 um settling times [ms], smooth motions of varying distance, moving head",
+                           "distance_mm"),
+    "4.4": _settling_table("4.4", "+-10 um settling times [ms], bang-bang motions of varying distance, moving head",
+                           "distance_mm"),
+}
+
+
+def build_tables(table_ids, params, ctx) -> list[TableSpec]:
+    """Build the requested tables in order."""
+    return [TABLES[t](params, ctx) for t in table_ids if t in TABLES]
