@@ -275,14 +275,30 @@ class Experiment(_Strict):
         return hashlib.sha256(blob).hexdigest()[:16]
 
 
-def _format_errors(path: Path, exc: ValidationError, lines: dict) -> str:
+def _data_path(data: Any, loc: tuple) -> tuple:
+    """Keep the parts of a pydantic error location that address the data (drop type tags)."""
+    out: list[Any] = []
+    cur = data
+    for part in loc:
+        if isinstance(cur, dict) and isinstance(part, str) and part in cur:
+            out.append(part)
+            cur = cur[part]
+        elif isinstance(cur, list) and isinstance(part, int) and 0 <= part < len(cur):
+            out.append(part)
+            cur = cur[part]
+        elif isinstance(cur, dict) and isinstance(part, str) and not out[-1:] == [part]:
+            # a key that is missing or unknown: it is the field being reported
+            if part not in ("named", "explicit") and "[" not in part and part not in ("float", "int", "str", "bool"):
+                out.append(part)
+                cur = None
+    return tuple(out)
+
+
+def _format_errors(path: Path, exc: ValidationError, lines: dict, data: Any) -> str:
     msgs = []
     for err in exc.errors():
         loc = tuple(err.get("loc", ()))
-        # pydantic puts union-member names into loc; drop non-data parts for the line lookup
-        data_loc = tuple(p for p in loc if isinstance(p, int)
-                         or (isinstance(p, str) and p not in ("named", "explicit") and not p[:1].isupper()
-                             and "[" not in p))
+        data_loc = _data_path(data, loc)
         line = line_of(lines, data_loc)
         where = f"{path}:{line}" if line else f"{path}"
         field = ".".join(str(p) for p in data_loc) or "(top level)"
@@ -313,7 +329,7 @@ def load_experiment(path: str | Path) -> Experiment:
     try:
         exp = Experiment.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(_format_errors(path, exc, lines)) from None
+        raise ConfigError(_format_errors(path, exc, lines, data)) from None
     if exp.include:
         exp = _merge_includes(path, exp)
     return exp

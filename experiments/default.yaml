@@ -1,0 +1,6 @@
+# Foundation tables: beam modes (Table 2.2), beam eigenvalues vs head position,
+# reference profiles (Table 3.1), rigid-body positioning study (Table 5.1),
+# modified beam designs (Tables 5.2, A.1).
+name: default
+description: Default experiment (foundation tables; LTI design and moving-head simulation once available).
+tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1"]

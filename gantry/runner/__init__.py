@@ -1,0 +1,158 @@
+"""The experiment runner: what ``gantry design / simulate / report / run / check`` do.
+
+Each function takes an experiment file and :class:`RunOptions`, does its work
+through the library, writes results under ``results/<experiment name>/`` and
+returns a summary dict (the CLI prints it). Every result directory records the
+resolved experiment, versions, solver versions, git commit and wall times in
+``run.json``.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from gantry.io.experiment import Experiment, load_experiment, resolved_dict
+from gantry.io.results import write_json
+from gantry.provenance import provenance
+from gantry.runner.options import RunOptions
+
+__all__ = ["RunOptions", "design", "simulate", "report", "run", "check", "robustness", "bench_namerikawa",
+           "print_summary"]
+
+
+def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall: float,
+                extra: dict[str, Any] | None = None) -> None:
+    out = opts.out_dir(exp.name)
+    run_file = out / "run.json"
+    import json
+
+    rec: dict[str, Any] = {}
+    if run_file.exists():
+        try:
+            rec = json.loads(run_file.read_text())
+        except ValueError:
+            rec = {}
+    rec["experiment_file"] = str(path)
+    rec["experiment"] = resolved_dict(exp)
+    rec["provenance"] = provenance()
+    rec.setdefault("wall_times_s", {})[stage] = round(wall, 3)
+    if extra:
+        rec.setdefault("stages", {})[stage] = extra
+    write_json(run_file, rec)
+
+
+def design(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Synthesize, verify and store every design of the experiment (cached)."""
+    from gantry.runner.designs import run_designs
+
+    opts = opts or RunOptions()
+    path = Path(path)
+    exp = load_experiment(path)
+    t0 = time.perf_counter()
+    records = run_designs(exp, opts)
+    wall = time.perf_counter() - t0
+    _record_run(exp, path, opts, "design", wall)
+    return {"stage": "design", "experiment": exp.name, "designs": records, "wall_time_s": wall,
+            "out_dir": str(opts.out_dir(exp.name))}
+
+
+def simulate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Run every scenario of the experiment; write MCAP logs and settling times."""
+    from gantry.runner.designs import run_designs
+    from gantry.runner.scenarios import run_scenarios
+
+    opts = opts or RunOptions()
+    path = Path(path)
+    exp = load_experiment(path)
+    t0 = time.perf_counter()
+    run_designs(exp, opts)  # cached: loads stored designs
+    rows = run_scenarios(exp, opts)
+    wall = time.perf_counter() - t0
+    _record_run(exp, path, opts, "simulate", wall)
+    return {"stage": "simulate", "experiment": exp.name, "scenarios": rows, "wall_time_s": wall,
+            "out_dir": str(opts.out_dir(exp.name))}
+
+
+def report(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Write report.md, tables.json, CSV tables and figures for the experiment."""
+    from gantry.runner.reporting import write_experiment_report
+
+    opts = opts or RunOptions()
+    path = Path(path)
+    exp = load_experiment(path)
+    t0 = time.perf_counter()
+    summary = write_experiment_report(exp, opts)
+    wall = time.perf_counter() - t0
+    _record_run(exp, path, opts, "report", wall)
+    summary.update({"stage": "report", "experiment": exp.name, "wall_time_s": wall})
+    return summary
+
+
+def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """design + simulate + report."""
+    opts = opts or RunOptions()
+    t0 = time.perf_counter()
+    d = design(path, opts)
+    s = simulate(path, opts) if load_experiment(path).scenarios else {"scenarios": []}
+    r = report(path, opts)
+    return {"stage": "run", "experiment": r["experiment"], "designs": d["designs"], "scenarios": s["scenarios"],
+            "tables": r.get("tables"), "report": r.get("report"), "out_dir": r.get("out_dir"),
+            "wall_time_s": time.perf_counter() - t0, "_tables": r.get("_tables")}
+
+
+def check(path: str | Path, opts: RunOptions | None = None, *, baseline: str | Path | None = None,
+          update: bool = False) -> dict[str, Any]:
+    """Rerun designs and scenarios and compare with the committed baseline."""
+    from gantry.runner.regression import run_check
+
+    return run_check(Path(path), opts or RunOptions(), baseline=baseline, update=update)
+
+
+def robustness(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Structured-singular-value robustness analysis of the experiment's controllers."""
+    from gantry.runner.robust import run_robustness
+
+    return run_robustness(Path(path), opts or RunOptions())
+
+
+def bench_namerikawa(opts: RunOptions | None = None) -> dict[str, Any]:
+    """Namerikawa (1996) benchmarks; writes results/bench/namerikawa.json."""
+    from gantry.bench.namerikawa import run_namerikawa_bench
+
+    opts = opts or RunOptions()
+    rows = run_namerikawa_bench()
+    out = Path(opts.results_root) / "bench" / "namerikawa.json"
+    write_json(out, rows)
+    from gantry.reports.writer import TableSpec
+
+    return {"stage": "bench", "out": str(out),
+            "_tables": [TableSpec("namerikawa", "Namerikawa (1996) benchmarks: computed vs printed", rows,
+                                  ["quantity", "computed", "printed"])]}
+
+
+def print_summary(summary: dict[str, Any], console) -> None:
+    """Print a stage summary (and its tables) to a rich console."""
+    from gantry.reports.writer import fmt, print_tables
+
+    if summary.get("_tables"):
+        print_tables(summary["_tables"], console)
+    for d in summary.get("designs", []) or []:
+        console.print(f"design {d['id']:<8} {d['type']:<4} gamma = {fmt(d.get('gamma'))}"
+                      f" (thesis {fmt(d.get('gamma_thesis'))}), verified = {fmt(d.get('verified_norm'))}"
+                      f"{' [cached]' if d.get('cached') else ''}")
+    for s in summary.get("scenarios", []) or []:
+        st = s.get("settling", {})
+        def cell(k):
+            v = st.get(k, {})
+            return fmt(v.get("time_ms")) if v.get("settled") else "not settled"
+        console.print(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
+    if "passed" in summary:
+        console.print(("[green]check passed[/green]" if summary["passed"] else "[red]check FAILED[/red]")
+                      + f" ({summary.get('n_compared', 0)} values compared)")
+        for f in summary.get("failures", []):
+            console.print(f"  {f}")
+    if summary.get("out_dir"):
+        console.print(f"results in {summary['out_dir']}" +
+                      (f" ({summary['wall_time_s']:.1f} s)" if "wall_time_s" in summary else ""))

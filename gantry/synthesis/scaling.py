@@ -1,0 +1,242 @@
+"""Norm-preserving scaling of a generalized plant before H-inf synthesis.
+
+The closed-loop H-inf norm from w to z is invariant under
+
+* a frequency scaling ``s = omega0 * s_s`` applied symmetrically,
+  ``A -> A/omega0``, ``B -> B/sqrt(omega0)``, ``C -> C/sqrt(omega0)``, ``D -> D``
+  (then ``G_s(s_s) = G(omega0 s_s)``; the Lyapunov matrix of the bounded real
+  lemma (4.5) is unchanged, ``P_s = P``);
+* a diagonal state scaling ``x = T x_s``: ``A -> T^-1 A T``, ``B -> T^-1 B``,
+  ``C -> C T`` (then ``X_s = T X T`` and ``Y_s = T^-1 Y T^-1`` for the
+  variables X, Y of (4.15));
+* a scaling of the control input ``u = S_u u_s`` and of the measurement
+  ``y_s = S_y^-1 y``: the controller for the scaled plant maps to
+  ``K(s) = S_u K_s(s/omega0) S_y^-1``.
+
+``w`` and ``z`` are never scaled: they define the norm.
+
+:func:`compute_scaling` chooses ``omega0`` as the geometric mean of the
+smallest and the largest nonzero pole modulus, the state scaling ``T`` by
+balancing the system matrix ``[A B; C 0]`` (Osborne iteration on the state
+rows/columns only, like SLICOT TB01ID), and ``S_u``, ``S_y`` so that the
+columns of ``[B2; D12]`` and the rows of ``[C2 D21]`` have unit 2-norm.
+All factors are powers of 2 (exact in floating point).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gantry.errors import DimensionError
+from gantry.synthesis.plant import GeneralizedPlant
+
+_MAX_LOG2 = 60  # |log2| bound on any single scale factor
+
+
+def _pow2(x: np.ndarray | float) -> np.ndarray:
+    """Round positive numbers to the nearest power of 2 (in log scale)."""
+    e = np.clip(np.round(np.log2(x)), -_MAX_LOG2, _MAX_LOG2)
+    return np.exp2(e)
+
+
+def balance_states(A: np.ndarray, B: np.ndarray, C: np.ndarray, *,
+                   max_sweeps: int = 100) -> np.ndarray:
+    """Diagonal state scaling ``t`` that balances ``[A B; C 0]``.
+
+    With ``T = diag(t)`` and ``x = T x_s`` the balanced matrices are
+    ``T^-1 A T``, ``T^-1 B``, ``C T``. For every state i the 2-norm of row i of
+    ``[A B]`` and of column i of ``[A; C]`` (diagonal of A excluded) are made
+    equal to within a factor 2 (Osborne's iteration; SLICOT TB01ID does the
+    same with 1-norms).
+
+    Parameters
+    ----------
+    A, B, C : ndarray
+        State-space matrices (n x n, n x m, p x n).
+    max_sweeps : int
+        Iteration limit.
+
+    Returns
+    -------
+    ndarray
+        The n diagonal entries of T, powers of 2.
+    """
+    A = np.array(A, dtype=float)
+    n = A.shape[0]
+    B = np.array(B, dtype=float).reshape(n, -1)
+    C = np.array(C, dtype=float).reshape(-1, n)
+    t = np.ones(n)
+    if n == 0:
+        return t
+    for _ in range(max_sweeps):
+        changed = False
+        for i in range(n):
+            col = math.sqrt(float(np.sum(A[:, i] ** 2) - A[i, i] ** 2 + np.sum(C[:, i] ** 2)))
+            row = math.sqrt(float(np.sum(A[i, :] ** 2) - A[i, i] ** 2 + np.sum(B[i, :] ** 2)))
+            if col <= 0.0 or row <= 0.0 or not (math.isfinite(col) and math.isfinite(row)):
+                continue
+            f = float(_pow2(math.sqrt(row / col)))
+            new_log = math.log2(t[i] * f)
+            if f == 1.0 or abs(new_log) > _MAX_LOG2:
+                continue
+            # only accept the step if it reduces row+col (guarantees termination)
+            if (col * f + row / f) < 0.95 * (col + row):
+                A[:, i] *= f
+                C[:, i] *= f
+                A[i, :] /= f
+                B[i, :] /= f
+                t[i] *= f
+                changed = True
+        if not changed:
+            break
+    return t
+
+
+def transform_plant(P: GeneralizedPlant, *, omega0: float, t: np.ndarray,
+                    s_u: np.ndarray, s_y: np.ndarray) -> GeneralizedPlant:
+    """Apply frequency, state and u/y scaling to a plant (see module docstring).
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+        The plant (4.1).
+    omega0 : float
+        Frequency scale; the scaled plant is ``G(omega0 s_s)``.
+    t, s_u, s_y : ndarray
+        Diagonals of T (states), S_u (controls), S_y (measurements).
+
+    Returns
+    -------
+    GeneralizedPlant
+        The scaled plant, with the same signal names.
+    """
+    t = np.asarray(t, dtype=float)
+    s_u = np.asarray(s_u, dtype=float)
+    s_y = np.asarray(s_y, dtype=float)
+    if t.shape != (P.n,) or s_u.shape != (P.nu,) or s_y.shape != (P.ny,):
+        raise DimensionError(
+            f"scaling vectors must have sizes n={P.n}, nu={P.nu}, ny={P.ny}; "
+            f"got {t.shape}, {s_u.shape}, {s_y.shape}.")
+    r = math.sqrt(omega0)
+    Ti = 1.0 / t
+    A = (Ti[:, None] * P.A * t[None, :]) / omega0
+    B1 = (Ti[:, None] * P.B1) / r
+    B2 = (Ti[:, None] * P.B2 * s_u[None, :]) / r
+    C1 = (P.C1 * t[None, :]) / r
+    C2 = ((1.0 / s_y)[:, None] * P.C2 * t[None, :]) / r
+    D12 = P.D12 * s_u[None, :]
+    D21 = (1.0 / s_y)[:, None] * P.D21
+    D22 = (1.0 / s_y)[:, None] * P.D22 * s_u[None, :]
+    return GeneralizedPlant(A=A, B1=B1, B2=B2, C1=C1, C2=C2, D11=np.array(P.D11), D12=D12,
+                            D21=D21, D22=D22, w_names=P.w_names, u_names=P.u_names,
+                            z_names=P.z_names, y_names=P.y_names, state_names=P.state_names,
+                            name=P.name + "_scaled")
+
+
+@dataclass(frozen=True)
+class PlantScaling:
+    """A norm-preserving scaling of a generalized plant (see module docstring).
+
+    Attributes
+    ----------
+    omega0 : float
+        Frequency scale (``s = omega0 s_s``).
+    t : ndarray
+        Diagonal of the state scaling T (``x = T x_s``).
+    s_u : ndarray
+        Diagonal of S_u (``u = S_u u_s``).
+    s_y : ndarray
+        Diagonal of S_y (``y = S_y y_s``).
+    """
+
+    omega0: float
+    t: np.ndarray
+    s_u: np.ndarray
+    s_y: np.ndarray
+
+    @classmethod
+    def identity(cls, P: GeneralizedPlant) -> "PlantScaling":
+        """The trivial scaling (all factors 1)."""
+        return cls(1.0, np.ones(P.n), np.ones(P.nu), np.ones(P.ny))
+
+    def apply(self, P: GeneralizedPlant) -> GeneralizedPlant:
+        """The scaled plant."""
+        return transform_plant(P, omega0=self.omega0, t=self.t, s_u=self.s_u, s_y=self.s_y)
+
+    def unscale_controller(self, Ak: np.ndarray, Bk: np.ndarray, Ck: np.ndarray,
+                           Dk: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Controller of the original plant from one of the scaled plant.
+
+        ``K(s) = S_u K_s(s/omega0) S_y^-1``, realized as
+        ``(omega0 Ak, sqrt(omega0) Bk S_y^-1, sqrt(omega0) S_u Ck, S_u Dk S_y^-1)``.
+        """
+        r = math.sqrt(self.omega0)
+        iy = 1.0 / self.s_y
+        return (self.omega0 * np.asarray(Ak), r * np.asarray(Bk) * iy[None, :],
+                r * self.s_u[:, None] * np.asarray(Ck), self.s_u[:, None] * np.asarray(Dk) * iy[None, :])
+
+    def X_to_original(self, X_s: np.ndarray) -> np.ndarray:
+        """X of (4.15) (block of the closed-loop Lyapunov matrix P) in original coordinates: ``T^-1 X_s T^-1``."""
+        ti = 1.0 / self.t
+        return ti[:, None] * X_s * ti[None, :]
+
+    def Y_to_original(self, Y_s: np.ndarray) -> np.ndarray:
+        """Y of (4.15) (block of P^-1) in original coordinates: ``T Y_s T``."""
+        return self.t[:, None] * Y_s * self.t[None, :]
+
+    def to_record(self) -> dict:
+        """JSON-able summary (log2 of the factors)."""
+        return {"omega0": float(self.omega0),
+                "log2_t": np.log2(self.t).tolist(),
+                "log2_s_u": np.log2(self.s_u).tolist(),
+                "log2_s_y": np.log2(self.s_y).tolist()}
+
+
+def auto_frequency(A: np.ndarray) -> float:
+    """Geometric mean of the smallest and largest nonzero pole modulus of A (1 if none)."""
+    A = np.asarray(A, dtype=float)
+    if A.size == 0:
+        return 1.0
+    mags = np.abs(np.linalg.eigvals(A))
+    big = float(np.max(mags)) if mags.size else 0.0
+    if big <= 0.0 or not math.isfinite(big):
+        return 1.0
+    nz = mags[mags > 1e-9 * big]
+    w0 = math.sqrt(float(np.min(nz)) * big)
+    return float(_pow2(w0))
+
+
+def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None,
+                    rounds: int = 3) -> PlantScaling:
+    """Choose the scaling of :class:`PlantScaling` for a plant.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+        The plant (4.1).
+    omega0 : float or None
+        Frequency scale; ``None`` = :func:`auto_frequency`.
+    rounds : int
+        Alternations of state balancing and u/y normalization.
+
+    Returns
+    -------
+    PlantScaling
+    """
+    w0 = auto_frequency(P.A) if omega0 is None else float(omega0)
+    t = np.ones(P.n)
+    s_u = np.ones(P.nu)
+    s_y = np.ones(P.ny)
+    for _ in range(rounds):
+        Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y)
+        A, B, C, _ = Ps.packed()
+        t = t * balance_states(A, B, C)
+        Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y)
+        cu = np.linalg.norm(np.vstack([Ps.B2, Ps.D12]), axis=0)
+        ry = np.linalg.norm(np.hstack([Ps.C2, Ps.D21]), axis=1)
+        s_u = s_u * np.where(cu > 0, _pow2(1.0 / np.where(cu > 0, cu, 1.0)), 1.0)
+        s_y = s_y * np.where(ry > 0, _pow2(np.where(ry > 0, ry, 1.0)), 1.0)
+    return PlantScaling(w0, t, s_u, s_y)
