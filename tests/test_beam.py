@@ -46,6 +46,25 @@ def test_first_bending_frequency_falls_toward_tip(beam):
     assert f1[2] < 579.41  # below the head-free value (Table 2.2)
 
 
+def test_first_bending_frequency_peaks_at_node_of_mode_1(beam):
+    # physical: omega_1(x_H) is not monotone; where the head sits on the node of the head-free
+    # mode 1 (W_1(x) = 0, x = 0.309 m) it barely detunes mode 1, so omega_1 is largest there
+    from scipy.optimize import brentq
+
+    node = brentq(lambda x: beam.modes.W(x)[1], 0.1, 0.5)
+    xs = np.linspace(0.2, 0.6, 81)
+    f1 = np.array([beam.bending_frequencies(x)[0] for x in xs])
+    assert abs(xs[np.argmax(f1)] - node) <= 0.005 + 1e-12
+    assert f1.max() == pytest.approx(579.41, rel=1e-3)  # Table 2.2 omega_1
+
+
+def test_higher_modes_above_350_Hz(beam):
+    # Section 3.3: "these [higher-order] modes represent frequencies above 350 Hz"
+    xs = np.linspace(0.2, 0.6, 41)
+    f2 = np.array([beam.bending_frequencies(x)[1] for x in xs])
+    assert f2.min() / (2 * np.pi) > 350.0
+
+
 def test_eigenvalues_match_generalized_eigenproblem(beam):
     # second algorithm: eig(A_B) vs the undamped eigenproblem K v = w^2 M v plus modal damping
     # (light damping zeta = 0.02 shifts |lambda| from omega by < 1e-3 relative)
@@ -62,9 +81,11 @@ def test_eigenvalues_match_generalized_eigenproblem(beam):
 def test_rayleigh_quotient_upper_bound(beam):
     # independent check: Rayleigh quotient with the head-free mode 1 shape bounds omega_1(x_H)
     for x_H in (0.2, 0.4, 0.6):
-        e1 = np.zeros(6)
-        e1[1] = 1.0
-        R = np.sqrt(e1 @ beam.K @ e1 / (e1 @ beam.M(x_H) @ e1))
+        # trial vector: head-free mode 1, made M-orthogonal to the rigid mode e0 (K e0 = 0)
+        M = beam.M(x_H)
+        e0, e1 = np.eye(6)[0], np.eye(6)[1]
+        v = e1 - (e0 @ M @ e1) / (e0 @ M @ e0) * e0
+        R = np.sqrt(v @ beam.K @ v / (v @ M @ v))
         assert beam.bending_frequencies(x_H)[0] <= R * (1 + 1e-12)
 
 
@@ -94,7 +115,7 @@ def test_rigid_mode_only_is_a_point_mass(thesis):
     M_tot = thesis["table_2_1"]["M_J"] + thesis["table_2_1"]["M_B"] + thesis["table_2_1"]["M_H"]
     np.testing.assert_allclose(A, [[0, 1], [0, 0]], atol=1e-14)
     assert (b.output_row("joint") @ B)[0] == 0.0
-    assert b.output_row("joint")[0] * B[1, 0] == pytest.approx(1.0 / M_tot, rel=1e-3)
+    assert b.output_row("joint")[0] * B[1, 0] == pytest.approx(1.0 / M_tot, rel=1e-12)
 
 
 def test_output_rows(beam):

@@ -61,7 +61,8 @@ def test_model_overrides_resolve_to_parameters(tmp_path):
 
 def test_include_merges_designs(tmp_path):
     (tmp_path / "a.yaml").write_text("name: a\ndesigns:\n  - {id: L, type: LTI}\ntables: ['2.2']\n")
-    (tmp_path / "b.yaml").write_text("name: b\ninclude: [a.yaml]\ntables: ['3.1']\n")
+    (tmp_path / "b.yaml").write_text("name: b\ninclude: [a.yaml]\ntables: ['3.1']\nscenarios:\n  - controllers: [L]\n")
     exp = load_experiment(tmp_path / "b.yaml")
     assert [d.id for d in exp.designs] == ["L"]
-    assert exp.tables == ["3.1", "2.2"]
+    assert exp.tables == ["3.1"]  # only designs are merged
+    assert exp.scenarios[0].controllers == ["L"]

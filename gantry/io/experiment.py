@@ -191,13 +191,24 @@ class NamedProfile(_Strict):
     type: Literal["smooth", "bang-bang"]
 
 
+class OptimalProfile(_Strict):
+    """The time-optimal jerk-limited profile for the experiment's beam (Section 5.1, Table 5.1)."""
+
+    optimal_distance: float = Field(0.5, description="Move length [m].")
+    t_r: PositiveFloat = 0.01
+    F_max: PositiveFloat = 890.0
+
+
 def _profile_kind(v: Any) -> str:
     if isinstance(v, dict):
-        return "named" if "distance_mm" in v else "explicit"
-    return "named" if isinstance(v, NamedProfile) else "explicit"
+        if "distance_mm" in v:
+            return "named"
+        return "optimal" if "optimal_distance" in v else "explicit"
+    return {NamedProfile: "named", OptimalProfile: "optimal"}.get(type(v), "explicit")
 
 
-ProfileSpec = Annotated[Union[Annotated[NamedProfile, Tag("named")], Annotated[ExplicitProfile, Tag("explicit")]],
+ProfileSpec = Annotated[Union[Annotated[NamedProfile, Tag("named")], Annotated[ExplicitProfile, Tag("explicit")],
+                              Annotated[OptimalProfile, Tag("optimal")]],
                         Discriminator(_profile_kind)]
 
 
@@ -225,12 +236,26 @@ class SimulationSpec(_Strict):
 
 
 class SweepSpec(_Strict):
-    """A parameter sweep: one dotted parameter path, its values, the outputs to collect."""
+    """A parameter sweep: dotted parameter path(s), their values, the outputs to collect.
 
-    name: str
-    parameter: str = Field(..., description="Dotted path into the experiment, e.g. 'designs.0.weights.W_z3' or 'model.beam.beam_mass_pct'.")
+    With several parameters, each value is a list with one entry per parameter
+    (they vary together, e.g. the beam study's (beam_mass_pct, I_z_pct) pairs).
+    """
+
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_.-]+$")
+    parameter: str | list[str] = Field(..., description="Dotted path(s) into the experiment, e.g. 'designs.0.weights.W_z3' or 'model.beam.beam_mass_pct'.")
     values: list[Any] = Field(..., min_length=1)
-    outputs: list[str] = Field(default_factory=lambda: ["gamma"])
+    outputs: list[Literal["gamma", "verified_norm", "settling", "joint_ms", "tip_ms", "head_y_ms"]] = Field(
+        default_factory=lambda: ["gamma"])
+
+    @model_validator(mode="after")
+    def _shape(self) -> "SweepSpec":
+        if isinstance(self.parameter, list):
+            for i, v in enumerate(self.values):
+                if not isinstance(v, list) or len(v) != len(self.parameter):
+                    raise ValueError(f"values[{i}] must be a list of {len(self.parameter)} entries "
+                                     f"(one per parameter {self.parameter}); got {v!r}")
+        return self
 
 
 class CheckSpec(_Strict):
@@ -239,7 +264,7 @@ class CheckSpec(_Strict):
     baseline: str | None = Field(None, description="Baseline file (default results/baseline/<name>.json).")
 
 
-TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma"]
+TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head"]
 
 
 class Experiment(_Strict):
@@ -255,7 +280,7 @@ class Experiment(_Strict):
     figures: list[str] = Field(default_factory=list)
     sweeps: list[SweepSpec] = Field(default_factory=list)
     check: CheckSpec = CheckSpec()
-    include: list[str] = Field(default_factory=list, description="Other experiment files whose designs/scenarios/tables are merged in.")
+    include: list[str] = Field(default_factory=list, description="Other experiment files (relative paths) whose designs are merged in.")
 
     @model_validator(mode="after")
     def _references(self) -> "Experiment":
@@ -263,6 +288,8 @@ class Experiment(_Strict):
         if len(set(ids)) != len(ids):
             raise ValueError(f"design ids must be unique; got {ids}")
         for i, sc in enumerate(self.scenarios):
+            if self.include:
+                break  # checked again after the includes are merged
             if sc.controllers != "all":
                 unknown = [c for c in sc.controllers if c not in ids]
                 if unknown:
@@ -288,7 +315,7 @@ def _data_path(data: Any, loc: tuple) -> tuple:
             cur = cur[part]
         elif isinstance(cur, dict) and isinstance(part, str) and not out[-1:] == [part]:
             # a key that is missing or unknown: it is the field being reported
-            if part not in ("named", "explicit") and "[" not in part and part not in ("float", "int", "str", "bool"):
+            if part not in ("named", "explicit", "optimal") and "[" not in part and part not in ("float", "int", "str", "bool"):
                 out.append(part)
                 cur = None
     return tuple(out)
@@ -336,10 +363,8 @@ def load_experiment(path: str | Path) -> Experiment:
 
 
 def _merge_includes(path: Path, exp: Experiment) -> Experiment:
+    """Merge the designs of the included experiment files (by id; a clash with different settings is an error)."""
     designs = list(exp.designs)
-    scenarios = list(exp.scenarios)
-    tables = list(exp.tables)
-    figures = list(exp.figures)
     for inc in exp.include:
         sub = load_experiment((path.parent / inc).resolve())
         known = {d.id: d for d in designs}
@@ -348,11 +373,11 @@ def _merge_includes(path: Path, exp: Experiment) -> Experiment:
                 raise ConfigError(f"{path}: include {inc}: design id {d.id!r} defined twice with different settings.")
             if d.id not in known:
                 designs.append(d)
-        scenarios.extend(sub.scenarios)
-        tables.extend(t for t in sub.tables if t not in tables)
-        figures.extend(f for f in sub.figures if f not in figures)
-    return exp.model_copy(update={"designs": designs, "scenarios": scenarios, "tables": tables,
-                                  "figures": figures, "include": []})
+    merged = exp.model_copy(update={"designs": designs, "include": []})
+    try:
+        return Experiment.model_validate(merged.model_dump())
+    except ValidationError as exc:
+        raise ConfigError(f"{path}: after merging includes: {exc}") from None
 
 
 def resolved_dict(exp: Experiment) -> dict[str, Any]:

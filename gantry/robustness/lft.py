@@ -91,9 +91,12 @@ def ss_abcd(sys: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 
 def ss(A, B, C, D) -> control.StateSpace:
-    """A ``control.StateSpace`` from arrays (empty state allowed)."""
+    """A ``control.StateSpace`` from arrays; an empty A (no states) gives a static gain."""
     D = np.atleast_2d(np.asarray(D, dtype=float))
-    A = np.asarray(A, dtype=float).reshape(-1, int(np.sqrt(np.asarray(A).size)) if np.asarray(A).size else 0)
+    A = np.asarray(A, dtype=float)
+    if A.size == 0:
+        return control.ss([], [], [], D)
+    A = np.atleast_2d(A)
     n = A.shape[0]
     B = np.asarray(B, dtype=float).reshape(n, D.shape[1])
     C = np.asarray(C, dtype=float).reshape(D.shape[0], n)

@@ -1,15 +1,90 @@
-"""``gantry design``: run, verify, cache and store the experiment's designs."""
+"""``gantry design``: run, verify, cache and store the experiment's designs.
+
+Designs are cached under ``results/cache/designs/<id>-<hash>/`` by a hash of
+everything they depend on: the design spec, the resolved model parameters and
+the gantry version. ``--force`` redoes them. Each experiment's result
+directory gets a copy under ``designs/<id>/`` and an index
+``designs/index.json``.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import shutil
+import time
+from pathlib import Path
 from typing import Any
 
-from gantry.io.experiment import Experiment
+import gantry
+from gantry.executor import make_executor
+from gantry.io.controller_store import load_design, save_design
+from gantry.io.experiment import DesignSpec, Experiment
+from gantry.io.results import write_json
+from gantry.reference import thesis_tables
 from gantry.runner.options import RunOptions
+from gantry.runner.progress import progress_bar
+
+
+def design_key(spec: DesignSpec, params) -> str:
+    """Cache key: hash of the design spec, the model parameters and the gantry version."""
+    import hashlib
+    import json
+
+    blob = json.dumps({"spec": spec.model_dump(mode="json"), "params": dataclasses.asdict(params),
+                       "version": gantry.__version__}, sort_keys=True, default=str).encode()
+    return hashlib.sha256(blob).hexdigest()[:16]
+
+
+def _work(item: tuple[DesignSpec, Any, str]) -> str:
+    """Run one design and store it in the cache directory (runs in a worker process)."""
+    from gantry.runner.adapters import run_design_spec
+
+    spec, params, cache_dir = item
+    t0 = time.perf_counter()
+    record, arrays = run_design_spec(spec, params)
+    record["wall_time_s"] = round(time.perf_counter() - t0, 3)
+    save_design(cache_dir, record, arrays)
+    return cache_dir
+
+
+def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool) -> dict[str, Any]:
+    ref = thesis_tables()["designs"].get(spec.type, {})
+    return {"id": spec.id, "type": spec.type, "gamma": record.get("gamma"), "gamma_thesis": ref.get("gamma"),
+            "verified_norm": record.get("verified_norm"), "dense_max_eig": record.get("dense_max_eig"),
+            "closed_loop_stable": record.get("closed_loop_stable"), "solver_status": record.get("solver_status"),
+            "variable_bound": record.get("variable_bound"), "cached": cached,
+            "wall_time_s": record.get("wall_time_s")}
+
+
+def design_dirs(exp: Experiment, opts: RunOptions, params=None) -> dict[str, Path]:
+    """Cache directory of every design of ``exp`` (whether or not it exists yet)."""
+    params = params if params is not None else exp.model.parameters()
+    root = opts.cache_dir / "designs"
+    return {d.id: root / f"{d.id}-{design_key(d, params)}" for d in exp.designs}
 
 
 def run_designs(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
-    """Design (or load from cache) every controller of ``exp``; return their summary records."""
+    """Design (or load from cache) every controller of ``exp``; return their summary rows."""
     if not exp.designs:
         return []
-    raise NotImplementedError
+    params = exp.model.parameters()
+    dirs = design_dirs(exp, opts, params)
+    todo = [d for d in exp.designs if opts.force or not (dirs[d.id] / "record.json").exists()]
+    if todo:
+        ex = make_executor(opts.executor, jobs=min(opts.jobs, len(todo)), scheduler=opts.scheduler)
+        try:
+            with progress_bar(opts.console, f"designing {', '.join(d.id for d in todo)}", len(todo)) as bar:
+                ex.map(_work, [(d, params, str(dirs[d.id])) for d in todo], on_done=lambda i: bar.advance())
+        finally:
+            ex.close()
+    out = opts.out_dir(exp.name) / "designs"
+    rows = []
+    for d in exp.designs:
+        stored = load_design(dirs[d.id])
+        target = out / d.id
+        if target.exists():
+            shutil.rmtree(target)
+        shutil.copytree(dirs[d.id], target)
+        rows.append(summary_row(d, stored.record, cached=d not in todo))
+    write_json(out / "index.json", rows)
+    return rows

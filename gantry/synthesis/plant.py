@@ -18,7 +18,7 @@ from typing import Sequence
 
 import numpy as np
 
-from gantry.errors import DimensionError
+from gantry.errors import DimensionError, StabilizabilityError
 
 
 def _as2d(name: str, M: object, rows: int | None = None, cols: int | None = None) -> np.ndarray:
@@ -179,3 +179,102 @@ class GeneralizedPlant:
                    w_names=tuple(in_labels[i] for i in iw), u_names=tuple(in_labels[i] for i in iu),
                    z_names=tuple(out_labels[i] for i in iz), y_names=tuple(out_labels[i] for i in iy),
                    name=name)
+
+    # structure checks ---------------------------------------------------------
+    def without_D22(self) -> "GeneralizedPlant":
+        """The same plant with ``D22 = 0`` (synthesis is done for it, and the
+        controller is then corrected with :func:`gantry.synthesis.verify.absorb_D22`)."""
+        import dataclasses
+
+        return dataclasses.replace(self, D22=np.zeros((self.ny, self.nu)))
+
+    def unstable_hidden_modes(self, *, tol: float = 1e-9) -> tuple[list[complex], list[complex]]:
+        """Eigenvalues of A with Re >= 0 that u cannot control / y cannot see.
+
+        Popov-Belevitch-Hautus test on a state-balanced copy: an eigenvalue
+        ``lam`` with ``Re lam >= -tol * max(1, |lam|)`` is uncontrollable from u
+        if ``sigma_min([A - lam I, B2]) <= tol * ||[A B2]||`` (unobservable
+        from y likewise with ``[A - lam I; C2]``).
+
+        Returns
+        -------
+        uncontrollable, unobservable : list of complex
+        """
+        from gantry.synthesis.scaling import balance_states
+
+        n = self.n
+        if n == 0:
+            return [], []
+        _, B, C, _ = self.packed()
+        t = balance_states(self.A, B, C)
+        ti = 1.0 / t
+        A = ti[:, None] * self.A * t[None, :]
+        B2 = ti[:, None] * self.B2
+        C2 = self.C2 * t[None, :]
+        lams = np.linalg.eigvals(A)
+        bad_c: list[complex] = []
+        bad_o: list[complex] = []
+        nb = max(float(np.linalg.norm(np.hstack([A, B2]), 2)), 1e-300)
+        no = max(float(np.linalg.norm(np.vstack([A, C2]), 2)), 1e-300)
+        for lam in lams:
+            if lam.real < -tol * max(1.0, abs(lam)):
+                continue
+            if lam.imag < 0:
+                continue
+            Ml = A - lam * np.eye(n)
+            sc = np.linalg.svd(np.hstack([Ml, B2]), compute_uv=False)
+            so = np.linalg.svd(np.vstack([Ml, C2]), compute_uv=False)
+            if sc.size < n or sc[n - 1] <= tol * nb:
+                bad_c.append(complex(lam))
+            if so.size < n or so[n - 1] <= tol * no:
+                bad_o.append(complex(lam))
+        return bad_c, bad_o
+
+    def check_stabilizable_detectable(self, *, tol: float = 1e-9) -> None:
+        """Raise StabilizabilityError unless (A, B2) is stabilizable and (C2, A) detectable.
+
+        A necessary condition for Theorems 4.1/4.2 to have a solution.
+        """
+        bad_c, bad_o = self.unstable_hidden_modes(tol=tol)
+        msgs = []
+        if bad_c:
+            msgs.append(f"(A, B2) is not stabilizable: the modes {_fmt_modes(bad_c)} with Re >= 0 "
+                        f"cannot be moved by the control inputs u = {list(self.u_names)}")
+        if bad_o:
+            msgs.append(f"(C2, A) is not detectable: the modes {_fmt_modes(bad_o)} with Re >= 0 "
+                        f"are not seen by the measurements y = {list(self.y_names)}")
+        if msgs:
+            raise StabilizabilityError(f"{self.name}: " + "; ".join(msgs) + ".")
+
+    def rank_D12_D21(self) -> tuple[float, float]:
+        """Relative smallest singular values of D12 (column rank) and D21 (row rank).
+
+        ``sigma_min(D12) / max(1, ||[C1 D12]||)`` and likewise for D21 with
+        ``[B1; D21]``; 0 when the matrix is rank deficient by shape.
+        """
+        def rel(M: np.ndarray, ref: np.ndarray, k: int) -> float:
+            if k == 0:
+                return 1.0
+            s = np.linalg.svd(M, compute_uv=False)
+            if s.size < k:
+                return 0.0
+            return float(s[k - 1] / max(1.0, float(np.linalg.norm(ref, 2))))
+        r12 = rel(self.D12, np.hstack([self.C1, self.D12]), self.nu)
+        r21 = rel(self.D21.T, np.vstack([self.B1, self.D21]), self.ny)
+        return r12, r21
+
+    def is_regular(self, *, tol: float = 1e-8) -> bool:
+        """True if D12 has full column rank and D21 full row rank (relative ``tol``)."""
+        r12, r21 = self.rank_D12_D21()
+        return r12 > tol and r21 > tol
+
+    def to_record(self) -> dict:
+        """JSON-able dict: sizes, signal names and matrices."""
+        return {"name": self.name, "n": self.n, "nw": self.nw, "nu": self.nu, "nz": self.nz, "ny": self.ny,
+                "w": list(self.w_names), "u": list(self.u_names), "z": list(self.z_names),
+                "y": list(self.y_names), "states": list(self.state_names),
+                **{k: getattr(self, k).tolist() for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")}}
+
+
+def _fmt_modes(modes: list[complex]) -> str:
+    return "[" + ", ".join(f"{m.real:.4g}{m.imag:+.4g}j" if m.imag else f"{m.real:.4g}" for m in modes) + "]"

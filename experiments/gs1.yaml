@@ -1,0 +1,17 @@
+# GS design 1 (Section 4.2.3): as the LTI design, scheduled on the head position.
+name: gs1
+description: Gain-scheduled design 1 (Section 4.2.3) and the 0.5 m smooth move with moving head.
+designs:
+  - id: GS1
+    type: GS1
+    weights: {omega: 450, zeta: 0.9, c_I: 1100, W_d1: 2000, W_d2: 0.3, W_z3: 5}
+    design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
+    rate_bounds: [-3.5, 3.5]
+    controller_grid: {start: 0.2, stop: 0.6, q: 41}
+    synthesis: {variable_bound: 1.0e8, backoff: 0.01}
+scenarios:
+  - controllers: [GS1]
+    profiles: [{distance_mm: 500, type: smooth}]
+    heads: [moving]
+    table: "4.1"
+tables: ["gamma", "4.1"]

@@ -1,0 +1,17 @@
+# GS design 3 (Section 4.2.3): joint and tip errors fed back, W_z1 = S_d^-1 [0.75, 0.25] (4.34).
+name: gs3
+description: Gain-scheduled design 3 (Section 4.2.3) and the 0.5 m smooth move with moving head.
+designs:
+  - id: GS3
+    type: GS3
+    weights: {omega: 450, W_d1: 2000, W_d2: 0.1, W_z3: 4, W_z1_mix: [0.75, 0.25]}
+    design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
+    rate_bounds: [-3.5, 3.5]
+    controller_grid: {start: 0.2, stop: 0.6, q: 41}
+    synthesis: {variable_bound: 1.0e8, backoff: 0.01}
+scenarios:
+  - controllers: [GS3]
+    profiles: [{distance_mm: 500, type: smooth}]
+    heads: [moving]
+    table: "4.1"
+tables: ["gamma", "4.1"]

@@ -1,0 +1,19 @@
+# The thesis's LTI H-infinity design (Section 4.1.2) and its flagship scenario:
+# 0.5 m smooth beam move with the head moving 0.2 -> 0.6 m (Table 4.1, last column).
+name: lti
+description: LTI H-inf design (Section 4.1.2) and the 0.5 m smooth move with moving head.
+designs:
+  - id: LTI
+    type: LTI
+    weights: {omega: 400, zeta: 0.9, c_I: 1000, W_d1: 9.0e4, W_d2: 0.1, W_z2: 1.0e-10, W_z3: 6}
+    x_H: 0.5
+    synthesis: {variable_bound: 1.0e8, backoff: 0.01}
+    discretization: {T: 1.0e-4, method: zoh}
+scenarios:
+  - controllers: [LTI]
+    profiles: [{distance_mm: 500, type: smooth}]
+    heads: [moving]
+    horizon: 0.8
+    table: "4.1"
+tables: ["gamma", "4.1"]
+figures: ["sensitivity", "responses"]

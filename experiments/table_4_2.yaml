@@ -1,0 +1,12 @@
+# Table 4.2: +-10 um settling times, bang-bang 0.5 m beam motion, fixed heads and moving head, four controllers.
+name: table_4_2
+description: Table 4.2 (bang-bang 0.5 m beam motion), simulated.
+include: [lti.yaml, gs1.yaml, gs2.yaml, gs3.yaml]
+scenarios:
+  - controllers: [LTI, GS1, GS2, GS3]
+    profiles: [{distance_mm: 500, type: bang-bang}]
+    heads: ["0.2", "0.4", "0.6", moving]
+    horizon: 0.8
+    table: "4.2"
+tables: ["gamma", "4.2"]
+figures: ["4.19"]

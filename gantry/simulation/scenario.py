@@ -1,0 +1,196 @@
+"""Simulation scenarios: what is moved, by which controller, how it is integrated.
+
+A :class:`Scenario` is an immutable description; :func:`gantry.simulation.simulate`
+runs it. Choices the thesis leaves open are explicit, documented fields:
+
+* :class:`FrictionSplit` -- how F_c and F_v of Table 2.1 are shared between
+  the joint (F_fy0) and the tip (F_fyl) in (2.17). Default: half at each end
+  (the beam is carried by the two rails, one at each end).
+* :class:`HeadAxis` -- the x-axis head friction and position controller (the
+  thesis used an x-axis controller from earlier work that it does not
+  describe). Default: a discrete PID with filtered derivative plus
+  feedforward M_H a_ref + friction, poles placed at
+  (s + omega_i)(s^2 + 2 zeta omega s + omega^2) for the head mass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from gantry._validate import (require_in_range, require_int_at_least, require_nonnegative,
+                              require_one_of, require_positive)
+from gantry.errors import ConfigError
+
+
+@runtime_checkable
+class ProfileLike(Protocol):
+    """A reference motion (e.g. :class:`gantry.motion.profile.MotionProfile`)."""
+
+    @property
+    def duration(self) -> float: ...
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+@dataclass(frozen=True)
+class FrictionSplit:
+    """Share of the y-axis friction (2.16) carried at the joint and at the tip.
+
+    Attributes
+    ----------
+    joint_fraction : float
+        Fraction of F_c and F_v acting at the joint (x = 0); the rest acts at
+        the tip (x = l). Default 0.5: the beam rests on a rail at each end.
+        1.0 puts all friction at the joint (the rigid-body view of (3.15)).
+    scale : float
+        Factor on F_c and F_v of Table 2.1 (0 switches friction off).
+    """
+
+    joint_fraction: float = 0.5
+    scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        require_in_range("joint_fraction", self.joint_fraction, 0.0, 1.0)
+        require_nonnegative("scale", self.scale)
+
+
+@dataclass(frozen=True)
+class HeadAxis:
+    """x-axis model and position controller of the head (2.25), Section 3.6.
+
+    The thesis does not give the x-axis friction or controller; these are
+    gantry's choices (docs/simulation.md).
+
+    Attributes
+    ----------
+    F_c, F_v : float
+        Coulomb [N] and viscous [N s/m] friction of the head on the beam
+        (2.16 with the same saturation slope as the y-axis).
+    omega, zeta, omega_i : float
+        Closed-loop pole placement of the PID on the head mass: poles of
+        (s + omega_i)(s^2 + 2 zeta omega s + omega^2) [rad/s, -, rad/s].
+    tau_d : float
+        Time constant of the first-order filter on the derivative (velocity
+        error from the FIR estimate (3.12)) [s].
+    feedforward : bool
+        Add M_H a_ref + F_v v_ref + F_c sat(v_ref) (the nominal friction).
+    F_max : float or None
+        Force limit of the x-axis drive [N]; None = unlimited.
+    """
+
+    F_c: float = 15.0
+    F_v: float = 30.0
+    omega: float = 200.0
+    zeta: float = 0.9
+    omega_i: float = 60.0
+    tau_d: float = 2.5e-4
+    feedforward: bool = True
+    F_max: float | None = None
+
+    def __post_init__(self) -> None:
+        require_nonnegative("F_c", self.F_c)
+        require_nonnegative("F_v", self.F_v)
+        require_positive("omega", self.omega)
+        require_positive("zeta", self.zeta)
+        require_nonnegative("omega_i", self.omega_i)
+        require_positive("tau_d", self.tau_d)
+        if self.F_max is not None:
+            require_positive("F_max", self.F_max)
+
+    def gains(self, M_H: float) -> tuple[float, float, float]:
+        """(K_p, K_i, K_d) placing the poles for the head mass M_H."""
+        w, z, wi = self.omega, self.zeta, self.omega_i
+        return (M_H * (w * w + 2 * z * w * wi), M_H * w * w * wi, M_H * (2 * z * w + wi))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop simulation run.
+
+    Attributes
+    ----------
+    name : str
+        Scenario id (file names, logs).
+    beam_profile : ProfileLike or None
+        y-axis reference r(t) (Table 3.1 profiles); None = hold r = 0.
+    horizon : float
+        Simulated time [s]; must cover the motion (and should leave time to settle).
+    controller : PositionController or None
+        Position controller (:mod:`gantry.simulation.controller`); None = open
+        loop (zero actuator command), e.g. for free-response checks.
+    head_profile : ProfileLike or None
+        x-axis reference of the head (moving-head case).
+    head_fixed : float or None
+        Fixed head position [m] (fixed-head case). Exactly one of
+        ``head_profile`` and ``head_fixed`` must be given.
+    actuator : {"compensated", "ideal"}
+        "compensated": belt drive (2.23)-(2.24) with the discrete inner loop
+        (3.5); "ideal": the compensated-actuator model (3.6).
+    friction : FrictionSplit
+        Friction split and scale.
+    head_axis : HeadAxis
+        x-axis friction and controller.
+    n_sub : int
+        Internal integration steps per sampling period T (h = T / n_sub).
+    N : int
+        Number of flexible modes (thesis simulation model: 5).
+    quantize : bool
+        Quantize the encoders (Section 2.3).
+    force_limit : bool
+        Apply the drive limit (|u~| <= F_max via the current command, or
+        |u_K| <= F_max for the ideal actuator).
+    log_decimation : int
+        Keep every n-th control sample in MCAP logs (10 -> 1 kHz at T = 1e-4 s).
+    initial_tip_impulse : float
+        Impulse applied at the tip at t = 0 [N s] (free-response checks).
+    experiment : str
+        Free-text experiment id stored in logs.
+    """
+
+    name: str
+    beam_profile: ProfileLike | None
+    horizon: float
+    controller: object | None
+    head_profile: ProfileLike | None = None
+    head_fixed: float | None = None
+    actuator: str = "compensated"
+    friction: FrictionSplit = field(default_factory=FrictionSplit)
+    head_axis: HeadAxis = field(default_factory=HeadAxis)
+    n_sub: int = 4
+    N: int = 5
+    quantize: bool = True
+    force_limit: bool = True
+    log_decimation: int = 10
+    initial_tip_impulse: float = 0.0
+    experiment: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ConfigError(f"The 'name' parameter must be a non-empty string. Got {self.name!r} instead.")
+        require_positive("horizon", self.horizon)
+        require_one_of("actuator", self.actuator, ("compensated", "ideal"))
+        require_int_at_least("n_sub", self.n_sub, 1)
+        require_int_at_least("N", self.N, 1)
+        require_int_at_least("log_decimation", self.log_decimation, 1)
+        if (self.head_profile is None) == (self.head_fixed is None):
+            raise ConfigError("Scenario: give exactly one of 'head_profile' (moving head) and 'head_fixed' "
+                              f"(fixed head); got head_profile={self.head_profile!r}, head_fixed={self.head_fixed!r}.")
+        for nm in ("beam_profile", "head_profile"):
+            p = getattr(self, nm)
+            if p is not None and not isinstance(p, ProfileLike):
+                raise ConfigError(f"The '{nm}' parameter must have .duration and .evaluate(t). "
+                                  f"Got {type(p).__name__} instead.")
+        if self.head_fixed is not None:
+            object.__setattr__(self, "head_fixed", float(self.head_fixed))
+
+    @property
+    def motion_duration(self) -> float:
+        """Duration of the longest commanded motion [s] (0 if nothing moves)."""
+        d = 0.0
+        for p in (self.beam_profile, self.head_profile):
+            if p is not None:
+                d = max(d, float(p.duration))
+        return d

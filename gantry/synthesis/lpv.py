@@ -1,0 +1,770 @@
+"""Gain-scheduled LPV H-infinity synthesis, Theorem 4.3 (Apkarian-Adams), (4.15)-(4.21).
+
+Given a gridded LPV generalized plant G(theta) (4.12) with rate bounds (4.13),
+find parameter-dependent X(theta), Y(theta), A_hat, B_hat, C_hat, D_hat
+(4.16), written in a basis (:mod:`gantry.synthesis.basis`; the thesis uses the
+affine basis (4.29) and D_hat = 0), such that for all grid points theta_i and
+all rate vertices nu_j the LMIs (4.15)
+
+.. math::
+
+    \\begin{bmatrix}
+    \\dot X + XA + A^TX + \\hat B C_2 + C_2^T\\hat B^T & \\star & \\star & \\star\\\\
+    \\hat A^T + A + B_2\\hat D C_2 & -\\dot Y + AY + YA^T + B_2\\hat C + \\hat C^TB_2^T & \\star & \\star\\\\
+    (XB_1 + \\hat B D_{21})^T & (B_1 + B_2\\hat D D_{21})^T & -\\gamma I & \\star\\\\
+    C_1 + D_{12}\\hat D C_2 & C_1Y + D_{12}\\hat C & D_{11} + D_{12}\\hat D D_{21} & -\\gamma I
+    \\end{bmatrix} < 0,
+    \\qquad
+    \\begin{bmatrix} X & I\\\\ I & Y\\end{bmatrix} > 0
+
+hold, with X_dot = sum_i (dX/dtheta_i) nu_i. Since X_dot is affine in the
+rate, the two rate bounds suffice (Section 4.2.1). gamma is minimized (4.30);
+a back-off solve at (1 + delta) gamma_opt conditions I - XY; the solution is
+verified on a dense grid and, if it fails, the worst points are added to the
+design grid (the thesis's refinement loop). The controller (4.14) is built at
+any (theta, theta_dot) by (4.17)-(4.21).
+
+Numerics (docs/gs_design.md): the LMIs are solved in scaled coordinates: a
+frequency scaling s -> w0 s' (realization (A/w0, B/sqrt(w0), C/sqrt(w0), D),
+which leaves X, Y unchanged; the rate bounds become nu/w0) and a diagonal
+state scaling common to all grid points. ``variable_bound`` R means
+X(theta_i) <= R I and Y(theta_i) <= R I in the coordinates of the plant as
+given, as in the LTI engine (:class:`gantry.synthesis.options.SynthesisOptions`).
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from gantry._validate import (require_int_at_least, require_nonnegative, require_one_of,
+                              require_positive)
+from gantry.errors import (InfeasibleError, ParameterError, SolverAccuracyWarning, SolverError,
+                           VerificationError)
+from gantry.synthesis.basis import Basis, affine_basis, constant_basis, polynomial_basis
+from gantry.synthesis.lpv_plant import GriddedLPVPlant, PlantStack
+from gantry.synthesis.plant import GeneralizedPlant
+
+__all__ = ["LPVSynthesisOptions", "LPVSolution", "LMIVerification", "LPVSynthesisResult",
+           "ControllerMatrices", "SolveReport", "hinf_lpv", "verify_lpv", "lmi_blocks",
+           "FACTORIZATIONS"]
+
+#: Factorizations I - XY = N M of (4.17) (Scherer).
+FACTORIZATIONS = ("N=I-XY,M=I", "N=X-inv(Y),M=-Y", "N=-X,M=Y-inv(X)")
+
+
+# --------------------------------------------------------------------- options
+@dataclass(frozen=True, kw_only=True)
+class LPVSynthesisOptions:
+    """Options of :func:`hinf_lpv` (Theorem 4.3 on a grid).
+
+    Parameters
+    ----------
+    basis : {"affine", "quadratic", "constant"} or Basis
+        Basis for X, Y, A_hat, B_hat, C_hat (and D_hat). Thesis: affine (4.29).
+    x_constant, y_constant : bool
+        Make X (resp. Y) parameter-independent (constant basis): removes the
+        theta_dot dependence of the controller when combined with the matching
+        factorization (N = I resp. M = I), Section 4.2.1.
+    dhat_free : bool
+        If False (thesis), D_hat = 0 and thus D_K = 0 (4.21).
+    variable_bound : float or None
+        Feasibility radius R: X(theta_i) <= R I, Y(theta_i) <= R I in the
+        coordinates of the plant as given (same meaning as the LTI engine).
+    backoff : float
+        delta >= 0 of the back-off solve at gamma = (1 + delta) gamma_opt,
+        which minimizes the condition number of [X I; I Y]; 0 = none.
+    strict_margin : float
+        L < 0 is imposed as L <= -strict_margin I in scaled coordinates.
+    frequency_scale : float or None
+        w0 of s -> w0 s'; None = automatic (geometric mean of the smallest and
+        largest nonzero pole moduli over the design grid).
+    state_scaling : bool
+        Diagonal state scaling (matrix balancing of the mean A) common to all
+        grid points.
+    gamma_max : float
+        Upper bound on gamma in the first solve.
+    solver : str
+        cvxpy conic solver (default "CLARABEL").
+    solver_eps : float
+        Requested solver accuracy.
+    solver_max_iter : int
+        Solver iteration limit.
+    accept_inaccurate : bool
+        Accept "optimal_inaccurate" (with a SolverAccuracyWarning) if the
+        solution passes its own residual check; otherwise raise SolverError.
+    refine_rounds : int
+        Maximum number of refinement rounds after a failed dense-grid check.
+    refine_points : int
+        Worst dense-grid points added to the design grid per round.
+    verbose : bool
+        Solver output.
+    """
+
+    basis: str | Basis = "affine"
+    x_constant: bool = False
+    y_constant: bool = False
+    dhat_free: bool = False
+    variable_bound: float | None = 1e8
+    backoff: float = 0.01
+    strict_margin: float = 1e-8
+    frequency_scale: float | None = None
+    state_scaling: bool = True
+    gamma_max: float = 1e6
+    solver: str = "CLARABEL"
+    solver_eps: float = 1e-9
+    solver_max_iter: int = 500
+    accept_inaccurate: bool = True
+    refine_rounds: int = 3
+    refine_points: int = 2
+    verbose: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.basis, Basis):
+            require_one_of("basis", self.basis, ["affine", "quadratic", "constant"])
+        for name in ("x_constant", "y_constant", "dhat_free", "state_scaling", "accept_inaccurate", "verbose"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(f"The '{name}' parameter must be a bool. Got {getattr(self, name)!r} instead.")
+        if self.variable_bound is not None:
+            require_positive("variable_bound", self.variable_bound)
+        require_nonnegative("backoff", self.backoff)
+        if self.backoff > 1.0:
+            raise ParameterError(f"The 'backoff' parameter must lie in [0, 1]. Got {self.backoff!r} instead.")
+        require_nonnegative("strict_margin", self.strict_margin)
+        if self.frequency_scale is not None:
+            require_positive("frequency_scale", self.frequency_scale)
+        require_positive("gamma_max", self.gamma_max)
+        require_one_of("solver", self.solver, ["CLARABEL", "SCS", "MOSEK", "CVXOPT"])
+        require_positive("solver_eps", self.solver_eps)
+        require_int_at_least("solver_max_iter", self.solver_max_iter, 1)
+        require_int_at_least("refine_rounds", self.refine_rounds, 0)
+        require_int_at_least("refine_points", self.refine_points, 1)
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able dict of the options."""
+        out: dict[str, Any] = {}
+        for k in self.__dataclass_fields__:
+            v = getattr(self, k)
+            out[k] = v.label if isinstance(v, Basis) else v
+        return out
+
+
+# ------------------------------------------------------------------ records
+@dataclass(frozen=True)
+class ControllerMatrices:
+    """State-space matrices (A_K, B_K, C_K, D_K) of (4.14) at one (theta, theta_dot)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    theta: dict[str, float]
+    theta_dot: dict[str, float]
+    cond_N: float
+    cond_M: float
+
+    def to_statespace(self, *, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None):
+        """A ``control.StateSpace`` of the frozen controller."""
+        import control
+
+        kw = {}
+        if inputs is not None:
+            kw["inputs"] = list(inputs)
+        if outputs is not None:
+            kw["outputs"] = list(outputs)
+        return control.ss(self.A, self.B, self.C, self.D, **kw)
+
+
+@dataclass(frozen=True)
+class SolveReport:
+    """Status of one conic solve.
+
+    ``residual`` is our own check: the largest eigenvalue of the imposed LMIs
+    (L + strict_margin I, and the bounds) at the solution, over the design
+    grid (<= ~solver_eps when the constraints hold).
+    """
+
+    stage: str
+    status: str
+    gamma: float
+    solve_time: float
+    iterations: int | None
+    residual: float
+    n_variables: int
+    n_lmis: int
+
+
+@dataclass(frozen=True)
+class LPVSolution:
+    """Solution (4.16) in the scaled coordinates, with the scaling to undo it.
+
+    X(theta) = sum_k f_k(theta) Xk[k], likewise Y, Ah, Bh, Ch, Dh.
+    Scaled plant: A_s = T^-1 A T / w0, B_s = T^-1 B / sqrt(w0),
+    C_s = C T / sqrt(w0), D_s = D (T = diag(t)).
+    """
+
+    gamma: float
+    basis_X: Basis
+    basis_Y: Basis
+    basis_hat: Basis
+    Xk: np.ndarray
+    Yk: np.ndarray
+    Ahk: np.ndarray
+    Bhk: np.ndarray
+    Chk: np.ndarray
+    Dhk: np.ndarray
+    w0: float
+    t: np.ndarray
+
+    def evaluate(self, points: np.ndarray, rates: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Batched X, Y, Ah, Bh, Ch, Dh at points (G, np); X_dot, Y_dot at (points, scaled rates)."""
+        P = np.atleast_2d(points)
+        fX, fY, fH = (b.values(P) for b in (self.basis_X, self.basis_Y, self.basis_hat))
+        out = {
+            "X": np.einsum("gk,kij->gij", fX, self.Xk),
+            "Y": np.einsum("gk,kij->gij", fY, self.Yk),
+            "Ah": np.einsum("gk,kij->gij", fH, self.Ahk),
+            "Bh": np.einsum("gk,kij->gij", fH, self.Bhk),
+            "Ch": np.einsum("gk,kij->gij", fH, self.Chk),
+            "Dh": np.einsum("gk,kij->gij", fH, self.Dhk),
+        }
+        if rates is not None:
+            R = np.atleast_2d(rates)
+            out["Xd"] = np.einsum("gk,kij->gij", self.basis_X.rate_values(P, R), self.Xk)
+            out["Yd"] = np.einsum("gk,kij->gij", self.basis_Y.rate_values(P, R), self.Yk)
+        return out
+
+    @property
+    def theta_dot_dependent(self) -> bool:
+        """True if both X and Y vary with theta (then A_K depends on theta_dot for every (4.17) choice)."""
+        return not (self.basis_X.is_constant or self.basis_Y.is_constant)
+
+
+@dataclass(frozen=True)
+class LMIVerification:
+    """Dense-grid check of (4.15) at a given solution.
+
+    Attributes
+    ----------
+    points : (G, n_parameters) array
+        theta values checked.
+    rates : (V, n_parameters) array
+        Rate vertices checked (physical units).
+    lmi_max_eig : (G, V) array
+        Largest eigenvalue of the LMI of (4.15) (scaled coordinates); must be < 0.
+    coupling_min_eig : (G,) array
+        Smallest eigenvalue of [X I; I Y]; must be > 0.
+    passed : bool
+    worst_lmi : float
+    worst_coupling : float
+    elapsed : float
+        Seconds for assembling and the batched eigenvalue computation.
+    """
+
+    points: np.ndarray
+    rates: np.ndarray
+    lmi_max_eig: np.ndarray
+    coupling_min_eig: np.ndarray
+    passed: bool
+    worst_lmi: float
+    worst_coupling: float
+    elapsed: float
+
+    def worst_points(self, k: int) -> np.ndarray:
+        """The k points with the largest LMI violation (or smallest coupling margin)."""
+        score = np.maximum(self.lmi_max_eig.max(axis=1), -self.coupling_min_eig)
+        order = np.argsort(-score)
+        bad = [i for i in order if score[i] >= 0][:k]
+        return self.points[bad]
+
+
+@dataclass(frozen=True, eq=False)
+class LPVSynthesisResult:
+    """Result of :func:`hinf_lpv`.
+
+    Attributes
+    ----------
+    gamma : float
+        Certified L2-gain bound: the gamma at which the returned solution was
+        solved (back-off value) and verified on the dense grid.
+    gamma_opt : float
+        Minimum gamma on the (final) design grid.
+    solution : LPVSolution
+    plant : GriddedLPVPlant
+        Final design grid (after refinement), unscaled.
+    solves : tuple of SolveReport
+        Every conic solve, in order.
+    verification : LMIVerification or None
+        Dense-grid check of the returned solution (None if not requested).
+    design_points : (G, n_parameters) array
+    refinement_rounds : int
+    options : LPVSynthesisOptions
+    """
+
+    gamma: float
+    gamma_opt: float
+    solution: LPVSolution
+    plant: GriddedLPVPlant
+    solves: tuple[SolveReport, ...]
+    verification: LMIVerification | None
+    design_points: np.ndarray
+    refinement_rounds: int
+    options: LPVSynthesisOptions
+    elapsed: float = 0.0
+
+    def controller(self, theta: Mapping[str, float] | float, theta_dot: Mapping[str, float] | float = 0.0, *,
+                   factorization: str = "N=I-XY,M=I",
+                   plant: GeneralizedPlant | None = None) -> ControllerMatrices:
+        """Controller matrices (4.17)-(4.21) at (theta, theta_dot), physical units.
+
+        Parameters
+        ----------
+        theta, theta_dot : mapping name -> value, or float for one parameter
+        factorization : str
+            One of :data:`FACTORIZATIONS` for I - XY = N M (4.17).
+        plant : GeneralizedPlant, optional
+            The plant at theta (default: ``self.plant.evaluate(**theta)``).
+        """
+        return construct_controller(self.solution, self.plant, theta, theta_dot,
+                                    factorization=factorization, plant=plant)
+
+    def record(self) -> dict[str, Any]:
+        """JSON-able summary: gamma, solves (status, residuals), verification."""
+        v = self.verification
+        return {
+            "gamma": self.gamma,
+            "gamma_opt": self.gamma_opt,
+            "design_points": self.design_points.tolist(),
+            "refinement_rounds": self.refinement_rounds,
+            "solves": [s.__dict__ for s in self.solves],
+            "dense_max_eig": None if v is None else v.worst_lmi,
+            "dense_min_coupling_eig": None if v is None else v.worst_coupling,
+            "dense_points": None if v is None else int(v.points.shape[0]),
+            "dense_verification_seconds": None if v is None else v.elapsed,
+            "verified": None if v is None else v.passed,
+            "frequency_scale": self.solution.w0,
+            "options": self.options.to_record(),
+            "elapsed_seconds": self.elapsed,
+        }
+
+
+# ------------------------------------------------------------- LMI assembly
+def _T(M):
+    return M.T if not isinstance(M, np.ndarray) else np.swapaxes(M, -1, -2)
+
+
+def lmi_blocks(v: Mapping[str, Any], P: Mapping[str, Any], gamma: Any, *, eye=None, zeros=None,
+               bmat=None) -> Any:
+    """The matrix of the first LMI (4.15) (symmetric, < 0 required).
+
+    Works for cvxpy expressions (``bmat = cvxpy.bmat``) and for batched numpy
+    arrays (default, leading grid axis). ``v`` has X, Y, Xd, Yd, Ah, Bh, Ch, Dh;
+    ``P`` has A, B1, B2, C1, C2, D11, D12, D21.
+    """
+    X, Y, Xd, Yd = v["X"], v["Y"], v["Xd"], v["Yd"]
+    Ah, Bh, Ch, Dh = v["Ah"], v["Bh"], v["Ch"], v["Dh"]
+    A, B1, B2, C1, C2, D11, D12, D21 = (P[k] for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21"))
+    b11 = Xd + X @ A + _T(A) @ X + Bh @ C2 + _T(Bh @ C2)
+    b21 = _T(Ah) + A + B2 @ Dh @ C2
+    b22 = -Yd + A @ Y + Y @ _T(A) + B2 @ Ch + _T(B2 @ Ch)
+    b31 = _T(X @ B1 + Bh @ D21)
+    b32 = _T(B1 + B2 @ Dh @ D21)
+    b41 = C1 + D12 @ Dh @ C2
+    b42 = C1 @ Y + D12 @ Ch
+    b43 = D11 + D12 @ Dh @ D21
+    nw, nz = D11.shape[-1], D11.shape[-2]
+    g33 = -gamma * eye(nw)
+    g44 = -gamma * eye(nz)
+    rows = [[b11, _T(b21), _T(b31), _T(b41)],
+            [b21, b22, _T(b32), _T(b42)],
+            [b31, b32, g33, _T(b43)],
+            [b41, b42, b43, g44]]
+    return bmat(rows)
+
+
+def _np_eye_batched(G: int):
+    return lambda m: np.broadcast_to(np.eye(m), (G, m, m))
+
+
+def _stack_dict(S: PlantStack) -> dict[str, np.ndarray]:
+    return {k: getattr(S, k) for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")}
+
+
+def _scale_stack(S: PlantStack, w0: float, t: np.ndarray) -> dict[str, np.ndarray]:
+    """Scaled plant matrices: A_s = T^-1 A T / w0, B_s = T^-1 B / sqrt(w0), C_s = C T / sqrt(w0)."""
+    d = _stack_dict(S)
+    r = np.sqrt(w0)
+    ti = 1.0 / t
+    return {
+        "A": ti[None, :, None] * d["A"] * t[None, None, :] / w0,
+        "B1": ti[None, :, None] * d["B1"] / r,
+        "B2": ti[None, :, None] * d["B2"] / r,
+        "C1": d["C1"] * t[None, None, :] / r,
+        "C2": d["C2"] * t[None, None, :] / r,
+        "D11": d["D11"], "D12": d["D12"], "D21": d["D21"], "D22": d["D22"],
+    }
+
+
+def _assemble_numpy(sol: LPVSolution, Ps: Mapping[str, np.ndarray], points: np.ndarray,
+                    rates_scaled: np.ndarray, gamma: float) -> np.ndarray:
+    """Batched LMI matrices (G, L, L) at paired (points, scaled rates)."""
+    v = sol.evaluate(points, rates_scaled)
+    G = points.shape[0]
+    M = lmi_blocks(v, Ps, gamma, eye=_np_eye_batched(G), bmat=np.block)
+    return 0.5 * (M + _T(M))
+
+
+def _coupling_numpy(sol: LPVSolution, points: np.ndarray) -> np.ndarray:
+    v = sol.evaluate(points)
+    X, Y = v["X"], v["Y"]
+    G, n = X.shape[0], X.shape[1]
+    I = np.broadcast_to(np.eye(n), (G, n, n))
+    M = np.block([[X, I], [I, Y]])
+    return 0.5 * (M + _T(M))
+
+
+# ---------------------------------------------------------------- scaling
+def _auto_frequency(S: PlantStack) -> float:
+    mods = []
+    for A in S.A:
+        ev = np.abs(np.linalg.eigvals(A))
+        ev = ev[ev > 1e-9 * max(1.0, ev.max(initial=0.0))]
+        mods.extend(ev.tolist())
+    if not mods:
+        return 1.0
+    return float(np.sqrt(min(mods) * max(mods)))
+
+
+def _state_scaling(S: PlantStack, w0: float) -> np.ndarray:
+    from scipy.linalg import matrix_balance
+
+    A = np.mean(np.abs(S.A), axis=0) / w0
+    B = np.mean(np.abs(np.concatenate([S.B1, S.B2], axis=2)), axis=0) / np.sqrt(w0)
+    C = np.mean(np.abs(np.concatenate([S.C1, S.C2], axis=1)), axis=0) / np.sqrt(w0)
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n] = A
+    M[:n, n] = B.max(axis=1) if B.size else 0.0
+    M[n, :n] = C.max(axis=0) if C.size else 0.0
+    _, (sc, _) = matrix_balance(M, permute=False, separate=True)
+    t = sc[:n] / sc[n]
+    return np.asarray(t, dtype=float)
+
+
+def _resolve_bases(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> tuple[Basis, Basis, Basis]:
+    names = plant.names
+    if isinstance(options.basis, Basis):
+        if tuple(options.basis.parameter_names) != tuple(names):
+            raise ParameterError(f"The basis acts on {list(options.basis.parameter_names)}; "
+                                 f"the plant is scheduled by {list(names)}.")
+        base = options.basis
+    else:
+        center = {p.name: 0.5 * (plant.grid[p.name][0] + plant.grid[p.name][-1]) for p in plant.parameters}
+        scale = {p.name: max(0.5 * (plant.grid[p.name][-1] - plant.grid[p.name][0]), 1e-12)
+                 for p in plant.parameters}
+        degree = {"constant": 0, "affine": 1, "quadratic": 2}[options.basis]
+        base = polynomial_basis(names, degree, center=center, scale=scale)
+    const = constant_basis(names)
+    bX = const if options.x_constant else base
+    bY = const if options.y_constant else base
+    if not base.is_constant:
+        for p in plant.parameters:
+            if not all(np.isfinite(p.rate_bounds)):
+                raise ParameterError(f"A parameter-dependent basis needs finite rate bounds; "
+                                     f"'{p.name}' has {p.rate_bounds}.")
+    return bX, bY, base
+
+
+# ------------------------------------------------------------------- solve
+def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
+                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str
+                ) -> tuple[LPVSolution, SolveReport]:
+    import cvxpy as cp
+
+    bX, bY, bH = bases
+    S = plant.stacked()
+    Ps = _scale_stack(S, w0, t)
+    pts = plant.points
+    G = pts.shape[0]
+    n, nu, ny = S.A.shape[1], S.B2.shape[2], S.C2.shape[1]
+    rates = plant.rate_vertices
+    rates_s = rates / w0
+    KX, KY, KH = len(bX), len(bY), len(bH)
+    Xk = [cp.Variable((n, n), symmetric=True, name=f"X{k}") for k in range(KX)]
+    Yk = [cp.Variable((n, n), symmetric=True, name=f"Y{k}") for k in range(KY)]
+    Ahk = [cp.Variable((n, n), name=f"Ah{k}") for k in range(KH)]
+    Bhk = [cp.Variable((n, ny), name=f"Bh{k}") for k in range(KH)]
+    Chk = [cp.Variable((nu, n), name=f"Ch{k}") for k in range(KH)]
+    Dhk = [cp.Variable((nu, ny), name=f"Dh{k}") for k in range(KH)] if options.dhat_free else None
+    if gamma_fixed is None:
+        gamma = cp.Variable(name="gamma")
+    else:
+        gamma = float(gamma_fixed)
+    fX, fY, fH = bX.values(pts), bY.values(pts), bH.values(pts)
+    eps = options.strict_margin
+    cons = []
+    comb = lambda f, Vs: sum(float(c) * V for c, V in zip(f, Vs) if c != 0.0) if any(f != 0) else 0 * Vs[0]  # noqa: E731
+    tvar = cp.Variable(name="t") if gamma_fixed is not None else None
+    R = options.variable_bound
+    if gamma_fixed is not None and R is None:
+        R = np.inf
+    n_lmis = 0
+    T2, Ti2 = t ** 2, 1.0 / t ** 2
+    for g in range(G):
+        P = {k: Ps[k][g] for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21")}
+        X = comb(fX[g], Xk)
+        Y = comb(fY[g], Yk)
+        Ah, Bh, Ch = comb(fH[g], Ahk), comb(fH[g], Bhk), comb(fH[g], Chk)
+        Dh = comb(fH[g], Dhk) if Dhk is not None else np.zeros((nu, ny))
+        for r in rates_s:
+            dX = bX.rate_values(pts[g:g + 1], r[None, :])[0]
+            dY = bY.rate_values(pts[g:g + 1], r[None, :])[0]
+            Xd = comb(dX, Xk) if np.any(dX != 0) else np.zeros((n, n))
+            Yd = comb(dY, Yk) if np.any(dY != 0) else np.zeros((n, n))
+            v = {"X": X, "Y": Y, "Xd": Xd, "Yd": Yd, "Ah": Ah, "Bh": Bh, "Ch": Ch, "Dh": Dh}
+            M = lmi_blocks(v, P, gamma, eye=np.eye, bmat=cp.bmat)
+            L = M.shape[0]
+            cons.append(0.5 * (M + M.T) << -eps * np.eye(L))
+            n_lmis += 1
+        Cpl = cp.bmat([[X, np.eye(n)], [np.eye(n), Y]])
+        if gamma_fixed is None:
+            cons.append(0.5 * (Cpl + Cpl.T) >> eps * np.eye(2 * n))
+        else:
+            # back-off: I <= [X I; I Y] <= t I  (condition number <= t), scaled coordinates
+            cons.append(0.5 * (Cpl + Cpl.T) >> np.eye(2 * n))
+            cons.append(X << tvar * np.eye(n))
+            cons.append(Y << tvar * np.eye(n))
+        n_lmis += 1
+        if R is not None and np.isfinite(R):
+            # X_orig = T^-1 X_s T^-1 <= R I  <=>  X_s <= R T^2 ;  Y_orig = T Y_s T <= R I <=> Y_s <= R T^-2
+            cons.append(X << R * np.diag(T2))
+            cons.append(Y << R * np.diag(Ti2))
+    if gamma_fixed is None:
+        cons.append(gamma <= options.gamma_max)
+        cons.append(gamma >= 0)
+        objective = cp.Minimize(gamma)
+    else:
+        objective = cp.Minimize(tvar)
+    prob = cp.Problem(objective, cons)
+    kwargs: dict[str, Any] = {}
+    if options.solver == "CLARABEL":
+        kwargs = dict(tol_gap_abs=options.solver_eps, tol_gap_rel=options.solver_eps,
+                      tol_feas=options.solver_eps, max_iter=options.solver_max_iter)
+    elif options.solver == "SCS":
+        kwargs = dict(eps=options.solver_eps, max_iters=options.solver_max_iter)
+    t0 = time.perf_counter()
+    try:
+        prob.solve(solver=options.solver, verbose=options.verbose, **kwargs)
+    except Exception as exc:  # cvxpy.error.SolverError and numerical failures
+        raise SolverError(f"LPV LMI solve ({stage}) failed in {options.solver}: {exc}") from exc
+    elapsed = time.perf_counter() - t0
+    status = str(prob.status)
+    if status in ("infeasible", "infeasible_inaccurate"):
+        raise InfeasibleError(f"The LPV LMIs (4.15) are infeasible ({stage}, status {status}).")
+    if status not in ("optimal", "optimal_inaccurate"):
+        raise SolverError(f"LPV LMI solve ({stage}) ended with status {status!r}.")
+    gval = float(gamma.value) if gamma_fixed is None else float(gamma_fixed)
+    val = lambda Vs, shape: (np.stack([V.value for V in Vs]) if Vs is not None  # noqa: E731
+                             else np.zeros((KH,) + shape))
+    sol = LPVSolution(gamma=gval, basis_X=bX, basis_Y=bY, basis_hat=bH,
+                      Xk=0.5 * (val(Xk, (n, n)) + np.swapaxes(val(Xk, (n, n)), 1, 2)),
+                      Yk=0.5 * (val(Yk, (n, n)) + np.swapaxes(val(Yk, (n, n)), 1, 2)),
+                      Ahk=val(Ahk, (n, n)), Bhk=val(Bhk, (n, ny)), Chk=val(Chk, (nu, n)),
+                      Dhk=val(Dhk, (nu, ny)), w0=w0, t=t.copy())
+    # own residual check on the design grid
+    Pg = {k: np.repeat(Ps[k], len(rates_s), axis=0) for k in Ps}
+    pts_r = np.repeat(pts, len(rates_s), axis=0)
+    rts_r = np.tile(rates_s, (G, 1))
+    Lm = _assemble_numpy(sol, Pg, pts_r, rts_r, gval)
+    lmi_res = float(np.max(np.linalg.eigvalsh(Lm)[:, -1] + eps))
+    cpl = _coupling_numpy(sol, pts)
+    cpl_res = float(np.max(-np.linalg.eigvalsh(cpl)[:, 0] + (eps if gamma_fixed is None else 1.0)))
+    residual = max(lmi_res, cpl_res)
+    n_var = sum(int(np.prod(V.shape)) for V in prob.variables())
+    report = SolveReport(stage=stage, status=status, gamma=gval, solve_time=elapsed,
+                         iterations=getattr(prob.solver_stats, "num_iters", None),
+                         residual=residual, n_variables=n_var, n_lmis=n_lmis)
+    if status == "optimal_inaccurate":
+        tol = 1e3 * options.solver_eps * max(1.0, gval)
+        if not options.accept_inaccurate or residual > tol:
+            raise SolverError(f"LPV LMI solve ({stage}) returned 'optimal_inaccurate' with residual "
+                              f"{residual:.3g} (tolerance {tol:.3g}); not accepted.")
+        warnings.warn(f"LPV LMI solve ({stage}): solver status 'optimal_inaccurate'; residual "
+                      f"{residual:.3g} passed the check.", SolverAccuracyWarning, stacklevel=3)
+    return sol, report
+
+
+def verify_lpv(solution: LPVSolution, plant: GriddedLPVPlant, *, gamma: float | None = None) -> LMIVerification:
+    """Insert a solution into (4.15) on every point of ``plant``'s grid (batched eigvalsh).
+
+    Parameters
+    ----------
+    solution : LPVSolution
+    plant : GriddedLPVPlant
+        The verification grid (e.g. x_H in 0.2:0.001:0.6) with its rate bounds.
+    gamma : float, optional
+        Bound to check (default ``solution.gamma``).
+
+    Returns
+    -------
+    LMIVerification
+        Passed iff every LMI max eigenvalue < 0 and every coupling eigenvalue > 0.
+    """
+    t0 = time.perf_counter()
+    g = solution.gamma if gamma is None else float(gamma)
+    S = plant.stacked()
+    Ps = _scale_stack(S, solution.w0, solution.t)
+    pts = plant.points
+    rates = plant.rate_vertices
+    V = rates.shape[0]
+    G = pts.shape[0]
+    Pg = {k: np.repeat(Ps[k], V, axis=0) for k in Ps}
+    pts_r = np.repeat(pts, V, axis=0)
+    rts_r = np.tile(rates / solution.w0, (G, 1))
+    Lm = _assemble_numpy(solution, Pg, pts_r, rts_r, g)
+    lmi = np.linalg.eigvalsh(Lm)[:, -1].reshape(G, V)
+    cpl = np.linalg.eigvalsh(_coupling_numpy(solution, pts))[:, 0]
+    worst_l, worst_c = float(lmi.max()), float(cpl.min())
+    return LMIVerification(points=pts, rates=rates, lmi_max_eig=lmi, coupling_min_eig=cpl,
+                           passed=bool(worst_l < 0 and worst_c > 0), worst_lmi=worst_l,
+                           worst_coupling=worst_c, elapsed=time.perf_counter() - t0)
+
+
+def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = None,
+             verify_grid: Mapping[str, Sequence[float]] | None = None,
+             on_failure: str = "refine") -> LPVSynthesisResult:
+    """Minimize gamma subject to Theorem 4.3's LMIs (4.15) on the grid of ``plant`` (4.30).
+
+    Parameters
+    ----------
+    plant : GriddedLPVPlant
+        Design grid Theta x Theta_d, e.g. x_H in {0.18, 0.2, ..., 0.65} and the
+        rate bounds {-3.5, 3.5} m/s (4.30).
+    options : LPVSynthesisOptions, optional
+    verify_grid : mapping name -> points, optional
+        Dense verification grid (needs ``plant.evaluator``); None = no check.
+    on_failure : {"refine", "raise"}
+        On a failed dense-grid check: add the worst points to the design grid
+        and solve again (up to ``options.refine_rounds``), or raise.
+
+    Returns
+    -------
+    LPVSynthesisResult
+
+    Raises
+    ------
+    InfeasibleError, SolverError
+        From the conic solves.
+    VerificationError
+        If the dense-grid check still fails after the refinement rounds.
+    """
+    t_start = time.perf_counter()
+    options = options or LPVSynthesisOptions()
+    require_one_of("on_failure", on_failure, ["refine", "raise"])
+    bases = _resolve_bases(options, plant)
+    S = plant.stacked()
+    w0 = options.frequency_scale or _auto_frequency(S)
+    t = _state_scaling(S, w0) if options.state_scaling else np.ones(S.A.shape[1])
+    dense = plant.resample(verify_grid) if verify_grid is not None else None
+    solves: list[SolveReport] = []
+    design = plant
+    rounds = 0
+    while True:
+        sol, rep = _solve_once(design, options, w0, t, bases, gamma_fixed=None, stage=f"min-gamma[{rounds}]")
+        solves.append(rep)
+        gamma_opt = sol.gamma
+        if options.backoff > 0:
+            try:
+                sol_b, rep_b = _solve_once(design, options, w0, t, bases,
+                                           gamma_fixed=(1.0 + options.backoff) * gamma_opt,
+                                           stage=f"backoff[{rounds}]")
+                solves.append(rep_b)
+                sol = sol_b
+            except (InfeasibleError, SolverError) as exc:
+                warnings.warn(f"Back-off solve failed ({exc}); using the min-gamma solution.",
+                              SolverAccuracyWarning, stacklevel=2)
+        ver = verify_lpv(sol, dense) if dense is not None else None
+        if ver is None or ver.passed:
+            break
+        if on_failure == "raise" or rounds >= options.refine_rounds:
+            raise VerificationError(
+                f"Dense-grid verification of (4.15) failed after {rounds} refinement round(s): "
+                f"max LMI eigenvalue {ver.worst_lmi:.3g} (must be < 0), min coupling eigenvalue "
+                f"{ver.worst_coupling:.3g} (must be > 0).")
+        worst = ver.worst_points(options.refine_points)
+        new_grid = {}
+        for j, name in enumerate(design.names):
+            new_grid[name] = np.unique(np.concatenate([design.grid[name], worst[:, j]]))
+        design = design.resample(new_grid)
+        rounds += 1
+    return LPVSynthesisResult(gamma=sol.gamma, gamma_opt=gamma_opt, solution=sol, plant=design,
+                              solves=tuple(solves), verification=ver, design_points=design.points,
+                              refinement_rounds=rounds, options=options,
+                              elapsed=time.perf_counter() - t_start)
+
+
+# --------------------------------------------------------- construction
+def _theta_dict(names: Sequence[str], value: Mapping[str, float] | float, what: str) -> dict[str, float]:
+    if isinstance(value, Mapping):
+        missing = [n for n in names if n not in value]
+        if missing:
+            raise ParameterError(f"{what} must give {list(names)}; missing {missing}.")
+        return {n: float(value[n]) for n in names}
+    if len(names) != 1:
+        raise ParameterError(f"{what}: give a mapping for the parameters {list(names)}.")
+    return {names[0]: float(value)}
+
+
+def construct_controller(solution: LPVSolution, lpv: GriddedLPVPlant, theta: Mapping[str, float] | float,
+                         theta_dot: Mapping[str, float] | float = 0.0, *,
+                         factorization: str = "N=I-XY,M=I",
+                         plant: GeneralizedPlant | None = None) -> ControllerMatrices:
+    """Controller (4.14) at (theta, theta_dot) by (4.17)-(4.21).
+
+    .. math::
+
+        A_K = N^{-1}(X\\dot Y + N\\dot M + \\hat A - X(A - B_2\\hat D C_2)Y
+              - \\hat B C_2 Y - X B_2 \\hat C) M^{-1},\\quad
+        B_K = N^{-1}(\\hat B - X B_2 \\hat D),\\quad
+        C_K = (\\hat C - \\hat D C_2 Y) M^{-1},\\quad D_K = \\hat D,
+
+    computed in the scaled coordinates and returned in physical time units
+    (A_K * w0, B_K * sqrt(w0), C_K * sqrt(w0)).
+    """
+    require_one_of("factorization", factorization, FACTORIZATIONS)
+    names = lpv.names
+    th = _theta_dict(names, theta, "theta")
+    thd = _theta_dict(names, theta_dot, "theta_dot")
+    P = plant if plant is not None else lpv.evaluate(**th)
+    w0, t = solution.w0, solution.t
+    S = PlantStack(*(getattr(P, k)[None] for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")))
+    Ps = {k: v[0] for k, v in _scale_stack(S, w0, t).items()}
+    pt = np.array([[th[n] for n in names]])
+    rt = np.array([[thd[n] for n in names]]) / w0
+    v = {k: a[0] for k, a in solution.evaluate(pt, rt).items()}
+    X, Y, Xd, Yd = v["X"], v["Y"], v["Xd"], v["Yd"]
+    Ah, Bh, Ch, Dh = v["Ah"], v["Bh"], v["Ch"], v["Dh"]
+    A, B2, C2 = Ps["A"], Ps["B2"], Ps["C2"]
+    n = A.shape[0]
+    I = np.eye(n)
+    if factorization == "N=I-XY,M=I":
+        N, M, Md = I - X @ Y, I, np.zeros((n, n))
+    elif factorization == "N=X-inv(Y),M=-Y":
+        N, M, Md = X - np.linalg.inv(Y), -Y, -Yd
+    else:
+        Xi = np.linalg.inv(X)
+        N, M, Md = -X, Y - Xi, Yd + Xi @ Xd @ Xi
+    inner = X @ Yd + N @ Md + Ah - X @ (A - B2 @ Dh @ C2) @ Y - Bh @ C2 @ Y - X @ B2 @ Ch
+    AK = np.linalg.solve(N, inner) @ np.linalg.inv(M)
+    BK = np.linalg.solve(N, Bh - X @ B2 @ Dh)
+    CK = (Ch - Dh @ C2 @ Y) @ np.linalg.inv(M)
+    DK = Dh.copy()
+    r = np.sqrt(w0)
+    return ControllerMatrices(A=np.ascontiguousarray(AK * w0), B=np.ascontiguousarray(BK * r),
+                              C=np.ascontiguousarray(CK * r), D=np.ascontiguousarray(DK),
+                              theta=th, theta_dot=thd, cond_N=float(np.linalg.cond(N)),
+                              cond_M=float(np.linalg.cond(M)))
