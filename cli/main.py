@@ -120,6 +120,15 @@ def report(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOp
 
 
 @app.command()
+def sweep(experiment: Optional[Path] = ExperimentArg, jobs: int = JobsOpt, results: Path = ResultsOpt,
+          executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
+    """Run the experiment's parameter sweeps (local processes or Dask)."""
+    r = _runner()
+    summary = _run(r.sweep, _experiment_path(experiment), _options(jobs, executor, scheduler, results))
+    r.print_summary(summary, console)
+
+
+@app.command()
 def run(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
         results: Path = ResultsOpt, executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
     """design + simulate + report."""

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -80,7 +81,14 @@ def frequency_equation(alpha_l: float, mass_ratio: float) -> float:
 
 def _scaled_frequency_equation(z: float, mu: float) -> float:
     """f(z) / cosh(z): same roots as :func:`frequency_equation`, bounded growth."""
-    return math.sin(z) + math.cos(z) * math.tanh(z) + z * mu * (1.0 / math.cosh(z) + math.cos(z))
+    e = math.exp(-z)
+    sech = 2.0 * e / (1.0 + e * e)
+    return math.sin(z) + math.cos(z) * math.tanh(z) + z * mu * (sech + math.cos(z))
+
+
+def _as_int(N: object) -> object:
+    """Accept numpy integers as int (booleans stay rejected by require_int_at_least)."""
+    return int(N) if isinstance(N, np.integer) else N
 
 
 def frequency_roots(mass_ratio: float, N: int) -> np.ndarray:
@@ -99,7 +107,7 @@ def frequency_roots(mass_ratio: float, N: int) -> np.ndarray:
         Shape (N,), ascending alpha_i l, i = 1..N [-].
     """
     mu = require_nonnegative("mass_ratio", mass_ratio)
-    N = require_int_at_least("N", N, 0)
+    N = require_int_at_least("N", _as_int(N), 0)
     roots: list[float] = []
     if N == 0:
         return np.zeros(0)
@@ -272,7 +280,8 @@ def beam_modes(beam: BeamParameters | None = None, N: int = 5) -> BeamModes:
     Returns
     -------
     BeamModes
-        alpha_i, omega_i, c_{i,j}, zeta_i of Table 2.2 (i = 0..N).
+        alpha_i, omega_i, c_{i,j}, zeta_i of Table 2.2 (i = 0..N). Results are
+        cached per (beam, N); the arrays are read-only.
 
     Raises
     ------
@@ -283,7 +292,12 @@ def beam_modes(beam: BeamParameters | None = None, N: int = 5) -> BeamModes:
         beam = BeamParameters()
     if not isinstance(beam, BeamParameters):
         raise ParameterError(f"The 'beam' parameter must be a BeamParameters. Got {type(beam).__name__} instead.")
-    N = require_int_at_least("N", N, 0)
+    N = require_int_at_least("N", _as_int(N), 0)
+    return _beam_modes_cached(beam, N)
+
+
+@lru_cache(maxsize=64)
+def _beam_modes_cached(beam: BeamParameters, N: int) -> BeamModes:
     l, rho_A, M_J = beam.l, beam.rho_A, beam.M_J
     mu = M_J / (rho_A * l)
     z = frequency_roots(mu, N)

@@ -18,7 +18,7 @@ from gantry.io.results import write_json
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
 
-__all__ = ["RunOptions", "design", "simulate", "report", "run", "check", "robustness", "bench_namerikawa",
+__all__ = ["RunOptions", "design", "simulate", "sweep", "report", "run", "check", "robustness", "bench_namerikawa",
            "print_summary"]
 
 
@@ -90,12 +90,30 @@ def report(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
     return summary
 
 
+def sweep(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Run the experiment's parameter sweeps (through the executor: local processes or Dask)."""
+    from gantry.runner.sweeps import run_sweeps
+
+    opts = opts or RunOptions()
+    path = Path(path)
+    exp = load_experiment(path)
+    t0 = time.perf_counter()
+    res = run_sweeps(exp, opts)
+    wall = time.perf_counter() - t0
+    _record_run(exp, path, opts, "sweep", wall)
+    return {"stage": "sweep", "experiment": exp.name, "sweeps": {k: len(v) for k, v in res.items()},
+            "wall_time_s": wall, "out_dir": str(opts.out_dir(exp.name))}
+
+
 def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
-    """design + simulate + report."""
+    """design + simulate + sweeps + report."""
     opts = opts or RunOptions()
     t0 = time.perf_counter()
+    exp = load_experiment(path)
     d = design(path, opts)
-    s = simulate(path, opts) if load_experiment(path).scenarios else {"scenarios": []}
+    s = simulate(path, opts) if exp.scenarios else {"scenarios": []}
+    if exp.sweeps:
+        sweep(path, opts)
     r = report(path, opts)
     return {"stage": "run", "experiment": r["experiment"], "designs": d["designs"], "scenarios": s["scenarios"],
             "tables": r.get("tables"), "report": r.get("report"), "out_dir": r.get("out_dir"),

@@ -191,6 +191,7 @@ class SolveReport:
     stage: str
     status: str
     gamma: float
+    auxiliary: float | None
     solve_time: float
     iterations: int | None
     residual: float
@@ -481,8 +482,8 @@ def _resolve_bases(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> tupl
 
 # ------------------------------------------------------------------- solve
 def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
-                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str
-                ) -> tuple[LPVSolution, SolveReport]:
+                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str,
+                coupling_floor: float | None = None) -> tuple[LPVSolution, SolveReport]:
     import cvxpy as cp
 
     bX, bY, bH = bases
@@ -533,9 +534,12 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         Cpl = cp.bmat([[X, np.eye(n)], [np.eye(n), Y]])
         if gamma_fixed is None:
             cons.append(0.5 * (Cpl + Cpl.T) >> eps * np.eye(2 * n))
+        elif coupling_floor is None:
+            # back-off stage 1: largest margin mu <= 1 of [X I; I Y] >= mu I
+            cons.append(0.5 * (Cpl + Cpl.T) >> tvar * np.eye(2 * n))
         else:
-            # back-off: I <= [X I; I Y] <= t I  (condition number <= t), scaled coordinates
-            cons.append(0.5 * (Cpl + Cpl.T) >> np.eye(2 * n))
+            # back-off stage 2: mu I <= [X I; I Y], X, Y <= t I (condition number <= t / mu)
+            cons.append(0.5 * (Cpl + Cpl.T) >> coupling_floor * np.eye(2 * n))
             cons.append(X << tvar * np.eye(n))
             cons.append(Y << tvar * np.eye(n))
         n_lmis += 1
@@ -547,6 +551,9 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         cons.append(gamma <= options.gamma_max)
         cons.append(gamma >= 0)
         objective = cp.Minimize(gamma)
+    elif coupling_floor is None:
+        cons.append(tvar <= 1.0)
+        objective = cp.Maximize(tvar)
     else:
         objective = cp.Minimize(tvar)
     prob = cp.Problem(objective, cons)
@@ -582,10 +589,12 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     Lm = _assemble_numpy(sol, Pg, pts_r, rts_r, gval)
     lmi_res = float(np.max(np.linalg.eigvalsh(Lm)[:, -1] + eps))
     cpl = _coupling_numpy(sol, pts)
-    cpl_res = float(np.max(-np.linalg.eigvalsh(cpl)[:, 0] + (eps if gamma_fixed is None else 1.0)))
+    floor = eps if gamma_fixed is None else (float(tvar.value) if coupling_floor is None else coupling_floor)
+    cpl_res = float(np.max(-np.linalg.eigvalsh(cpl)[:, 0] + floor))
     residual = max(lmi_res, cpl_res)
     n_var = sum(int(np.prod(V.shape)) for V in prob.variables())
-    report = SolveReport(stage=stage, status=status, gamma=gval, solve_time=elapsed,
+    aux = None if tvar is None else float(tvar.value)
+    report = SolveReport(stage=stage, status=status, gamma=gval, auxiliary=aux, solve_time=elapsed,
                          iterations=getattr(prob.solver_stats, "num_iters", None),
                          residual=residual, n_variables=n_var, n_lmis=n_lmis)
     if status == "optimal_inaccurate":
@@ -678,10 +687,14 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
         solves.append(rep)
         gamma_opt = sol.gamma
         if options.backoff > 0:
+            g_b = (1.0 + options.backoff) * gamma_opt
             try:
-                sol_b, rep_b = _solve_once(design, options, w0, t, bases,
-                                           gamma_fixed=(1.0 + options.backoff) * gamma_opt,
-                                           stage=f"backoff[{rounds}]")
+                _, rep_1 = _solve_once(design, options, w0, t, bases, gamma_fixed=g_b,
+                                       stage=f"backoff-margin[{rounds}]")
+                solves.append(rep_1)
+                mu = 0.5 * float(rep_1.auxiliary)
+                sol_b, rep_b = _solve_once(design, options, w0, t, bases, gamma_fixed=g_b,
+                                           stage=f"backoff-cond[{rounds}]", coupling_floor=mu)
                 solves.append(rep_b)
                 sol = sol_b
             except (InfeasibleError, SolverError) as exc:

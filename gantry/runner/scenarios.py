@@ -1,0 +1,143 @@
+"""``gantry simulate``: expand the experiment's scenario specs and run them.
+
+Each scenario spec expands to (controller x beam profile x head case) runs.
+Scenario ids read ``<controller>-<distance>mm-<type>-<head>``, e.g.
+``LTI-500mm-smooth-moving`` or ``GS2-500mm-bang-bang-0.4``.
+
+Head cases: a fixed position ("0.2", "0.4", "0.6" or a number), or
+"moving". The moving head follows the Section 3.6 head profile (v_max 2.5
+m/s, a_max 25 m/s^2, t_r 0.02 s) from ``head_start`` (0.2 m) over 0.4 m for
+the 0.5 m beam move, and over the beam's own distance for the shorter moves
+(Tables 4.3/4.4: "a simultaneous motion along the x-axis of equal length as
+the beam motion") -- the thesis does not give the head profile parameters for
+those, so gantry uses the same Section 3.6 parameters. An explicit
+``head_profile`` in the experiment overrides this.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gantry.errors import ConfigError
+from gantry.executor import make_executor
+from gantry.io.controller_store import load_design, position_controller
+from gantry.io.experiment import (ExplicitProfile, Experiment, NamedProfile, OptimalProfile, ScenarioSpec,
+                                  resolved_dict)
+from gantry.io.results import write_json
+from gantry.runner.options import RunOptions
+from gantry.runner.progress import progress_bar
+
+
+@dataclass(frozen=True)
+class ScenarioJob:
+    """One run: everything a worker process needs (picklable)."""
+
+    id: str
+    controller_id: str
+    table: str | None
+    distance_mm: float
+    profile_type: str
+    head: str
+    scenario: Any            # gantry.simulation.scenario.Scenario
+    params: Any              # GantryParameters
+    out_dir: str
+    mcap: bool
+    metadata: dict[str, Any]
+
+
+def _beam_profile(p, params):
+    from gantry.motion.profile import jerk_limited_profile, thesis_profile
+
+    if isinstance(p, NamedProfile):
+        return thesis_profile(p.distance_mm, p.type), float(p.distance_mm), p.type
+    if isinstance(p, ExplicitProfile):
+        kind = "smooth" if p.a_max / p.t_r <= 850.0 else "bang-bang"
+        return (jerk_limited_profile(p.distance, v_max=p.v_max, a_max=p.a_max, t_r=p.t_r),
+                round(abs(p.distance) * 1e3, 6), kind)
+    if isinstance(p, OptimalProfile):
+        from gantry.motion.optimize import optimize_positioning
+
+        opt = optimize_positioning(p.optimal_distance, M=params.total_mass, t_r=p.t_r, F_max=p.F_max,
+                                   F_v=params.friction.F_v, F_c=params.friction.F_c)
+        return opt.profile, round(abs(p.optimal_distance) * 1e3, 6), "optimal"
+    raise ConfigError(f"unknown profile spec {p!r}")  # pragma: no cover - schema prevents it
+
+
+def _head(spec: ScenarioSpec, case, distance_mm: float):
+    """(head_profile, head_fixed, label) for one head case."""
+    from gantry.motion.profile import head_profile, jerk_limited_profile
+
+    if case == "moving":
+        if spec.head_profile is not None:
+            hp = spec.head_profile
+            return jerk_limited_profile(hp.distance, v_max=hp.v_max, a_max=hp.a_max, t_r=hp.t_r,
+                                        start=spec.head_start), None, "moving"
+        d = 0.4 if distance_mm >= 500 else distance_mm * 1e-3
+        return head_profile(x_start=spec.head_start, x_end=spec.head_start + d), None, "moving"
+    x = float(case)
+    return None, x, (case if isinstance(case, str) else f"{x:g}")
+
+
+def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
+    """Expand the experiment's scenario specs into jobs (designs must exist in the cache)."""
+    from gantry.provenance import provenance
+    from gantry.runner.designs import design_dirs
+    from gantry.simulation.scenario import FrictionSplit, Scenario
+
+    params = exp.model.parameters()
+    dirs = design_dirs(exp, opts, params)
+    specs = {d.id: d for d in exp.designs}
+    out = opts.out_dir(exp.name) / "scenarios"
+    prov = provenance(experiment=exp.name)
+    jobs: list[ScenarioJob] = []
+    sim = exp.simulation
+    for spec in exp.scenarios:
+        ctrl_ids = list(specs) if spec.controllers == "all" else spec.controllers
+        for cid in ctrl_ids:
+            stored = load_design(dirs[cid])
+            ctrl = position_controller(stored, method=specs[cid].discretization.method, name=cid)
+            for p in spec.profiles:
+                prof, dist_mm, kind = _beam_profile(p, params)
+                for case in spec.heads:
+                    hp, hx, label = _head(spec, case, dist_mm)
+                    sid = f"{cid}-{dist_mm:g}mm-{kind}-{label}"
+                    scen = Scenario(name=sid, beam_profile=prof, horizon=spec.horizon, controller=ctrl,
+                                    head_profile=hp, head_fixed=hx, actuator=sim.actuator,
+                                    friction=FrictionSplit(joint_fraction=sim.friction_joint_fraction),
+                                    n_sub=sim.n_sub, N=exp.model.n_modes, quantize=sim.quantize,
+                                    log_decimation=max(1, int(round(1.0 / (sim.log_rate_hz * ctrl.T)))),
+                                    experiment=exp.name)
+                    meta = {"experiment": exp.name, "scenario": sid, "controller_id": cid,
+                            "controller_record": str(dirs[cid] / "record.json"),
+                            "git_commit": prov["git_commit"], **{f"version.{k}": v for k, v in prov["versions"].items()}}
+                    jobs.append(ScenarioJob(sid, cid, spec.table, dist_mm, kind, label, scen, params, str(out),
+                                            sim.mcap, meta))
+    ids = [j.id for j in jobs]
+    dup = sorted({i for i in ids if ids.count(i) > 1})
+    if dup:
+        raise ConfigError(f"experiment {exp.name}: scenarios repeat: {dup}.")
+    return jobs
+
+
+def _run_job(job: ScenarioJob) -> dict[str, Any]:
+    """Simulate one job, write its MCAP log and JSON summary; return the summary row."""
+    from gantry.runner.sim_adapter import simulate_job
+
+    return simulate_job(job)
+
+
+def run_scenarios(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
+    """Run every scenario of ``exp`` (in parallel with ``opts.jobs``); write ``scenarios/index.json``."""
+    jobs = build_jobs(exp, opts)
+    if not jobs:
+        return []
+    ex = make_executor(opts.executor, jobs=opts.jobs, scheduler=opts.scheduler)
+    try:
+        with progress_bar(opts.console, f"simulating {len(jobs)} scenarios", len(jobs)) as bar:
+            rows = ex.map(_run_job, jobs, on_done=lambda i: bar.advance())
+    finally:
+        ex.close()
+    write_json(opts.out_dir(exp.name) / "scenarios" / "index.json", rows)
+    return rows
