@@ -158,3 +158,13 @@ def test_bad_names_and_mass(beam):
         beam.output_row("head")
     with pytest.raises(ParameterError, match="'M_H'"):
         LPVBeam(modes=beam_modes(N=1), M_H=-1.0)
+
+
+def test_sherman_morrison_inverse_and_acceleration(beam):
+    # second algorithm: Sherman-Morrison M^-1 vs numpy.linalg.inv; acceleration vs A_B x + B_B F (2.22)
+    rng = np.random.default_rng(0)
+    for x_H in (0.0, 0.33, 0.8):
+        np.testing.assert_allclose(beam.M_inv(x_H), np.linalg.inv(beam.M(x_H)), rtol=1e-12, atol=1e-14)
+        q, dq, F = rng.normal(size=6) * 1e-4, rng.normal(size=6) * 1e-2, rng.normal(size=2) * 100
+        xdot = beam.A_B(x_H) @ np.r_[q, dq] + beam.B_B(x_H) @ F
+        np.testing.assert_allclose(beam.acceleration(x_H, q, dq, F), xdot[6:], rtol=1e-10, atol=1e-9)

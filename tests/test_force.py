@@ -80,6 +80,12 @@ def test_bad_force_input(kwargs, match):
         required_force(prof, **kwargs)
 
 
-def test_bad_force_limit():
-    with pytest.raises(ParameterError, match=r"'F_max'.*> 0"):
-        check_force_limit(thesis_profile(50, "smooth"), M=23.7, F_v=100, F_c=50, F_max=0.0)
+@pytest.mark.parametrize("F_max, match", [
+    (0.0, r"'F_max'.*> 0"),
+    (-890.0, r"'F_max'.*> 0"),
+    # 500 mm smooth profile of Table 3.1 with M_0 = 23.7 kg: 23.7*32 + 100*(2.4 - 0.64) + 50 = 984.4 N
+    (900.0, r"\|F\| = 984\.4 N .*exceeds the force limit F_max = 900 N"),
+])
+def test_bad_force_limit(F_max, match):
+    with pytest.raises(ParameterError, match=match):
+        check_force_limit(thesis_profile(500, "smooth"), M=23.7, F_v=100, F_c=50, F_max=F_max)

@@ -158,3 +158,36 @@ def test_W_outside_beam(modes):
 def test_bad_mass_ratio():
     with pytest.raises(ParameterError, match="'mass_ratio'"):
         frequency_equation(1.0, -0.1)
+
+
+@pytest.mark.parametrize("M_J", [0.0, 100.0])
+def test_other_joint_masses_orthonormal_and_bc(M_J):
+    # (2.9) and (2.6) for a massless and a heavy joint
+    b = dataclasses.replace(PROTOTYPE.beam, M_J=M_J)
+    m = beam_modes(b, N=4)
+    t, w = np.polynomial.legendre.leggauss(200)
+    x, w = 0.5 * b.l * (t + 1), 0.5 * b.l * w
+    Wx = m.W(x)
+    G = b.rho_A * (Wx * w[:, None]).T @ Wx + M_J * np.outer(m.W(0.0), m.W(0.0))
+    np.testing.assert_allclose(G, np.eye(5), atol=1e-10)
+    EI = b.E * b.I_z
+    np.testing.assert_allclose(m.W_derivative(0.0, 1), 0.0, atol=1e-9)
+    np.testing.assert_allclose(EI * m.W_derivative(0.0, 3), M_J * m.omega ** 2 * m.W(0.0),
+                               atol=1e-9 * EI * m.alpha[-1] ** 3)
+    np.testing.assert_allclose(m.W_derivative(b.l, 2)[1:] / m.alpha[1:] ** 2, 0.0, atol=1e-10)
+
+
+def test_numpy_integer_N_accepted_and_cached():
+    assert beam_modes(N=np.int64(3)) is beam_modes(N=3)
+
+
+def test_k_coefficients_match_printed_3x3_system(modes):
+    # second algorithm: the 3x3 system printed after (2.8) gives k_{i,j} = c_{i,j} / c_{i,4}
+    b = PROTOTYPE.beam
+    for i in range(1, modes.N + 1):
+        a = modes.alpha[i]
+        z = a * b.l
+        beta = a * b.M_J / b.rho_A
+        A = np.array([[1.0, 0.0, 1.0], [-1.0, -beta, 1.0], [-np.sin(z), -np.cos(z), np.sinh(z)]])
+        k = np.linalg.solve(A, [0.0, beta, -np.cosh(z)])
+        np.testing.assert_allclose(modes.c[i, :3] / modes.c[i, 3], k, rtol=1e-8)

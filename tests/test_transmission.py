@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import control
 import numpy as np
 import pytest
@@ -153,3 +151,22 @@ def test_bad_outputs_and_mass(drive):
         compensated_transmission(PROTOTYPE.inner_loop, drive, outputs=("torque",))
     with pytest.raises(ParameterError, match="'M'"):
         belt_drive(PROTOTYPE, M=-1.0)
+
+
+def test_reduced_compensated_transmission(drive):
+    # the 3-state realization in (3.1)-(3.2) coordinates: same transfer functions as the full
+    # loop built on (2.23)-(2.24) (independent construction), stable poles = (3.4) pair and -alpha~
+    inner = PROTOTYPE.inner_loop
+    outs = ("F_t", "y_tilde", "u_tilde", "T_1")
+    full = compensated_transmission(inner, drive, outputs=outs)
+    red = compensated_transmission(inner, drive, outputs=outs, reduced=True)
+    assert red.nstates == 3 and red.state_labels == ["y_tilde", "dy_tilde", "xK"]
+    w = np.logspace(0, 5, 25)
+    for j in range(4):
+        np.testing.assert_allclose(_freqresp(control.ss(red.A, red.B, red.C[j:j + 1], red.D[j:j + 1]), w),
+                                   _freqresp(control.ss(full.A, full.B, full.C[j:j + 1], full.D[j:j + 1]), w),
+                                   rtol=1e-9)
+    wanted = list(np.roots([1, 2 * inner.zeta_t * inner.omega_t, inner.omega_t ** 2])) + [-inner.alpha_t]
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(red.A)), np.sort_complex(wanted), rtol=1e-9)
+    with pytest.raises(ParameterError, match="'outputs'"):
+        compensated_transmission(inner, drive, outputs=("y",), reduced=True)

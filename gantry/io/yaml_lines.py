@@ -11,6 +11,7 @@ from typing import Any
 import yaml
 
 from gantry.errors import ConfigError
+from gantry.reference import load_yaml
 
 Path_ = tuple[Any, ...]
 
@@ -44,7 +45,7 @@ def load_yaml_with_lines(path: str | Path) -> tuple[Any, dict[Path_, int]]:
         raise ConfigError(f"{path}: cannot read experiment file ({exc.strerror or exc}).") from None
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""

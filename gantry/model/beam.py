@@ -83,6 +83,38 @@ class LPVBeam:
         w = self.modes.W(self._x_H(x_H))
         return np.eye(self.N + 1) + self.M_H * np.outer(w, w)
 
+    def M_inv(self, x_H: float) -> np.ndarray:
+        """Inverse of M(x_H) (2.17) by the Sherman-Morrison formula.
+
+        .. math:: M^{-1} = I - \\frac{M_H\\, w w^T}{1 + M_H w^T w}, \\quad w = W(x_H)
+        """
+        w = self.modes.W(self._x_H(x_H))
+        return np.eye(self.N + 1) - (self.M_H / (1.0 + self.M_H * (w @ w))) * np.outer(w, w)
+
+    def acceleration(self, x_H: float, q: np.ndarray, dq: np.ndarray, F: np.ndarray,
+                     *, inputs: Sequence[str] = ("joint", "tip")) -> np.ndarray:
+        """Generalized accelerations from (2.17): M^{-1}(x_H) (B_f F - C_d dq - K q).
+
+        Parameters
+        ----------
+        x_H : float
+            Head position [m] (may vary in time; (2.17) is used as written, with
+            M(x_H(t)) and no dM/dt term).
+        q, dq : array_like
+            Generalized coordinates and velocities, shape (N+1,).
+        F : array_like
+            Forces on the selected ``inputs`` [N]; default F = [F_0, F_l] of (2.17).
+        inputs : sequence of {"joint", "tip", "head"}
+            Where the forces act.
+        """
+        x_H = self._x_H(x_H)
+        w = self.modes.W(x_H)
+        Bf = self._force_columns(inputs, x_H)
+        om = self.modes.omega
+        rhs = Bf @ np.atleast_1d(np.asarray(F, dtype=float)) - 2.0 * self.modes.zeta * om * np.asarray(dq) \
+            - om ** 2 * np.asarray(q)
+        return rhs - (self.M_H * (w @ rhs) / (1.0 + self.M_H * (w @ w))) * w
+
     @property
     def C_d(self) -> np.ndarray:
         """Damping matrix C_d = diag(2 zeta_i omega_i) of (2.17)."""
@@ -142,7 +174,7 @@ class LPVBeam:
     def A_B(self, x_H: float) -> np.ndarray:
         """System matrix A_B(x_H) of (2.22)."""
         n = self.N + 1
-        Minv = np.linalg.inv(self.M(x_H))
+        Minv = self.M_inv(x_H)
         return np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ self.C_d]])
 
     def B_B(self, x_H: float, inputs: Sequence[str] = ("joint", "tip")) -> np.ndarray:
@@ -155,7 +187,7 @@ class LPVBeam:
         x_H = self._x_H(x_H)
         n = self.N + 1
         Bf = self._force_columns(inputs, x_H)
-        return np.vstack([np.zeros((n, Bf.shape[1])), np.linalg.solve(self.M(x_H), Bf)])
+        return np.vstack([np.zeros((n, Bf.shape[1])), self.M_inv(x_H) @ Bf])
 
     def C_B(self, x_H: float | None = None, outputs: Sequence[str] = ("joint",)) -> np.ndarray:
         """Output matrix C_B of (2.22), rows from :meth:`output_row` (Section 3.3)."""

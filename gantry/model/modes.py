@@ -27,9 +27,9 @@ Numerical choices (the thesis does not state them):
 * Sign: each flexible mode is signed so that c_{i,4} > 0; this reproduces
   the signs printed in Table 2.2. The rigid mode is W_0 = 1/sqrt(M_J + rho_A l)
   (text after (2.9)), split as c_{0,2} = c_{0,4} = W_0 / 2 (Table 2.2).
-* Normalization (2.9) uses Gauss-Legendre quadrature with
-  max(64, 4 ceil(alpha l)) nodes (exact to machine precision for these smooth
-  functions).
+* Normalization (2.9) uses composite Gauss-Legendre quadrature, 32 nodes per
+  panel and max(2, ceil(alpha_N l / 4)) panels (exact to machine precision for
+  these smooth functions).
 * Note: (2.6) prints the second boundary condition with W''(0); the boundary
   condition (2.2) and the k-matrix after (2.8) both use W'''(0), which is
   what is implemented (EI W'''(0) - M_J omega^2 W(0) = 0).
@@ -44,7 +44,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from gantry._validate import require_in_range, require_int_at_least, require_nonnegative
+from gantry._validate import require_int_at_least, require_nonnegative
 from gantry.errors import ParameterError, SolverError
 from gantry.params import BeamParameters
 
@@ -116,7 +116,8 @@ def frequency_roots(mass_ratio: float, N: int) -> np.ndarray:
     # (i - 1/2) pi as mu -> inf), so scan up to (N + 1) pi.
     z_max = (N + 1.0) * math.pi
     grid = np.arange(1e-3, z_max + _GRID_STEP, _GRID_STEP)
-    vals = np.array([_scaled_frequency_equation(z, mu) for z in grid])
+    e = np.exp(-grid)
+    vals = np.sin(grid) + np.cos(grid) * np.tanh(grid) + grid * mu * (2.0 * e / (1.0 + e * e) + np.cos(grid))
     for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:]):
         if fa == 0.0:
             roots.append(float(a))
@@ -145,7 +146,7 @@ def _stable_bc_matrix(z: float, beta: float) -> np.ndarray:
     ])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BeamModes:
     """Rigid mode and N flexible modes of the beam (2.7)-(2.9), Table 2.2.
 
@@ -166,6 +167,11 @@ class BeamModes:
         (N+1, 4) the same mode shapes in the basis
         [sin(alpha x), cos(alpha x), exp(-alpha x), exp(alpha (x - l))], used for
         evaluation (row 0: [0, W_0, 0, 0]).
+
+    Notes
+    -----
+    Compared and hashed by identity (``eq=False``): it holds arrays, and
+    :func:`beam_modes` returns the same cached object for the same (beam, N).
     """
 
     beam: BeamParameters
@@ -206,8 +212,9 @@ class BeamModes:
         numpy.ndarray
             Shape (N+1,) for scalar x, (len(x), N+1) for a 1-D array x.
         """
-        require_in_range("order", order, 0, 4)
-        order = int(order)
+        order = require_int_at_least("order", _as_int(order), 0)
+        if order > 4:
+            raise ParameterError(f"The 'order' parameter must be <= 4. Got {order} instead.")
         xa = self._check_x(x)
         scalar = xa.ndim == 0
         xv = np.atleast_1d(xa).ravel()
@@ -261,9 +268,14 @@ class BeamModes:
 
 
 def _gauss_nodes(l: float, z_max: float) -> tuple[np.ndarray, np.ndarray]:
-    n = max(64, 4 * int(math.ceil(z_max)))
-    t, w = np.polynomial.legendre.leggauss(n)
-    return 0.5 * l * (t + 1.0), 0.5 * l * w
+    """Composite Gauss-Legendre on [0, l]: 32 nodes per panel, one panel per 4 units of alpha l."""
+    panels = max(2, int(math.ceil(z_max / 4.0)))
+    t, w = np.polynomial.legendre.leggauss(32)
+    h = l / panels
+    left = h * np.arange(panels)[:, None]
+    x = (left + 0.5 * h * (t[None, :] + 1.0)).ravel()
+    wx = np.tile(0.5 * h * w, panels)
+    return x, wx
 
 
 def beam_modes(beam: BeamParameters | None = None, N: int = 5) -> BeamModes:

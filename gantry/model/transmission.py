@@ -183,7 +183,7 @@ _CT_OUTPUTS = ("F_t", "y", "phi_1", "y_tilde", "u_tilde", "T_1")
 
 
 def compensated_transmission(inner: InnerLoopParameters, drive: BeltDrive, *,
-                             outputs: Sequence[str] = ("F_t",)) -> control.StateSpace:
+                             outputs: Sequence[str] = ("F_t",), reduced: bool = False) -> control.StateSpace:
     """Compensator (3.5) closed around the belt drive (2.23)-(2.24), r~ = u_K / k.
 
     The compensator measures y and phi_1 (y~ = r_1 phi_1 - y), its output u~ is
@@ -199,19 +199,28 @@ def compensated_transmission(inner: InnerLoopParameters, drive: BeltDrive, *,
         The transmission with its rigid load mass.
     outputs : sequence of {"F_t", "y", "phi_1", "y_tilde", "u_tilde", "T_1"}
         Outputs of the returned system.
+    reduced : bool
+        If True, return the exact 3-state realization in the coordinates of
+        (3.1)-(3.2) (states ``y_tilde``, ``dy_tilde``, ``xK``) without the load
+        states y, dy, which are unobservable from F_t, y~, u~ and T_1 and carry
+        a double pole at s = 0 (a problem for H-infinity synthesis). Outputs
+        "y" and "phi_1" are then not available.
 
     Returns
     -------
     control.StateSpace
-        Input ``u_K``; states y, dy, phi_1, dphi_1, xK.
+        Input ``u_K``; states y, dy, phi_1, dphi_1, xK (or y_tilde, dy_tilde, xK).
     """
     if isinstance(outputs, str):
         outputs = (outputs,)
+    allowed = _CT_OUTPUTS[:1] + _CT_OUTPUTS[3:] if reduced else _CT_OUTPUTS
     for o in outputs:
-        require_one_of("outputs", o, _CT_OUTPUTS)
+        require_one_of("outputs", o, allowed)
     A_K, B_K, C_K, D_K = _compensator_matrices(inner, drive)
     a, b1, b2 = A_K[0, 0], B_K[0, 0], B_K[0, 1]
     mt, d1, d2 = C_K[0, 0], D_K[0, 0], D_K[0, 1]
+    if reduced:
+        return _reduced_compensated(drive, outputs, a, b1, b2, mt, d1, d2)
     plant = drive.state_space()
     Ad, Bd = plant.A, plant.B
     C_yt = np.array([[-1.0, 0.0, drive.r_1, 0.0]])
@@ -234,3 +243,24 @@ def compensated_transmission(inner: InnerLoopParameters, drive: BeltDrive, *,
     D = np.vstack([rows[o][1] for o in outputs])
     return control.ss(A, B, C, D, inputs=["u_K"], outputs=list(outputs),
                       states=["y", "dy", "phi_1", "dphi_1", "xK"], name="compensated_transmission")
+
+
+def _reduced_compensated(drive: BeltDrive, outputs: Sequence[str], a: float, b1: float, b2: float,
+                         mt: float, d1: float, d2: float) -> control.StateSpace:
+    """(3.2) + (3.5) in states [y~, dy~, xK]: M~ y~'' = -k y~ + u~, r~ = u_K / k."""
+    k, Mt, g = drive.k, drive.M_tilde, drive.torque_gain
+    A = np.array([[0.0, 1.0, 0.0],
+                  [(-k - d2) / Mt, 0.0, mt / Mt],
+                  [-b2, 0.0, a]])
+    B = np.array([[0.0], [(d1 + d2) / (k * Mt)], [(b1 + b2) / k]])
+    Cu, Du = np.array([[-d2, 0.0, mt]]), np.array([[(d1 + d2) / k]])
+    rows = {
+        "F_t": (np.array([[k, 0.0, 0.0]]), np.zeros((1, 1))),
+        "y_tilde": (np.array([[1.0, 0.0, 0.0]]), np.zeros((1, 1))),
+        "u_tilde": (Cu, Du),
+        "T_1": (g * Cu, g * Du),
+    }
+    C = np.vstack([rows[o][0] for o in outputs])
+    D = np.vstack([rows[o][1] for o in outputs])
+    return control.ss(A, B, C, D, inputs=["u_K"], outputs=list(outputs),
+                      states=["y_tilde", "dy_tilde", "xK"], name="compensated_transmission")

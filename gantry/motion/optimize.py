@@ -58,7 +58,9 @@ class PositioningOptimum:
     distance, M, t_r, F_max, F_v, F_c : float
         The problem data (SI units).
     a_max, v_max : float
-        Optimal profile parameters [m/s^2], [m/s].
+        Optimal profile parameters [m/s^2], [m/s]. If the optimal move never
+        cruises (short moves), ``v_max`` is the peak velocity reached (any
+        larger value gives the same profile).
     T_s : float
         Optimal positioning time = total profile duration [s].
     ideal_time : float
@@ -211,6 +213,10 @@ def optimize_positioning(distance: float = 0.5, *, M: float, t_r: float = 0.01,
     v_opt = float(res.x) if res.fun <= T_grid[i] else float(grid[i])
     a_opt = max_feasible_a_max(distance, v_max=v_opt, t_r=t_r, M=M, F_v=F_v, F_c=F_c, F_max=F_max)
     prof = jerk_limited_profile(distance, v_max=v_opt, a_max=a_opt, t_r=t_r)
+    if prof.phases.t_v == 0.0 and prof.peak_velocity < v_opt:
+        # v_max is not reached: every v_max >= v_p gives this same profile; report the smallest
+        v_opt = prof.peak_velocity
+        prof = jerk_limited_profile(distance, v_max=v_opt, a_max=a_opt, t_r=t_r)
     pk = peak_force(prof, M=M, F_v=F_v, F_c=F_c)
     return PositioningOptimum(distance=float(distance), M=float(M), t_r=float(t_r), F_max=float(F_max),
                               F_v=float(F_v), F_c=float(F_c), a_max=a_opt, v_max=v_opt,

@@ -76,7 +76,8 @@ def table_5_1_rows() -> list[dict[str, Any]]:
     ``v_max``, ``T_s_ms`` (optimal total profile duration), ``T_s_ratio_pct``
     (T_s/T_s,0), ``ideal_ms`` (+-10 um entry time of the optimal profile),
     ``peak_force_N``; the thesis's ``total_mass_pct_thesis``, ``a_max_thesis``,
-    ``v_max_thesis``, ``T_s_ms_thesis``, ``T_s_ratio_pct_thesis``; and for the
+    ``v_max_thesis``, ``T_s_ms_thesis``, ``T_s_ratio_pct_thesis`` (from the
+    printed T_s; the printed T_s/T_s,0 column is not in thesis_tables.yaml); for the
     thesis's rounded (a_max, v_max): ``T_s_ms_at_thesis_params``,
     ``peak_force_at_thesis_params_N`` and ``thesis_params_feasible``
     (|F| <= 890 N).

@@ -151,10 +151,21 @@ def _friction_step(qd, w, MH, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, a0, al):
 
 
 @njit(cache=True)
-def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz, tmp, tmp2):
-    """Smooth part of the y-axis dynamics (friction excluded)."""
+def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz, tmp, tmp2,
+           Wl, FcJ, FvJ, FcT, FvT, ks, fr_in):
+    """y-axis dynamics; friction included only if ``fr_in`` (explicit scheme)."""
     n = q.size
     yJ = 0.0
+    fJ = 0.0
+    fT = 0.0
+    if fr_in:
+        vJ = 0.0
+        vT = 0.0
+        for i in range(n):
+            vJ += W0[i] * qd[i]
+            vT += Wl[i] * qd[i]
+        fJ = _friction(vJ, FcJ, FvJ, ks)
+        fT = _friction(vT, FcT, FvT, ks)
     for i in range(n):
         yJ += W0[i] * q[i]
     if mode == 0:
@@ -167,7 +178,7 @@ def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz
         dz[1] = wt * wt * (u - z[0]) - 2.0 * zt * wt * z[1]
     for i in range(n):
         dq[i] = qd[i]
-        tmp[i] = -cd[i] * qd[i] - om2[i] * q[i] + W0[i] * Fty
+        tmp[i] = -cd[i] * qd[i] - om2[i] * q[i] + W0[i] * (Fty - fJ) - Wl[i] * fT
     _minv(w, MH, tmp, tmp2)
     for i in range(n):
         dqd[i] = tmp2[i]
@@ -180,7 +191,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
-               xi0, q0, qd0, z0, out):
+               xi0, q0, qd0, z0, scheme, out):
     """Closed-loop y-axis simulation; fills ``out`` (n_steps, N_CH).
 
     Returns (status, k_fail): status 0 = ok, 1 = diverged at sample k_fail.
@@ -341,32 +352,38 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
                 wa = Wtab[0]; wm = Wtab[0]; wb = Wtab[0]
             else:
                 wa = Wtab[j0]; wm = Wtab[j0 + 1]; wb = Wtab[j0 + 2]
-            _friction_step(qd, wa, MH, W0, Wl, 0.5 * h, FcJ, FvJ, FcT, FvT, ks, a0, al)
-            _deriv(q, qd, z, wa, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k1q, k1v, k1z, tmp, tmp2)
+            if scheme == 0:
+                _friction_step(qd, wa, MH, W0, Wl, 0.5 * h, FcJ, FvJ, FcT, FvT, ks, a0, al)
+            _deriv(q, qd, z, wa, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k1q, k1v, k1z, tmp, tmp2,
+                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
             for i in range(n):
                 qs[i] = q[i] + 0.5 * h * k1q[i]
                 vs[i] = qd[i] + 0.5 * h * k1v[i]
             zs[0] = z[0] + 0.5 * h * k1z[0]
             zs[1] = z[1] + 0.5 * h * k1z[1]
-            _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k2q, k2v, k2z, tmp, tmp2)
+            _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k2q, k2v, k2z, tmp, tmp2,
+                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
             for i in range(n):
                 qs[i] = q[i] + 0.5 * h * k2q[i]
                 vs[i] = qd[i] + 0.5 * h * k2v[i]
             zs[0] = z[0] + 0.5 * h * k2z[0]
             zs[1] = z[1] + 0.5 * h * k2z[1]
-            _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k3q, k3v, k3z, tmp, tmp2)
+            _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k3q, k3v, k3z, tmp, tmp2,
+                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
             for i in range(n):
                 qs[i] = q[i] + h * k3q[i]
                 vs[i] = qd[i] + h * k3v[i]
             zs[0] = z[0] + h * k3z[0]
             zs[1] = z[1] + h * k3z[1]
-            _deriv(qs, vs, zs, wb, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k4q, k4v, k4z, tmp, tmp2)
+            _deriv(qs, vs, zs, wb, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k4q, k4v, k4z, tmp, tmp2,
+                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
             for i in range(n):
                 q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i])
                 qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
             z[0] += h / 6.0 * (k1z[0] + 2.0 * k2z[0] + 2.0 * k3z[0] + k4z[0])
             z[1] += h / 6.0 * (k1z[1] + 2.0 * k2z[1] + 2.0 * k3z[1] + k4z[1])
-            _friction_step(qd, wb, MH, W0, Wl, 0.5 * h, FcJ, FvJ, FcT, FvT, ks, a0, al)
+            if scheme == 0:
+                _friction_step(qd, wb, MH, W0, Wl, 0.5 * h, FcJ, FvJ, FcT, FvT, ks, a0, al)
         for i in range(n):
             if not np.isfinite(q[i]):
                 return 1, kk

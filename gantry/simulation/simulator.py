@@ -44,6 +44,7 @@ from gantry.simulation.xaxis import HeadTrajectory, fixed_head, simulate_head
 
 #: settling corridor of the thesis (Section 4.3)
 SETTLING_TOL = 10e-6
+SCHEME = 0
 
 UNITS: dict[str, str] = {
     "t": "s", "r": "m", "y_J": "m", "y_T": "m", "y_H": "m", "y_J_meas": "m", "y_T_meas": "m",
@@ -75,9 +76,11 @@ class ScenarioMetrics:
     Attributes
     ----------
     joint, tip, head_y : SettlingResult
-        +-10 um settling of e_J, e_T, e_H = r - y_H, from the start of motion.
+        +-10 um settling of y_J, y_T and y_H = W(x_H)^T q (2.20) onto the
+        destination r_end, counted from the start of the motion (Section 4.3).
     head_x : SettlingResult or None
-        +-10 um settling of the head along the beam (None for a fixed head).
+        +-10 um settling of the head along the beam onto its destination
+        (None for a fixed head).
     peak_error_motion : float
         max |e_J| while the reference moves [m].
     peak_force : float
@@ -341,7 +344,7 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         ad, bd0, bd1, ct, dt0, dt1, wt, zt,
         FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
         KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, ctrl is not None,
-        xi0, q0, qd0, z0, out)
+        xi0, q0, qd0, z0, SCHEME, out)
     if status != 0:
         raise SimulationError(f"scenario '{scenario.name}' diverged at t = {k_fail * T:.4f} s "
                               f"(controller '{controller_id}', actuator '{scenario.actuator}', n_sub = {n_sub}).")
@@ -395,13 +398,17 @@ def _signals(out: np.ndarray, head: HeadTrajectory, rdot: np.ndarray, mode: int)
 def _metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float, head: HeadTrajectory) -> ScenarioMetrics:
     sch = int(np.sum(sig.pop("_sched_clamp") > 0.5))
     rcl = int(np.sum(sig.pop("_rate_clamp") > 0.5))
+    # settling is measured on the distance to the destination (the final
+    # reference), from the start of the motion; after the motion this equals
+    # the tracking error r(t) - y(t) shown in the thesis's error plots.
     st = lambda e: settling_time(t, e, tol=SETTLING_TOL, t0=0.0)  # noqa: E731
+    r_end = sig["r"][-1]
     moving = t <= t_motion + 1e-12
     peak_err = float(np.max(np.abs(sig["e_J"][moving]))) if moving.any() else 0.0
     lim = int(np.sum(sig["limit_active"] > 0.5))
     return ScenarioMetrics(
-        joint=st(sig["e_J"]), tip=st(sig["e_T"]), head_y=st(sig["e_H"]),
-        head_x=None if head.fixed else st(sig["e_x"]),
+        joint=st(r_end - sig["y_J"]), tip=st(r_end - sig["y_T"]), head_y=st(r_end - sig["y_H"]),
+        head_x=None if head.fixed else st(head.x_ref[-1] - head.x),
         peak_error_motion=peak_err, peak_force=float(np.max(np.abs(sig["F_ty"]))),
         peak_command=float(np.max(np.abs(sig["u_K"]))), limit_hit=lim > 0, limit_samples=lim,
         schedule_clamped_samples=sch, rate_clamped_samples=rcl)

@@ -55,6 +55,7 @@ from gantry.synthesis.verify import (HinfResult, absorb_D22, check_controller, c
 
 __all__ = ["hinf_lmi", "HinfResult", "LMISolution", "solve_lmi", "reconstruct_controller"]
 
+_CLARABEL_EXTRA: dict = {}
 _OK = ("optimal",)
 _INACCURATE = ("optimal_inaccurate",)
 _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
@@ -114,7 +115,7 @@ def _solve(prob, options: SynthesisOptions) -> tuple[str, dict]:
     kw: dict[str, Any] = {"verbose": options.verbose}
     if options.solver == "CLARABEL":
         kw.update(tol_gap_abs=options.solver_eps, tol_gap_rel=options.solver_eps,
-                  tol_feas=options.solver_eps, max_iter=options.solver_max_iter)
+                  tol_feas=options.solver_eps, max_iter=options.solver_max_iter, **_CLARABEL_EXTRA)
     elif options.solver == "SCS":
         kw.update(eps=options.solver_eps, max_iters=max(options.solver_max_iter, 10000))
     t0 = time.perf_counter()

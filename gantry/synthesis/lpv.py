@@ -191,10 +191,11 @@ class SolveReport:
     stage: str
     status: str
     gamma: float
-    auxiliary: float | None
+    kappa: float | None
     solve_time: float
     iterations: int | None
     residual: float
+    coupling_min_eig: float
     n_variables: int
     n_lmis: int
 
@@ -358,28 +359,29 @@ def _T(M):
     return M.T if not isinstance(M, np.ndarray) else np.swapaxes(M, -1, -2)
 
 
-def lmi_blocks(v: Mapping[str, Any], P: Mapping[str, Any], gamma: Any, *, eye=None, zeros=None,
-               bmat=None) -> Any:
+def lmi_blocks(v: Mapping[str, Any], P: Mapping[str, Any], gamma: Any, *, eye=None,
+               bmat=None, s: Any = 1.0) -> Any:
     """The matrix of the first LMI (4.15) (symmetric, < 0 required).
 
     Works for cvxpy expressions (``bmat = cvxpy.bmat``) and for batched numpy
     arrays (default, leading grid axis). ``v`` has X, Y, Xd, Yd, Ah, Bh, Ch, Dh;
-    ``P`` has A, B1, B2, C1, C2, D11, D12, D21.
+    ``P`` has A, B1, B2, C1, C2, D11, D12, D21. ``s`` multiplies the terms
+    free of variables (homogenization of the back-off solve).
     """
     X, Y, Xd, Yd = v["X"], v["Y"], v["Xd"], v["Yd"]
     Ah, Bh, Ch, Dh = v["Ah"], v["Bh"], v["Ch"], v["Dh"]
     A, B1, B2, C1, C2, D11, D12, D21 = (P[k] for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21"))
     b11 = Xd + X @ A + _T(A) @ X + Bh @ C2 + _T(Bh @ C2)
-    b21 = _T(Ah) + A + B2 @ Dh @ C2
+    b21 = _T(Ah) + s * A + B2 @ Dh @ C2
     b22 = -Yd + A @ Y + Y @ _T(A) + B2 @ Ch + _T(B2 @ Ch)
     b31 = _T(X @ B1 + Bh @ D21)
-    b32 = _T(B1 + B2 @ Dh @ D21)
-    b41 = C1 + D12 @ Dh @ C2
+    b32 = _T(s * B1 + B2 @ Dh @ D21)
+    b41 = s * C1 + D12 @ Dh @ C2
     b42 = C1 @ Y + D12 @ Ch
-    b43 = D11 + D12 @ Dh @ D21
+    b43 = s * D11 + D12 @ Dh @ D21
     nw, nz = D11.shape[-1], D11.shape[-2]
-    g33 = -gamma * eye(nw)
-    g44 = -gamma * eye(nz)
+    g33 = -(s * gamma) * eye(nw)
+    g44 = -(s * gamma) * eye(nz)
     rows = [[b11, _T(b21), _T(b31), _T(b41)],
             [b21, b22, _T(b32), _T(b42)],
             [b31, b32, g33, _T(b43)],
@@ -430,30 +432,33 @@ def _coupling_numpy(sol: LPVSolution, points: np.ndarray) -> np.ndarray:
 
 # ---------------------------------------------------------------- scaling
 def _auto_frequency(S: PlantStack) -> float:
-    mods = []
-    for A in S.A:
-        ev = np.abs(np.linalg.eigvals(A))
-        ev = ev[ev > 1e-9 * max(1.0, ev.max(initial=0.0))]
-        mods.extend(ev.tolist())
-    if not mods:
+    """Geometric mean of the smallest and largest relevant pole modulus over the grid, a power of 2.
+
+    Poles below 1e-6 times the largest modulus (integrators, the near-integrator
+    of W_z1 = S_d^-1 (4.31) at 4e-5 rad/s) are ignored: they would drag w0
+    far below the band where the LMI data live.
+    """
+    mags = np.abs(np.concatenate([np.linalg.eigvals(A) for A in S.A]))
+    big = float(mags.max(initial=0.0))
+    if big <= 0.0 or not np.isfinite(big):
         return 1.0
-    return float(np.sqrt(min(mods) * max(mods)))
+    nz = mags[mags > 1e-6 * big]
+    return float(np.exp2(np.round(np.log2(np.sqrt(nz.min() * big)))))
 
 
 def _state_scaling(S: PlantStack, w0: float) -> np.ndarray:
-    from scipy.linalg import matrix_balance
+    """Diagonal state scaling common to all grid points: balance the frequency-scaled mean plant.
 
-    A = np.mean(np.abs(S.A), axis=0) / w0
-    B = np.mean(np.abs(np.concatenate([S.B1, S.B2], axis=2)), axis=0) / np.sqrt(w0)
-    C = np.mean(np.abs(np.concatenate([S.C1, S.C2], axis=1)), axis=0) / np.sqrt(w0)
-    n = A.shape[0]
-    M = np.zeros((n + 1, n + 1))
-    M[:n, :n] = A
-    M[:n, n] = B.max(axis=1) if B.size else 0.0
-    M[n, :n] = C.max(axis=0) if C.size else 0.0
-    _, (sc, _) = matrix_balance(M, permute=False, separate=True)
-    t = sc[:n] / sc[n]
-    return np.asarray(t, dtype=float)
+    Uses :func:`gantry.synthesis.scaling.balance_states` (Osborne, powers of 2)
+    on [A B; C 0] of the grid-mean of the frequency-scaled matrices.
+    """
+    from gantry.synthesis.scaling import balance_states
+
+    r = np.sqrt(w0)
+    A = np.mean(S.A, axis=0) / w0
+    B = np.concatenate([np.mean(S.B1, axis=0), np.mean(S.B2, axis=0)], axis=1) / r
+    C = np.concatenate([np.mean(S.C1, axis=0), np.mean(S.C2, axis=0)], axis=0) / r
+    return np.asarray(balance_states(A, B, C), dtype=float)
 
 
 def _resolve_bases(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> tuple[Basis, Basis, Basis]:
@@ -481,19 +486,35 @@ def _resolve_bases(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> tupl
 
 
 # ------------------------------------------------------------------- solve
+def _bound_cons(V, d: np.ndarray, r, R_s) -> list:
+    """``V <= r diag(d / max d)``, ``r <= R_s``: the variable bound with a scalar slack (as the LTI engine)."""
+    dm = float(np.max(d))
+    return [V << r * np.diag(d / dm), r <= R_s * dm]
+
+
 def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
-                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str,
-                coupling_floor: float | None = None) -> tuple[LPVSolution, SolveReport]:
+                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str
+                ) -> tuple[LPVSolution, SolveReport]:
+    """One conic solve of (4.15) on the design grid.
+
+    ``gamma_fixed = None``: minimize gamma. Otherwise the back-off solve at the
+    fixed gamma minimizes the condition number kappa of [X I; I Y] over the
+    grid, homogenized as in the LTI engine: all variables are multiplied by
+    s > 0, the constant terms of (4.15) by s, and ``I <= s [X I; I Y] <= kappa I``.
+    """
     import cvxpy as cp
 
     bX, bY, bH = bases
     S = plant.stacked()
+    if np.any(S.D22 != 0):
+        from gantry.errors import DimensionError
+
+        raise DimensionError("hinf_lpv needs D22 = 0 (no direct feedthrough from u to y); got a nonzero D22.")
     Ps = _scale_stack(S, w0, t)
     pts = plant.points
     G = pts.shape[0]
     n, nu, ny = S.A.shape[1], S.B2.shape[2], S.C2.shape[1]
-    rates = plant.rate_vertices
-    rates_s = rates / w0
+    rates_s = plant.rate_vertices / w0
     KX, KY, KH = len(bX), len(bY), len(bH)
     Xk = [cp.Variable((n, n), symmetric=True, name=f"X{k}") for k in range(KX)]
     Yk = [cp.Variable((n, n), symmetric=True, name=f"Y{k}") for k in range(KY)]
@@ -501,61 +522,68 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     Bhk = [cp.Variable((n, ny), name=f"Bh{k}") for k in range(KH)]
     Chk = [cp.Variable((nu, n), name=f"Ch{k}") for k in range(KH)]
     Dhk = [cp.Variable((nu, ny), name=f"Dh{k}") for k in range(KH)] if options.dhat_free else None
-    if gamma_fixed is None:
-        gamma = cp.Variable(name="gamma")
-    else:
+    conditioning = gamma_fixed is not None
+    if conditioning:
         gamma = float(gamma_fixed)
+        s_var = cp.Variable(nonneg=True, name="s")
+        kappa = cp.Variable(name="kappa")
+        sc = s_var
+    else:
+        gamma = cp.Variable(name="gamma")
+        s_var = kappa = None
+        sc = 1.0
     fX, fY, fH = bX.values(pts), bY.values(pts), bH.values(pts)
     eps = options.strict_margin
-    cons = []
-    comb = lambda f, Vs: sum(float(c) * V for c, V in zip(f, Vs) if c != 0.0) if any(f != 0) else 0 * Vs[0]  # noqa: E731
-    tvar = cp.Variable(name="t") if gamma_fixed is not None else None
+
+    def comb(f: np.ndarray, Vs: list) -> Any:
+        terms = [float(c) * V for c, V in zip(f, Vs) if c != 0.0]
+        return sum(terms[1:], terms[0]) if terms else None
+
     R = options.variable_bound
-    if gamma_fixed is not None and R is None:
-        R = np.inf
+    rX = rY = None
+    if R is not None:
+        rX, rY = cp.Variable(nonneg=True, name="rX"), cp.Variable(nonneg=True, name="rY")
+    cons: list = []
     n_lmis = 0
-    T2, Ti2 = t ** 2, 1.0 / t ** 2
+    Zn = np.zeros((n, n))
     for g in range(G):
         P = {k: Ps[k][g] for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21")}
         X = comb(fX[g], Xk)
         Y = comb(fY[g], Yk)
+        X = Zn if X is None else X
+        Y = Zn if Y is None else Y
         Ah, Bh, Ch = comb(fH[g], Ahk), comb(fH[g], Bhk), comb(fH[g], Chk)
-        Dh = comb(fH[g], Dhk) if Dhk is not None else np.zeros((nu, ny))
+        Dh = comb(fH[g], Dhk) if Dhk is not None else None
+        Dh = np.zeros((nu, ny)) if Dh is None else Dh
         for r in rates_s:
             dX = bX.rate_values(pts[g:g + 1], r[None, :])[0]
             dY = bY.rate_values(pts[g:g + 1], r[None, :])[0]
-            Xd = comb(dX, Xk) if np.any(dX != 0) else np.zeros((n, n))
-            Yd = comb(dY, Yk) if np.any(dY != 0) else np.zeros((n, n))
-            v = {"X": X, "Y": Y, "Xd": Xd, "Yd": Yd, "Ah": Ah, "Bh": Bh, "Ch": Ch, "Dh": Dh}
-            M = lmi_blocks(v, P, gamma, eye=np.eye, bmat=cp.bmat)
+            Xd = comb(dX, Xk)
+            Yd = comb(dY, Yk)
+            v = {"X": X, "Y": Y, "Xd": Zn if Xd is None else Xd, "Yd": Zn if Yd is None else Yd,
+                 "Ah": Ah, "Bh": Bh, "Ch": Ch, "Dh": Dh}
+            M = lmi_blocks(v, P, gamma, eye=np.eye, bmat=cp.bmat, s=sc)
             L = M.shape[0]
             cons.append(0.5 * (M + M.T) << -eps * np.eye(L))
             n_lmis += 1
-        Cpl = cp.bmat([[X, np.eye(n)], [np.eye(n), Y]])
-        if gamma_fixed is None:
-            cons.append(0.5 * (Cpl + Cpl.T) >> eps * np.eye(2 * n))
-        elif coupling_floor is None:
-            # back-off stage 1: largest margin mu <= 1 of [X I; I Y] >= mu I
-            cons.append(0.5 * (Cpl + Cpl.T) >> tvar * np.eye(2 * n))
+        I = np.eye(n)
+        Cpl = cp.bmat([[X, sc * I], [sc * I, Y]])
+        Cpl = 0.5 * (Cpl + Cpl.T)
+        if conditioning:
+            cons += [Cpl >> np.eye(2 * n), Cpl << kappa * np.eye(2 * n)]
         else:
-            # back-off stage 2: mu I <= [X I; I Y], X, Y <= t I (condition number <= t / mu)
-            cons.append(0.5 * (Cpl + Cpl.T) >> coupling_floor * np.eye(2 * n))
-            cons.append(X << tvar * np.eye(n))
-            cons.append(Y << tvar * np.eye(n))
+            cons.append(Cpl >> eps * np.eye(2 * n))
         n_lmis += 1
-        if R is not None and np.isfinite(R):
-            # X_orig = T^-1 X_s T^-1 <= R I  <=>  X_s <= R T^2 ;  Y_orig = T Y_s T <= R I <=> Y_s <= R T^-2
-            cons.append(X << R * np.diag(T2))
-            cons.append(Y << R * np.diag(Ti2))
-    if gamma_fixed is None:
-        cons.append(gamma <= options.gamma_max)
-        cons.append(gamma >= 0)
-        objective = cp.Minimize(gamma)
-    elif coupling_floor is None:
-        cons.append(tvar <= 1.0)
-        objective = cp.Maximize(tvar)
+        if R is not None:
+            # X_orig = T^-1 X_s T^-1 <= R I  <=>  X_s <= R T^2 ;  Y_orig = T Y_s T <= R I  <=>  Y_s <= R T^-2
+            cons += [X << rX * np.diag(t ** 2 / np.max(t ** 2)), Y << rY * np.diag(t ** -2 / np.max(t ** -2))]
+    if R is not None:
+        cons += [rX <= sc * R * float(np.max(t ** 2)), rY <= sc * R * float(np.max(t ** -2))]
+    if conditioning:
+        objective = cp.Minimize(kappa)
     else:
-        objective = cp.Minimize(tvar)
+        cons += [gamma <= options.gamma_max, gamma >= 0]
+        objective = cp.Minimize(gamma)
     prob = cp.Problem(objective, cons)
     kwargs: dict[str, Any] = {}
     if options.solver == "CLARABEL":
@@ -574,29 +602,33 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         raise InfeasibleError(f"The LPV LMIs (4.15) are infeasible ({stage}, status {status}).")
     if status not in ("optimal", "optimal_inaccurate"):
         raise SolverError(f"LPV LMI solve ({stage}) ended with status {status!r}.")
-    gval = float(gamma.value) if gamma_fixed is None else float(gamma_fixed)
-    val = lambda Vs, shape: (np.stack([V.value for V in Vs]) if Vs is not None  # noqa: E731
-                             else np.zeros((KH,) + shape))
+    gval = float(gamma.value) if not conditioning else float(gamma_fixed)
+    sv = float(s_var.value) if conditioning else 1.0
+    if not sv > 0:
+        raise SolverError(f"LPV LMI solve ({stage}): homogenization factor s = {sv} is not positive.")
+
+    def val(Vs: list | None, shape: tuple[int, ...]) -> np.ndarray:
+        if Vs is None:
+            return np.zeros((KH,) + shape)
+        return np.stack([np.asarray(V.value, dtype=float) for V in Vs]) / sv
+
+    Xv, Yv = val(Xk, (n, n)), val(Yk, (n, n))
     sol = LPVSolution(gamma=gval, basis_X=bX, basis_Y=bY, basis_hat=bH,
-                      Xk=0.5 * (val(Xk, (n, n)) + np.swapaxes(val(Xk, (n, n)), 1, 2)),
-                      Yk=0.5 * (val(Yk, (n, n)) + np.swapaxes(val(Yk, (n, n)), 1, 2)),
+                      Xk=0.5 * (Xv + np.swapaxes(Xv, 1, 2)), Yk=0.5 * (Yv + np.swapaxes(Yv, 1, 2)),
                       Ahk=val(Ahk, (n, n)), Bhk=val(Bhk, (n, ny)), Chk=val(Chk, (nu, n)),
                       Dhk=val(Dhk, (nu, ny)), w0=w0, t=t.copy())
-    # own residual check on the design grid
-    Pg = {k: np.repeat(Ps[k], len(rates_s), axis=0) for k in Ps}
-    pts_r = np.repeat(pts, len(rates_s), axis=0)
-    rts_r = np.tile(rates_s, (G, 1))
-    Lm = _assemble_numpy(sol, Pg, pts_r, rts_r, gval)
-    lmi_res = float(np.max(np.linalg.eigvalsh(Lm)[:, -1] + eps))
-    cpl = _coupling_numpy(sol, pts)
-    floor = eps if gamma_fixed is None else (float(tvar.value) if coupling_floor is None else coupling_floor)
-    cpl_res = float(np.max(-np.linalg.eigvalsh(cpl)[:, 0] + floor))
-    residual = max(lmi_res, cpl_res)
-    n_var = sum(int(np.prod(V.shape)) for V in prob.variables())
-    aux = None if tvar is None else float(tvar.value)
-    report = SolveReport(stage=stage, status=status, gamma=gval, auxiliary=aux, solve_time=elapsed,
+    # own residual check on the design grid (unhomogenized, i.e. divided by s)
+    V = rates_s.shape[0]
+    Pg = {k: np.repeat(Ps[k], V, axis=0) for k in Ps}
+    Lm = _assemble_numpy(sol, Pg, np.repeat(pts, V, axis=0), np.tile(rates_s, (G, 1)), gval)
+    lmi_res = float(np.max(np.linalg.eigvalsh(Lm)[:, -1] + eps / sv))
+    cpl_min = float(np.min(np.linalg.eigvalsh(_coupling_numpy(sol, pts))[:, 0]))
+    residual = max(lmi_res, -cpl_min)
+    n_var = sum(int(np.prod(v.shape)) for v in prob.variables())
+    report = SolveReport(stage=stage, status=status, gamma=gval,
+                         kappa=float(kappa.value) if conditioning else None, solve_time=elapsed,
                          iterations=getattr(prob.solver_stats, "num_iters", None),
-                         residual=residual, n_variables=n_var, n_lmis=n_lmis)
+                         residual=residual, coupling_min_eig=cpl_min, n_variables=n_var, n_lmis=n_lmis)
     if status == "optimal_inaccurate":
         tol = 1e3 * options.solver_eps * max(1.0, gval)
         if not options.accept_inaccurate or residual > tol:
@@ -689,12 +721,8 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
         if options.backoff > 0:
             g_b = (1.0 + options.backoff) * gamma_opt
             try:
-                _, rep_1 = _solve_once(design, options, w0, t, bases, gamma_fixed=g_b,
-                                       stage=f"backoff-margin[{rounds}]")
-                solves.append(rep_1)
-                mu = 0.5 * float(rep_1.auxiliary)
                 sol_b, rep_b = _solve_once(design, options, w0, t, bases, gamma_fixed=g_b,
-                                           stage=f"backoff-cond[{rounds}]", coupling_floor=mu)
+                                           stage=f"backoff[{rounds}]")
                 solves.append(rep_b)
                 sol = sol_b
             except (InfeasibleError, SolverError) as exc:

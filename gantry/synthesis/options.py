@@ -73,7 +73,7 @@ class SynthesisOptions:
     strict_margin: float = 1e-8
     verify_tol: float = 0.02
     max_cond: float = 1e12
-    solver_eps: float = 1e-9
+    solver_eps: float = 1e-7
     solver_max_iter: int = 500
     verbose: bool = False
 

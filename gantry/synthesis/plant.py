@@ -146,7 +146,7 @@ class GeneralizedPlant:
                         nz: int | None = None, ny: int | None = None,
                         w: Sequence[str] | None = None, u: Sequence[str] | None = None,
                         z: Sequence[str] | None = None, y: Sequence[str] | None = None,
-                        name: str = "P") -> "GeneralizedPlant":
+                        name: str = "P", states: Sequence[str] | None = None) -> "GeneralizedPlant":
         """Split a state-space system with inputs [w; u], outputs [z; y].
 
         Either counts (``nw``, ``nu``, ``nz``, ``ny``) or signal-name lists that
@@ -178,7 +178,7 @@ class GeneralizedPlant:
                    D21=D[np.ix_(iy, iw)], D22=D[np.ix_(iy, iu)],
                    w_names=tuple(in_labels[i] for i in iw), u_names=tuple(in_labels[i] for i in iu),
                    z_names=tuple(out_labels[i] for i in iz), y_names=tuple(out_labels[i] for i in iy),
-                   name=name)
+                   state_names=None if states is None else tuple(states), name=name)
 
     # structure checks ---------------------------------------------------------
     def without_D22(self) -> "GeneralizedPlant":

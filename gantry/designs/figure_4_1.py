@@ -1,0 +1,303 @@
+"""The synthesis diagram of the LTI H-infinity design (thesis Figure 4.1, reconstructed).
+
+Figure 4.1 is lost; this is its reconstruction from the text of Section 4.1.2
+and (4.7)-(4.11) (see ``docs/lti_design.md`` for the argument and the table of
+alternative readings)::
+
+                                                          +--------------------------> y1 = r
+                                                          |
+    r ----------------------------------------------------+
+                                                          | +
+      d1 --[W_d1]--+                                      v        e_J          eps
+                   | +            u_B   +   F_0          (Σ)-----[G_I]---+----------> y2 = eps
+    u_K -+-->[Actuator (3.6)]------>(Σ)---->[Beam, x_H = 0.5]     ^ -    |
+         |                                   |  y_J        +      |      +--[W_z1]---> z1
+         |                                   +----------->(Σ)-----+
+         |                                   |  q_flex     ^ + y_Jm
+         +--[W_z2]--> z2                     +--[W_z3]--> z3
+                                                           |
+                                             d2 --[W_d2]---+
+
+Blocks: "Actuator Dynamics" = compensated belt drive (3.6); "Beam Dynamics" =
+(A_B, B_B, C_B) of (2.22) with the rigid mode and N = 1 flexible mode at
+x_H = 0.5 m, joint force input (Section 3.3); "Integrator" G_I (4.8); W_z1
+(4.9); constant weights W_d1, W_d2, W_z2, W_z3. Signals (4.10)-(4.11):
+w = [r, d1, d2], u = u_K, z = [W_z1 eps, W_z2 u_K, W_z3 q_flex],
+y = [r, eps], eps = G_I e_J, e_J = r - y_J (with d2: r - y_J - W_d2 d2).
+
+The integrator G_I is a block of the generalized plant (so the plant has
+4 + 2 + 1 + 2 = 9 states and the synthesized controller has order 9); the
+final controller multiplies its error input by G_I (Section 4.1.2,
+"Controller Implementation"), order 9 + 1 = 10 as the thesis states.
+
+Alternative readings of the lost figure are selected with :class:`LTIReading`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import control
+import numpy as np
+import scipy.linalg
+
+from gantry._validate import require_in_range, require_nonnegative, require_one_of, require_positive
+from gantry.designs.weights import G_I, W_z1, as_state_space
+from gantry.params import PROTOTYPE, GantryParameters
+from gantry.synthesis.plant import GeneralizedPlant
+
+__all__ = ["LTIReading", "THESIS_READING", "READINGS", "lti_generalized_plant", "lti_interconnection",
+           "design_beam"]
+
+_D1 = ("beam_force", "actuator_input")
+_D2 = ("joint_output", "filtered_measurement")
+_QFLEX = ("q1", "q1_dq1", "head_deflection", "tip_deflection")
+_BASIS = ("galerkin", "coupled_modal")
+_Z1 = ("eps", "e_J")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LTIReading:
+    """One reading of the lost Figure 4.1 (the choices the text leaves open).
+
+    Parameters
+    ----------
+    d1_entry : {"beam_force", "actuator_input"}
+        Where the input disturbance W_d1 d1 ("e.g. a friction force") enters:
+        added to the actuator force u_B acting on the beam joint, or to the
+        actuator input u_K.
+    d2_entry : {"joint_output", "filtered_measurement"}
+        Where the output disturbance W_d2 d2 ("sensor noise or unmodeled
+        dynamics") enters: added to y_J before the error (so it is seen by
+        z1 and y2 alike), or to the measured filtered error eps only (y2 =
+        eps + W_d2 d2; z1 sees the noise-free eps).
+    q_flex : {"q1", "q1_dq1", "head_deflection", "tip_deflection"}
+        The penalized flexible activity: the generalized coordinate q_1 of
+        the flexible mode (2.11); q_1 and dq_1/dt; the deflection
+        (W_1(x) - W_1(0)) q_1 of the beam at the head x = x_H or the tip x = l
+        relative to the joint.
+    basis : {"galerkin", "coupled_modal"}
+        Beam state coordinates: the Galerkin coordinates q of (2.11)/(2.17)
+        (M(x_H) not diagonal), or the modal coordinates eta of the beam with
+        the head at x_H (q = V eta, V^T M(x_H) V = I), in which q_flex means
+        eta_1. Physical outputs (y_J, deflections) do not depend on it.
+    z1_on : {"eps", "e_J"}
+        W_z1 weighs the filtered error eps = G_I e_J (text: "applied to the
+        filtered position error") or the error e_J itself.
+    """
+
+    d1_entry: str = "beam_force"
+    d2_entry: str = "joint_output"
+    q_flex: str = "q1"
+    basis: str = "galerkin"
+    z1_on: str = "eps"
+
+    def __post_init__(self) -> None:
+        require_one_of("d1_entry", self.d1_entry, _D1)
+        require_one_of("d2_entry", self.d2_entry, _D2)
+        require_one_of("q_flex", self.q_flex, _QFLEX)
+        require_one_of("basis", self.basis, _BASIS)
+        require_one_of("z1_on", self.z1_on, _Z1)
+
+    @property
+    def label(self) -> str:
+        """Short label, e.g. ``d1=beam_force,d2=joint_output,q=q1,basis=galerkin,z1=eps``."""
+        return (f"d1={self.d1_entry},d2={self.d2_entry},q={self.q_flex},basis={self.basis},"
+                f"z1={self.z1_on}")
+
+    def to_record(self) -> dict:
+        """JSON-able dict."""
+        return asdict(self)
+
+
+#: The reading used by default: the most literal one (see docs/lti_design.md).
+THESIS_READING = LTIReading()
+
+#: The readings tabulated in docs/lti_design.md.
+READINGS: dict[str, LTIReading] = {
+    "literal": THESIS_READING,
+    "d1_actuator": LTIReading(d1_entry="actuator_input"),
+    "d2_measurement": LTIReading(d2_entry="filtered_measurement"),
+    "q1_dq1": LTIReading(q_flex="q1_dq1"),
+    "head_deflection": LTIReading(q_flex="head_deflection"),
+    "tip_deflection": LTIReading(q_flex="tip_deflection"),
+    "coupled_modal": LTIReading(basis="coupled_modal"),
+    "z1_on_e_J": LTIReading(z1_on="e_J"),
+    "head_deflection_d2_measurement": LTIReading(q_flex="head_deflection", d2_entry="filtered_measurement"),
+}
+
+
+def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: int = 1,
+                reading: LTIReading = THESIS_READING) -> control.StateSpace:
+    """The "Beam Dynamics" block of Figure 4.1: (A_B, B_B, C_B) of (2.22) at a frozen x_H.
+
+    Parameters
+    ----------
+    params : GantryParameters
+        Robot data (Table 2.1).
+    x_H : float
+        Head position [m] (thesis: 0.5).
+    N : int
+        Flexible modes (thesis design: 1, Section 3.3).
+    reading : LTIReading
+        Selects the state basis and the ``q_flex`` output.
+
+    Returns
+    -------
+    control.StateSpace
+        Input ``F_0`` (joint force [N]); outputs ``y_J`` [m] (2.19) and
+        ``q_flex`` (one or two signals ``q_flex``/``dq_flex``); states
+        ``q0..qN, dq0..dqN`` (Galerkin) or ``eta0..etaN, deta0..detaN``.
+    """
+    from gantry.model.beam import lpv_beam
+
+    beam = lpv_beam(params, N)
+    x_H = require_in_range("x_H", x_H, 0.0, params.beam.l)
+    A = beam.A_B(x_H)
+    B = beam.B_B(x_H, ("joint",))
+    n = N + 1
+    W0 = beam.modes.W(0.0)
+    Wx = beam.modes.W(x_H)
+    Wl = beam.modes.W(params.beam.l)
+    C_y = np.concatenate([W0, np.zeros(n)])[None, :]
+    e1 = np.zeros(2 * n)
+    e1[1] = 1.0
+    de1 = np.zeros(2 * n)
+    de1[n + 1] = 1.0
+    # flexible activity in Galerkin coordinates; deflections use all flexible modes
+    rel_head = np.concatenate([[0.0], Wx[1:] - W0[1:], np.zeros(n)])
+    rel_tip = np.concatenate([[0.0], Wl[1:] - W0[1:], np.zeros(n)])
+    states = beam.state_names
+    if reading.basis == "coupled_modal":
+        # q = V eta with K V = M V Lambda, V^T M V = I (modes of the beam with the head at x_H)
+        lam, V = scipy.linalg.eigh(beam.K, beam.M(x_H))
+        order = np.argsort(lam)
+        V = V[:, order]
+        for i in range(n):  # deterministic sign: positive joint deflection of each mode
+            if V[:, i] @ W0 < 0:
+                V[:, i] = -V[:, i]
+        T = scipy.linalg.block_diag(V, V)
+        Ti = np.linalg.inv(T)
+        A, B = Ti @ A @ T, Ti @ B
+        C_y, rel_head, rel_tip = C_y @ T, rel_head @ T, rel_tip @ T
+        states = [f"eta{i}" for i in range(n)] + [f"deta{i}" for i in range(n)]
+        # in the modal basis q_flex is eta_1 itself
+        e1 = np.zeros(2 * n)
+        e1[1] = 1.0
+        de1 = np.zeros(2 * n)
+        de1[n + 1] = 1.0
+    rows = {"q1": [e1], "q1_dq1": [e1, de1], "head_deflection": [rel_head],
+            "tip_deflection": [rel_tip]}[reading.q_flex]
+    q_names = ["q_flex"] if len(rows) == 1 else ["q_flex", "dq_flex"]
+    C = np.vstack([C_y] + [np.atleast_2d(r) for r in rows])
+    return control.ss(A, B, C, np.zeros((C.shape[0], 1)), inputs=["F_0"], outputs=["y_J"] + q_names,
+                      states=list(states), name="beam")
+
+
+def lti_interconnection(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, zeta: float = 0.9,
+                        c_I: float = 1000.0, W_d1: float = 9e4, W_d2: float = 0.1, W_z2: float = 1e-10,
+                        W_z3: float = 6.0, x_H: float = 0.5, N: int = 1,
+                        reading: LTIReading = THESIS_READING) -> control.StateSpace:
+    """Figure 4.1 as a named block diagram (python-control ``interconnect``).
+
+    Parameters are those of :func:`lti_generalized_plant`.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``r, d1, d2, u_K``; outputs ``z1, z2, z3 (, z3b), y_r, eps``
+        (``y_r`` is the measured copy of r); states beam, actuator, G_I, W_z1.
+    """
+    from gantry.model.transmission import ideal_actuator
+
+    for name, v in (("W_d1", W_d1), ("W_d2", W_d2), ("W_z2", W_z2), ("W_z3", W_z3)):
+        require_nonnegative(name, v)
+    require_positive("omega", omega)
+    beam = design_beam(params, x_H=x_H, N=N, reading=reading)
+    q_out = [o for o in beam.output_labels if o != "y_J"]
+    act = ideal_actuator(params.inner_loop)
+    act = control.ss(act.A, act.B, act.C, act.D, inputs=["u_act"], outputs=["u_B"],
+                     states=["xT1", "xT2"], name="actuator")
+    g_I = as_state_space(G_I(c_I=c_I), name="G_I", inputs="e_J", outputs="eps", states="x_I")
+    w_z1 = as_state_space(W_z1(omega=omega, zeta=zeta, c_I=c_I), name="W_z1",
+                          inputs="eps_w", outputs="z1", states="x_Wz1")
+
+    def gain(k: float, u: str, y: str, name: str) -> control.StateSpace:
+        return control.ss([], [], [], [[float(k)]], inputs=[u], outputs=[y], name=name)
+
+    blocks = [beam, act, g_I, w_z1,
+              gain(W_d1, "d1", "f_d1", "W_d1"), gain(W_d2, "d2", "y_d2", "W_d2"),
+              gain(W_z2, "u_K", "z2", "W_z2"), gain(1.0, "r", "y_r", "r_meas")]
+    z3_names = []
+    for i, q in enumerate(q_out):
+        z = "z3" if i == 0 else f"z3{chr(ord('a') + i)}"
+        z3_names.append(z)
+        blocks.append(gain(W_z3, q, z, f"W_z3_{i}"))
+    # summing junctions (each: [input, output, output, ...]); u_K itself is an external input
+    connections = []
+    if reading.d1_entry == "beam_force":
+        connections.append(["beam.F_0", "actuator.u_B", "W_d1.f_d1"])  # F_0 = u_B + W_d1 d1
+    else:
+        connections.append(["actuator.u_act", "W_d1.f_d1"])            # u_act = u_K + W_d1 d1
+        connections.append(["beam.F_0", "actuator.u_B"])               # F_0 = u_B
+    error_terms = ["r_meas.y_r", "-beam.y_J"]                           # e_J = r - y_J ...
+    if reading.d2_entry == "joint_output":
+        error_terms.append("-W_d2.y_d2")                                #     ... - W_d2 d2
+    connections.append(["G_I.e_J"] + error_terms)
+    if reading.z1_on == "eps":
+        connections.append(["W_z1.eps_w", "G_I.eps"])                  # z1 = W_z1 eps
+    else:
+        connections.append(["W_z1.eps_w"] + error_terms)                # z1 = W_z1 e_J
+    connections += [[f"W_z3_{i}.{q}", f"beam.{q}"] for i, q in enumerate(q_out)]
+    outlist = ["W_z1.z1", "W_z2.z2"] + [f"W_z3_{i}.{z}" for i, z in enumerate(z3_names)] + ["r_meas.y_r"]
+    outputs = ["z1", "z2"] + z3_names + ["y_r", "eps"]
+    if reading.d2_entry == "joint_output":
+        outlist.append("G_I.eps")                                       # y2 = eps
+    else:
+        outlist.append(["G_I.eps", "W_d2.y_d2"])                        # y2 = eps + W_d2 d2
+    sys = control.interconnect(blocks, connections=connections,
+                               inplist=["r_meas.r", "W_d1.d1", "W_d2.d2", ["actuator.u_act", "W_z2.u_K"]],
+                               outlist=outlist, inputs=["r", "d1", "d2", "u_K"], outputs=outputs,
+                               name="P_LTI", check_unused=False)
+    return sys
+
+
+def lti_generalized_plant(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, zeta: float = 0.9,
+                          c_I: float = 1000.0, W_d1: float = 9e4, W_d2: float = 0.1, W_z2: float = 1e-10,
+                          W_z3: float = 6.0, x_H: float = 0.5, N: int = 1,
+                          reading: LTIReading = THESIS_READING) -> GeneralizedPlant:
+    """Generalized plant (4.1) of Figure 4.1 with w = [r, d1, d2], z = [z1, z2, z3], y = [r, eps], u = u_K.
+
+    Parameters
+    ----------
+    params : GantryParameters
+        Robot data (Table 2.1, inner loop of Section 3.2).
+    omega, zeta : float
+        T_d (4.7) parameters (thesis: 400, 0.9).
+    c_I : float
+        Integrator filter (4.8) zero (thesis: 1000).
+    W_d1, W_d2, W_z2, W_z3 : float
+        Constant weights (thesis: 9e4, 0.1, 1e-10, 6).
+    x_H : float
+        Frozen head position of the design model [m] (thesis: 0.5).
+    N : int
+        Flexible modes of the design beam (thesis: 1).
+    reading : LTIReading
+        Reading of the lost Figure 4.1 (default :data:`THESIS_READING`).
+
+    Returns
+    -------
+    GeneralizedPlant
+        Named ``w = (r, d1, d2)``, ``u = (u_K,)``, ``z = (z1, z2, z3[, z3b])``,
+        ``y = (r, eps)``; states ``q0, q1, dq0, dq1`` (beam), ``xT1, xT2``
+        (actuator), ``x_I_1`` (G_I), ``x_Wz1_1, x_Wz1_2`` (W_z1).
+    """
+    sys = lti_interconnection(params, omega=omega, zeta=zeta, c_I=c_I, W_d1=W_d1, W_d2=W_d2, W_z2=W_z2,
+                              W_z3=W_z3, x_H=x_H, N=N, reading=reading)
+    z = [o for o in sys.output_labels if o.startswith("z")]
+    P = GeneralizedPlant.from_statespace(sys, w=["r", "d1", "d2"], u=["u_K"], z=z, y=["y_r", "eps"],
+                                         name="P_LTI")
+    states = tuple(s.split(".", 1)[-1] for s in sys.state_labels)
+    return GeneralizedPlant(A=P.A, B1=P.B1, B2=P.B2, C1=P.C1, C2=P.C2, D11=P.D11, D12=P.D12, D21=P.D21,
+                            D22=P.D22, w_names=P.w_names, u_names=P.u_names, z_names=P.z_names,
+                            y_names=("r", "eps"), state_names=states, name="P_LTI")
