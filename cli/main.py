@@ -31,8 +31,8 @@ app = typer.Typer(add_completion=False, no_args_is_help=False, help=__doc__.spli
 bench_app = typer.Typer(add_completion=False, help="Benchmarks against other published results.")
 app.add_typer(bench_app, name="bench")
 
-console = Console()
-err_console = Console(stderr=True)
+console = Console(width=None if sys.stdout.isatty() else 160)
+err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160)
 
 DEFAULT_EXPERIMENT = Path("experiments/default.yaml")
 

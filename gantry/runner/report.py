@@ -45,9 +45,13 @@ def _t31(params, ctx) -> TableSpec:
 
     rows = table_3_1_rows()
     return TableSpec("3.1", "Reference motion profiles and ideal positioning times", rows,
-                     ["distance_mm", "type", "v_max", "a_max", "t_r", "ideal_ms", "ideal_ms_thesis"],
+                     ["distance_mm", "type", "v_max", "a_max", "t_r", "ideal_ms", "ideal_ms_thesis", "peak_force_N"],
                      notes="Ideal positioning time = the time at which the ideal reference enters the +-10 um "
-                           "corridor around the target for good (docs/motion.md).")
+                           "corridor around the target for good (docs/motion.md); all 12 rows agree with the "
+                           "thesis within 0.4 ms. `peak_force_N` is the rigid-body force (3.15) with M = 23.7 kg, "
+                           "F_v = 100, F_c = 50: several profiles need more than the ~900 N the drive delivers "
+                           "(the thesis's \"just shy of saturation\" fits only the 500 mm bang-bang row), so "
+                           "simulated moves on those profiles run into the force limit.")
 
 
 def _t51(params, ctx) -> TableSpec:
