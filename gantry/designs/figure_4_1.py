@@ -46,8 +46,7 @@ from gantry.designs.weights import G_I, W_z1, as_state_space
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.plant import GeneralizedPlant
 
-__all__ = ["LTIReading", "THESIS_READING", "READINGS", "lti_generalized_plant", "lti_interconnection",
-           "design_beam"]
+__all__ = ["LTIReading", "THESIS_READING", "READINGS", "lti_generalized_plant", "lti_blocks", "design_beam"]
 
 _D1 = ("beam_force", "actuator_input")
 _D2 = ("joint_output", "filtered_measurement")
@@ -194,72 +193,57 @@ def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: in
                       states=list(states), name="beam")
 
 
-def lti_interconnection(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, zeta: float = 0.9,
-                        c_I: float = 1000.0, W_d1: float = 9e4, W_d2: float = 0.1, W_z2: float = 1e-10,
-                        W_z3: float = 6.0, x_H: float = 0.5, N: int = 1,
-                        reading: LTIReading = THESIS_READING) -> control.StateSpace:
-    """Figure 4.1 as a named block diagram (python-control ``interconnect``).
+def lti_blocks(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, zeta: float = 0.9,
+               c_I: float = 1000.0, W_d1: float = 9e4, W_d2: float = 0.1, W_z2: float = 1e-10,
+               W_z3: float = 6.0, x_H: float = 0.5, N: int = 1,
+               reading: LTIReading = THESIS_READING) -> tuple[list, list[str]]:
+    """The blocks and signals of Figure 4.1 (read next to the diagram in the module docstring).
 
     Parameters are those of :func:`lti_generalized_plant`.
 
     Returns
     -------
-    control.StateSpace
-        Inputs ``r, d1, d2, u_K``; outputs ``z1, z2, z3 (, z3b), y_r, eps``
-        (``y_r`` is the measured copy of r); states beam, actuator, G_I, W_z1.
+    blocks : list
+        Named python-control blocks; equal signal names are connected.
+    z : list of str
+        Names of the performance outputs (``z1, z2, z3`` or ``z1, z2, z3, z3b``).
     """
     from gantry.model.transmission import ideal_actuator
+    from gantry.synthesis.interconnect import gain_block, sum_block
 
     for name, v in (("W_d1", W_d1), ("W_d2", W_d2), ("W_z2", W_z2), ("W_z3", W_z3)):
         require_nonnegative(name, v)
-    require_positive("omega", omega)
-    beam = design_beam(params, x_H=x_H, N=N, reading=reading)
+    beam = design_beam(params, x_H=x_H, N=N, reading=reading)            # F_0 -> y_J, q_flex
     q_out = [o for o in beam.output_labels if o != "y_J"]
-    act = ideal_actuator(params.inner_loop)
+    z3 = ["z3"] if len(q_out) == 1 else ["z3", "z3b"]
+    act = ideal_actuator(params.inner_loop)                               # u_act -> u_B (3.6)
     act = control.ss(act.A, act.B, act.C, act.D, inputs=["u_act"], outputs=["u_B"],
                      states=["xT1", "xT2"], name="actuator")
-    g_I = as_state_space(G_I(c_I=c_I), name="G_I", inputs="e_J", outputs="eps", states="x_I")
-    w_z1 = as_state_space(W_z1(omega=omega, zeta=zeta, c_I=c_I), name="W_z1",
-                          inputs="eps_w", outputs="z1", states="x_Wz1")
-
-    def gain(k: float, u: str, y: str, name: str) -> control.StateSpace:
-        return control.ss([], [], [], [[float(k)]], inputs=[u], outputs=[y], name=name)
-
-    blocks = [beam, act, g_I, w_z1,
-              gain(W_d1, "d1", "f_d1", "W_d1"), gain(W_d2, "d2", "y_d2", "W_d2"),
-              gain(W_z2, "u_K", "z2", "W_z2"), gain(1.0, "r", "y_r", "r_meas")]
-    z3_names = []
-    for i, q in enumerate(q_out):
-        z = "z3" if i == 0 else f"z3{chr(ord('a') + i)}"
-        z3_names.append(z)
-        blocks.append(gain(W_z3, q, z, f"W_z3_{i}"))
-    # summing junctions (each: [input, output, output, ...]); u_K itself is an external input
-    connections = []
+    measured_noise = reading.d2_entry == "filtered_measurement"
+    eps_name = "eps_true" if measured_noise else "eps"
+    blocks = [
+        beam,
+        act,
+        gain_block(W_d1, inputs="d1", outputs="f_d1", name="W_d1"),      # input disturbance force
+        gain_block(W_d2, inputs="d2", outputs="n_d2", name="W_d2"),      # output disturbance
+        gain_block(W_z2, inputs="u_K", outputs="z2", name="W_z2"),       # z2 = W_z2 u_K
+        gain_block(W_z3, inputs=q_out, outputs=z3, name="W_z3"),         # z3 = W_z3 q_flex
+        as_state_space(G_I(c_I=c_I), name="G_I", inputs="e_J", outputs=eps_name, states="x_I"),
+        as_state_space(W_z1(omega=omega, zeta=zeta, c_I=c_I), name="W_z1",
+                       inputs=eps_name if reading.z1_on == "eps" else "e_J", outputs="z1", states="x_Wz1"),
+    ]
     if reading.d1_entry == "beam_force":
-        connections.append(["beam.F_0", "actuator.u_B", "W_d1.f_d1"])  # F_0 = u_B + W_d1 d1
+        blocks += [sum_block(["u_K"], "u_act", name="sum_u"),              # u_act = u_K
+                   sum_block(["u_B", "f_d1"], "F_0", name="sum_F")]        # F_0 = u_B + W_d1 d1
     else:
-        connections.append(["actuator.u_act", "W_d1.f_d1"])            # u_act = u_K + W_d1 d1
-        connections.append(["beam.F_0", "actuator.u_B"])               # F_0 = u_B
-    error_terms = ["r_meas.y_r", "-beam.y_J"]                           # e_J = r - y_J ...
-    if reading.d2_entry == "joint_output":
-        error_terms.append("-W_d2.y_d2")                                #     ... - W_d2 d2
-    connections.append(["G_I.e_J"] + error_terms)
-    if reading.z1_on == "eps":
-        connections.append(["W_z1.eps_w", "G_I.eps"])                  # z1 = W_z1 eps
+        blocks += [sum_block(["u_K", "f_d1"], "u_act", name="sum_u"),      # u_act = u_K + W_d1 d1
+                   sum_block(["u_B"], "F_0", name="sum_F")]                # F_0 = u_B
+    if measured_noise:
+        blocks += [sum_block(["r", "-y_J"], "e_J", name="sum_e"),          # e_J = r - y_J
+                   sum_block([eps_name, "n_d2"], "eps", name="sum_eps")]   # y2 = eps + W_d2 d2
     else:
-        connections.append(["W_z1.eps_w"] + error_terms)                # z1 = W_z1 e_J
-    connections += [[f"W_z3_{i}.{q}", f"beam.{q}"] for i, q in enumerate(q_out)]
-    outlist = ["W_z1.z1", "W_z2.z2"] + [f"W_z3_{i}.{z}" for i, z in enumerate(z3_names)] + ["r_meas.y_r"]
-    outputs = ["z1", "z2"] + z3_names + ["y_r", "eps"]
-    if reading.d2_entry == "joint_output":
-        outlist.append("G_I.eps")                                       # y2 = eps
-    else:
-        outlist.append(["G_I.eps", "W_d2.y_d2"])                        # y2 = eps + W_d2 d2
-    sys = control.interconnect(blocks, connections=connections,
-                               inplist=["r_meas.r", "W_d1.d1", "W_d2.d2", ["actuator.u_act", "W_z2.u_K"]],
-                               outlist=outlist, inputs=["r", "d1", "d2", "u_K"], outputs=outputs,
-                               name="P_LTI", check_unused=False)
-    return sys
+        blocks += [sum_block(["r", "-y_J", "-n_d2"], "e_J", name="sum_e")]  # e_J = r - (y_J + W_d2 d2)
+    return blocks, ["z1", "z2"] + z3
 
 
 def lti_generalized_plant(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, zeta: float = 0.9,
@@ -292,12 +276,10 @@ def lti_generalized_plant(params: GantryParameters = PROTOTYPE, *, omega: float 
         ``y = (r, eps)``; states ``q0, q1, dq0, dq1`` (beam), ``xT1, xT2``
         (actuator), ``x_I_1`` (G_I), ``x_Wz1_1, x_Wz1_2`` (W_z1).
     """
-    sys = lti_interconnection(params, omega=omega, zeta=zeta, c_I=c_I, W_d1=W_d1, W_d2=W_d2, W_z2=W_z2,
-                              W_z3=W_z3, x_H=x_H, N=N, reading=reading)
-    z = [o for o in sys.output_labels if o.startswith("z")]
-    P = GeneralizedPlant.from_statespace(sys, w=["r", "d1", "d2"], u=["u_K"], z=z, y=["y_r", "eps"],
-                                         name="P_LTI")
-    states = tuple(s.split(".", 1)[-1] for s in sys.state_labels)
-    return GeneralizedPlant(A=P.A, B1=P.B1, B2=P.B2, C1=P.C1, C2=P.C2, D11=P.D11, D12=P.D12, D21=P.D21,
-                            D22=P.D22, w_names=P.w_names, u_names=P.u_names, z_names=P.z_names,
-                            y_names=("r", "eps"), state_names=states, name="P_LTI")
+    from gantry.synthesis.interconnect import build_generalized_plant
+
+    require_positive("omega", omega)
+    blocks, z = lti_blocks(params, omega=omega, zeta=zeta, c_I=c_I, W_d1=W_d1, W_d2=W_d2, W_z2=W_z2,
+                           W_z3=W_z3, x_H=x_H, N=N, reading=reading)
+    return build_generalized_plant(blocks, w=["r", "d1", "d2"], u=["u_K"], z=z, y=["r", "eps"],
+                                   name="P_LTI")

@@ -9,7 +9,7 @@ from gantry.io.experiment import Experiment, resolved_dict
 from gantry.provenance import provenance
 from gantry.reports.writer import TableSpec, write_markdown, write_tables
 from gantry.runner.options import RunOptions
-from gantry.runner.report import build_tables
+from gantry.runner.tables import build_tables
 
 EXPLANATIONS = {
     "4.1": ("Simulation vs experiment. The thesis's numbers are measurements on the prototype; the simulation "

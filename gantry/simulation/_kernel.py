@@ -1,16 +1,26 @@
 """numba kernels of the closed-loop simulation (private).
 
-Integration scheme (both axes), per internal step h = T / n_sub:
+Integration scheme (both axes), per internal step h = T / n_sub, with the
+actuator input held constant over T (ZOH):
 
-    friction, implicit Euler over h/2  ->  smooth dynamics, RK4 over h
-    ->  friction, implicit Euler over h/2        (Strang splitting)
+* ``scheme 0`` (default): the IMEX Runge-Kutta method ARS(4,4,3) of Ascher,
+  Ruuth & Spiteri (1997), third order, stiffly accurate. The smooth dynamics
+  (beam modes with M(x_H(t)) at the stage times, belt, motor pulley, actuator)
+  are treated explicitly; the friction (2.16) with its saturated sign function
+  -- a stiff damper of F_c * 1e4 N s/m near zero velocity -- implicitly. Each
+  implicit stage solves the piecewise-linear friction equations exactly (two
+  unknowns: joint and tip velocity), so the friction stiffness never limits h
+  and the quasi-static creep under friction is reproduced for any h (the
+  method is stiffly accurate; a Strang splitting with implicit-Euler friction
+  half-steps was tried first and got the creep velocity wrong by up to 2x for
+  large h F_c 1e4 / M).
+* ``scheme 1``: classical explicit RK4 with the friction inside the right-hand
+  side -- an independent reference, stable only for h below the friction time
+  constant (n_sub >~ 32 with friction at the tip).
 
-The friction (2.16) with the saturated sign function is a stiff damper
-(F_c * 1e4 s/m) near zero velocity; the implicit half-steps solve the
-piecewise-linear friction equations exactly (a 2-unknown system for joint and
-tip velocity), so the stiffness never limits h. The smooth part (beam modes,
-belt, motor pulley, actuator) is integrated by classical RK4 with the mass
-matrix M(x_H(t)) evaluated at the RK4 stage times along the head trajectory.
+Head-trajectory table ``Wtab``: W(x_H) at t_k + (m + c) h for c in
+{0, 1/2, 2/3} and every internal step m (3 rows per step, plus the last end
+point), i.e. at all stage times of both schemes.
 """
 
 from __future__ import annotations
@@ -26,6 +36,21 @@ N_CH = 24
 # ---- channel indices of the x-axis output array
 HX_X, HX_V, HX_XM, HX_VE, HX_REF, HX_F, HX_FF, HX_SAT = range(8)
 N_HX = 8
+
+# ---- ARS(4,4,3) IMEX Butcher tableaux (Ascher, Ruuth, Spiteri 1997, Sec. 2.8)
+ARS_AI = np.array([[0.0, 0.0, 0.0, 0.0, 0.0],
+                   [0.0, 0.5, 0.0, 0.0, 0.0],
+                   [0.0, 1.0 / 6.0, 0.5, 0.0, 0.0],
+                   [0.0, -0.5, 0.5, 0.5, 0.0],
+                   [0.0, 1.5, -1.5, 0.5, 0.5]])
+ARS_AE = np.array([[0.0, 0.0, 0.0, 0.0, 0.0],
+                   [0.5, 0.0, 0.0, 0.0, 0.0],
+                   [11.0 / 18.0, 1.0 / 18.0, 0.0, 0.0, 0.0],
+                   [5.0 / 6.0, -5.0 / 6.0, 0.5, 0.0, 0.0],
+                   [0.25, 1.75, 0.75, -1.75, 0.0]])
+# table offset (in thirds-table rows) of the stage times c = 0, 1/2, 2/3, 1/2, 1
+ARS_ROW = np.array([0, 1, 2, 1, 3])
+ROWS_PER_STEP = 3
 
 
 @njit(cache=True)
@@ -129,8 +154,11 @@ def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
 
 
 @njit(cache=True)
-def _friction_step(qd, w, MH, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, a0, al):
-    """Implicit-Euler friction sub-step on the modal velocities qd (in place)."""
+def _friction_step(qd, w, MH, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, a0, al, corr):
+    """Implicit friction stage: qd <- qd - dt M^{-1} B f(v(qd_new)) (in place).
+
+    ``corr`` receives M^{-1} B f, i.e. minus the friction contribution to dqd/dt.
+    """
     n = qd.size
     _minv(w, MH, W0, a0)
     _minv(w, MH, Wl, al)
@@ -147,7 +175,8 @@ def _friction_step(qd, w, MH, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, a0, al):
         v0T += Wl[i] * qd[i]
     fJ, fT = _solve_friction2(v0J, v0T, G00, G01, G01, G11, dt, FcJ, FvJ, FcT, FvT, ks)
     for i in range(n):
-        qd[i] -= dt * (a0[i] * fJ + al[i] * fT)
+        corr[i] = a0[i] * fJ + al[i] * fT
+        qd[i] -= dt * corr[i]
 
 
 @njit(cache=True)
@@ -215,11 +244,13 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
     k4q = np.zeros(n); k4v = np.zeros(n); k4z = np.zeros(2)
     qs = np.zeros(n); vs = np.zeros(n); zs = np.zeros(2)
     tmp = np.zeros(n); tmp2 = np.zeros(n); a0 = np.zeros(n); al = np.zeros(n)
+    # ARS(4,4,3) stage values and stage derivatives
+    Yq = np.zeros((5, n)); Yv = np.zeros((5, n)); Yz = np.zeros((5, 2))
+    SEq = np.zeros((5, n)); SEv = np.zeros((5, n)); SEz = np.zeros((5, 2)); SIv = np.zeros((5, n))
     const_w = Wtab.shape[0] == 1
     yJm_prev = 0.0
     for kk in range(n_steps):
-        base = kk * 2 * n_sub
-        w = Wtab[0] if const_w else Wtab[base]
+        w = Wtab[0] if const_w else Wtab[kk * n_sub * ROWS_PER_STEP]
         # ---------------- measurements at t_k
         yJ = 0.0; yT = 0.0; yH = 0.0; vJ = 0.0; vT = 0.0
         for i in range(n):
@@ -347,43 +378,67 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
         yJm_prev = yJm
         # ---------------- integrate the plant over [t_k, t_k + T) (ZOH input)
         for m in range(n_sub):
-            j0 = base + 2 * m
-            if const_w:
-                wa = Wtab[0]; wm = Wtab[0]; wb = Wtab[0]
+            j0 = (kk * n_sub + m) * ROWS_PER_STEP
+            if scheme == 0:
+                for st in range(5):
+                    w_st = Wtab[0] if const_w else Wtab[j0 + ARS_ROW[st]]
+                    for i in range(n):
+                        aq = 0.0
+                        av = 0.0
+                        for jj in range(st):
+                            aq += ARS_AE[st, jj] * SEq[jj, i]
+                            av += ARS_AE[st, jj] * SEv[jj, i] - ARS_AI[st, jj] * SIv[jj, i]
+                        Yq[st, i] = q[i] + h * aq
+                        Yv[st, i] = qd[i] + h * av
+                    for i in range(2):
+                        az = 0.0
+                        for jj in range(st):
+                            az += ARS_AE[st, jj] * SEz[jj, i]
+                        Yz[st, i] = z[i] + h * az
+                    if st > 0:
+                        _friction_step(Yv[st], w_st, MH, W0, Wl, h * ARS_AI[st, st], FcJ, FvJ, FcT, FvT, ks,
+                                       a0, al, SIv[st])
+                    if st < 4:
+                        _deriv(Yq[st], Yv[st], Yz[st], w_st, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt,
+                               SEq[st], SEv[st], SEz[st], tmp, tmp2, Wl, FcJ, FvJ, FcT, FvT, ks, False)
+                for i in range(n):
+                    q[i] = Yq[4, i]
+                    qd[i] = Yv[4, i]
+                z[0] = Yz[4, 0]
+                z[1] = Yz[4, 1]
             else:
-                wa = Wtab[j0]; wm = Wtab[j0 + 1]; wb = Wtab[j0 + 2]
-            if scheme == 0:
-                _friction_step(qd, wa, MH, W0, Wl, 0.5 * h, FcJ, FvJ, FcT, FvT, ks, a0, al)
-            _deriv(q, qd, z, wa, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k1q, k1v, k1z, tmp, tmp2,
-                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
-            for i in range(n):
-                qs[i] = q[i] + 0.5 * h * k1q[i]
-                vs[i] = qd[i] + 0.5 * h * k1v[i]
-            zs[0] = z[0] + 0.5 * h * k1z[0]
-            zs[1] = z[1] + 0.5 * h * k1z[1]
-            _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k2q, k2v, k2z, tmp, tmp2,
-                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
-            for i in range(n):
-                qs[i] = q[i] + 0.5 * h * k2q[i]
-                vs[i] = qd[i] + 0.5 * h * k2v[i]
-            zs[0] = z[0] + 0.5 * h * k2z[0]
-            zs[1] = z[1] + 0.5 * h * k2z[1]
-            _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k3q, k3v, k3z, tmp, tmp2,
-                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
-            for i in range(n):
-                qs[i] = q[i] + h * k3q[i]
-                vs[i] = qd[i] + h * k3v[i]
-            zs[0] = z[0] + h * k3z[0]
-            zs[1] = z[1] + h * k3z[1]
-            _deriv(qs, vs, zs, wb, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k4q, k4v, k4z, tmp, tmp2,
-                   Wl, FcJ, FvJ, FcT, FvT, ks, scheme == 1)
-            for i in range(n):
-                q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i])
-                qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
-            z[0] += h / 6.0 * (k1z[0] + 2.0 * k2z[0] + 2.0 * k3z[0] + k4z[0])
-            z[1] += h / 6.0 * (k1z[1] + 2.0 * k2z[1] + 2.0 * k3z[1] + k4z[1])
-            if scheme == 0:
-                _friction_step(qd, wb, MH, W0, Wl, 0.5 * h, FcJ, FvJ, FcT, FvT, ks, a0, al)
+                if const_w:
+                    wa = Wtab[0]; wm = Wtab[0]; wb = Wtab[0]
+                else:
+                    wa = Wtab[j0]; wm = Wtab[j0 + 1]; wb = Wtab[j0 + ROWS_PER_STEP]
+                _deriv(q, qd, z, wa, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k1q, k1v, k1z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    qs[i] = q[i] + 0.5 * h * k1q[i]
+                    vs[i] = qd[i] + 0.5 * h * k1v[i]
+                zs[0] = z[0] + 0.5 * h * k1z[0]
+                zs[1] = z[1] + 0.5 * h * k1z[1]
+                _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k2q, k2v, k2z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    qs[i] = q[i] + 0.5 * h * k2q[i]
+                    vs[i] = qd[i] + 0.5 * h * k2v[i]
+                zs[0] = z[0] + 0.5 * h * k2z[0]
+                zs[1] = z[1] + 0.5 * h * k2z[1]
+                _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k3q, k3v, k3z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    qs[i] = q[i] + h * k3q[i]
+                    vs[i] = qd[i] + h * k3v[i]
+                zs[0] = z[0] + h * k3z[0]
+                zs[1] = z[1] + h * k3z[1]
+                _deriv(qs, vs, zs, wb, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k4q, k4v, k4z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i])
+                    qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
+                z[0] += h / 6.0 * (k1z[0] + 2.0 * k2z[0] + 2.0 * k3z[0] + k4z[0])
+                z[1] += h / 6.0 * (k1z[1] + 2.0 * k2z[1] + 2.0 * k3z[1] + k4z[1])
         for i in range(n):
             if not np.isfinite(q[i]):
                 return 1, kk
@@ -402,13 +457,14 @@ def _friction1(v0, dt_over_m, Fc, Fv, ks):
 
 @njit(cache=True)
 def run_x_axis(n_steps, T, n_sub, MH, Fc, Fv, ks, qlin, x_ref, v_ref, a_ref, x0,
-               Kp, Ki, Kd, alpha_d, ff_on, Fc_ff, Fv_ff, F_max, h_fir, xtraj, out):
+               Kp, Ki, Kd, alpha_d, ff_on, Fc_ff, Fv_ff, F_max, h_fir, x_end, v_end, out):
     """x-axis head simulation (2.25) with a discrete PID + feedforward controller.
 
-    Fills ``xtraj`` (n_steps*2*n_sub + 1,) with the head position at every
-    half internal step, and ``out`` (n_steps, N_HX) per control sample.
-    The velocity estimate is the FIR filter with coefficients ``h_fir`` ((3.12)
-    for p = 2) applied to the quantized position.
+    Integrated with ARS(4,4,3) (friction implicit). Fills ``x_end``, ``v_end``
+    (n_steps*n_sub + 1,) with the head position and velocity at every internal
+    step boundary, and ``out`` (n_steps, N_HX) per control sample. The
+    velocity estimate is the FIR filter ``h_fir`` ((3.12) for p = 2) applied
+    to the quantized position.
     """
     h = T / n_sub
     p = h_fir.size - 1
@@ -417,7 +473,9 @@ def run_x_axis(n_steps, T, n_sub, MH, Fc, Fv, ks, qlin, x_ref, v_ref, a_ref, x0,
     v = 0.0
     integ = 0.0
     dfilt = 0.0
-    xtraj[0] = x
+    x_end[0] = x
+    v_end[0] = v
+    Yx = np.zeros(5); Yv = np.zeros(5); SEx = np.zeros(5); SEv = np.zeros(5); SIv = np.zeros(5)
     for kk in range(n_steps):
         xm = _quant(x, qlin)
         for i in range(p, 0, -1):
@@ -448,11 +506,24 @@ def run_x_axis(n_steps, T, n_sub, MH, Fc, Fv, ks, qlin, x_ref, v_ref, a_ref, x0,
         out[kk, HX_SAT] = sat
         a = F / MH
         for m in range(n_sub):
-            j0 = kk * 2 * n_sub + 2 * m
-            v = _friction1(v, 0.5 * h / MH, Fc, Fv, ks)
-            xtraj[j0 + 1] = x + 0.5 * h * v + 0.125 * h * h * a
-            x = x + h * v + 0.5 * h * h * a
-            v = v + h * a
-            v = _friction1(v, 0.5 * h / MH, Fc, Fv, ks)
-            xtraj[j0 + 2] = x
+            for st in range(5):
+                ax = 0.0
+                av = 0.0
+                for jj in range(st):
+                    ax += ARS_AE[st, jj] * SEx[jj]
+                    av += ARS_AE[st, jj] * SEv[jj] - ARS_AI[st, jj] * SIv[jj]
+                Yx[st] = x + h * ax
+                vr = v + h * av
+                if st > 0:
+                    dtm = h * ARS_AI[st, st] / MH
+                    Yv[st] = _friction1(vr, dtm, Fc, Fv, ks)
+                    SIv[st] = _friction(Yv[st], Fc, Fv, ks) / MH
+                else:
+                    Yv[st] = vr
+                SEx[st] = Yv[st]
+                SEv[st] = a
+            x = Yx[4]
+            v = Yv[4]
+            x_end[kk * n_sub + m + 1] = x
+            v_end[kk * n_sub + m + 1] = v
     return 0
