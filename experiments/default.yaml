@@ -1,6 +1,16 @@
-# Foundation tables: beam modes (Table 2.2), beam eigenvalues vs head position,
-# reference profiles (Table 3.1), rigid-body positioning study (Table 5.1),
-# modified beam designs (Tables 5.2, A.1).
+# The default experiment (`gantry run` with no argument): the foundation tables,
+# the thesis's LTI H-inf design, and its flagship scenario, the 0.5 m smooth
+# beam move with the head moving 0.2 -> 0.6 m. Runs in about a minute.
 name: default
-description: Default experiment (foundation tables; LTI design and moving-head simulation once available).
-tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1"]
+description: >-
+  Foundation tables (Chapters 2, 3, 5, Appendix A), the LTI H-inf design (Section 4.1.2) and the
+  0.5 m smooth move with moving head (Table 4.1, last column), computed.
+include: [lti.yaml]
+scenarios:
+  - controllers: [LTI]
+    profiles: [{distance_mm: 500, type: smooth}]
+    heads: [moving]
+    horizon: 0.8
+    table: "4.1"
+tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1"]
+figures: ["sensitivity", "responses"]

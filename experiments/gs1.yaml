@@ -8,7 +8,6 @@ designs:
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     rate_bounds: [-3.5, 3.5]
     controller_grid: {start: 0.2, stop: 0.6, q: 41}
-    synthesis: {variable_bound: 1.0e8, backoff: 0.01}
 scenarios:
   - controllers: [GS1]
     profiles: [{distance_mm: 500, type: smooth}]

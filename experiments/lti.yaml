@@ -7,7 +7,6 @@ designs:
     type: LTI
     weights: {omega: 400, zeta: 0.9, c_I: 1000, W_d1: 9.0e4, W_d2: 0.1, W_z2: 1.0e-10, W_z3: 6}
     x_H: 0.5
-    synthesis: {variable_bound: 1.0e8, backoff: 0.01}
     discretization: {T: 1.0e-4, method: zoh}
 scenarios:
   - controllers: [LTI]

@@ -19,6 +19,7 @@ from typing import Any
 
 import control
 import numpy as np
+import scipy.linalg
 
 from gantry._validate import require_positive
 from gantry.controllers.discretize import discretize
@@ -128,18 +129,19 @@ class DiscreteController:
     def initial_state_record(self, y0: np.ndarray) -> InitialStateRecord:
         """Initial state of Section 4.1.2 with its residuals.
 
-        xi_0 is the least-squares solution (minimum norm if not unique) of
+        xi_0 solves the equality-constrained least-squares problem
 
         .. math::
 
-            \\begin{bmatrix} I - \\bar A \\\\ C \\end{bmatrix} \\xi_0
-            = \\begin{bmatrix} \\bar B y_0 \\\\ -D y_0 \\end{bmatrix},
+            \\min_{\\xi_0} \\|(\\bar A - I)\\xi_0 + \\bar B y_0\\|_2
+            \\quad\\text{s.t.}\\quad C \\xi_0 + D y_0 = 0,
 
-        i.e. xi_1 = xi_0 (steady controller state) and u_K(t0) = C xi_0 + D y_0 = 0,
-        for the initial controller input y_0 = [r(t0), 0] (joint at rest at
-        y_J = r(t0)). For the final LTI controller, whose integrator filter
-        G_I puts an eigenvalue 1 into A, the stacked matrix has full column rank
-        and both conditions hold exactly.
+        i.e. u_K(t0) = 0 exactly and xi_1 = A xi_0 + B y_0 ~ xi_0 (steady
+        controller state, "xi_1 ~ xi_0" of the thesis), for the initial
+        controller input y_0 = [r(t0), 0] (joint at rest at y_J = r(t0)).
+        When a steady state with u = 0 exists (the stacked matrix
+        [I - A; C] has full column rank and the equations are consistent),
+        both conditions hold exactly; ``step_residual`` reports how well.
 
         Parameters
         ----------
@@ -149,11 +151,15 @@ class DiscreteController:
         y = self._y(y0)
         n = self.n
         M = np.vstack([np.eye(n) - self.A, self.C])
-        rhs = np.concatenate([self.B @ y, -self.D @ y])
-        # row equilibration: the two blocks have very different magnitudes
-        s = np.linalg.norm(M, axis=1)
-        s[s == 0] = 1.0
-        xi, _, rank, _ = np.linalg.lstsq(M / s[:, None], rhs / s, rcond=None)
+        rank = int(np.linalg.matrix_rank(M))
+        # u_K(t0) = 0 exactly (equality), xi_1 - xi_0 as small as possible (least squares):
+        # xi = xi_p + Z v with C xi_p = -D y0 (minimum norm) and Z a basis of null(C)
+        b1 = self.B @ y
+        xi_p, *_ = np.linalg.lstsq(self.C, -self.D @ y, rcond=None)
+        Z = scipy.linalg.null_space(self.C)
+        M1 = np.eye(n) - self.A
+        v, *_ = np.linalg.lstsq(M1 @ Z, b1 - M1 @ xi_p, rcond=None)
+        xi = xi_p + Z @ v
         u0 = self.C @ xi + self.D @ y
         step = float(np.linalg.norm(self.A @ xi + self.B @ y - xi))
         return InitialStateRecord(xi0=xi, u0=u0, step_residual=step, rank=int(rank))

@@ -13,7 +13,7 @@ alternative readings)::
     u_K -+-->[Actuator (3.6)]------>(Σ)---->[Beam, x_H = 0.5]     ^ -    |
          |                                   |  y_J        +      |      +--[W_z1]---> z1
          |                                   +----------->(Σ)-----+
-         |                                   |  q_flex     ^ + y_Jm
+         |                                   |  q_flex     ^ +
          +--[W_z2]--> z2                     +--[W_z3]--> z3
                                                            |
                                              d2 --[W_d2]---+
@@ -180,11 +180,7 @@ def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: in
         A, B = Ti @ A @ T, Ti @ B
         C_y, rel_head, rel_tip = C_y @ T, rel_head @ T, rel_tip @ T
         states = [f"eta{i}" for i in range(n)] + [f"deta{i}" for i in range(n)]
-        # in the modal basis q_flex is eta_1 itself
-        e1 = np.zeros(2 * n)
-        e1[1] = 1.0
-        de1 = np.zeros(2 * n)
-        de1[n + 1] = 1.0
+        # in the modal basis q_flex is eta_1 itself: e1, de1 keep their meaning
     rows = {"q1": [e1], "q1_dq1": [e1, de1], "head_deflection": [rel_head],
             "tip_deflection": [rel_tip]}[reading.q_flex]
     q_names = ["q_flex"] if len(rows) == 1 else ["q_flex", "dq_flex"]
@@ -273,8 +269,8 @@ def lti_generalized_plant(params: GantryParameters = PROTOTYPE, *, omega: float 
     -------
     GeneralizedPlant
         Named ``w = (r, d1, d2)``, ``u = (u_K,)``, ``z = (z1, z2, z3[, z3b])``,
-        ``y = (r, eps)``; states ``q0, q1, dq0, dq1`` (beam), ``xT1, xT2``
-        (actuator), ``x_I_1`` (G_I), ``x_Wz1_1, x_Wz1_2`` (W_z1).
+        ``y = (r, eps)``; states ``beam_q0, beam_q1, beam_dq0, beam_dq1``,
+        ``actuator_xT1, actuator_xT2``, ``G_I_x_I_1``, ``W_z1_x_Wz1_1, W_z1_x_Wz1_2``.
     """
     from gantry.synthesis.interconnect import build_generalized_plant
 

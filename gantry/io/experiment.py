@@ -122,9 +122,10 @@ class Weights(_Strict):
 
 
 class SynthesisSpec(_Strict):
-    variable_bound: PositiveFloat | None = Field(1e8, description="Feasibility radius on the LMI variables (LMI Lab default 1e8); null = unbounded.")
-    backoff: NonNegFloat = Field(0.01, description="Back-off solve at (1 + backoff) * gamma_opt.")
-    scale: bool = True
+    variable_bound: PositiveFloat | None = Field(
+        None, description="Feasibility radius on the LMI variables, in the design's coordinates "
+                          "(docs/lti_design.md, docs/gs_design.md); null = the design's documented default.")
+    backoff: NonNegFloat | None = Field(None, description="Back-off solve at (1 + backoff) * gamma_opt; null = default.")
 
 
 class DiscretizationSpec(_Strict):

@@ -63,6 +63,26 @@ def settling_bars(table, *, key: str, title: str, out: Path, stem: str) -> list[
     return [(title, paths[0])]
 
 
+def beam_study_bars(table, *, out: Path) -> list[tuple[str, str]]:
+    """Figure 5.2 style: head y settling time (and joint, tip) against beam mass."""
+    rows = [r for r in table.rows]
+    if not rows:
+        return []
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    x = np.arange(len(rows))
+    for k, (key, lab) in enumerate((("head_y_ms", "head (y)"), ("joint_ms", "joint"), ("tip_ms", "tip"))):
+        vals = [r.get(key) if r.get(key) is not None else np.nan for r in rows]
+        ax.bar(x + (k - 1) * 0.27, vals, 0.27, label=lab)
+    ax.set_xticks(x)
+    ax.set_xticklabels([f"{r['beam_mass_pct']:g} %" for r in rows])
+    ax.set_xlabel("beam mass M_B / M_B,0")
+    ax.set_ylabel("+-10 um settling time [ms]")
+    ax.set_title("Figure 5.2 style: beam design study (GS2 per beam), simulated")
+    ax.legend(fontsize=8)
+    paths = _save(fig, out, "fig_5_2")
+    return [("Figure 5.2 style: settling time vs beam mass", paths[0])]
+
+
 def make_figure(name: str, *, out: Path, tables: dict[str, Any], experiment) -> list[tuple[str, str]]:
     """Make the named figure; return (caption, relative path) pairs for report.md."""
     if name in ("4.19", "settling_0_5m"):
@@ -78,6 +98,8 @@ def make_figure(name: str, *, out: Path, tables: dict[str, Any], experiment) -> 
             if tid in tables:
                 made += settling_bars(tables[tid], key="distance_mm", title=ttl, out=out, stem=f"fig_4_20_{tid}")
         return made
+    if name == "5.2" and "5.3" in tables:
+        return beam_study_bars(tables["5.3"], out=out)
     from gantry.reports import figure_hooks
 
     return figure_hooks.make(name, out=out, tables=tables, experiment=experiment, save=_save)

@@ -148,7 +148,40 @@ def _settling_table(table_id: str, title: str, key: str):
     return build
 
 
+def _t53(params, ctx) -> TableSpec:
+    """Figure 5.2 study: settling time against beam mass (from the beam-study sweep)."""
+    path = ctx["out_dir"] / "sweeps" / "beam_mass.json"
+    rows: list[dict[str, Any]] = []
+    if path.exists():
+        data = json.loads(path.read_text())
+        for r in data["rows"]:
+            mass, iz = r["value"] if isinstance(r["value"], list) else (r["value"], None)
+            row: dict[str, Any] = {"beam_mass_pct": mass, "I_z_pct": iz}
+            for k, v in r.items():
+                if k.endswith(".gamma"):
+                    row["gamma"] = v
+                for part in ("joint", "tip", "head_y"):
+                    if k.endswith(f".{part}_ms"):
+                        row[f"{part}_ms"] = v
+            vals = [row.get(k) for k in ("joint_ms", "tip_ms", "head_y_ms")]
+            row["worst_ms"] = max(vals) if vals and None not in vals else None
+            rows.append(row)
+    settled = [r for r in rows if r.get("worst_ms") is not None]
+    best = min(settled, key=lambda r: r["worst_ms"])["beam_mass_pct"] if settled else None
+    ref = thesis_tables()["beam_design_study"]["best_beam_mass_pct"]
+    for r in rows:
+        r["best"] = r["beam_mass_pct"] == best
+    notes = (f"Best beam mass (shortest worst-of-joint/tip/head settling time): {best} % of M_B,0 "
+             f"(thesis, Figure 5.2: about {ref} %). One GS2 design per beam (Section 5.3), 0.5 m move on the "
+             "beam's own time-optimal profile (Table 5.1), head 0.2 -> 0.6 m with v_max 3 m/s, a_max 30 m/s^2, "
+             "t_r 0.01 s.")
+    return TableSpec("5.3", "Beam design study: settling times [ms] vs beam mass (Figure 5.2)", rows,
+                     ["beam_mass_pct", "I_z_pct", "gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"],
+                     notes=notes)
+
+
 TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
+    "5.3": _t53,
     "2.2": _t22,
     "eig": _teig,
     "3.1": _t31,

@@ -12,8 +12,13 @@ the characteristic polynomial (s + omega_i)(s^2 + 2 zeta omega s + omega^2).
     \\quad K_p = M(\\omega^2 + 2\\zeta\\omega\\omega_i),\\;
     K_i = M\\omega^2\\omega_i,\\; K_d = M(2\\zeta\\omega + \\omega_i)
 
-It is discretized with ZOH (3.14) at T. It is a stand-in until the H-inf
-designs (gantry.designs) are available, and a reference point for them.
+It is discretized with ZOH (3.14) at T. It is a stand-in for the H-inf
+designs (gantry.designs) and a reference point for them. The defaults
+(omega = 120 rad/s, tau = 1 ms) keep the discrete closed loop with the
+12th-order beam and the ideal actuator (3.6) stable for every head position
+0 <= x_H <= l (checked in tests/test_simulation.py); faster tunings
+destabilize the second bending mode (~2300-2900 rad/s with the joint
+coupling), which joint feedback sees through the actuator lag.
 """
 
 from __future__ import annotations
@@ -25,8 +30,8 @@ from gantry.params import GantryParameters, PROTOTYPE
 from gantry.simulation.controller import DiscreteLTI
 
 
-def baseline_pid(params: GantryParameters = PROTOTYPE, *, omega: float = 150.0, zeta: float = 0.9,
-                 omega_i: float = 40.0, tau: float = 1.0 / 3000.0, feedforward: bool = True,
+def baseline_pid(params: GantryParameters = PROTOTYPE, *, omega: float = 120.0, zeta: float = 0.9,
+                 omega_i: float = 20.0, tau: float = 1.0 / 1000.0, feedforward: bool = True,
                  tau_ff: float = 1.0 / 2000.0, name: str = "baseline-PID") -> DiscreteLTI:
     """Discrete PID (ZOH, (3.14)) on e_J with inputs [r, e_J], pole placement on M s^2.
 

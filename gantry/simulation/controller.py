@@ -181,7 +181,8 @@ class DiscreteLTI:
         missing = [a for a in ("A", "B", "C", "D", "T") if not hasattr(obj, a)]
         if missing:
             raise ConfigError(f"DiscreteLTI.from_object: object of type {type(obj).__name__} lacks {missing}.")
-        inputs = tuple(getattr(obj, "inputs", inputs) or inputs)
+        names = getattr(obj, "inputs", None) or getattr(obj, "input_names", None)
+        inputs = tuple(names) if names else tuple(inputs)
         name = name or str(getattr(obj, "name", None) or getattr(obj, "controller_id", None) or "LTI")
         return cls(np.asarray(obj.A), np.asarray(obj.B), np.asarray(obj.C), np.asarray(obj.D),
                    float(obj.T), inputs, name)
@@ -274,6 +275,35 @@ class ScheduledGrid:
             object.__setattr__(self, k, v)
         object.__setattr__(self, "inputs", _check_inputs(self.inputs, ny))
 
+    @classmethod
+    def from_object(cls, obj: object, *, inputs: tuple[str, ...] | None = None,
+                    name: str | None = None) -> "ScheduledGrid":
+        """Wrap an interpolated-controller object holding the grid arrays.
+
+        Needs ``theta_grid``, discrete ``A, B, C, D`` of shape (q, 2, ...) and
+        ``T``; the rate pair is read from ``rate_pair``, ``rate_bounds`` or
+        ``theta_d``; input names from ``inputs`` or ``input_names``.
+        """
+        rate = None
+        for attr in ("rate_pair", "rate_bounds", "theta_d", "rate_grid"):
+            if getattr(obj, attr, None) is not None:
+                rate = np.asarray(getattr(obj, attr), dtype=float)
+                break
+        if rate is None:
+            raise ConfigError(f"ScheduledGrid.from_object: {type(obj).__name__} has no rate pair "
+                              "(rate_pair / rate_bounds / theta_d).")
+        names = inputs or getattr(obj, "inputs", None) or getattr(obj, "input_names", None) or ("r", "e_J")
+        nm = name or str(getattr(obj, "name", None) or "GS")
+        A = np.asarray(obj.A, dtype=float)
+        B = np.asarray(obj.B, dtype=float)
+        C = np.asarray(obj.C, dtype=float)
+        D = np.asarray(obj.D, dtype=float)
+        if C.ndim == 3:
+            C = C[:, :, None, :]
+        if D.ndim == 3:
+            D = D[:, :, None, :]
+        return cls(np.asarray(obj.theta_grid, dtype=float), rate, A, B, C, D, float(obj.T), tuple(names), nm)
+
     @property
     def n_states(self) -> int:
         return self.A.shape[2]
@@ -331,6 +361,8 @@ def as_position_controller(obj: object, *, inputs: tuple[str, ...] | None = None
         A = np.asarray(getattr(obj, "A"))
         if A.ndim == 2:
             return DiscreteLTI.from_object(obj, inputs=inputs or ("r", "e_J"))
+        if A.ndim == 4 and hasattr(obj, "theta_grid"):
+            return ScheduledGrid.from_object(obj, inputs=inputs)
     raise ConfigError(
         f"controller: an object of type {type(obj).__name__} is not a position controller; "
         "pass a DiscreteLTI, a ScheduledGrid, or an object with discrete A, B, C, D, T.")

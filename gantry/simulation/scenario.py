@@ -4,8 +4,17 @@ A :class:`Scenario` is an immutable description; :func:`gantry.simulation.simula
 runs it. Choices the thesis leaves open are explicit, documented fields:
 
 * :class:`FrictionSplit` -- how F_c and F_v of Table 2.1 are shared between
-  the joint (F_fy0) and the tip (F_fyl) in (2.17). Default: half at each end
-  (the beam is carried by the two rails, one at each end).
+  the joint (F_fy0) and the tip (F_fyl) in (2.17). Default: all at the joint
+  (joint_fraction = 1). Reason: with a share F_c,tip at the tip, the
+  saturated friction (2.16) holds the tip bent by up to F_c,tip / k_tip
+  (k_tip = 3 E I_z / l^3 = 4.8e5 N/m: ~50 um for half of F_c) and releases it by
+  creep with time constant ~ F_c,tip 1e4 / k_tip (~0.5 s), so the tip would
+  settle hundreds of ms after the joint -- contradicting the thesis, whose
+  measured joint and tip settling times agree to ~1 % (Table 4.1) and whose
+  simulated joint, head and tip "enter the +-10 um corridor within about
+  10 ms of each other" (Section 5.3). ``FrictionSplit.rails()`` gives the
+  half-and-half split (one rail at each end) for comparison; see
+  docs/simulation.md for its effect.
 * :class:`HeadAxis` -- the x-axis head friction and position controller (the
   thesis used an x-axis controller from earlier work that it does not
   describe). Default: a discrete PID with filtered derivative plus
@@ -43,18 +52,29 @@ class FrictionSplit:
     ----------
     joint_fraction : float
         Fraction of F_c and F_v acting at the joint (x = 0); the rest acts at
-        the tip (x = l). Default 0.5: the beam rests on a rail at each end.
-        1.0 puts all friction at the joint (the rigid-body view of (3.15)).
+        the tip (x = l). Default 1.0: all friction at the joint (drive train
+        and joint carriage; the rigid-body view of (3.15)). 0.5: a rail at
+        each end carries half (:meth:`rails`).
     scale : float
         Factor on F_c and F_v of Table 2.1 (0 switches friction off).
     """
 
-    joint_fraction: float = 0.5
+    joint_fraction: float = 1.0
     scale: float = 1.0
 
     def __post_init__(self) -> None:
         require_in_range("joint_fraction", self.joint_fraction, 0.0, 1.0)
         require_nonnegative("scale", self.scale)
+
+    @classmethod
+    def rails(cls) -> "FrictionSplit":
+        """Half of the friction at each end of the beam (one rail at each end)."""
+        return cls(joint_fraction=0.5)
+
+    @classmethod
+    def off(cls) -> "FrictionSplit":
+        """No friction (free-response checks)."""
+        return cls(scale=0.0)
 
 
 @dataclass(frozen=True)
@@ -159,7 +179,7 @@ class Scenario:
     actuator: str = "compensated"
     friction: FrictionSplit = field(default_factory=FrictionSplit)
     head_axis: HeadAxis = field(default_factory=HeadAxis)
-    n_sub: int = 4
+    n_sub: int = 2
     N: int = 5
     quantize: bool = True
     force_limit: bool = True

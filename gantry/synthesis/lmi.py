@@ -56,6 +56,7 @@ from gantry.synthesis.verify import (HinfResult, absorb_D22, check_controller, c
 __all__ = ["hinf_lmi", "HinfResult", "LMISolution", "solve_lmi", "reconstruct_controller"]
 
 _CLARABEL_EXTRA: dict = {}
+_BACKOFF_MODES = ("max_margin", "min_cond", "feasible")
 _OK = ("optimal",)
 _INACCURATE = ("optimal_inaccurate",)
 _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
@@ -180,7 +181,7 @@ def _bound_cons(X, Y, bound_X, bound_Y, s) -> list:
 
 def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOptions,
               bound_X: np.ndarray | None, bound_Y: np.ndarray | None,
-              condition: bool) -> LMISolution:
+              mode: str = "min_gamma") -> LMISolution:
     """Solve the LTI form of (4.15) for a plant with D22 = 0 (already scaled).
 
     Parameters
@@ -188,15 +189,19 @@ def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOpt
     P : GeneralizedPlant
         Plant with ``D22 = 0``, in the coordinates in which to solve.
     gamma : float or None
-        ``None``: minimize gamma (solve 1). A value: fixed gamma.
+        ``None`` for ``mode="min_gamma"``; the fixed gamma otherwise.
     options : SynthesisOptions
     bound_X, bound_Y : ndarray or None
-        Upper bounds ``X <= bound_X``, ``Y <= bound_Y`` (the variable bound
-        mapped to these coordinates); ``None`` = no bound.
-    condition : bool
-        With a fixed gamma: minimize the condition number kappa of
-        ``[X I; I Y]`` (homogenized: ``I <= s [X I; I Y] <= kappa I``);
-        otherwise plain feasibility.
+        Diagonal upper bounds ``X <= bound_X``, ``Y <= bound_Y`` (the
+        variable bound mapped to these coordinates); ``None`` = no bound.
+    mode : {"min_gamma", "min_cond", "max_margin", "feasible"}
+        ``min_gamma``: minimize gamma (solve 1).
+        ``min_cond``: fixed gamma, minimize the condition number kappa of
+        ``[X I; I Y]`` (homogenized: ``I <= s [X I; I Y] <= kappa I`` with the
+        variables scaled by s).
+        ``max_margin``: fixed gamma, maximize t with ``[X I; I Y] >= t I``
+        (within the bounds, which are then required).
+        ``feasible``: fixed gamma, any strictly feasible point.
 
     Returns
     -------
@@ -219,29 +224,41 @@ def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOpt
     Dh = cp.Variable((nu, ny))
     I = np.eye(n)
     cons = []
-    if gamma is None:
+    s_var = None
+    extra = {}
+    if mode == "min_gamma":
         g = cp.Variable()
         L = _lmi_blocks(P, X, Y, Ah, Bh, Ch, Dh, g)
-        cons += [L << -eps * np.eye(N), cp.bmat([[X, I], [I, Y]]) >> 0, g <= options.gamma_max, g >= 0]
+        cons += [L << -eps * np.eye(N), cp.bmat([[X, I], [I, Y]]) >> 0, g >= 0]
         cons += _bound_cons(X, Y, bound_X, bound_Y, 1.0)
         obj = cp.Minimize(g)
-        s_var = None
-    elif condition:
+    elif mode == "min_cond":
         s_var = cp.Variable(nonneg=True)
         kappa = cp.Variable()
+        extra["kappa"] = kappa
         L = _lmi_blocks(P, X, Y, Ah, Bh, Ch, Dh, float(gamma), s=s_var)
         Z = cp.bmat([[X, s_var * I], [s_var * I, Y]])
         cons += [L << -eps * np.eye(N), Z >> np.eye(2 * n), Z << kappa * np.eye(2 * n)]
         cons += _bound_cons(X, Y, bound_X, bound_Y, s_var)
         obj = cp.Minimize(kappa)
-    else:
+    elif mode == "max_margin":
+        if bound_X is None:
+            raise SolverError("max_margin mode needs variable bounds.")
+        t = cp.Variable()
+        extra["t"] = t
+        L = _lmi_blocks(P, X, Y, Ah, Bh, Ch, Dh, float(gamma))
+        cons += [L << -eps * np.eye(N), cp.bmat([[X, I], [I, Y]]) >> t * np.eye(2 * n)]
+        cons += _bound_cons(X, Y, bound_X, bound_Y, 1.0)
+        obj = cp.Maximize(t)
+    elif mode == "feasible":
         L = _lmi_blocks(P, X, Y, Ah, Bh, Ch, Dh, float(gamma))
         cons += [L << -eps * np.eye(N), cp.bmat([[X, I], [I, Y]]) >> eps * np.eye(2 * n)]
         cons += _bound_cons(X, Y, bound_X, bound_Y, 1.0)
         obj = cp.Minimize(0)
-        s_var = None
+    else:
+        raise ValueError(f"unknown mode {mode!r}")
     prob = cp.Problem(obj, cons)
-    what = "LMI (4.15) minimize gamma" if gamma is None else f"LMI (4.15) at fixed gamma = {gamma:.6g}"
+    what = "LMI (4.15) minimize gamma" if gamma is None else f"LMI (4.15) [{mode}] at fixed gamma = {gamma:.6g}"
     status, info = _solve(prob, options)
     _check_status(status, what, info)
     s = 1.0 if s_var is None else float(s_var.value)
@@ -250,9 +267,11 @@ def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOpt
     vals = {"X": _sym(X.value) / s, "Y": _sym(Y.value) / s, "Ah": Ah.value / s, "Bh": Bh.value / s,
             "Ch": Ch.value / s, "Dh": Dh.value / s}
     g_val = float(g.value) if gamma is None else float(gamma)
+    info["mode"] = mode
     info.update(_margins(P, vals, g_val, bound_X, bound_Y))
+    for k, v in extra.items():
+        info[k] = float(v.value)
     if s_var is not None:
-        info["kappa"] = float(kappa.value)
         info["s"] = s
     return LMISolution(gamma=g_val, status=status, info=info, **vals)
 
@@ -288,12 +307,71 @@ def reconstruct_controller(P: GeneralizedPlant, sol: LMISolution) -> tuple[tuple
     return (Ak, Bk, Ck, Dk), cond
 
 
-def _bounds(scaling: PlantScaling, R: float | None):
-    """The variable bound ||X||, ||Y|| <= R (original coordinates) in scaled coordinates."""
+def _bounds(scaling: PlantScaling, R: float | None, t_frame: np.ndarray | None = None):
+    """The variable bound ``X_f, Y_f <= R I`` in the frame ``x = T_f x_f`` mapped to the scaled coordinates.
+
+    ``X_s = (T/T_f) X_f (T/T_f)`` and ``Y_s = (T_f/T) Y_f (T_f/T)``, so the bound
+    becomes ``X_s <= R (T/T_f)^2``, ``Y_s <= R (T_f/T)^2``. ``t_frame=None`` is
+    the original frame (T_f = I).
+    """
     if R is None:
         return None, None
-    t2 = scaling.t ** 2
-    return np.diag(R * t2), np.diag(R / t2)
+    ratio2 = (scaling.t if t_frame is None else scaling.t / t_frame) ** 2
+    return np.diag(R * ratio2), np.diag(R / ratio2)
+
+
+def _bounds_with_cap(bX, bY, cap: float | None, n: int):
+    """Combine the variable bound with a scalar cap ``X, Y <= cap I`` (scaled coordinates)."""
+    if cap is None:
+        return bX, bY
+    capm = cap * np.eye(n)
+    if bX is None:
+        return capm, capm
+    return np.minimum(bX, capm) + 0 * bX, np.minimum(bY, capm)
+
+
+def _try_backoff(P: GeneralizedPlant, P0: GeneralizedPlant, Ps: GeneralizedPlant, scaling: PlantScaling,
+                 sol1: LMISolution | None, gamma_b_s: float, opts: SynthesisOptions, bX, bY,
+                 log: list) -> tuple[Any, LMISolution, float, Any] | None:
+    """Back-off solves at the scaled gamma ``gamma_b_s``; first verified controller wins."""
+    cap = None
+    if sol1 is not None:
+        cap = 10.0 * max(float(np.max(np.linalg.eigvalsh(sol1.X))), float(np.max(np.linalg.eigvalsh(sol1.Y))), 1.0)
+    gamma_b = gamma_b_s * scaling.gamma0
+    for mode in _BACKOFF_MODES:
+        entry: dict[str, Any] = {"mode": mode, "gamma": gamma_b}
+        log.append(entry)
+        if mode == "max_margin":
+            bx, by = _bounds_with_cap(bX, bY, cap if cap is not None else 1e6, P.n)
+        else:
+            bx, by = bX, bY
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", SolverAccuracyWarning)
+                sol = solve_lmi(Ps, gamma=gamma_b_s, options=opts, bound_X=bx, bound_Y=by, mode=mode)
+        except (SolverError, InfeasibleError) as exc:
+            entry["error"] = f"{type(exc).__name__}: {exc}"
+            continue
+        entry.update(sol.info)
+        Ks, cond = reconstruct_controller(Ps, sol)
+        entry["reconstruction_cond"] = cond
+        if Ks is None:
+            entry["error"] = "I - XY singular"
+            continue
+        Ak, Bk, Ck, Dk = scaling.unscale_controller(*Ks)
+        try:
+            Ak, Bk, Ck, Dk = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
+        except VerificationError as exc:
+            entry["error"] = str(exc)
+            continue
+        rep = check_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma_b, tol=opts.verify_tol,
+                               reconstruction_cond=cond, max_cond=opts.max_cond)
+        entry["verified_norm"] = rep.hinf_norm
+        entry["passed"] = rep.passed
+        if rep.passed:
+            return (Ak, Bk, Ck, Dk), sol, cond, rep
+        entry["error"] = "; ".join(rep.failures)
+    return None
 
 
 def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
@@ -311,7 +389,8 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
     options : SynthesisOptions, optional
     gamma : float, optional
         Fixed bound: find a controller with ``||G_cl|| < gamma`` (no
-        minimization). Raises InfeasibleError if there is none.
+        minimization; ``gamma_opt`` is then reported equal to ``gamma``).
+        Raises InfeasibleError if there is none.
 
     Returns
     -------
@@ -328,8 +407,11 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
     SolverError
         The conic solver failed.
     VerificationError
-        The reconstructed controller failed the independent checks.
+        No reconstructed controller passed the independent checks.
     """
+    from gantry._validate import require_positive
+    from gantry.synthesis.scaling import _pow2
+
     t0 = time.perf_counter()
     opts = SynthesisOptions() if options is None else options
     if not isinstance(opts, SynthesisOptions):
@@ -340,51 +422,124 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
         raise DimensionError(f"{P.name}: H-inf synthesis needs n, nu, ny >= 1; got n={P.n}, "
                              f"nu={P.nu}, ny={P.ny}.")
     if gamma is not None:
-        from gantry._validate import require_positive
-
         require_positive("gamma", gamma)
     P0 = P.without_D22()
-    scaling = compute_scaling(P0, omega0=opts.frequency_scale) if opts.scale else PlantScaling.identity(P0)
+    residuals: dict[str, Any] = {}
+    P0.check_stabilizable_detectable() if not opts.scale else None
+
+    def make_scaling(g0: float) -> PlantScaling:
+        if not opts.scale:
+            return PlantScaling.identity(P0)
+        return compute_scaling(P0, omega0=opts.frequency_scale, gamma0=float(g0))
+
+    if opts.bound_frame == "balanced":
+        t_frame = make_scaling(1.0).t
+    else:
+        t_frame = None
+
+    # ---- solve 1: minimize gamma (with gamma normalization) -------------------
+    sol1: LMISolution | None = None
+    g0 = float(_pow2(gamma)) if (gamma is not None and opts.scale) else 1.0
+    scaling = make_scaling(g0)
     Ps = scaling.apply(P0)
     Ps.check_stabilizable_detectable()
-    residuals: dict[str, Any] = {}
-    bX, bY = _bounds(scaling, opts.variable_bound)
+    solve1_log: list = []
     if gamma is None:
-        sol1 = solve_lmi(Ps, gamma=None, options=opts, bound_X=bX, bound_Y=bY, condition=False)
-        residuals["solve_min_gamma"] = sol1.info
-        gamma_opt = sol1.gamma
-        if opts.backoff > 0:
-            gamma_b = (1.0 + opts.backoff) * gamma_opt
-        else:
-            gamma_b = gamma_opt
+        tried = {g0}
+        candidates = [1e2, 1e-2, 1e4]
+        for _ in range(5):
+            bX, bY = _bounds(scaling, opts.variable_bound, t_frame)
+            try:
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always", SolverAccuracyWarning)
+                    s1 = solve_lmi(Ps, gamma=None, options=opts, bound_X=bX, bound_Y=bY, mode="min_gamma")
+                solve1_log.append({"gamma0": scaling.gamma0, **s1.info})
+            except SolverError as exc:
+                solve1_log.append({"gamma0": scaling.gamma0, "error": str(exc)})
+                nxt = [c for c in candidates if c not in tried]
+                if not nxt or not opts.scale:
+                    break
+                g0 = nxt[0]
+            else:
+                if sol1 is None or s1.status in _OK or sol1.status not in _OK:
+                    sol1, sol1_scaling, sol1_caught = s1, scaling, caught
+                if not opts.scale or (0.25 <= s1.gamma <= 4.0 and s1.status in _OK):
+                    break
+                g_new = float(_pow2(s1.gamma * scaling.gamma0))
+                if g_new in tried:
+                    break
+                g0 = g_new
+            tried.add(g0)
+            scaling = make_scaling(g0)
+            Ps = scaling.apply(P0)
+        residuals["solve_min_gamma"] = solve1_log
+        if sol1 is None:
+            raise SolverError(f"{P.name}: the gamma minimization failed for every normalization tried: "
+                              + "; ".join(str(e.get("error")) for e in solve1_log))
+        for c in sol1_caught:
+            warnings.warn(c.message, SolverAccuracyWarning, stacklevel=2)
+        scaling = sol1_scaling
+        Ps = scaling.apply(P0)
+        gamma_opt = sol1.gamma * scaling.gamma0
+        if gamma_opt > opts.gamma_max:
+            raise InfeasibleError(f"{P.name}: the minimal gamma {gamma_opt:.6g} exceeds gamma_max = "
+                                  f"{opts.gamma_max:.6g}.")
+        deltas = [opts.backoff * 4.0 ** k for k in range(4)] if opts.backoff > 0 else [0.0, 0.01, 0.04]
     else:
-        sol1 = None
         gamma_opt = float(gamma)
-        gamma_b = float(gamma)
-    if sol1 is not None and opts.backoff == 0:
-        sol = sol1
-    else:
-        if bX is None:
-            # unbounded problem: bound the back-off solve by 10x the first solution
-            if sol1 is not None:
-                Xo = scaling.X_to_original(sol1.X)
-                Yo = scaling.Y_to_original(sol1.Y)
-                R = 10.0 * max(np.linalg.norm(Xo, 2), np.linalg.norm(Yo, 2), 1.0)
-                bX, bY = _bounds(scaling, R)
-                residuals["backoff_variable_bound"] = R
-        sol = solve_lmi(Ps, gamma=gamma_b, options=opts, bound_X=bX, bound_Y=bY, condition=True)
-        residuals["solve_backoff"] = sol.info
-    Ks, cond = reconstruct_controller(Ps, sol)
-    if Ks is None:
-        raise VerificationError(f"{P.name}: I - XY is singular; the controller cannot be reconstructed "
-                                "(increase backoff).")
-    Ak, Bk, Ck, Dk = scaling.unscale_controller(*Ks)
-    Ak, Bk, Ck, Dk = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
+        deltas = [0.0]
+    bX, bY = _bounds(scaling, opts.variable_bound, t_frame)
+
+    # ---- solve 2: back-off + reconstruction + verification ---------------------
+    backoff_log: list = []
+    found = None
+    for delta in deltas:
+        if gamma is None and delta == 0.0:
+            # reconstruct from solve 1 directly
+            backoff_log.append({"mode": "solve1", "gamma": gamma_opt})
+            Ks, cond = reconstruct_controller(Ps, sol1)
+            if Ks is not None:
+                Ak, Bk, Ck, Dk = absorb_D22(*scaling.unscale_controller(*Ks), P.D22)
+                rep = check_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma_opt, tol=opts.verify_tol,
+                                       reconstruction_cond=cond, max_cond=opts.max_cond)
+                backoff_log[-1].update(verified_norm=rep.hinf_norm, passed=rep.passed)
+                if rep.passed:
+                    found = ((Ak, Bk, Ck, Dk), sol1, cond, rep)
+                    gamma_b = gamma_opt
+                    break
+            continue
+        gamma_b_s = (1.0 + delta) * (gamma_opt / scaling.gamma0)
+        try:
+            found = _try_backoff(P, P0, Ps, scaling, sol1, gamma_b_s, opts, bX, bY, backoff_log)
+        except InfeasibleError:
+            found = None
+        if found is not None:
+            gamma_b = gamma_b_s * scaling.gamma0
+            break
+    residuals["backoff"] = backoff_log
+    if found is None:
+        if gamma is not None and all("Infeasible" in str(e.get("error", "")) for e in backoff_log):
+            raise InfeasibleError(f"{P.name}: no controller achieves gamma = {gamma:.6g}: the LMIs (4.15) are "
+                                  "infeasible (" + "; ".join(str(e.get("error")) for e in backoff_log) + ").")
+        raise VerificationError(f"{P.name}: no reconstructed controller passed verification; attempts: "
+                                + "; ".join(f"{e.get('mode')} at gamma {e.get('gamma'):.6g}: "
+                                            f"{e.get('error', 'failed')}" for e in backoff_log))
+    if gamma is None and gamma_b > (1.0 + opts.backoff) * gamma_opt * (1 + 1e-12):
+        warnings.warn(f"{P.name}: back-off increased to gamma = {gamma_b:.6g} = "
+                      f"(1 + {gamma_b / gamma_opt - 1:.3g}) gamma_opt for a verified controller.",
+                      SolverAccuracyWarning, stacklevel=2)
+    (Ak, Bk, Ck, Dk), sol, cond, rep = found
+    if sol.status in _INACCURATE:
+        warnings.warn(f"{P.name}: back-off solve status {sol.status!r}; the controller passed the "
+                      "independent verification.", SolverAccuracyWarning, stacklevel=2)
+    if rep.hinf_norm < gamma_opt * (1.0 - 1e-3):
+        # a verified controller beats the "minimal" gamma: solve 1 stopped short of the infimum
+        residuals["gamma_opt_inexact"] = True
+        warnings.warn(f"{P.name}: the verified closed-loop norm {rep.hinf_norm:.6g} is below gamma_opt = "
+                      f"{gamma_opt:.6g}: the gamma minimization stopped short of the infimum (typical of "
+                      "singular problems); the reported gamma is still a verified bound.",
+                      SolverAccuracyWarning, stacklevel=2)
     K = controller_ss(P, Ak, Bk, Ck, Dk, name="K_lmi")
-    if sol.status in _INACCURATE or (sol1 is not None and sol1.status in _INACCURATE):
-        residuals["accuracy_warning"] = True
-    rep = verify_controller(P, K, gamma=gamma_b, tol=opts.verify_tol, reconstruction_cond=cond,
-                            max_cond=opts.max_cond)
     return HinfResult(controller=K, gamma=gamma_b, gamma_opt=gamma_opt, verified_norm=rep.hinf_norm,
                       closed_loop_poles=rep.closed_loop_poles, closed_loop_stable=rep.closed_loop_stable,
                       solver_status=sol.status, solver_residuals=residuals, reconstruction_cond=cond,

@@ -34,6 +34,7 @@ given, as in the LTI engine (:class:`gantry.synthesis.options.SynthesisOptions`)
 
 from __future__ import annotations
 
+import os
 import time
 import warnings
 from dataclasses import dataclass, field, replace
@@ -73,11 +74,26 @@ class LPVSynthesisOptions:
     dhat_free : bool
         If False (thesis), D_hat = 0 and thus D_K = 0 (4.21).
     variable_bound : float or None
-        Feasibility radius R: X(theta_i) <= R I, Y(theta_i) <= R I in the
-        coordinates of the plant as given (same meaning as the LTI engine).
+        Feasibility radius R: X(theta_i) <= R I, Y(theta_i) <= R I at every
+        design point; None = unbounded.
+    bound_coordinates : {"scaled", "original"}
+        Coordinates in which the bound R applies. "scaled" (default): the
+        frequency- and state-scaled coordinates in which the LMIs are solved
+        (data of order one). "original": the plant's own coordinates, the
+        meaning of the LTI engine's ``variable_bound``; for the GS plants it
+        mixes state units (N/s of the actuator against m of the beam) and
+        makes the problem ill-posed (docs/gs_design.md).
     backoff : float
         delta >= 0 of the back-off solve at gamma = (1 + delta) gamma_opt,
         which minimizes the condition number of [X I; I Y]; 0 = none.
+    backoff_objective : {"feasibility", "condition"}
+        Fixed-gamma problem of the back-off / bisection solves.
+        "feasibility": [X I; I Y] >= coupling_margin I, minimize the bound
+        slacks (keeps X, Y small). "condition": minimize the condition number
+        of [X I; I Y] (homogenized, as the LTI engine); fails on the singular
+        GS problems whose solutions need a huge condition number.
+    coupling_margin : float
+        mu of [X I; I Y] >= mu I in the feasibility back-off (scaled coordinates).
     strict_margin : float
         L < 0 is imposed as L <= -strict_margin I in scaled coordinates.
     frequency_scale : float or None
@@ -88,6 +104,10 @@ class LPVSynthesisOptions:
         grid points.
     gamma_max : float
         Upper bound on gamma in the first solve.
+    gamma_start : float
+        First gamma tried by the bisection fallback (doubled until feasible).
+    bisection_rtol : float
+        Relative width hi/lo - 1 at which the gamma bisection stops.
     solver : str
         cvxpy conic solver (default "CLARABEL").
     solver_eps : float
@@ -110,11 +130,16 @@ class LPVSynthesisOptions:
     y_constant: bool = False
     dhat_free: bool = False
     variable_bound: float | None = 1e8
+    bound_coordinates: str = "scaled"
     backoff: float = 0.01
+    backoff_objective: str = "feasibility"
+    coupling_margin: float = 1e-3
     strict_margin: float = 1e-8
     frequency_scale: float | None = None
     state_scaling: bool = True
     gamma_max: float = 1e6
+    gamma_start: float = 8.0
+    bisection_rtol: float = 0.02
     solver: str = "CLARABEL"
     solver_eps: float = 1e-9
     solver_max_iter: int = 500
@@ -131,13 +156,18 @@ class LPVSynthesisOptions:
                 raise ParameterError(f"The '{name}' parameter must be a bool. Got {getattr(self, name)!r} instead.")
         if self.variable_bound is not None:
             require_positive("variable_bound", self.variable_bound)
+        require_one_of("bound_coordinates", self.bound_coordinates, ["scaled", "original"])
         require_nonnegative("backoff", self.backoff)
         if self.backoff > 1.0:
             raise ParameterError(f"The 'backoff' parameter must lie in [0, 1]. Got {self.backoff!r} instead.")
         require_nonnegative("strict_margin", self.strict_margin)
+        require_one_of("backoff_objective", self.backoff_objective, ["feasibility", "condition"])
+        require_nonnegative("coupling_margin", self.coupling_margin)
         if self.frequency_scale is not None:
             require_positive("frequency_scale", self.frequency_scale)
         require_positive("gamma_max", self.gamma_max)
+        require_positive("gamma_start", self.gamma_start)
+        require_positive("bisection_rtol", self.bisection_rtol)
         require_one_of("solver", self.solver, ["CLARABEL", "SCS", "MOSEK", "CVXOPT"])
         require_positive("solver_eps", self.solver_eps)
         require_int_at_least("solver_max_iter", self.solver_max_iter, 1)
@@ -493,8 +523,8 @@ def _bound_cons(V, d: np.ndarray, r, R_s) -> list:
 
 
 def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
-                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str
-                ) -> tuple[LPVSolution, SolveReport]:
+                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str,
+                _pre_t: np.ndarray | None = None) -> tuple[LPVSolution, SolveReport]:
     """One conic solve of (4.15) on the design grid.
 
     ``gamma_fixed = None``: minimize gamma. Otherwise the back-off solve at the
@@ -510,7 +540,7 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         from gantry.errors import DimensionError
 
         raise DimensionError("hinf_lpv needs D22 = 0 (no direct feedthrough from u to y); got a nonzero D22.")
-    Ps = _scale_stack(S, w0, t)
+    Ps = _scale_stack(S, w0, t if _pre_t is None else _pre_t)
     pts = plant.points
     G = pts.shape[0]
     n, nu, ny = S.A.shape[1], S.B2.shape[2], S.C2.shape[1]
@@ -522,8 +552,13 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     Bhk = [cp.Variable((n, ny), name=f"Bh{k}") for k in range(KH)]
     Chk = [cp.Variable((nu, n), name=f"Ch{k}") for k in range(KH)]
     Dhk = [cp.Variable((nu, ny), name=f"Dh{k}") for k in range(KH)] if options.dhat_free else None
-    conditioning = gamma_fixed is not None
-    if conditioning:
+    conditioning = gamma_fixed is not None and options.backoff_objective == "condition"
+    feasibility = gamma_fixed is not None and not conditioning
+    if feasibility:
+        gamma = float(gamma_fixed)
+        s_var = kappa = None
+        sc = 1.0
+    elif conditioning:
         gamma = float(gamma_fixed)
         s_var = cp.Variable(nonneg=True, name="s")
         kappa = cp.Variable(name="kappa")
@@ -541,6 +576,11 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
 
     R = options.variable_bound
     rX = rY = None
+    if options.bound_coordinates == "original":
+        # X_orig = T^-1 X_s T^-1 <= R I  <=>  X_s <= R T^2 ;  Y_orig = T Y_s T <= R I  <=>  Y_s <= R T^-2
+        bdX, bdY = t ** 2, t ** -2
+    else:
+        bdX = bdY = np.ones(t.size)
     if R is not None:
         rX, rY = cp.Variable(nonneg=True, name="rX"), cp.Variable(nonneg=True, name="rY")
     cons: list = []
@@ -571,16 +611,19 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         Cpl = 0.5 * (Cpl + Cpl.T)
         if conditioning:
             cons += [Cpl >> np.eye(2 * n), Cpl << kappa * np.eye(2 * n)]
+        elif feasibility:
+            cons.append(Cpl >> options.coupling_margin * np.eye(2 * n))
         else:
             cons.append(Cpl >> eps * np.eye(2 * n))
         n_lmis += 1
         if R is not None:
-            # X_orig = T^-1 X_s T^-1 <= R I  <=>  X_s <= R T^2 ;  Y_orig = T Y_s T <= R I  <=>  Y_s <= R T^-2
-            cons += [X << rX * np.diag(t ** 2 / np.max(t ** 2)), Y << rY * np.diag(t ** -2 / np.max(t ** -2))]
+            cons += [X << rX * np.diag(bdX / np.max(bdX)), Y << rY * np.diag(bdY / np.max(bdY))]
     if R is not None:
-        cons += [rX <= sc * R * float(np.max(t ** 2)), rY <= sc * R * float(np.max(t ** -2))]
+        cons += [rX <= sc * R * float(np.max(bdX)), rY <= sc * R * float(np.max(bdY))]
     if conditioning:
         objective = cp.Minimize(kappa)
+    elif feasibility:
+        objective = cp.Minimize((rX + rY) / (2.0 * R)) if R is not None else cp.Minimize(0)
     else:
         cons += [gamma <= options.gamma_max, gamma >= 0]
         objective = cp.Minimize(gamma)
@@ -602,7 +645,7 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         raise InfeasibleError(f"The LPV LMIs (4.15) are infeasible ({stage}, status {status}).")
     if status not in ("optimal", "optimal_inaccurate"):
         raise SolverError(f"LPV LMI solve ({stage}) ended with status {status!r}.")
-    gval = float(gamma.value) if not conditioning else float(gamma_fixed)
+    gval = float(gamma_fixed) if gamma_fixed is not None else float(gamma.value)
     sv = float(s_var.value) if conditioning else 1.0
     if not sv > 0:
         raise SolverError(f"LPV LMI solve ({stage}): homogenization factor s = {sv} is not positive.")
@@ -675,6 +718,72 @@ def verify_lpv(solution: LPVSolution, plant: GriddedLPVPlant, *, gamma: float | 
                            worst_coupling=worst_c, elapsed=time.perf_counter() - t0)
 
 
+def _failed_report(stage: str, gamma: float, exc: Exception) -> SolveReport:
+    status = "infeasible" if isinstance(exc, InfeasibleError) else "solver_error"
+    if os.environ.get("GANTRY_LPV_DEBUG"):
+        print(f"[lpv] {stage} gamma={gamma:.6g}: {exc}")
+    return SolveReport(stage=stage, status=status, gamma=float(gamma), kappa=None, solve_time=float("nan"),
+                       iterations=None, residual=float("nan"), coupling_min_eig=float("nan"),
+                       n_variables=0, n_lmis=0)
+
+
+def _minimize_gamma(design: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
+                    bases: tuple[Basis, Basis, Basis], solves: list[SolveReport], rounds: int
+                    ) -> tuple[LPVSolution, float]:
+    """gamma_opt and the (back-off, conditioned) solution on the design grid.
+
+    1. minimize gamma directly; 2. condition at (1 + backoff) gamma_opt.
+    Singular problems (D12 = 0, all GS designs) often make the interior-point
+    method stall on step 1 (gamma decreases ever more slowly as X, Y approach
+    the variable bound). Then gamma is found by geometric bisection on the
+    fixed-gamma conditioning problem, to the relative tolerance
+    ``options.bisection_rtol``; ``gamma_opt`` is then the largest gamma
+    found infeasible (a lower bracket).
+    """
+    lo = 0.0
+    try:
+        sol1, rep1 = _solve_once(design, options, w0, t, bases, gamma_fixed=None, stage=f"min-gamma[{rounds}]")
+        solves.append(rep1)
+        g_opt = sol1.gamma
+        if options.backoff == 0:
+            return sol1, g_opt
+        g_b = (1.0 + options.backoff) * g_opt
+        try:
+            sol_b, rep_b = _solve_once(design, options, w0, t, bases, gamma_fixed=g_b, stage=f"backoff[{rounds}]")
+            solves.append(rep_b)
+            return sol_b, g_opt
+        except (InfeasibleError, SolverError) as exc:
+            solves.append(_failed_report(f"backoff[{rounds}]", g_b, exc))
+            lo = g_b
+    except SolverError as exc:
+        solves.append(_failed_report(f"min-gamma[{rounds}]", float("nan"), exc))
+    # bisection on the conditioning problem
+    best: LPVSolution | None = None
+    hi = max(options.gamma_start, 2.0 * lo)
+    while best is None:
+        if hi > options.gamma_max:
+            raise InfeasibleError(f"The LPV LMIs (4.15) have no solution with gamma <= gamma_max = "
+                                  f"{options.gamma_max:g} (design grid of {design.size} points).")
+        try:
+            best, rep = _solve_once(design, options, w0, t, bases, gamma_fixed=hi, stage=f"bisect[{rounds}]")
+            solves.append(rep)
+        except (InfeasibleError, SolverError) as exc:
+            solves.append(_failed_report(f"bisect[{rounds}]", hi, exc))
+            lo, hi = hi, 2.0 * hi
+    while lo <= 0 or hi / lo - 1.0 > options.bisection_rtol:
+        mid = 0.5 * hi if lo <= 0 else float(np.sqrt(lo * hi))
+        if lo <= 0 and mid < 1e-3:
+            break
+        try:
+            cand, rep = _solve_once(design, options, w0, t, bases, gamma_fixed=mid, stage=f"bisect[{rounds}]")
+            solves.append(rep)
+            best, hi = cand, mid
+        except (InfeasibleError, SolverError) as exc:
+            solves.append(_failed_report(f"bisect[{rounds}]", mid, exc))
+            lo = mid
+    return best, lo
+
+
 def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = None,
              verify_grid: Mapping[str, Sequence[float]] | None = None,
              on_failure: str = "refine") -> LPVSynthesisResult:
@@ -715,19 +824,7 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
     design = plant
     rounds = 0
     while True:
-        sol, rep = _solve_once(design, options, w0, t, bases, gamma_fixed=None, stage=f"min-gamma[{rounds}]")
-        solves.append(rep)
-        gamma_opt = sol.gamma
-        if options.backoff > 0:
-            g_b = (1.0 + options.backoff) * gamma_opt
-            try:
-                sol_b, rep_b = _solve_once(design, options, w0, t, bases, gamma_fixed=g_b,
-                                           stage=f"backoff[{rounds}]")
-                solves.append(rep_b)
-                sol = sol_b
-            except (InfeasibleError, SolverError) as exc:
-                warnings.warn(f"Back-off solve failed ({exc}); using the min-gamma solution.",
-                              SolverAccuracyWarning, stacklevel=2)
+        sol, gamma_opt = _minimize_gamma(design, options, w0, t, bases, solves, rounds)
         ver = verify_lpv(sol, dense) if dense is not None else None
         if ver is None or ver.passed:
             break

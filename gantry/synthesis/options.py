@@ -28,12 +28,18 @@ class SynthesisOptions:
     solver : str
         cvxpy solver name for the LMIs (default ``"CLARABEL"``).
     variable_bound : float or None
-        Feasibility radius R: the constraint ``X <= R I`` and ``Y <= R I``
-        (spectral norm, X, Y > 0) on the LMI variables of (4.15) **in the
-        coordinates of the plant as given** (before any internal scaling),
-        like the feasibility radius of MATLAB's LMI Lab. ``None`` = unbounded
-        (the back-off solve then uses ``10 * max(||X||, ||Y||)`` of the
-        first solve, so that it stays bounded).
+        Feasibility radius R: the constraints ``X <= R I`` and ``Y <= R I``
+        (i.e. ``||X||_2, ||Y||_2 <= R`` as X, Y > 0) on the LMI variables of
+        (4.15), in the state coordinates selected by ``bound_frame``, like the
+        feasibility radius of MATLAB's LMI Lab. ``None`` = unbounded.
+    bound_frame : {"balanced", "original"}
+        State coordinates in which ``variable_bound`` applies. ``"balanced"``
+        (default): the realization balanced by
+        :func:`gantry.synthesis.scaling.compute_scaling` with ``gamma0 = 1``
+        (a deterministic function of the plant, invariant, up to powers of 2,
+        under a change of the units of the states). ``"original"``: the
+        coordinates of the plant as given (depends on the units chosen for
+        the states; numerically harder when these are badly scaled).
     backoff : float
         Relative back-off delta >= 0: the controller is reconstructed from a
         second solve at ``gamma = (1 + delta) * gamma_opt`` that minimizes the
@@ -66,6 +72,7 @@ class SynthesisOptions:
 
     solver: str = "CLARABEL"
     variable_bound: float | None = 1e8
+    bound_frame: str = "balanced"
     backoff: float = 0.01
     scale: bool = True
     frequency_scale: float | None = None
@@ -81,6 +88,7 @@ class SynthesisOptions:
         require_one_of("solver", self.solver, SOLVERS)
         if self.variable_bound is not None:
             require_positive("variable_bound", self.variable_bound)
+        require_one_of("bound_frame", self.bound_frame, ("balanced", "original"))
         require_nonnegative("backoff", self.backoff)
         if self.backoff > 1.0:
             raise ParameterError(f"The 'backoff' parameter must lie in [0, 1]. Got {self.backoff!r} instead.")

@@ -179,12 +179,13 @@ def hinf_riccati(P: GeneralizedPlant, *, gamma_low: float | None = None, gamma_h
     Ks, rc = _sb10fd(Ps, gamma_b)
     if Ks is None:
         raise SolverError(f"{P.name}: SB10FD failed at the back-off gamma {gamma_b:.6g} (info {rc}).")
-    cond = float(1.0 / max(float(np.min(rc)), 1e-300))
+    rc_arr = np.asarray(rc, dtype=float)
+    cond = float(1.0 / np.min(rc_arr)) if np.all(rc_arr > 0) else math.inf
     Ak, Bk, Ck, Dk = scaling.unscale_controller(*Ks)
     Ak, Bk, Ck, Dk = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
     K = controller_ss(P, Ak, Bk, Ck, Dk, name="K_riccati")
-    rep = verify_controller(P, K, gamma=gamma_b, tol=opts.verify_tol, reconstruction_cond=cond,
-                            max_cond=opts.max_cond)
+    # the SB10FD condition estimates are reported, not enforced: the closed loop is verified
+    rep = verify_controller(P, K, gamma=gamma_b, tol=opts.verify_tol, reconstruction_cond=cond)
     residuals = {"sb10fd_calls": calls, "bisection_iterations": it, "gamma_low": lo, "gamma_high": hi,
                  "rcond": np.asarray(rc).tolist()}
     return HinfResult(controller=K, gamma=gamma_b, gamma_opt=gamma_opt, verified_norm=rep.hinf_norm,

@@ -9,11 +9,18 @@ The closed-loop H-inf norm from w to z is invariant under
 * a diagonal state scaling ``x = T x_s``: ``A -> T^-1 A T``, ``B -> T^-1 B``,
   ``C -> C T`` (then ``X_s = T X T`` and ``Y_s = T^-1 Y T^-1`` for the
   variables X, Y of (4.15));
+* a uniform (scalar) scaling of w and z, ``w = sqrt(gamma0) w_s``,
+  ``z_s = z / sqrt(gamma0)``: ``B1, D21, C1, D12 -> /sqrt(gamma0)``,
+  ``D11 -> D11/gamma0``; the norm is divided by gamma0 exactly, and the LMI
+  (4.15) only undergoes the congruence ``diag(I, I, I/sqrt(gamma0), I/sqrt(gamma0))``
+  (with gamma -> gamma/gamma0): X, Y and the controller are unchanged. This
+  normalizes the optimal gamma to about 1;
 * a scaling of the control input ``u = S_u u_s`` and of the measurement
   ``y_s = S_y^-1 y``: the controller for the scaled plant maps to
   ``K(s) = S_u K_s(s/omega0) S_y^-1``.
 
-``w`` and ``z`` are never scaled: they define the norm.
+``w`` and ``z`` are never scaled individually (they define the norm); only
+the common scalar gamma0 is divided out, and multiplied back into gamma.
 
 :func:`compute_scaling` chooses ``omega0`` as the geometric mean of the
 smallest and the largest nonzero pole modulus, the state scaling ``T`` by
@@ -96,7 +103,7 @@ def balance_states(A: np.ndarray, B: np.ndarray, C: np.ndarray, *,
 
 
 def transform_plant(P: GeneralizedPlant, *, omega0: float, t: np.ndarray,
-                    s_u: np.ndarray, s_y: np.ndarray) -> GeneralizedPlant:
+                    s_u: np.ndarray, s_y: np.ndarray, gamma0: float = 1.0) -> GeneralizedPlant:
     """Apply frequency, state and u/y scaling to a plant (see module docstring).
 
     Parameters
@@ -107,6 +114,8 @@ def transform_plant(P: GeneralizedPlant, *, omega0: float, t: np.ndarray,
         Frequency scale; the scaled plant is ``G(omega0 s_s)``.
     t, s_u, s_y : ndarray
         Diagonals of T (states), S_u (controls), S_y (measurements).
+    gamma0 : float
+        Common scale of w and z: the scaled norm is ``||G_zw|| / gamma0``.
 
     Returns
     -------
@@ -121,16 +130,18 @@ def transform_plant(P: GeneralizedPlant, *, omega0: float, t: np.ndarray,
             f"scaling vectors must have sizes n={P.n}, nu={P.nu}, ny={P.ny}; "
             f"got {t.shape}, {s_u.shape}, {s_y.shape}.")
     r = math.sqrt(omega0)
+    rg = math.sqrt(gamma0)
     Ti = 1.0 / t
     A = (Ti[:, None] * P.A * t[None, :]) / omega0
-    B1 = (Ti[:, None] * P.B1) / r
+    B1 = (Ti[:, None] * P.B1) / (r * rg)
     B2 = (Ti[:, None] * P.B2 * s_u[None, :]) / r
-    C1 = (P.C1 * t[None, :]) / r
+    C1 = (P.C1 * t[None, :]) / (r * rg)
     C2 = ((1.0 / s_y)[:, None] * P.C2 * t[None, :]) / r
-    D12 = P.D12 * s_u[None, :]
-    D21 = (1.0 / s_y)[:, None] * P.D21
+    D11 = np.array(P.D11) / gamma0
+    D12 = P.D12 * s_u[None, :] / rg
+    D21 = (1.0 / s_y)[:, None] * P.D21 / rg
     D22 = (1.0 / s_y)[:, None] * P.D22 * s_u[None, :]
-    return GeneralizedPlant(A=A, B1=B1, B2=B2, C1=C1, C2=C2, D11=np.array(P.D11), D12=D12,
+    return GeneralizedPlant(A=A, B1=B1, B2=B2, C1=C1, C2=C2, D11=D11, D12=D12,
                             D21=D21, D22=D22, w_names=P.w_names, u_names=P.u_names,
                             z_names=P.z_names, y_names=P.y_names, state_names=P.state_names,
                             name=P.name + "_scaled")
@@ -150,12 +161,15 @@ class PlantScaling:
         Diagonal of S_u (``u = S_u u_s``).
     s_y : ndarray
         Diagonal of S_y (``y = S_y y_s``).
+    gamma0 : float
+        Common scale of w and z (``gamma = gamma0 * gamma_s``).
     """
 
     omega0: float
     t: np.ndarray
     s_u: np.ndarray
     s_y: np.ndarray
+    gamma0: float = 1.0
 
     @classmethod
     def identity(cls, P: GeneralizedPlant) -> "PlantScaling":
@@ -164,7 +178,8 @@ class PlantScaling:
 
     def apply(self, P: GeneralizedPlant) -> GeneralizedPlant:
         """The scaled plant."""
-        return transform_plant(P, omega0=self.omega0, t=self.t, s_u=self.s_u, s_y=self.s_y)
+        return transform_plant(P, omega0=self.omega0, t=self.t, s_u=self.s_u, s_y=self.s_y,
+                               gamma0=self.gamma0)
 
     def unscale_controller(self, Ak: np.ndarray, Bk: np.ndarray, Ck: np.ndarray,
                            Dk: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -189,7 +204,7 @@ class PlantScaling:
 
     def to_record(self) -> dict:
         """JSON-able summary (log2 of the factors)."""
-        return {"omega0": float(self.omega0),
+        return {"omega0": float(self.omega0), "gamma0": float(self.gamma0),
                 "log2_t": np.log2(self.t).tolist(),
                 "log2_s_u": np.log2(self.s_u).tolist(),
                 "log2_s_y": np.log2(self.s_y).tolist()}
@@ -209,7 +224,7 @@ def auto_frequency(A: np.ndarray) -> float:
     return float(_pow2(w0))
 
 
-def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None,
+def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None, gamma0: float = 1.0,
                     rounds: int = 3) -> PlantScaling:
     """Choose the scaling of :class:`PlantScaling` for a plant.
 
@@ -219,6 +234,8 @@ def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None,
         The plant (4.1).
     omega0 : float or None
         Frequency scale; ``None`` = :func:`auto_frequency`.
+    gamma0 : float
+        Common w/z scale (an estimate of the optimal gamma); not chosen here.
     rounds : int
         Alternations of state balancing and u/y normalization.
 
@@ -231,12 +248,12 @@ def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None,
     s_u = np.ones(P.nu)
     s_y = np.ones(P.ny)
     for _ in range(rounds):
-        Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y)
+        Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y, gamma0=gamma0)
         A, B, C, _ = Ps.packed()
         t = t * balance_states(A, B, C)
-        Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y)
+        Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y, gamma0=gamma0)
         cu = np.linalg.norm(np.vstack([Ps.B2, Ps.D12]), axis=0)
         ry = np.linalg.norm(np.hstack([Ps.C2, Ps.D21]), axis=1)
         s_u = s_u * np.where(cu > 0, _pow2(1.0 / np.where(cu > 0, cu, 1.0)), 1.0)
         s_y = s_y * np.where(ry > 0, _pow2(np.where(ry > 0, ry, 1.0)), 1.0)
-    return PlantScaling(w0, t, s_u, s_y)
+    return PlantScaling(w0, t, s_u, s_y, float(gamma0))

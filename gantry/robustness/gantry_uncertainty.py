@@ -1,0 +1,897 @@
+"""Uncertainty descriptions and robust-stability margins of the gantry y-axis loop.
+
+The gantry thesis checked robust stability only by simulation; small-gain
+arguments "were not found very expressive" (Sections 4.1.2, 6), and the
+positioning performance is sensitive to belt tension and friction (Section 6).
+This module quantifies that with the structured singular value and, side by
+side, with the exact answer for real parameters (a direct eigenvalue sweep).
+
+Evaluation loop (linear, frozen x_H)
+------------------------------------
+:func:`loop_plant` couples, in physical coordinates,
+
+* the beam (2.17) with ``N`` flexible modes and the head mass
+  (``M(x_H) = I + M_H W W^T``),
+* the belt drive (2.23)-(2.24) with belt stiffness ``k``: ``F_t = k (r_1 phi_1 - y_J)``
+  acting on the joint,
+* the inner-loop compensator (3.5), *designed with the nominal k and M*
+  (it does not know the actual belt stiffness),
+* the viscous part ``F_v v`` of the friction (2.16), split between joint and
+  tip guides with ``friction_joint_fraction`` (default 0.5, as the simulator);
+  the Coulomb part is a bounded disturbance and does not enter stability.
+
+Its input is the force command ``u_K``, its outputs ``y_J`` and ``y_T``.
+The controller closes ``u_K = K e`` with ``e_J = r - y_J`` (``e_T = r - y_T``).
+
+Uncertainties
+-------------
+``k``, ``F_v``
+    Real parameters; the closed-loop A is affine in each, so
+    ``A(delta) = A_0 + delta B_p C_p`` exactly (rank 1 for k, 2 for F_v): a real
+    scalar block (repeated for F_v). ``delta`` is the relative variation
+    (delta = 0.3 means +30 %).
+``M_H``
+    Enters through ``c = M_H / (1 + M_H |W(x_H)|^2)`` (Sherman-Morrison form of
+    M^{-1}), in which A is affine; the LFT is built in c and the margin mapped
+    back to an M_H interval.
+``x_H``
+    Head position as an additive dynamic perturbation covering
+    ``G(x_H) - G(x_H0)`` over ``x_H`` in [0.2, 0.6] by a fitted weight
+    (Namerikawa (2.61)-(2.63)); a 1 x n_y full complex block.
+``modes``
+    Unmodelled bending modes 2..5: additive weight covering
+    ``G_5(x_H) - G_1(x_H)``; nominal loop with the 1-mode beam.
+
+Margins
+-------
+For each real parameter: ``mu`` (real block treated as complex -- valid,
+conservative), the exact margin by an eigenvalue sweep of ``A_0 + delta B C``
+(fine grid + bisection, both signs), and for rank-one blocks the real-mu value
+from the Nyquist crossings of ``M(j omega)`` (a second exact method). For
+dynamic blocks: ``mu`` (= sigma_max, exact for a single full block) and the
+direct check over the real family (eigenvalues at each x_H, or with the
+5-mode beam).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Callable, Literal, Mapping, Sequence
+
+import control
+import numpy as np
+import scipy.linalg as sla
+
+from gantry._validate import require_in_range, require_int_at_least, require_nonnegative, require_positive
+from gantry.errors import ConfigError, DimensionError, StabilizabilityError
+from gantry.params import PROTOTYPE, GantryParameters
+from gantry.robustness.dk import fit_d_scale
+from gantry.robustness.lft import freqresp, lft_lower_ss, ss_abcd
+from gantry.robustness.mu import mu_sweep
+from gantry.robustness.uncertainty import BlockStructure, complex_full, real_scalar
+
+DEFAULT_OMEGA = np.logspace(0, 4.5, 300)
+"""Default frequency grid [rad/s] for the mu sweeps of the gantry loop."""
+
+X_H_RANGE = (0.2, 0.6)
+"""Head-position range of the design envelope (Section 2.3) [m]."""
+
+
+# =========================================================================== evaluation plant
+@dataclass(frozen=True)
+class LoopParameters:
+    """Physical values of the evaluation loop that the analysis perturbs.
+
+    Attributes
+    ----------
+    k : float
+        Belt stiffness [N/m] (Table 2.1: 2.8e6).
+    F_v : float
+        Viscous friction coefficient, joint + tip [N s/m] (Table 2.1: 100).
+    M_H : float
+        Head mass [kg] (7.57).
+    x_H : float
+        Frozen head position [m].
+    N : int
+        Flexible modes of the beam (5 as the simulator; 1 as the design model).
+    friction_joint_fraction : float
+        Share of F_v acting at the joint guide (rest at the tip).
+    """
+
+    k: float = PROTOTYPE.transmission.k
+    F_v: float = PROTOTYPE.friction.F_v
+    M_H: float = PROTOTYPE.head.M_H
+    x_H: float = 0.5
+    N: int = 5
+    friction_joint_fraction: float = 0.5
+
+    def __post_init__(self) -> None:
+        require_positive("k", self.k)
+        require_nonnegative("F_v", self.F_v)
+        require_nonnegative("M_H", self.M_H)
+        require_in_range("x_H", self.x_H, 0.0, PROTOTYPE.beam.l)
+        require_int_at_least("N", self.N, 0)
+        require_in_range("friction_joint_fraction", self.friction_joint_fraction, 0.0, 1.0)
+
+
+def _matrices(lp: LoopParameters, params: GantryParameters, *, c_override: float | None = None
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from gantry.model.modes import beam_modes
+    from gantry.model.transmission import belt_drive, inner_loop_compensator
+
+    modes = beam_modes(params.beam, lp.N)
+    n = lp.N + 1
+    W0 = modes.W(0.0)
+    Wl = modes.W(params.beam.l)
+    w = modes.W(lp.x_H)
+    om = np.asarray(modes.omega, dtype=float)
+    ze = np.asarray(modes.zeta, dtype=float)
+    c = lp.M_H / (1.0 + lp.M_H * float(w @ w)) if c_override is None else c_override
+    Minv = np.eye(n) - c * np.outer(w, w)
+    drive0 = belt_drive(params)                    # nominal drive: the compensator's design data
+    comp = inner_loop_compensator(params.inner_loop, drive0)
+    A_K, B_K, C_K, D_K = (np.asarray(M, dtype=float) for M in (comp.A, comp.B, comp.C, comp.D))
+    g, k0 = drive0.torque_gain, drive0.k
+    r1, J1 = params.transmission.r_1, params.transmission.J_1
+    fJ = lp.friction_joint_fraction * lp.F_v
+    fT = lp.F_v - fJ
+    nx = 2 * n + 3
+    iq, idq, iphi, idphi, ixk = slice(0, n), slice(n, 2 * n), 2 * n, 2 * n + 1, 2 * n + 2
+    # y~ = r1 phi - W0' q  (row over the state)
+    c_y = np.zeros(nx)
+    c_y[iq] = -W0
+    c_y[iphi] = r1
+    A = np.zeros((nx, nx))
+    B = np.zeros((nx, 1))
+    A[iq, idq] = np.eye(n)
+    A[iphi, idphi] = 1.0
+    # beam accelerations: Minv (-K q - C_d dq + W0 (F_t - fJ vJ) - Wl fT vT)
+    rhs = np.zeros((n, nx))
+    rhs[:, iq] = -np.diag(om ** 2)
+    rhs[:, idq] = -np.diag(2 * ze * om) - fJ * np.outer(W0, W0) - fT * np.outer(Wl, Wl)
+    rhs += lp.k * np.outer(W0, c_y)
+    A[idq] = Minv @ rhs
+    # compensator inputs: r~ = u_K/k0, e~ = r~ - y~ ;  u~ = C_K xK + D_K [r~; e~]; T1 = g u~
+    d_r, d_e = D_K[0, 0], D_K[0, 1]
+    b_r, b_e = B_K[0, 0], B_K[0, 1]
+    u_row = np.zeros(nx)
+    u_row[ixk] = C_K[0, 0]
+    u_row -= d_e * c_y
+    u_in = (d_r + d_e) / k0
+    A[idphi] = (-r1 * lp.k * c_y + g * u_row) / J1
+    B[idphi, 0] = g * u_in / J1
+    A[ixk] = -b_e * c_y
+    A[ixk, ixk] += A_K[0, 0]
+    B[ixk, 0] = (b_r + b_e) / k0
+    C = np.zeros((2, nx))
+    C[0, iq] = W0
+    C[1, iq] = Wl
+    return A, B, C
+
+
+def loop_plant(lp: LoopParameters = LoopParameters(), params: GantryParameters = PROTOTYPE) -> control.StateSpace:
+    """Linear evaluation plant from ``u_K`` [N] to ``[y_J, y_T]`` [m] (module docstring).
+
+    States: q_0..q_N, dq_0..dq_N, phi_1, dphi_1, xK.
+    """
+    A, B, C = _matrices(lp, params)
+    n = lp.N + 1
+    states = [f"q{i}" for i in range(n)] + [f"dq{i}" for i in range(n)] + ["phi_1", "dphi_1", "xK"]
+    return control.ss(A, B, C, np.zeros((2, 1)), inputs=["u_K"], outputs=["y_J", "y_T"], states=states,
+                      name="gantry_loop_plant")
+
+
+# =========================================================================== controller handling
+def error_controller(K: control.StateSpace) -> tuple[control.StateSpace, tuple[int, ...]]:
+    """The error channels of a position controller and the plant outputs they read.
+
+    ``K`` has inputs named from {"r", "e_J", "e_T"} (unnamed: the last input is
+    taken as e_J) and one output u_K. Returns (K_e, output_indices) with K_e
+    the columns of the error inputs and output_indices into [y_J, y_T].
+    """
+    labels = list(getattr(K, "input_labels", []))
+    cols, outs = [], []
+    for i, lab in enumerate(labels):
+        if lab == "e_J":
+            cols.append(i)
+            outs.append(0)
+        elif lab == "e_T":
+            cols.append(i)
+            outs.append(1)
+    if not cols:
+        cols, outs = [K.ninputs - 1], [0]
+    A, B, C, D = ss_abcd(K)
+    if C.shape[0] != 1:
+        raise DimensionError(f"The position controller must have one output u_K; got {C.shape[0]}.")
+    return control.ss(A, B[:, cols], C, D[:, cols]), tuple(outs)
+
+
+def closed_loop_matrix(G: control.StateSpace, K: control.StateSpace) -> np.ndarray:
+    """State matrix of the loop ``u_K = K_e (r - y)`` at r = 0 (states [x_G; x_K])."""
+    Ke, outs = error_controller(K)
+    A, B, C, _ = ss_abcd(G)
+    C = C[list(outs)]
+    Ak, Bk, Ck, Dk = ss_abcd(Ke)
+    return np.block([[A - B @ Dk @ C, B @ Ck], [-Bk @ C, Ak]])
+
+
+def spectral_abscissa(A: np.ndarray) -> float:
+    """Largest real part of the eigenvalues of A [1/s]."""
+    return float(np.max(np.linalg.eigvals(A).real))
+
+
+# =========================================================================== real-parameter LFT
+@dataclass(frozen=True)
+class ParametricLFT:
+    """``A(delta) = A0 + delta B_p C_p`` with the seen-by-delta system M(s) = C_p (sI - A0)^{-1} B_p.
+
+    Attributes
+    ----------
+    name : str
+        Parameter name.
+    A0, B_p, C_p : ndarray
+        Nominal closed-loop matrix and the rank-r factors.
+    rank : int
+        r, the repetition of the real scalar block delta I_r.
+    nominal, unit : float
+        The parameter is ``p = nominal + delta * unit``.
+    """
+
+    name: str
+    A0: np.ndarray
+    B_p: np.ndarray
+    C_p: np.ndarray
+    rank: int
+    nominal: float
+    unit: float
+
+    def M(self) -> control.StateSpace:
+        """M(s) = C_p (sI - A0)^{-1} B_p (w = delta z closes the loop with w -> B_p, z = C_p x)."""
+        return control.ss(self.A0, self.B_p, self.C_p, np.zeros((self.rank, self.rank)))
+
+    def A(self, delta: float) -> np.ndarray:
+        """Closed-loop matrix at relative variation delta."""
+        return self.A0 + delta * self.B_p @ self.C_p
+
+    @property
+    def structure(self) -> BlockStructure:
+        """The real scalar block delta I_r."""
+        return BlockStructure.of(real_scalar(self.name, self.rank))
+
+
+def affine_lft(name: str, A_of: Callable[[float], np.ndarray], nominal: float, unit: float, *,
+               rank_tol: float = 1e-10) -> ParametricLFT:
+    """Extract ``A(p0 + delta*unit) = A0 + delta B C`` from an affine matrix function (checked).
+
+    Raises
+    ------
+    ConfigError
+        If A is not affine in the parameter (second difference not ~0).
+    """
+    A0 = A_of(nominal)
+    Ap = A_of(nominal + unit)
+    Am = A_of(nominal - unit)
+    dA = Ap - A0
+    scale = max(1.0, float(np.max(np.abs(A0))))
+    if np.max(np.abs(Ap + Am - 2 * A0)) > 1e-8 * scale:
+        raise ConfigError(f"The closed-loop matrix is not affine in {name!r}; cannot build an exact LFT.")
+    U, s, Vt = np.linalg.svd(dA)
+    r = int(np.sum(s > rank_tol * max(s[0], 1e-300)))
+    if r == 0:
+        raise ConfigError(f"The closed loop does not depend on {name!r}.")
+    sq = np.sqrt(s[:r])
+    return ParametricLFT(name=name, A0=A0, B_p=U[:, :r] * sq, C_p=(Vt[:r].T * sq).T, rank=r,
+                         nominal=float(nominal), unit=float(unit))
+
+
+# =========================================================================== exact margins
+def eigen_sweep_margin(A_of_delta: Callable[[float], np.ndarray], *, delta_max: float,
+                       n_grid: int = 400, tol: float = 1e-6) -> float:
+    """Smallest delta in (0, delta_max] at which A(delta) has an eigenvalue with Re >= 0.
+
+    A grid (denser near 0) locates the first unstable point; bisection refines
+    the boundary to ``tol`` (relative). Returns inf if stable on the whole grid.
+    A(0) must be stable.
+    """
+    require_positive("delta_max", delta_max)
+    if spectral_abscissa(A_of_delta(0.0)) >= 0:
+        raise StabilizabilityError("The nominal closed loop is unstable; no stability margin exists.")
+    grid = delta_max * np.linspace(0, 1, n_grid + 1)[1:] ** 2
+    prev = 0.0
+    for d in grid:
+        if spectral_abscissa(A_of_delta(d)) >= 0:
+            lo, hi = prev, d
+            while hi - lo > tol * max(hi, 1e-12):
+                mid = 0.5 * (lo + hi)
+                if spectral_abscissa(A_of_delta(mid)) >= 0:
+                    hi = mid
+                else:
+                    lo = mid
+            return float(0.5 * (lo + hi))
+        prev = d
+    return float("inf")
+
+
+def real_mu_rank_one(M: control.StateSpace, omega: np.ndarray) -> tuple[float, float]:
+    """Exact real mu peak of a SISO M(j omega) (rank-one real block): max |M| where Im M = 0.
+
+    Checks omega = 0 and every sign change of Im M on the grid (refined by
+    bisection). Returns (peak, omega_at_peak). Note M(jw) real with M > 0 means
+    delta = +1/M destabilizes, M < 0 means delta = -1/M.
+    """
+    w = np.concatenate([[0.0], np.asarray(omega, dtype=float)])
+    R = freqresp(M, w)[:, 0, 0]
+    best, wbest = abs(R[0].real), 0.0
+    im = R.imag
+    for i in range(1, w.size - 1):
+        if im[i] == 0 or np.sign(im[i]) != np.sign(im[i + 1]):
+            lo, hi = w[i], w[i + 1]
+            flo = im[i]
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                fm = freqresp(M, [mid])[0, 0, 0].imag
+                if np.sign(fm) == np.sign(flo):
+                    lo, flo = mid, fm
+                else:
+                    hi = mid
+            val = abs(freqresp(M, [0.5 * (lo + hi)])[0, 0, 0].real)
+            if val > best:
+                best, wbest = val, 0.5 * (lo + hi)
+    return float(best), float(wbest)
+
+
+# =========================================================================== results
+@dataclass(frozen=True)
+class ParameterMargin:
+    """Robust-stability margin of one real parameter, mu beside the exact value.
+
+    Attributes
+    ----------
+    name : str
+        Parameter ("k", "F_v", "M_H").
+    nominal : float
+        Nominal value (SI).
+    mu_peak : float
+        Peak of the mu upper bound of delta I_r treated as complex (per unit relative variation).
+    omega_peak : float
+        Frequency of the peak [rad/s].
+    mu_margin : float
+        1/mu_peak: guaranteed relative variation (e.g. 0.25 = +-25 %).
+    exact_minus, exact_plus : float
+        First destabilizing relative variation below and above nominal
+        (eigenvalue sweep; inf if none within the searched range).
+    exact_margin : float
+        min(exact_minus, exact_plus): the symmetric exact margin.
+    real_mu_margin : float or None
+        1/(real mu peak) from the Nyquist crossings (rank-one blocks only), a second exact value.
+    conservatism : float
+        exact_margin / mu_margin (>= 1; 1 = mu is exact).
+    summary : str
+        E.g. "robustly stable for k within +-12.3 % (mu) / -40.1 %..+inf (exact)".
+    """
+
+    name: str
+    nominal: float
+    mu_peak: float
+    omega_peak: float
+    mu_margin: float
+    exact_minus: float
+    exact_plus: float
+    exact_margin: float
+    real_mu_margin: float | None
+    conservatism: float
+    summary: str
+
+
+@dataclass(frozen=True)
+class DynamicMargin:
+    """Robust-stability margin against a weighted dynamic (complex full) perturbation.
+
+    Attributes
+    ----------
+    name : str
+        "x_H" or "modes".
+    mu_peak, omega_peak : float
+        sup_omega sigma_max(W K S) (= mu for one full block) and its frequency.
+    mu_margin : float
+        1/mu_peak: multiple of the covering weight that is tolerated.
+    weight_order : int
+        Order of the fitted covering weight (2.62).
+    family_stable : bool
+        Direct check: the closed loop is stable for every member of the real family
+        (all x_H of the range; or the 5-mode beam at all x_H).
+    family_min_decay : float
+        Min over the family of -(spectral abscissa) [1/s].
+    extra : dict
+        Method-specific data (e.g. the largest stable x_H interval).
+    summary : str
+    """
+
+    name: str
+    mu_peak: float
+    omega_peak: float
+    mu_margin: float
+    weight_order: int
+    family_stable: bool
+    family_min_decay: float
+    extra: dict = field(default_factory=dict)
+    summary: str = ""
+
+
+# =========================================================================== analyses
+def _a_of_param(name: str, lp: LoopParameters, params: GantryParameters, K: control.StateSpace
+                ) -> Callable[[float], np.ndarray]:
+    def f(v: float) -> np.ndarray:
+        if name == "c":
+            A, B, C = _matrices(lp, params, c_override=v)
+        else:
+            A, B, C = _matrices(replace(lp, **{name: v}) if name != "k" else _with_k(lp, v), params)
+        G = control.ss(A, B, C, np.zeros((2, 1)))
+        return closed_loop_matrix(G, K)
+    return f
+
+
+def _with_k(lp: LoopParameters, k: float) -> LoopParameters:
+    # k may go through zero in the affine extrapolation; bypass validation for the LFT extraction
+    obj = object.__new__(LoopParameters)
+    for f_ in ("F_v", "M_H", "x_H", "N", "friction_joint_fraction"):
+        object.__setattr__(obj, f_, getattr(lp, f_))
+    object.__setattr__(obj, "k", k)
+    return obj
+
+
+def _fmt_pct(x: float) -> str:
+    return "inf" if not np.isfinite(x) else f"{100 * x:.1f} %"
+
+
+def parameter_margin(K: control.StateSpace, name: Literal["k", "F_v", "M_H"], *,
+                     lp: LoopParameters = LoopParameters(), params: GantryParameters = PROTOTYPE,
+                     omega: np.ndarray = DEFAULT_OMEGA, delta_max: float = 20.0) -> ParameterMargin:
+    """mu margin and exact margin of one real parameter at a frozen head position.
+
+    Parameters
+    ----------
+    K : control.StateSpace
+        Position controller (inputs from {"r", "e_J", "e_T"}, output u_K).
+    name : {"k", "F_v", "M_H"}
+        The parameter. k and F_v: relative variation of the value. M_H: relative
+        variation of c = M_H/(1 + M_H |W(x_H)|^2) for mu, mapped to M_H in the summary;
+        the exact sweep is done directly in M_H.
+    lp : LoopParameters
+        Nominal loop (x_H, N, ...).
+    omega : array
+        mu frequency grid [rad/s].
+    delta_max : float
+        Largest relative increase searched by the eigenvalue sweep (decreases
+        stop at the physical bound -1, i.e. value 0).
+    """
+    if name not in ("k", "F_v", "M_H"):
+        raise ConfigError(f"The 'name' parameter must be one of ['k', 'F_v', 'M_H']. Got {name!r} instead.")
+    if name == "M_H":
+        from gantry.model.modes import beam_modes
+
+        wv = beam_modes(params.beam, lp.N).W(lp.x_H)
+        a = float(wv @ wv)
+        c0 = lp.M_H / (1 + lp.M_H * a)
+        lft = affine_lft("M_H", _a_of_param("c", lp, params, K), c0, c0)
+        nominal = lp.M_H
+
+        def A_exact(rel: float) -> np.ndarray:
+            return _a_of_param("M_H", lp, params, K)(lp.M_H * (1 + rel))
+    else:
+        nominal = getattr(lp, name)
+        lft = affine_lft(name, _a_of_param(name, lp, params, K), nominal, nominal)
+
+        def A_exact(rel: float) -> np.ndarray:
+            return lft.A(rel)
+    if spectral_abscissa(lft.A0) >= 0:
+        raise StabilizabilityError(f"The nominal gantry loop at x_H = {lp.x_H} is unstable with this controller.")
+    sw = mu_sweep(lft.M(), lft.structure, omega, lower=False)
+    mu_margin = 1.0 / sw.peak_upper if sw.peak_upper > 0 else np.inf
+    ex_plus = eigen_sweep_margin(A_exact, delta_max=delta_max)
+    ex_minus = eigen_sweep_margin(lambda d: A_exact(-d), delta_max=0.999999)
+    ex = min(ex_plus, ex_minus)
+    rmu = None
+    if lft.rank == 1 and name != "M_H":
+        pk, _ = real_mu_rank_one(lft.M(), omega)
+        rmu = 1.0 / pk if pk > 0 else np.inf
+    cons = ex / mu_margin if np.isfinite(ex) and mu_margin > 0 else np.inf
+    lo_txt = "down to 0 (no loss)" if not np.isfinite(ex_minus) or ex_minus >= 0.999 else f"-{_fmt_pct(ex_minus)}"
+    hi_txt = f"+{_fmt_pct(ex_plus)}" if np.isfinite(ex_plus) else f"no loss up to +{_fmt_pct(delta_max)}"
+    if name == "M_H":
+        # map the c-margin back: c = c0 (1 +- m) -> M_H = c / (1 - c a)
+        m = mu_margin
+        lo_c, hi_c = c0 * (1 - m), c0 * (1 + m)
+        lo_M = max(lo_c, 0.0) / (1 - max(lo_c, 0.0) * a)
+        hi_M = hi_c / (1 - hi_c * a) if hi_c * a < 1 else np.inf
+        ex_lo = 0.0 if not np.isfinite(ex_minus) else nominal * (1 - ex_minus)
+        ex_hi = nominal * (1 + ex_plus)
+        summary = (f"robustly stable for M_H in [{lo_M:.3g}, {hi_M:.3g}] kg (mu, via c) / "
+                   f"[{ex_lo:.3g}, {ex_hi:.3g}] kg (exact eigenvalue sweep)")
+    else:
+        summary = (f"robustly stable for {name} within +-{_fmt_pct(mu_margin)} (mu, real treated as complex) / "
+                   f"{lo_txt} .. {hi_txt} (exact eigenvalue sweep)")
+    return ParameterMargin(name=name, nominal=float(nominal), mu_peak=sw.peak_upper, omega_peak=sw.omega_peak,
+                           mu_margin=float(mu_margin), exact_minus=float(ex_minus), exact_plus=float(ex_plus),
+                           exact_margin=float(ex), real_mu_margin=rmu, conservatism=float(cons), summary=summary)
+
+
+def covering_weight(omega: np.ndarray, target: np.ndarray, *, order: int = 2) -> control.StateSpace:
+    """Stable min-phase W(s) with |W(j w)| >= target(w) on the grid (2.62): fit, then scale up."""
+    f = fit_d_scale(omega, np.maximum(target, 1e-300), order=order)
+    mag = np.abs(freqresp(f.sys, omega)[:, 0, 0])
+    scale = float(np.max(target / mag))
+    return scale * f.sys
+
+
+def _additive_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateSpace) -> control.StateSpace:
+    """System seen by an additive output perturbation y = (G0 + W Delta) u: M = -(I + K_e G0)^{-1} K_e W."""
+    Ke, outs = error_controller(K)
+    A, B, C, D = ss_abcd(G0)
+    C = C[list(outs)]
+    D = D[list(outs)]
+    ny = C.shape[0]
+    # P: inputs [d (ny); u], outputs [u_out; e], e = -(G0 u + d)
+    Pa = control.ss(A, np.hstack([np.zeros((A.shape[0], ny)), B]),
+                    np.vstack([np.zeros((1, A.shape[0])), -C]),
+                    np.block([[np.zeros((1, ny)), np.ones((1, 1))], [-np.eye(ny), -D]]))
+    cl = lft_lower_ss(Pa, Ke, n_u=1, n_y=ny)  # d -> u
+    return cl * W if ny == 1 else cl * control.append(*([W] * ny))
+
+
+def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: float = 0.5,
+                         x_range: tuple[float, float] = X_H_RANGE, lp: LoopParameters = LoopParameters(),
+                         params: GantryParameters = PROTOTYPE, omega: np.ndarray = DEFAULT_OMEGA,
+                         order: int = 2, n_x: int = 9) -> DynamicMargin:
+    """x_H as an additive perturbation covering G(x_H) - G(x_H0), x_H in ``x_range`` ((2.61)-(2.63)).
+
+    ``K_at(x_H)`` returns the controller used at x_H (LTI: the same for all);
+    the mu test uses K_at(x_H0). The direct check closes K_at(x) around G(x) for
+    a dense x grid and also searches the largest stable x interval in [0, l].
+    """
+    xs = np.linspace(x_range[0], x_range[1], n_x)
+    G0 = loop_plant(replace(lp, x_H=x_H0), params)
+    R0 = freqresp(G0, omega)
+    Ke, outs = error_controller(K_at(x_H0))
+    target = np.zeros(omega.size)
+    for x in xs:
+        Rx = freqresp(loop_plant(replace(lp, x_H=float(x)), params), omega)
+        d = (Rx - R0)[:, list(outs), 0]
+        target = np.maximum(target, np.linalg.norm(d, axis=1))
+    W = covering_weight(omega, target, order=order)
+    M = _additive_M(G0, K_at(x_H0), W)
+    R = freqresp(M, omega)
+    st = BlockStructure.of(complex_full("x_H", len(outs), 1))
+    sw = mu_sweep(R.transpose(0, 1, 2), st, omega, lower=False) if R.shape[1:] == (1, len(outs)) else None
+    sig = np.array([np.linalg.norm(r, 2) for r in R])
+    kpk = int(np.argmax(sig))
+    mu_pk = float(sig[kpk]) if sw is None else sw.peak_upper
+    # direct family check
+    decays = []
+    dense = np.linspace(x_range[0], x_range[1], 41)
+    for x in dense:
+        A = closed_loop_matrix(loop_plant(replace(lp, x_H=float(x)), params), K_at(float(x)))
+        decays.append(-spectral_abscissa(A))
+    l = params.beam.l
+    lo = hi = x_H0
+    for x in np.linspace(x_H0, l, 33)[1:]:
+        if spectral_abscissa(closed_loop_matrix(loop_plant(replace(lp, x_H=float(x)), params), K_at(float(x)))) >= 0:
+            break
+        hi = float(x)
+    for x in np.linspace(x_H0, 0.0, 33)[1:]:
+        if spectral_abscissa(closed_loop_matrix(loop_plant(replace(lp, x_H=float(x)), params), K_at(float(x)))) >= 0:
+            break
+        lo = float(x)
+    stable = bool(min(decays) > 0)
+    margin = 1.0 / mu_pk if mu_pk > 0 else np.inf
+    summary = (f"mu of the x_H cover: peak {mu_pk:.3g} -> {'robustly stable' if mu_pk < 1 else 'not proven'} "
+               f"for the set (2.63) (margin x{margin:.3g}); direct: {'stable' if stable else 'UNSTABLE'} for all "
+               f"x_H in [{x_range[0]}, {x_range[1]}], stable interval found [{lo:.3g}, {hi:.3g}] m")
+    return DynamicMargin(name="x_H", mu_peak=mu_pk, omega_peak=float(omega[kpk]), mu_margin=float(margin),
+                         weight_order=order, family_stable=stable, family_min_decay=float(min(decays)),
+                         extra={"stable_interval": (lo, hi), "x_grid": dense.tolist(), "decay": decays},
+                         summary=summary)
+
+
+def bending_modes_margin(K_at: Callable[[float], control.StateSpace], *, N_true: int = 5,
+                         x_range: tuple[float, float] = X_H_RANGE, lp: LoopParameters = LoopParameters(),
+                         params: GantryParameters = PROTOTYPE, omega: np.ndarray = DEFAULT_OMEGA,
+                         order: int = 2, n_x: int = 5) -> DynamicMargin:
+    """Unmodelled bending modes 2..N_true: additive cover of G_N(x_H) - G_1(x_H) at each x_H of the range.
+
+    The mu value is the worst over the x grid of sup_w sigma(W K S_1(x)); the
+    direct check closes each K_at(x) around the N_true-mode plant.
+    """
+    xs = np.linspace(x_range[0], x_range[1], n_x)
+    worst, wpk = 0.0, float(omega[0])
+    decays = []
+    for x in xs:
+        G1 = loop_plant(replace(lp, x_H=float(x), N=1), params)
+        GN = loop_plant(replace(lp, x_H=float(x), N=N_true), params)
+        Ke, outs = error_controller(K_at(float(x)))
+        d = (freqresp(GN, omega) - freqresp(G1, omega))[:, list(outs), 0]
+        W = covering_weight(omega, np.linalg.norm(d, axis=1), order=order)
+        R = freqresp(_additive_M(G1, K_at(float(x)), W), omega)
+        sig = np.array([np.linalg.norm(r, 2) for r in R])
+        if sig.max() > worst:
+            worst, wpk = float(sig.max()), float(omega[int(np.argmax(sig))])
+        decays.append(-spectral_abscissa(closed_loop_matrix(GN, K_at(float(x)))))
+    stable = bool(min(decays) > 0)
+    margin = 1.0 / worst if worst > 0 else np.inf
+    summary = (f"mu of the modes-2..{N_true} cover: peak {worst:.3g} -> "
+               f"{'robustly stable' if worst < 1 else 'not proven'} (margin x{margin:.3g}); direct: "
+               f"{'stable' if stable else 'UNSTABLE'} with the {N_true}-mode beam at all x_H of the range")
+    return DynamicMargin(name="modes", mu_peak=worst, omega_peak=wpk, mu_margin=float(margin), weight_order=order,
+                         family_stable=stable, family_min_decay=float(min(decays)),
+                         extra={"N_true": N_true}, summary=summary)
+
+
+# =========================================================================== quantity of uncertainty
+@dataclass(frozen=True)
+class QuantityResult:
+    """Largest belt-stiffness variation tolerated (Namerikawa Section 2.4.1 iteration).
+
+    Attributes
+    ----------
+    mu_variation : float
+        Largest relative k variation X with sup mu < 1 for the structure
+        {k: +-X, F_v: +-fv_variation} (bisection on X, real blocks as complex).
+    exact_variation : float
+        Largest X such that the loop is stable for all k in [k0(1-X), k0(1+X)] and
+        F_v at its nominal and extreme values (eigenvalue sweep).
+    iterations : list of (X, mu_peak)
+        The bisection history (Step 5 "judgement" of the iterative design).
+    fv_variation : float
+        Fixed friction uncertainty used alongside.
+    """
+
+    mu_variation: float
+    exact_variation: float
+    iterations: list
+    fv_variation: float
+
+
+def quantity_of_uncertainty(K: control.StateSpace, *, lp: LoopParameters = LoopParameters(),
+                            params: GantryParameters = PROTOTYPE, fv_variation: float = 0.5,
+                            omega: np.ndarray | None = None, x_max: float = 4.0, tol: float = 0.01
+                            ) -> QuantityResult:
+    """Bisect the belt-stiffness uncertainty size until robust stability is lost (Sec. 2.4.1).
+
+    For each trial size X the set G (Step 1) is ``k = k0 (1 + X delta_k)``,
+    ``F_v = F_v0 (1 + fv_variation delta_F)``; the mu test (Step 5) is
+    ``sup_w mu < 1`` with the structure diag(delta_k, delta_F I_2). Because A
+    is affine in k and F_v separately (no product terms), the joint LFT is
+    exact with blocks of rank 1 and 2.
+    """
+    require_nonnegative("fv_variation", fv_variation)
+    require_positive("x_max", x_max)
+    w = DEFAULT_OMEGA[::3] if omega is None else omega
+    k0, f0 = lp.k, lp.F_v
+    Ak = affine_lft("k", _a_of_param("k", lp, params, K), k0, k0)
+    has_fv = fv_variation > 0 and f0 > 0
+    if has_fv:
+        Af = affine_lft("F_v", _a_of_param("F_v", lp, params, K), f0, f0 * fv_variation)
+    A0 = Ak.A0
+
+    def peak(X: float) -> float:
+        Bs = [X * Ak.B_p]
+        Cs = [Ak.C_p]
+        blocks = [real_scalar("k", Ak.rank)]
+        if has_fv:
+            Bs.append(Af.B_p)
+            Cs.append(Af.C_p)
+            blocks.append(real_scalar("F_v", Af.rank))
+        B = np.hstack(Bs)
+        C = np.vstack(Cs)
+        M = control.ss(A0, B, C, np.zeros((C.shape[0], B.shape[1])))
+        return mu_sweep(M, BlockStructure(tuple(blocks)), w, lower=False).peak_upper
+
+    hist = []
+    lo, hi = 0.0, x_max
+    p_hi = peak(hi)
+    hist.append((hi, p_hi))
+    if p_hi < 1:
+        lo = hi
+    else:
+        while hi - lo > tol * max(hi, 1e-9):
+            mid = 0.5 * (lo + hi)
+            p = peak(mid)
+            hist.append((mid, p))
+            if p < 1:
+                lo = mid
+            else:
+                hi = mid
+    # exact: stable for all k in the interval at F_v nominal and at its extremes
+    fvals = [0.0] + ([-1.0, 1.0] if has_fv else [])
+    ex = np.inf
+    for fd in fvals:
+        base = A0 + (fd * Af.B_p @ Af.C_p if has_fv else 0.0)
+
+        def A_of(d: float, base=base) -> np.ndarray:
+            return base + d * Ak.B_p @ Ak.C_p
+
+        if spectral_abscissa(base) >= 0:
+            ex = 0.0
+            break
+        ex = min(ex, eigen_sweep_margin(A_of, delta_max=20.0), eigen_sweep_margin(lambda d: A_of(-d), delta_max=0.999999))
+    return QuantityResult(mu_variation=float(lo), exact_variation=float(ex), iterations=hist,
+                          fv_variation=float(fv_variation))
+
+
+# =========================================================================== simulation check
+@dataclass(frozen=True)
+class SimulationCheck:
+    """Linear closed-loop simulations just inside and just outside an exact k margin.
+
+    Attributes
+    ----------
+    delta_inside, delta_outside : float
+        Relative k variations simulated.
+    growth_inside, growth_outside : float
+        max|y_J| over the last quarter / max|y_J| over the first quarter of the
+        initial-condition response (< 1 decays, > 1 grows).
+    t_end : float
+        Simulated time [s].
+    """
+
+    delta_inside: float
+    delta_outside: float
+    growth_inside: float
+    growth_outside: float
+    t_end: float
+
+
+def simulate_margin(K: control.StateSpace, delta_star: float, *, name: Literal["k", "F_v"] = "k",
+                    side: float = 1.0, lp: LoopParameters = LoopParameters(), params: GantryParameters = PROTOTYPE,
+                    factor: float = 0.05, seed: int = 0) -> SimulationCheck:
+    """Confirm an exact margin by linear closed-loop simulation (scipy) at (1 -+ factor) delta_star.
+
+    The closed loop ``x' = A(delta) x`` is simulated from a random initial
+    state with ``scipy.signal.lsim`` (exact discretization); y_J is the output.
+    """
+    import scipy.signal as ss_
+
+    require_positive("delta_star", delta_star)
+    lft = affine_lft(name, _a_of_param(name, lp, params, K), getattr(lp, name), getattr(lp, name))
+    d_in, d_out = side * delta_star * (1 - factor), side * delta_star * (1 + factor)
+    A_in, A_out = lft.A(d_in), lft.A(d_out)
+    ev_out = np.linalg.eigvals(A_out)
+    sigma = float(np.max(ev_out.real))
+    ev_in = np.linalg.eigvals(A_in)
+    sigma_in = float(np.max(ev_in.real))
+    rate = max(abs(sigma), abs(sigma_in), 1e-3)
+    t_end = float(np.clip(12.0 / rate, 0.05, 200.0))
+    n = A_in.shape[0]
+    nG = A_in.shape[0] - error_controller(K)[0].nstates
+    C = np.zeros((1, n))
+    Gs = loop_plant(lp, params)
+    C[0, :nG] = np.asarray(Gs.C)[0]
+    x0 = np.random.default_rng(seed).standard_normal(n) * 1e-6
+    t = np.linspace(0.0, t_end, 20001)
+
+    def growth(A: np.ndarray) -> float:
+        sys = ss_.StateSpace(A, np.zeros((n, 1)), C, np.zeros((1, 1)))
+        _, y, _ = ss_.lsim(sys, np.zeros_like(t), t, X0=x0)
+        y = np.abs(np.asarray(y).ravel())
+        q = t.size // 4
+        return float(np.max(y[-q:]) / max(np.max(y[:q]), 1e-300))
+
+    return SimulationCheck(delta_inside=d_in, delta_outside=d_out, growth_inside=growth(A_in),
+                           growth_outside=growth(A_out), t_end=t_end)
+
+
+# =========================================================================== library entry point
+@dataclass(frozen=True)
+class ControllerRobustness:
+    """All margins of one controller.
+
+    Attributes
+    ----------
+    controller : str
+        Name ("LTI", "GS2", ...).
+    x_H_grid : list of float
+        Frozen head positions analysed.
+    parameters : dict
+        {parameter name: [ParameterMargin per x_H]}.
+    worst : dict
+        {parameter name: ParameterMargin with the smallest exact margin over the grid}.
+    head_position : DynamicMargin or None
+    modes : DynamicMargin or None
+    quantity : QuantityResult or None
+        Largest tolerated belt-stiffness variation (at x_H = 0.5).
+    """
+
+    controller: str
+    x_H_grid: list
+    parameters: dict
+    worst: dict
+    head_position: DynamicMargin | None
+    modes: DynamicMargin | None
+    quantity: QuantityResult | None
+
+    def summary_lines(self) -> list[str]:
+        """Human-readable lines (the CLI prints them)."""
+        out = [f"[{self.controller}]"]
+        for name, pm in self.worst.items():
+            out.append(f"  {pm.summary}; mu conservatism x{pm.conservatism:.3g}")
+        if self.head_position is not None:
+            out.append("  " + self.head_position.summary)
+        if self.modes is not None:
+            out.append("  " + self.modes.summary)
+        if self.quantity is not None:
+            q = self.quantity
+            out.append(f"  quantity of uncertainty (F_v +-{100 * q.fv_variation:.0f} %): largest k variation "
+                       f"+-{100 * q.mu_variation:.1f} % (mu) / +-{_fmt_pct(q.exact_variation)} (exact)")
+        return out
+
+    def to_record(self) -> dict:
+        """JSON-able record."""
+        from dataclasses import asdict
+
+        def clean(v):
+            if isinstance(v, float) and not np.isfinite(v):
+                return None if np.isnan(v) else ("inf" if v > 0 else "-inf")
+            if isinstance(v, dict):
+                return {k: clean(x) for k, x in v.items()}
+            if isinstance(v, (list, tuple)):
+                return [clean(x) for x in v]
+            return v
+
+        return clean({
+            "controller": self.controller, "x_H_grid": list(self.x_H_grid),
+            "parameters": {k: [asdict(p) for p in v] for k, v in self.parameters.items()},
+            "worst": {k: asdict(v) for k, v in self.worst.items()},
+            "head_position": asdict(self.head_position) if self.head_position else None,
+            "modes": asdict(self.modes) if self.modes else None,
+            "quantity": asdict(self.quantity) if self.quantity else None,
+            "summary": self.summary_lines(),
+        })
+
+
+def gantry_robustness(controllers: Mapping[str, control.StateSpace | Callable[[float], control.StateSpace]], *,
+                      x_H_grid: Sequence[float] = (0.2, 0.35, 0.5, 0.6), parameters: Sequence[str] = ("k", "F_v", "M_H"),
+                      params: GantryParameters = PROTOTYPE, N: int = 5, omega: np.ndarray = DEFAULT_OMEGA,
+                      dynamic: bool = True, quantity: bool = True, fv_variation: float = 0.5
+                      ) -> list[ControllerRobustness]:
+    """Robustness report for each controller (the CLI ``gantry robustness`` calls this).
+
+    Parameters
+    ----------
+    controllers : mapping name -> StateSpace or callable x_H -> StateSpace
+        An LTI controller, or a gain-scheduled one frozen at x_H (e.g.
+        ``GSDesign.continuous_controller``). Inputs from {"r", "e_J", "e_T"}, output u_K.
+    x_H_grid : sequence of float
+        Frozen head positions [m].
+    parameters : sequence of {"k", "F_v", "M_H"}
+        Real parameters to analyse.
+    N : int
+        Flexible modes of the evaluation beam.
+    dynamic : bool
+        Also analyse the head-position cover and the unmodelled modes.
+    quantity : bool
+        Run the quantity-of-uncertainty bisection on k (at x_H = 0.5).
+    fv_variation : float
+        Friction uncertainty used in the quantity loop.
+
+    Returns
+    -------
+    list of ControllerRobustness
+    """
+    out = []
+    for cname, ctrl in controllers.items():
+        K_at = ctrl if callable(ctrl) and not isinstance(ctrl, control.StateSpace) else (lambda x, c=ctrl: c)
+        per: dict[str, list[ParameterMargin]] = {p: [] for p in parameters}
+        for x in x_H_grid:
+            lp = LoopParameters(x_H=float(x), N=N)
+            for p in parameters:
+                per[p].append(parameter_margin(K_at(float(x)), p, lp=lp, params=params, omega=omega))
+        worst = {p: min(v, key=lambda m: m.exact_margin) for p, v in per.items()}
+        hp = md = None
+        if dynamic:
+            hp = head_position_margin(K_at, lp=LoopParameters(N=N), params=params, omega=omega)
+            md = bending_modes_margin(K_at, N_true=max(N, 2), lp=LoopParameters(N=N), params=params, omega=omega)
+        q = quantity_of_uncertainty(K_at(0.5), lp=LoopParameters(N=N), params=params,
+                                    fv_variation=fv_variation) if quantity else None
+        out.append(ControllerRobustness(controller=cname, x_H_grid=[float(x) for x in x_H_grid], parameters=per,
+                                        worst=worst, head_position=hp, modes=md, quantity=q))
+    return out

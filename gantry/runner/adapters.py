@@ -1,0 +1,64 @@
+"""Adapters from experiment design specs to the design library.
+
+``run_design_spec(spec, params)`` runs one design (LTI: :func:`gantry.designs.lti.design_lti`;
+GS1-GS3: :func:`gantry.designs.gs.design_gs`), which verifies it or raises,
+and returns ``(record, arrays)`` in the stored-controller format of
+:mod:`gantry.io.controller_store`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from gantry.io.experiment import DesignSpec
+
+
+def _weights(spec: DesignSpec) -> dict[str, Any]:
+    return {k: v for k, v in spec.weights.model_dump().items() if v is not None}
+
+
+def _ss_arrays(prefix: str, A, B, C, D) -> dict[str, np.ndarray]:
+    return {f"{prefix}_A": np.asarray(A, float), f"{prefix}_B": np.asarray(B, float),
+            f"{prefix}_C": np.asarray(C, float), f"{prefix}_D": np.asarray(D, float)}
+
+
+def _lti(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from gantry.designs.lti import DEFAULT_LMI_OPTIONS, design_lti
+
+    opts = DEFAULT_LMI_OPTIONS
+    changes = {}
+    if spec.synthesis.variable_bound is not None:
+        changes["variable_bound"] = spec.synthesis.variable_bound
+    if spec.synthesis.backoff is not None:
+        changes["backoff"] = spec.synthesis.backoff
+    if changes:
+        opts = dataclasses.replace(opts, **changes)
+    w = _weights(spec)
+    w.pop("W_z1_mix", None)
+    d = design_lti(params, x_H=spec.x_H, options=opts, T=spec.discretization.T, **w)
+    K = d.final_controller
+    arrays = _ss_arrays("cont", K.A, K.B, K.C, K.D)
+    arrays.update(_ss_arrays("zoh", d.zoh.A, d.zoh.B, d.zoh.C, d.zoh.D))
+    arrays.update(_ss_arrays("tustin", d.tustin.A, d.tustin.B, d.tustin.C, d.tustin.D))
+    rec = d.record()
+    rec.update({"id": spec.id, "kind": "LTI", "type": spec.type, "inputs": list(K.input_labels),
+                "outputs": list(K.output_labels), "T": spec.discretization.T,
+                "variable_bound": opts.variable_bound,
+                "solver_status": rec.get("synthesis", {}).get("solver_status")})
+    return rec, arrays
+
+
+def _gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from gantry.runner.gs_adapter import run_gs
+
+    return run_gs(spec, params)
+
+
+def run_design_spec(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Run one design; it is verified by the design library or an error is raised."""
+    if spec.type == "LTI":
+        return _lti(spec, params)
+    return _gs(spec, params)

@@ -1,0 +1,122 @@
+"""Robust-stability margins of the gantry loop: mu beside the exact real-parameter answer."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from gantry.errors import ConfigError, ParameterError
+from gantry.params import PROTOTYPE
+from gantry.robustness.gantry_uncertainty import (
+    LoopParameters, affine_lft, closed_loop_matrix, eigen_sweep_margin, gantry_robustness, head_position_margin,
+    loop_plant, parameter_margin, quantity_of_uncertainty, real_mu_rank_one, simulate_margin, spectral_abscissa,
+    _a_of_param,
+)
+from gantry.robustness.lft import freqresp
+
+W_TEST = np.logspace(0, 4.5, 120)
+
+
+@pytest.fixture(scope="module")
+def K_lti():
+    lti = pytest.importorskip("gantry.designs.lti")
+    return lti.design_lti().final_controller
+
+
+@pytest.fixture(scope="module")
+def k_margin(K_lti):
+    return parameter_margin(K_lti, "k", omega=W_TEST)
+
+
+def test_loop_plant_matches_design_model_below_actuator_bandwidth():
+    # second model: gantry.model.beam.design_model (ideal actuator (3.6) + beam) equals the compensated
+    # belt drive (3.4)/(3.6) for a rigid load; with F_v = 0 they agree well below omega~ = 2000 rad/s
+    from gantry.model.beam import design_model
+
+    w = np.logspace(0, 1.5, 6)
+    G = freqresp(loop_plant(LoopParameters(F_v=0.0, N=5)), w)[:, 0, 0]
+    D = freqresp(design_model(0.5, N=5), w)[:, 0, 0]
+    assert np.allclose(G / D, 1.0, atol=1e-3)
+
+
+def test_affine_lft_reproduces_the_perturbed_loop(K_lti):
+    # the LFT A0 + delta B C equals the loop rebuilt with k0 (1 + delta) (exact, (2.59))
+    lp = LoopParameters()
+    lft = affine_lft("k", _a_of_param("k", lp, PROTOTYPE, K_lti), lp.k, lp.k)
+    assert lft.rank == 1
+    for d in (-0.4, 0.3, 1.7):
+        A = closed_loop_matrix(loop_plant(replace(lp, k=lp.k * (1 + d))), K_lti)
+        assert np.allclose(lft.A(d), A, rtol=1e-9, atol=1e-6)
+
+
+def test_k_margin_exact_equals_real_mu_and_mu_is_conservative(k_margin):
+    # two exact methods agree: eigenvalue sweep and the Nyquist crossing of M(jw) (real mu, rank one);
+    # complex mu can only be more conservative (its margin is smaller)
+    m = k_margin
+    assert m.real_mu_margin == pytest.approx(m.exact_margin, rel=2e-3)
+    assert m.mu_margin <= m.exact_margin * (1 + 1e-6)
+    assert m.conservatism >= 1.0
+    assert np.isfinite(m.exact_margin)
+
+
+def test_k_margin_confirmed_by_simulation(K_lti, k_margin):
+    # closed-loop linear simulation 5 % inside the exact margin decays, 5 % outside grows
+    m = k_margin
+    side = -1.0 if m.exact_minus <= m.exact_plus else 1.0
+    s = simulate_margin(K_lti, m.exact_margin, side=side, factor=0.05)
+    assert s.growth_inside < 0.1
+    assert s.growth_outside > 10.0
+
+
+def test_eigen_sweep_margin_analytic():
+    # analytic: A = diag(-1, -2) + d*E11*3 is unstable for d >= 1/3
+    A0 = np.diag([-1.0, -2.0])
+    E = np.zeros((2, 2))
+    E[0, 0] = 3.0
+    assert eigen_sweep_margin(lambda d: A0 + d * E, delta_max=5.0) == pytest.approx(1 / 3, rel=1e-5)
+    assert eigen_sweep_margin(lambda d: A0 - d * E, delta_max=5.0) == np.inf
+
+
+def test_real_mu_rank_one_analytic():
+    # M(s) = 2/(s+1)^2 crosses the real axis at w = 1 with M = -1 and at w = 0 with M = 2
+    import control
+
+    M = control.ss(control.tf([2.0], [1.0, 2.0, 1.0]))
+    pk, wpk = real_mu_rank_one(M, np.logspace(-2, 2, 200))
+    assert pk == pytest.approx(2.0, rel=1e-6) and wpk == 0.0
+
+
+def test_quantity_of_uncertainty_consistent(K_lti, k_margin):
+    # without friction uncertainty the bisection (Sec. 2.4.1) returns 1/mu_peak of the k block alone
+    q = quantity_of_uncertainty(K_lti, fv_variation=0.0, omega=W_TEST, tol=0.002)
+    assert q.mu_variation == pytest.approx(k_margin.mu_margin, rel=0.01)
+    assert q.exact_variation == pytest.approx(k_margin.exact_margin, rel=1e-3)
+    assert q.mu_variation <= q.exact_variation
+
+
+def test_head_position_cover_and_direct_check(K_lti):
+    # the unstructured cover (2.63) is a valid but conservative test; the direct family check is exact
+    h = head_position_margin(lambda x: K_lti, omega=W_TEST, n_x=5)
+    assert h.family_stable
+    lo, hi = h.extra["stable_interval"]
+    assert lo <= 0.2 and hi >= 0.6
+    assert h.mu_peak > 0
+
+
+def test_gantry_robustness_report_runs_for_lti(K_lti):
+    rep = gantry_robustness({"LTI": K_lti}, x_H_grid=(0.5,), parameters=("k",), omega=W_TEST[::2],
+                            dynamic=False, quantity=False)
+    r = rep[0]
+    assert r.worst["k"].exact_margin > 0
+    assert any("robustly stable for k" in line for line in r.summary_lines())
+    rec = r.to_record()
+    assert rec["controller"] == "LTI"
+
+
+def test_bad_inputs(K_lti):
+    with pytest.raises(ParameterError, match="x_H"):
+        LoopParameters(x_H=2.0)
+    with pytest.raises(ConfigError, match="name"):
+        parameter_margin(K_lti, "zeta")

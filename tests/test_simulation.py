@@ -1,0 +1,298 @@
+"""Tests of the closed-loop simulator (gantry.simulation).
+
+References: the model's own eigenvalue problem (gantry.model.beam), Table 2.2
+(thesis fixture), an exact ZOH-discretized linear closed loop built
+independently from gantry.model.beam.design_model, an explicit RK4 run of the
+same model (second integrator), and the interpolation formula (4.28).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from gantry.errors import ConfigError, GantryWarning, SimulationError
+from gantry.motion.profile import head_profile, jerk_limited_profile, thesis_profile
+from gantry.params import PROTOTYPE
+from gantry.simulation import (DiscreteLTI, FrictionSplit, Scenario, ScheduledGrid, simulate,
+                               simulate_many)
+from gantry.simulation import simulator as S
+from gantry.simulation.baseline import baseline_pid
+from gantry.simulation.controller import zoh
+
+
+@pytest.fixture(scope="module")
+def pid():
+    return baseline_pid()
+
+
+def _free_frequency(res) -> float:
+    """Dominant angular frequency of y_T - y_J (Hann window, zero-padded FFT)."""
+    d = res["y_T"] - res["y_J"]
+    d = d - d.mean()
+    nfft = 1 << 21
+    sp = np.abs(np.fft.rfft(d * np.hanning(d.size), nfft))
+    w = 2 * np.pi * np.fft.rfftfreq(nfft, res.t[1] - res.t[0])
+    return float(w[1 + np.argmax(sp[1:])])
+
+
+def _free(params, x_H):
+    sc = Scenario(name="free", beam_profile=None, horizon=0.3, controller=None, head_fixed=x_H,
+                  actuator="ideal", friction=FrictionSplit.off(), quantize=False, initial_tip_impulse=1e-3)
+    return simulate(sc, params=params)
+
+
+@pytest.mark.parametrize("x_H", [0.2, 0.6])
+def test_free_response_first_bending_frequency_matches_model(x_H):
+    # reference: generalized eigenproblem K v = w^2 M(x_H) v of (2.17) (gantry.model)
+    from gantry.model.beam import lpv_beam
+
+    w_model = lpv_beam(PROTOTYPE).bending_frequencies(x_H)[0]
+    assert _free_frequency(_free(PROTOTYPE, x_H)) == pytest.approx(w_model, rel=0.01)
+
+
+def test_free_response_without_head_mass_is_table_2_2(thesis):
+    # reference: Table 2.2, omega_1 = 579.41 rad/s (beam with joint mass only)
+    params = dataclasses.replace(PROTOTYPE, head=dataclasses.replace(PROTOTYPE.head, M_H=0.0))
+    w_sim = _free_frequency(_free(params, 0.4))
+    assert w_sim == pytest.approx(thesis["table_2_2"]["omega"][1], rel=0.01)
+
+
+def _linear_reference(res, ctrl, x_H):
+    """Exact ZOH closed loop of design_model (ideal actuator + 12th-order beam), no friction."""
+    from gantry.model.beam import design_model
+
+    P = design_model(x_H, N=5, outputs=("joint", "tip"))
+    Ad, Bd = zoh(np.asarray(P.A), np.asarray(P.B), PROTOTYPE.sensors.T)
+    C = np.asarray(P.C)
+    x = np.zeros(Ad.shape[0])
+    xi = np.zeros(ctrl.n_states)
+    out = np.zeros((res.t.size, 2))
+    for k, r in enumerate(res["r"]):
+        y = C @ x
+        out[k] = y
+        yv = np.array([r, r - y[0]])
+        u = ctrl.C @ xi + ctrl.D @ yv
+        xi = ctrl.A @ xi + ctrl.B @ yv
+        x = Ad @ x + Bd @ u
+    return out
+
+
+def test_matches_exact_linear_closed_loop_and_converges_third_order(pid):
+    # reference: exact discrete closed loop (matrix exponential) of the linear model
+    x_H = 0.3
+    errs = []
+    for n_sub in (2, 4):
+        sc = Scenario(name="lin", beam_profile=thesis_profile(10, "smooth"), horizon=0.1, controller=pid,
+                      head_fixed=x_H, actuator="ideal", friction=FrictionSplit.off(), quantize=False,
+                      force_limit=False, n_sub=n_sub)
+        res = simulate(sc)
+        ref = _linear_reference(res, pid, x_H)
+        errs.append(max(np.max(np.abs(res["y_J"] - ref[:, 0])), np.max(np.abs(res["y_T"] - ref[:, 1]))))
+    assert errs[1] < 1e-6                       # 10 mm move reproduced to < 1 um
+    assert errs[0] / errs[1] > 5.0              # ARS(4,4,3): third order (ratio ~8)
+
+
+def test_baseline_is_linearly_stable_at_every_head_position(pid):
+    # reference: spectral radius of the exact discrete closed loop (design_model, N = 5)
+    from gantry.model.beam import design_model
+
+    for x_H in np.linspace(0.0, 0.8, 9):
+        P = design_model(float(x_H), N=5)
+        Ad, Bd = zoh(np.asarray(P.A), np.asarray(P.B), PROTOTYPE.sensors.T)
+        C = np.asarray(P.C)
+        Acl = np.block([[Ad - Bd @ pid.D[:, 1:2] @ C, Bd @ pid.C], [-pid.B[:, 1:2] @ C, pid.A]])
+        assert np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0
+
+
+def _settling_triplet(res):
+    m = res.metrics
+    return [m.joint, m.tip, m.head_y, m.head_x]
+
+
+@pytest.mark.parametrize("split", [FrictionSplit(), FrictionSplit.rails()], ids=["joint", "rails"])
+def test_settling_times_converge_when_halving_h(pid, split):
+    # convergence: h = T/2 -> T/4 changes every settling time by < 0.5 ms
+    hp = head_profile(x_start=0.2, x_end=0.225)
+    out = []
+    for n_sub in (2, 4):
+        sc = Scenario(name="conv", beam_profile=thesis_profile(25, "smooth"), horizon=2.0, controller=pid,
+                      head_profile=hp, friction=split, quantize=False, n_sub=n_sub)
+        out.append(_settling_triplet(simulate(sc)))
+    n_settled = 0
+    for a, b in zip(*out):
+        assert a.settled == b.settled
+        if a.settled:
+            n_settled += 1
+            assert abs(a.time_ms - b.time_ms) < 0.5
+    assert n_settled >= 2
+
+
+def test_friction_integrator_agrees_with_explicit_rk4(pid, monkeypatch):
+    # second algorithm: classical RK4 with friction in the right-hand side and a
+    # step small enough for the stiff friction (n_sub = 32) vs ARS(4,4,3), n_sub = 2
+    kw = dict(name="rk4", beam_profile=thesis_profile(25, "smooth"), horizon=0.4, controller=pid,
+              head_fixed=0.4, friction=FrictionSplit.rails(), quantize=False)
+    ref_imex = simulate(Scenario(n_sub=2, **kw))
+    monkeypatch.setattr(S, "SCHEME", 1)
+    ref_rk4 = simulate(Scenario(n_sub=32, **kw))
+    # positions agree to a fraction of the encoder quantum (1 um) everywhere
+    for name in ("y_J", "y_T"):
+        assert np.max(np.abs(ref_imex[name] - ref_rk4[name])) < 0.3e-6, name
+    # friction forces agree in the mean; single samples at the stick transition
+    # (velocity through the 1e-4 m/s saturation band) may differ by some N
+    for name in ("F_f0", "F_fl"):
+        assert np.sqrt(np.mean((ref_imex[name] - ref_rk4[name]) ** 2)) < 1.0, name
+
+
+def test_moving_head_run_reports_everything(pid, thesis):
+    hp = head_profile(x_start=0.2, x_end=0.225)
+    sc = Scenario(name="moving", beam_profile=thesis_profile(25, "smooth"), horizon=2.0, controller=pid,
+                  head_profile=hp)
+    res = simulate(sc)
+    m = res.metrics
+    # the head follows the profile and settles (x-axis controller of HeadAxis)
+    assert m.head_x is not None and m.head_x.settled
+    assert abs(res["x_H"][-1] - 0.225) < 10e-6
+    # measured head position is the quantized true one (1 um)
+    assert np.max(np.abs(res["x_H_meas"] - res["x_H"])) <= 0.5e-6 + 1e-12
+    # scheduling parameter = measured head position, rate = FIR (3.12) estimate
+    np.testing.assert_array_equal(res["theta"], res["x_H_meas"])
+    np.testing.assert_array_equal(res["theta_rate"], res["v_H_est"])
+    assert m.joint.settled and m.tip.settled
+    assert m.joint.time_ms > 1e3 * thesis_profile(25, "smooth").duration
+    assert set(res.units) == set(res.signals)
+    print(f"\nbaseline PID, 25 mm smooth, moving head: joint {m.joint.time_ms:.1f} ms, tip {m.tip.time_ms:.1f} ms "
+          f"(thesis LTI {thesis['table_4_3']['LTI']['25']} ms); head x {m.head_x.time_ms:.1f} ms")
+
+
+def test_head_x_settling_beside_thesis(pid, thesis):
+    # Section 3.6 head motion 0.2 -> 0.6 m; thesis Figure 4.6: 342 ms (experiment, earlier x-axis controller)
+    sc = Scenario(name="head", beam_profile=None, horizon=0.5, controller=None, head_profile=head_profile(),
+                  actuator="ideal")
+    m = simulate(sc).metrics
+    assert m.head_x.settled
+    # cannot settle before the reference arrives (ideal positioning time 280 ms)
+    assert m.head_x.time_ms > 1e3 * head_profile().duration - 10.0
+    print(f"\nhead x settling {m.head_x.time_ms:.1f} ms (thesis {thesis['head_settling_ms_0_4m']} ms)")
+
+
+def test_interpolated_gs_with_constant_grid_equals_lti(pid):
+    # a ScheduledGrid whose 2q corner matrices are all equal must reproduce the LTI run (4.28)
+    q = 5
+    grid = ScheduledGrid(theta_grid=np.linspace(0.1, 0.7, q), rate_pair=np.array([-3.5, 3.5]),
+                         A=np.broadcast_to(pid.A, (q, 2) + pid.A.shape), B=np.broadcast_to(pid.B, (q, 2) + pid.B.shape),
+                         C=np.broadcast_to(pid.C, (q, 2) + pid.C.shape), D=np.broadcast_to(pid.D, (q, 2) + pid.D.shape),
+                         T=pid.T, inputs=pid.inputs, name="GS-const")
+    kw = dict(beam_profile=thesis_profile(10, "smooth"), horizon=0.15, head_profile=head_profile(x_start=0.2, x_end=0.21))
+    a = simulate(Scenario(name="a", controller=pid, **kw))
+    b = simulate(Scenario(name="b", controller=grid, **kw))
+    np.testing.assert_allclose(a["y_J"], b["y_J"], rtol=0, atol=1e-12)
+
+
+def test_interpolation_formula_4_28():
+    # reference: (4.24)-(4.28) evaluated by hand for matrices linear in theta and rate
+    th = np.linspace(0.2, 0.6, 41)
+    rate = np.array([-3.5, 3.5])
+    A = np.zeros((41, 2, 1, 1))
+    for i, t in enumerate(th):
+        for j, v in enumerate(rate):
+            A[i, j, 0, 0] = 0.5 + 0.3 * t + 0.01 * v
+    B = np.ones((41, 2, 1, 2)); C = np.ones((41, 2, 1, 1)); D = np.zeros((41, 2, 1, 2))
+    g = ScheduledGrid(th, rate, A, B, C, D, T=1e-4)
+    for t, v in ((0.2, -3.5), (0.337, 1.2), (0.6, 3.5), (0.4999, 0.0)):
+        Ai, *_ = g.matrices(t, v)
+        assert Ai[0, 0] == pytest.approx(0.5 + 0.3 * t + 0.01 * v, abs=1e-12)
+
+
+def _gs_like(pid, lo=0.2, hi=0.6):
+    q = 3
+    rep = lambda M: np.broadcast_to(M, (q, 2) + M.shape)  # noqa: E731
+    return ScheduledGrid(np.linspace(lo, hi, q), np.array([-3.5, 3.5]), rep(pid.A), rep(pid.B), rep(pid.C),
+                         rep(pid.D), T=pid.T, name="GS-test")
+
+
+def test_bad_input_errors(pid):
+    prof = thesis_profile(10, "smooth")
+    gs = _gs_like(pid)
+    with pytest.raises(SimulationError, match="horizon"):
+        simulate(Scenario(name="h", beam_profile=prof, horizon=0.05, controller=pid, head_fixed=0.4))
+    with pytest.raises(SimulationError, match="scheduling range"):
+        simulate(Scenario(name="s", beam_profile=prof, horizon=0.1, controller=gs, head_fixed=0.7))
+    with pytest.raises(SimulationError, match="scheduling range"):
+        simulate(Scenario(name="s", beam_profile=prof, horizon=0.3, controller=gs,
+                          head_profile=head_profile(x_start=0.1, x_end=0.5)))
+    fast = jerk_limited_profile(0.4, v_max=4.0, a_max=60.0, t_r=0.01, start=0.2)
+    with pytest.raises(SimulationError, match="rate bound"):
+        simulate(Scenario(name="r", beam_profile=prof, horizon=0.3, controller=gs, head_profile=fast))
+    with pytest.raises(SimulationError, match="on the beam"):
+        simulate(Scenario(name="b", beam_profile=prof, horizon=0.1, controller=pid, head_fixed=0.9))
+    with pytest.raises(ConfigError, match="exactly one"):
+        Scenario(name="x", beam_profile=prof, horizon=0.1, controller=pid)
+    with pytest.raises(ConfigError, match="actuator"):
+        Scenario(name="x", beam_profile=prof, horizon=0.1, controller=pid, head_fixed=0.4, actuator="magic")
+    slow = DiscreteLTI(pid.A, pid.B, pid.C, pid.D, T=1e-3)
+    with pytest.raises(ConfigError, match="sampling time"):
+        simulate(Scenario(name="T", beam_profile=prof, horizon=0.1, controller=slow, head_fixed=0.4))
+
+
+def test_outside_considered_head_range_warns(pid):
+    # Section 2.3: considered head positions are [0.2, 0.6] m; an LTI run outside warns
+    sc = Scenario(name="w", beam_profile=thesis_profile(10, "smooth"), horizon=0.1, controller=pid, head_fixed=0.7)
+    with pytest.warns(GantryWarning, match="considered range"):
+        res = simulate(sc)
+    assert res.warnings
+
+
+def test_simulate_many_parallel_equals_sequential(pid):
+    scs = [Scenario(name=f"p{x}", beam_profile=thesis_profile(10, "smooth"), horizon=0.1, controller=pid,
+                    head_fixed=x) for x in (0.2, 0.6)]
+    seq = simulate_many(scs, jobs=1)
+    par = simulate_many(scs, jobs=2)
+    for a, b in zip(seq, par):
+        assert a.name == b.name
+        np.testing.assert_array_equal(a["y_J"], b["y_J"])
+
+
+def test_compensated_inner_loop_tracks_ideal_actuator():
+    # (3.5) closed around the belt drive should behave like (3.6): compare the
+    # belt force with the ideal actuator's output for the same command (no friction)
+    c = baseline_pid(feedforward=False)
+    kw = dict(beam_profile=thesis_profile(10, "smooth"), horizon=0.08, controller=c, head_fixed=0.4,
+              friction=FrictionSplit.off(), quantize=False, force_limit=False)
+    ideal = simulate(Scenario(name="i", actuator="ideal", **kw))
+    comp = simulate(Scenario(name="c", actuator="compensated", **kw))
+    peak = np.max(np.abs(ideal["F_ty"]))
+    assert np.max(np.abs(ideal["F_ty"] - comp["F_ty"])) < 0.05 * peak
+    assert np.max(np.abs(ideal["y_J"] - comp["y_J"])) < 0.02 * 0.01
+
+
+def _lti_controller():
+    try:
+        from gantry.designs.lti import design_lti
+    except ImportError:  # pragma: no cover - depends on the LTI helper's module
+        return None
+    return DiscreteLTI.from_object(design_lti().zoh)
+
+
+def test_lti_smooth_500_moving_head_settles(thesis):
+    # Table 4.1, LTI, moving head: thesis (experiment) 372 / 371 ms
+    ctrl = _lti_controller()
+    if ctrl is None:
+        pytest.skip("gantry.designs.lti not available")
+    sc = Scenario(name="lti-500-moving", beam_profile=thesis_profile(500, "smooth"), horizon=0.8,
+                  controller=ctrl, head_profile=head_profile())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GantryWarning)
+        res = simulate(sc)
+    m = res.metrics
+    assert m.joint.settled and m.tip.settled
+    assert m.joint.time_ms > 1e3 * thesis_profile(500, "smooth").duration - 10.0
+    j, t = thesis["table_4_1"]["LTI"]["moving"]
+    print(f"\nLTI 0.5 m smooth, moving head: joint {m.joint.time_ms:.1f} ms (thesis {j}), "
+          f"tip {m.tip.time_ms:.1f} ms (thesis {t}); peak error {1e3 * m.peak_error_motion:.2f} mm "
+          f"(thesis ~17.5 mm); limit active {m.limit_samples} samples")
