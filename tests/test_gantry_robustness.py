@@ -110,7 +110,7 @@ def test_gantry_robustness_report_runs_for_lti(K_lti):
                             dynamic=False, quantity=False)
     r = rep[0]
     assert r.worst["k"].exact_margin > 0
-    assert any("robustly stable for k" in line for line in r.summary_lines())
+    assert any(line.strip().startswith("k: robustly stable within") for line in r.summary_lines())
     rec = r.to_record()
     assert rec["controller"] == "LTI"
 

@@ -50,7 +50,7 @@ __all__ = ["LTIReading", "THESIS_READING", "READINGS", "lti_generalized_plant", 
 
 _D1 = ("beam_force", "actuator_input")
 _D2 = ("joint_output", "filtered_measurement")
-_QFLEX = ("q1", "q1_dq1", "head_deflection", "tip_deflection")
+_QFLEX = ("q1", "q1_dq1", "head_deflection", "tip_deflection", "head_flexible", "tip_flexible")
 _BASIS = ("galerkin", "coupled_modal")
 _Z1 = ("eps", "e_J")
 
@@ -70,11 +70,12 @@ class LTIReading:
         dynamics") enters: added to y_J before the error (so it is seen by
         z1 and y2 alike), or to the measured filtered error eps only (y2 =
         eps + W_d2 d2; z1 sees the noise-free eps).
-    q_flex : {"q1", "q1_dq1", "head_deflection", "tip_deflection"}
+    q_flex : {"q1", "q1_dq1", "head_deflection", "tip_deflection", "head_flexible", "tip_flexible"}
         The penalized flexible activity: the generalized coordinate q_1 of
         the flexible mode (2.11); q_1 and dq_1/dt; the deflection
         (W_1(x) - W_1(0)) q_1 of the beam at the head x = x_H or the tip x = l
-        relative to the joint.
+        relative to the joint; the flexible part W_1(x) q_1 of the
+        displacement (2.11) at the head or the tip.
     basis : {"galerkin", "coupled_modal"}
         Beam state coordinates: the Galerkin coordinates q of (2.11)/(2.17)
         (M(x_H) not diagonal), or the modal coordinates eta of the beam with
@@ -121,6 +122,8 @@ READINGS: dict[str, LTIReading] = {
     "head_deflection": LTIReading(q_flex="head_deflection"),
     "tip_deflection": LTIReading(q_flex="tip_deflection"),
     "coupled_modal": LTIReading(basis="coupled_modal"),
+    "head_flexible": LTIReading(q_flex="head_flexible"),
+    "tip_flexible": LTIReading(q_flex="tip_flexible"),
     "z1_on_e_J": LTIReading(z1_on="e_J"),
     "head_deflection_d2_measurement": LTIReading(q_flex="head_deflection", d2_entry="filtered_measurement"),
 }
@@ -166,6 +169,8 @@ def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: in
     # flexible activity in Galerkin coordinates; deflections use all flexible modes
     rel_head = np.concatenate([[0.0], Wx[1:] - W0[1:], np.zeros(n)])
     rel_tip = np.concatenate([[0.0], Wl[1:] - W0[1:], np.zeros(n)])
+    abs_head = np.concatenate([[0.0], Wx[1:], np.zeros(n)])
+    abs_tip = np.concatenate([[0.0], Wl[1:], np.zeros(n)])
     states = beam.state_names
     if reading.basis == "coupled_modal":
         # q = V eta with K V = M V Lambda, V^T M V = I (modes of the beam with the head at x_H)
@@ -179,10 +184,12 @@ def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: in
         Ti = np.linalg.inv(T)
         A, B = Ti @ A @ T, Ti @ B
         C_y, rel_head, rel_tip = C_y @ T, rel_head @ T, rel_tip @ T
+        abs_head, abs_tip = abs_head @ T, abs_tip @ T
         states = [f"eta{i}" for i in range(n)] + [f"deta{i}" for i in range(n)]
         # in the modal basis q_flex is eta_1 itself: e1, de1 keep their meaning
     rows = {"q1": [e1], "q1_dq1": [e1, de1], "head_deflection": [rel_head],
-            "tip_deflection": [rel_tip]}[reading.q_flex]
+            "tip_deflection": [rel_tip], "head_flexible": [abs_head],
+            "tip_flexible": [abs_tip]}[reading.q_flex]
     q_names = ["q_flex"] if len(rows) == 1 else ["q_flex", "dq_flex"]
     C = np.vstack([C_y] + [np.atleast_2d(r) for r in rows])
     return control.ss(A, B, C, np.zeros((C.shape[0], 1)), inputs=["F_0"], outputs=["y_J"] + q_names,

@@ -1,14 +1,101 @@
-"""Figures that need stored designs or simulation traces (S/T plots, responses)."""
+"""Figures that need stored designs or simulation traces.
+
+* ``sensitivity`` -- Figure 4.2 analogue for every stored LTI design: S, T of
+  the loop with the design model beside the desired S_d, T_d (4.7).
+* ``responses`` -- Figures 4.3/4.4 style: joint, tip and head position errors
+  zoomed to a few tens of um around the +-10 um corridor, one panel per
+  simulated scenario (from the decimated traces ``scenarios/<id>.traces.npz``).
+"""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
+
+import numpy as np
 
 from gantry.errors import ConfigError
 
-KNOWN = ("4.19", "4.20")
+KNOWN = ("4.19", "4.20", "5.2", "sensitivity", "responses")
+
+
+def _stored_lti_designs(out: Path):
+    from gantry.io.controller_store import load_design
+
+    idx = out / "designs" / "index.json"
+    if not idx.exists():
+        return []
+    found = []
+    for row in json.loads(idx.read_text()):
+        d = load_design(out / "designs" / row["id"])
+        if d.kind == "LTI":
+            found.append(d)
+    return found
+
+
+def sensitivity_figures(out: Path, experiment) -> list[tuple[str, str]]:
+    import control
+
+    from gantry.designs.lti_analysis import plot_sensitivity
+
+    made = []
+    params = experiment.model.parameters()
+    for d in _stored_lti_designs(out):
+        A, B, C, D = d.matrices("cont")
+        K = control.ss(A, B, C, D, inputs=d.record["inputs"], outputs=d.record["outputs"])
+        design = SimpleNamespace(parameters=d.record["parameters"], params=params, final_controller=K,
+                                 gamma=d.record["gamma"], verified_norm=d.record.get("verified_norm"))
+        figdir = out / "figures"
+        figdir.mkdir(parents=True, exist_ok=True)
+        stem = f"fig_4_2_{d.record['id']}"
+        for ext in ("png", "svg"):
+            plot_sensitivity(design, figdir / f"{stem}.{ext}")
+        made.append((f"Figure 4.2 analogue: S and T of {d.record['id']} with the design model",
+                     f"figures/{stem}.png"))
+    return made
+
+
+def response_figures(out: Path, save) -> list[tuple[str, str]]:
+    import matplotlib.pyplot as plt
+
+    idx = out / "scenarios" / "index.json"
+    if not idx.exists():
+        return []
+    rows = json.loads(idx.read_text())
+    made = []
+    per_fig = 4
+    for start in range(0, len(rows), per_fig):
+        chunk = rows[start:start + per_fig]
+        fig, axes = plt.subplots(len(chunk), 1, figsize=(7.5, 2.3 * len(chunk)), squeeze=False, sharex=True)
+        for ax, row in zip(axes[:, 0], chunk):
+            tr = np.load(out / "scenarios" / f"{row['id']}.traces.npz")
+            t = tr["t"] * 1e3
+            for key, lab in (("e_J", "joint"), ("e_T", "tip"), ("e_H", "head (y)")):
+                if key in tr.files:
+                    ax.plot(t, tr[key] * 1e6, lw=0.9, label=lab)
+            ax.axhline(10, color="k", lw=0.6, ls="--")
+            ax.axhline(-10, color="k", lw=0.6, ls="--")
+            ax.set_ylim(-50, 50)
+            ax.set_ylabel("error [um]")
+            st = row["settling"]
+            txt = ", ".join(f"{p} {st[p]['time_ms']:.0f} ms" if st[p]["settled"] else f"{p} not settled"
+                            for p in ("joint", "tip") if st.get(p))
+            ax.set_title(f"{row['id']}: {txt}", fontsize=8)
+            ax.legend(fontsize=7, loc="upper right")
+        axes[-1, 0].set_xlabel("time from start of motion [ms]")
+        stem = f"fig_responses_{start // per_fig + 1}"
+        paths = save(fig, out, stem)
+        made.append((f"Figures 4.4/4.5 style: position errors zoomed to +-50 um (scenarios "
+                     f"{start + 1}-{start + len(chunk)})", paths[0]))
+    return made
 
 
 def make(name: str, *, out: Path, tables: dict[str, Any], experiment, save) -> list[tuple[str, str]]:
+    """Make the named figure (see the module docstring)."""
+    if name == "sensitivity":
+        return sensitivity_figures(out, experiment)
+    if name == "responses":
+        return response_figures(out, save)
     raise ConfigError(f"Unknown figure {name!r} in 'figures'; allowed: {list(KNOWN)}.")

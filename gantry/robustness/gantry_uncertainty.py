@@ -811,9 +811,20 @@ class ControllerRobustness:
 
     def summary_lines(self) -> list[str]:
         """Human-readable lines (the CLI prints them)."""
-        out = [f"[{self.controller}]"]
-        for name, pm in self.worst.items():
-            out.append(f"  {pm.summary}; mu conservatism x{pm.conservatism:.3g}")
+        out = [f"[{self.controller}] frozen x_H grid {self.x_H_grid} m"]
+        for name, lst in self.parameters.items():
+            mu_min = min(m.mu_margin for m in lst)
+            ex_lo = min(m.exact_minus for m in lst)
+            ex_hi = min(m.exact_plus for m in lst)
+            ex = min(ex_lo, ex_hi)
+            cons = f"x{ex / mu_min:.3g}" if np.isfinite(ex) and mu_min > 0 else "n/a (no exact loss found)"
+            if name == "M_H":
+                out.append(f"  worst over the grid: {self.worst[name].summary}")
+            else:
+                lo_txt = "down to 0" if ex_lo >= 0.999 else f"-{_fmt_pct(ex_lo)}"
+                hi_txt = f"+{_fmt_pct(ex_hi)}" if np.isfinite(ex_hi) else "no loss found above"
+                out.append(f"  {name}: robustly stable within +-{_fmt_pct(mu_min)} (mu, all x_H) / "
+                           f"{lo_txt} .. {hi_txt} (exact, all x_H); mu conservatism {cons}")
         if self.head_position is not None:
             out.append("  " + self.head_position.summary)
         if self.modes is not None:

@@ -154,26 +154,21 @@ def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
 
 
 @njit(cache=True)
-def _friction_step(qd, w, MH, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, a0, al, corr):
+def _friction_step(qd, a0, al, G, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, corr):
     """Implicit friction stage: qd <- qd - dt M^{-1} B f(v(qd_new)) (in place).
 
-    ``corr`` receives M^{-1} B f, i.e. minus the friction contribution to dqd/dt.
+    ``a0 = M^{-1} W(0)``, ``al = M^{-1} W(l)`` and ``G = (B^T M^{-1} B)`` entries
+    ``(G00, G01, G11)`` at the stage time are precomputed along the head
+    trajectory. ``corr`` receives M^{-1} B f, i.e. minus the friction
+    contribution to dqd/dt.
     """
     n = qd.size
-    _minv(w, MH, W0, a0)
-    _minv(w, MH, Wl, al)
-    G00 = 0.0
-    G01 = 0.0
-    G11 = 0.0
     v0J = 0.0
     v0T = 0.0
     for i in range(n):
-        G00 += W0[i] * a0[i]
-        G01 += W0[i] * al[i]
-        G11 += Wl[i] * al[i]
         v0J += W0[i] * qd[i]
         v0T += Wl[i] * qd[i]
-    fJ, fT = _solve_friction2(v0J, v0T, G00, G01, G01, G11, dt, FcJ, FvJ, FcT, FvT, ks)
+    fJ, fT = _solve_friction2(v0J, v0T, G[0], G[1], G[1], G[2], dt, FcJ, FvJ, FcT, FvT, ks)
     for i in range(n):
         corr[i] = a0[i] * fJ + al[i] * fT
         qd[i] -= dt * corr[i]
@@ -214,7 +209,7 @@ def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz
 
 
 @njit(cache=True)
-def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
+def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                r_ref, xHm, vHe, vH_true,
                mode, k, r1, J1, g, tc, i_max, F_max_ideal,
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
@@ -248,6 +243,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
     Yq = np.zeros((5, n)); Yv = np.zeros((5, n)); Yz = np.zeros((5, 2))
     SEq = np.zeros((5, n)); SEv = np.zeros((5, n)); SEz = np.zeros((5, 2)); SIv = np.zeros((5, n))
     const_w = Wtab.shape[0] == 1
+    has_fr = (FcJ + FvJ + FcT + FvT) > 0.0
     yJm_prev = 0.0
     for kk in range(n_steps):
         w = Wtab[0] if const_w else Wtab[kk * n_sub * ROWS_PER_STEP]
@@ -381,7 +377,8 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
             j0 = (kk * n_sub + m) * ROWS_PER_STEP
             if scheme == 0:
                 for st in range(5):
-                    w_st = Wtab[0] if const_w else Wtab[j0 + ARS_ROW[st]]
+                    row = 0 if const_w else j0 + ARS_ROW[st]
+                    w_st = Wtab[row]
                     for i in range(n):
                         aq = 0.0
                         av = 0.0
@@ -396,8 +393,9 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab,
                             az += ARS_AE[st, jj] * SEz[jj, i]
                         Yz[st, i] = z[i] + h * az
                     if st > 0:
-                        _friction_step(Yv[st], w_st, MH, W0, Wl, h * ARS_AI[st, st], FcJ, FvJ, FcT, FvT, ks,
-                                       a0, al, SIv[st])
+                        if has_fr:
+                            _friction_step(Yv[st], A0tab[row], ALtab[row], Gtab[row], W0, Wl, h * ARS_AI[st, st],
+                                           FcJ, FvJ, FcT, FvT, ks, SIv[st])
                     if st < 4:
                         _deriv(Yq[st], Yv[st], Yz[st], w_st, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt,
                                SEq[st], SEv[st], SEz[st], tmp, tmp2, Wl, FcJ, FvJ, FcT, FvT, ks, False)

@@ -261,7 +261,7 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         if head.x_stages.min() < 0.0 or head.x_stages.max() > plant.l:
             raise SimulationError(f"simulated head left the beam: x_H in [{head.x_stages.min():.4g}, "
                                   f"{head.x_stages.max():.4g}] m.")
-    Wtab = np.ascontiguousarray(plant.W(head.x_stages).reshape(-1, plant.n_modes))
+    Wtab, A0tab, ALtab, Gtab = _trajectory_tables(plant, head.x_stages)
 
     # ---------------- reference
     t = np.arange(n_steps) * T
@@ -339,7 +339,8 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
     out = np.zeros((n_steps, K.N_CH))
     t_kernel = time.perf_counter()
     status, k_fail = K.run_y_axis(
-        n_steps, T, n_sub, plant.omega ** 2, 2.0 * plant.zeta * plant.omega, plant.W0, plant.Wl, plant.M_H, Wtab,
+        n_steps, T, n_sub, plant.omega ** 2, 2.0 * plant.zeta * plant.omega, plant.W0, plant.Wl, plant.M_H,
+        Wtab, A0tab, ALtab, Gtab,
         r, np.ascontiguousarray(head.x_meas), np.ascontiguousarray(head.v_est), np.ascontiguousarray(head.v),
         mode, plant.k, plant.r_1, plant.J_1, g, tc, i_max, F_max_ideal,
         ad, bd0, bd1, ct, dt0, dt1, wt, zt,
@@ -373,6 +374,22 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
     return SimulationResult(name=scenario.name, controller_id=controller_id, t=t, signals=sig,
                             units={k: UNITS[k] for k in sig}, metrics=metrics, warnings=tuple(notes),
                             info=info, scenario=scenario)
+
+
+def _trajectory_tables(plant, x_stages: np.ndarray) -> tuple[np.ndarray, ...]:
+    """W(x_H), M^{-1} W(0), M^{-1} W(l) and W(.)^T M^{-1} W(.) along the head trajectory.
+
+    M^{-1} = I - M_H w w^T / (1 + M_H w^T w) (Sherman-Morrison), w = W(x_H).
+    Mode shapes are evaluated once per distinct head position.
+    """
+    xu, inv = np.unique(x_stages, return_inverse=True)
+    Wu = np.asarray(plant.W(xu), dtype=float).reshape(-1, plant.n_modes)
+    sm = plant.M_H / (1.0 + plant.M_H * np.sum(Wu * Wu, axis=1))
+    a0 = plant.W0[None, :] - (sm * (Wu @ plant.W0))[:, None] * Wu
+    al = plant.Wl[None, :] - (sm * (Wu @ plant.Wl))[:, None] * Wu
+    G = np.column_stack([a0 @ plant.W0, al @ plant.W0, al @ plant.Wl])
+    take = lambda arr: np.ascontiguousarray(arr[inv])  # noqa: E731
+    return take(Wu), take(a0), take(al), take(G)
 
 
 def _signals(out: np.ndarray, head: HeadTrajectory, rdot: np.ndarray, mode: int) -> dict[str, np.ndarray]:

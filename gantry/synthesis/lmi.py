@@ -121,7 +121,10 @@ def _solve(prob, options: SynthesisOptions) -> tuple[str, dict]:
         kw.update(eps=options.solver_eps, max_iters=max(options.solver_max_iter, 10000))
     t0 = time.perf_counter()
     try:
-        prob.solve(solver=options.solver, **kw)
+        with warnings.catch_warnings():
+            # cvxpy's generic "Solution may be inaccurate" warning: the status is checked explicitly
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            prob.solve(solver=options.solver, **kw)
     except cp.error.SolverError as exc:  # NumericalError, missing solver, ...
         raise SolverError(f"solver {options.solver} failed: {exc}") from exc
     st = prob.solver_stats
@@ -518,7 +521,9 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
             break
     residuals["backoff"] = backoff_log
     if found is None:
-        if gamma is not None and all("Infeasible" in str(e.get("error", "")) for e in backoff_log):
+        solved = [e for e in backoff_log if "error" not in e or e.get("passed") is False]
+        if gamma is not None and not solved and any("InfeasibleError" in str(e.get("error", ""))
+                                                    for e in backoff_log):
             raise InfeasibleError(f"{P.name}: no controller achieves gamma = {gamma:.6g}: the LMIs (4.15) are "
                                   "infeasible (" + "; ".join(str(e.get("error")) for e in backoff_log) + ").")
         raise VerificationError(f"{P.name}: no reconstructed controller passed verification; attempts: "
@@ -532,7 +537,7 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
     if sol.status in _INACCURATE:
         warnings.warn(f"{P.name}: back-off solve status {sol.status!r}; the controller passed the "
                       "independent verification.", SolverAccuracyWarning, stacklevel=2)
-    if rep.hinf_norm < gamma_opt * (1.0 - 1e-3):
+    if gamma is None and rep.hinf_norm < gamma_opt * (1.0 - 1e-3):
         # a verified controller beats the "minimal" gamma: solve 1 stopped short of the infimum
         residuals["gamma_opt_inexact"] = True
         warnings.warn(f"{P.name}: the verified closed-loop norm {rep.hinf_norm:.6g} is below gamma_opt = "

@@ -12,9 +12,8 @@ rank (and no invariant zeros on the imaginary axis). Singular problems
 (e.g. the thesis's ``W_z2 = 1e-10``) raise ConfigError; use
 :func:`gantry.synthesis.lmi.hinf_lmi` for them.
 
-A gamma counts as achieved if SB10FD succeeds and the controller passes
-:func:`gantry.synthesis.verify.check_controller` with tolerance 1e-6 on the
-scaled plant. The controller returned is computed at
+A gamma counts as achieved if SB10FD succeeds and its controller stabilizes
+the scaled plant. The controller returned is computed at
 ``(1 + options.backoff) * gamma_opt`` (as for the LMI method) and verified
 on the original plant.
 """
@@ -31,7 +30,7 @@ from gantry.errors import ConfigError, DimensionError, InfeasibleError, SolverEr
 from gantry.synthesis.options import SynthesisOptions
 from gantry.synthesis.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
-from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss, verify_controller
+from gantry.synthesis.verify import HinfResult, absorb_D22, closed_loop_matrices, controller_ss, verify_controller
 
 _SINGULAR_INFO = {1: "[A - jwI, B2; C1, D12] loses column rank on the imaginary axis",
                   2: "[A - jwI, B1; C2, D21] loses row rank on the imaginary axis",
@@ -60,12 +59,18 @@ def _sb10fd(Ps: GeneralizedPlant, gamma: float):
 
 
 def _admissible(Ps: GeneralizedPlant, gamma: float):
+    """SB10FD succeeds at gamma and its controller stabilizes the (scaled) plant.
+
+    The closed-loop norm is not recomputed in the bisection (SB10FD's
+    admissibility tests imply ``||G_cl|| < gamma``); the final controller is
+    verified in full.
+    """
     K, rc = _sb10fd(Ps, gamma)
     if K is None:
         return None, rc
-    rep = check_controller(Ps, K, gamma=gamma, tol=1e-6)
-    if not rep.passed:
-        return None, rep
+    Acl = closed_loop_matrices(Ps, K)[0]
+    if not np.all(np.isfinite(Acl)) or np.max(np.linalg.eigvals(Acl).real) >= 0.0:
+        return None, "unstable"
     return K, rc
 
 
