@@ -58,20 +58,48 @@ def gantry_like_plant(*, W_z2: float = 1e-10, W_d1: float = 9e4, W_d2: float = 0
 
 
 def main() -> None:
+    import dataclasses
+
     from gantry.synthesis.lmi import hinf_lmi
+    from gantry.synthesis.options import SynthesisOptions
+    from gantry.synthesis.riccati import hinf_riccati
 
     P = gantry_like_plant()
-    print(f"plant: n={P.n}, poles |lambda| in [{np.min(np.abs(np.linalg.eigvals(P.A))):.3g}, "
-          f"{np.max(np.abs(np.linalg.eigvals(P.A))):.3g}] rad/s, max|A| = {np.max(np.abs(P.A)):.3g}")
+    lam = np.abs(np.linalg.eigvals(P.A))
+    print(f"plant: n={P.n}, pole moduli in [{lam.min():.3g}, {lam.max():.3g}] rad/s, "
+          f"max|A| = {np.max(np.abs(P.A)):.3g}, W_z2 = 1e-10 (singular)")
     with warnings.catch_warnings():
-        warnings.simplefilter("default")
+        warnings.simplefilter("ignore")
         t0 = time.perf_counter()
         res = hinf_lmi(P)
         dt = time.perf_counter() - t0
-    print(f"hinf_lmi: gamma_opt = {res.gamma_opt:.5g}, gamma = {res.gamma:.5g}, verified norm = "
-          f"{res.verified_norm:.5g}, reconstruction cond = {res.reconstruction_cond:.3g}, "
-          f"status = {res.solver_status}")
+    print(f"hinf_lmi (defaults, variable_bound=1e8 balanced): gamma_opt = {res.gamma_opt:.5g}, gamma = "
+          f"{res.gamma:.5g}, verified norm = {res.verified_norm:.5g}, reconstruction cond = "
+          f"{res.reconstruction_cond:.3g}, status = {res.solver_status}, solves = "
+          f"{len(res.solver_residuals['solves'])}")
     print(f"wall time: {dt:.2f} s (target < {TARGET_S:.0f} s) -> {'OK' if dt < TARGET_S else 'SLOW'}")
+    print("effect of variable_bound (balanced frame):")
+    for R in (1e4, 1e6, 1e8, None):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            r = hinf_lmi(P, options=SynthesisOptions(variable_bound=R))
+            dt = time.perf_counter() - t0
+        print(f"  R = {R!s:>6}: gamma_opt = {r.gamma_opt:.4g}, verified = {r.verified_norm:.4g}, {dt:.1f} s")
+    # regular variant (W_z2 = 1e-2): LMI against Riccati
+    Pr = gantry_like_plant(W_z2=1e-2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t0 = time.perf_counter()
+        rl = hinf_lmi(Pr)
+        t_l = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        try:
+            rr = hinf_riccati(Pr)
+            ric = f"{rr.gamma_opt:.5g} ({time.perf_counter() - t0:.1f} s)"
+        except Exception as exc:  # noqa: BLE001 - report, do not hide
+            ric = f"failed: {type(exc).__name__}: {exc}"
+    print(f"regular variant W_z2 = 1e-2: LMI gamma_opt = {rl.gamma_opt:.5g} ({t_l:.1f} s), Riccati = {ric}")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,10 @@ friction at joint and tip, quantized encoders), moving head (Section 3.6), an
 interpolated GS controller (4.28) on a q = 41 grid with 10 states, T = 1e-4 s,
 0.5 m smooth beam move, 1 s horizon. Also the throughput of simulate_many.
 
-Run:  python benchmarks/bench_simulation.py
+Run:  python benchmarks/bench_simulation.py           (speed)
+      python benchmarks/bench_simulation.py --study   (+ convergence and friction-split tables)
+
+The machine is shared: compare the CPU time with the target when the load is high.
 """
 
 from __future__ import annotations
@@ -55,14 +58,15 @@ def main() -> None:
             for n_sub in (2, 4):
                 s = Scenario(name="bench", beam_profile=sc.beam_profile, horizon=1.0, controller=ctrl,
                              head_profile=sc.head_profile, friction=split, n_sub=n_sub)
-                walls = []
-                for _ in range(3):
-                    t0 = time.perf_counter()
+                walls, cpus = [], []
+                for _ in range(5):
+                    t0, c0 = time.perf_counter(), time.process_time()
                     simulate(s)
                     walls.append(time.perf_counter() - t0)
-                w = min(walls)
+                    cpus.append(time.process_time() - c0)
+                w, c = min(walls), min(cpus)
                 print(f"1 s simulated, GS q=41 n=10, friction {split_name}, n_sub={n_sub}: "
-                      f"{w:.3f} s wall ({1 / w:.1f}x real time); target < {TARGET_S} s -> "
+                      f"{w:.3f} s wall, {c:.3f} s CPU ({1 / w:.1f}x real time); target < {TARGET_S} s wall -> "
                       f"{'OK' if w < TARGET_S else 'MISSED'}")
         scs = [Scenario(name=f"m{x}", beam_profile=sc.beam_profile, horizon=1.0, controller=ctrl,
                         head_fixed=x) for x in (0.2, 0.3, 0.4, 0.5, 0.6, 0.25, 0.35, 0.45)]
@@ -73,5 +77,48 @@ def main() -> None:
             print(f"simulate_many: 8 scenarios x 1 s, jobs={jobs}: {w:.2f} s wall")
 
 
+def study() -> None:
+    """Convergence in h and effect of the friction split (numbers quoted in docs/simulation.md)."""
+    from gantry.simulation.baseline import baseline_pid
+
+    ctrl = baseline_pid()
+    try:
+        from gantry.designs.lti import design_lti
+        from gantry.simulation import DiscreteLTI
+
+        lti = DiscreteLTI.from_object(design_lti().zoh)
+    except Exception as exc:  # pragma: no cover - depends on the LTI helper
+        print(f"(LTI design unavailable: {exc})")
+        lti = None
+    fmt = lambda s: "   -   " if s is None or s.time_ms is None else f"{s.time_ms:7.2f}"  # noqa: E731
+    print("\nconvergence: baseline PID, 25 mm smooth, head 0.2 -> 0.225 m, 0.8 s; joint / tip / head_y / head_x [ms]")
+    for quant in (False, True):
+        for split_name, split in (("joint", FrictionSplit()), ("rails", FrictionSplit.rails())):
+            for n_sub in (2, 4, 8):
+                sc = Scenario(name="c", beam_profile=thesis_profile(25, "smooth"), horizon=0.8, controller=ctrl,
+                              head_profile=head_profile(x_start=0.2, x_end=0.225), friction=split,
+                              quantize=quant, n_sub=n_sub)
+                m = simulate(sc).metrics
+                print(f"  quantize={quant!s:5} friction={split_name:5} n_sub={n_sub}: "
+                      f"{fmt(m.joint)} {fmt(m.tip)} {fmt(m.head_y)} {fmt(m.head_x)}")
+    ctrls = [("baseline", ctrl)] + ([("LTI", lti)] if lti is not None else [])
+    print("\nfriction split: 0.5 m smooth, moving head 0.2 -> 0.6 m, 1.5 s; joint / tip / head_y [ms] "
+          "(thesis LTI 372 / 371)")
+    for cname, c in ctrls:
+        for split_name, split in (("joint 1.0", FrictionSplit()), ("0.8", FrictionSplit(joint_fraction=0.8)),
+                                  ("rails 0.5", FrictionSplit.rails())):
+            for quant in (True, False):
+                sc = Scenario(name="l", beam_profile=thesis_profile(500, "smooth"), horizon=1.5, controller=c,
+                              head_profile=head_profile(), friction=split, quantize=quant)
+                m = simulate(sc).metrics
+                print(f"  {cname:8} friction={split_name:9} quantize={quant!s:5}: {fmt(m.joint)} "
+                      f"{fmt(m.tip)} {fmt(m.head_y)}  peak err {1e3 * m.peak_error_motion:.1f} mm, "
+                      f"limit {m.limit_samples} samples")
+
 if __name__ == "__main__":
+    import sys
+
+    warnings.simplefilter("ignore", GantryWarning)
     main()
+    if "--study" in sys.argv:
+        study()

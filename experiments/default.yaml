@@ -7,7 +7,7 @@ description: >-
   0.5 m smooth move with moving head (Table 4.1, last column), computed.
 include: [lti.yaml]
 scenarios:
-  - controllers: [LTI]
+  - controllers: [LTI, LTI-1.67]
     profiles: [{distance_mm: 500, type: smooth}]
     heads: [moving]
     horizon: 0.8

@@ -3,7 +3,7 @@ name: table_4_4
 description: Table 4.4 (bang-bang motions of varying distance, moving head), simulated.
 include: [lti.yaml, gs2.yaml]
 scenarios:
-  - controllers: [LTI, GS2]
+  - controllers: [LTI, LTI-1.67, GS2]
     profiles:
       - {distance_mm: 10, type: bang-bang}
       - {distance_mm: 25, type: bang-bang}

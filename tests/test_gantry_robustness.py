@@ -11,7 +11,7 @@ from gantry.errors import ConfigError, ParameterError
 from gantry.params import PROTOTYPE
 from gantry.robustness.gantry_uncertainty import (
     LoopParameters, affine_lft, closed_loop_matrix, eigen_sweep_margin, gantry_robustness, head_position_margin,
-    loop_plant, parameter_margin, quantity_of_uncertainty, real_mu_rank_one, simulate_margin, spectral_abscissa,
+    loop_plant, parameter_margin, quantity_of_uncertainty, real_mu_rank_one, simulate_margin,
     _a_of_param,
 )
 from gantry.robustness.lft import freqresp
@@ -113,6 +113,8 @@ def test_gantry_robustness_report_runs_for_lti(K_lti):
     assert any(line.strip().startswith("k: robustly stable within") for line in r.summary_lines())
     rec = r.to_record()
     assert rec["controller"] == "LTI"
+    rows = r.table_rows()
+    assert rows[0]["uncertainty"].startswith("k") and rows[0]["conservatism"] >= 1.0
 
 
 def test_bad_inputs(K_lti):
@@ -120,3 +122,64 @@ def test_bad_inputs(K_lti):
         LoopParameters(x_H=2.0)
     with pytest.raises(ConfigError, match="name"):
         parameter_margin(K_lti, "zeta")
+
+
+def test_scheduled_controller_callable_and_tuple_inputs(K_lti):
+    # a "gain-scheduled" controller given as x_H -> (A, B, C, D) tuple (as GSDesign.continuous_controller)
+    # frozen at each x_H must give the same margins as the LTI controller it wraps
+    abcd = tuple(np.asarray(M) for M in (K_lti.A, K_lti.B, K_lti.C, K_lti.D))
+    rep = gantry_robustness({"wrapped": lambda x: abcd, "LTI": K_lti}, x_H_grid=(0.3,), parameters=("k",),
+                            omega=W_TEST[::2], dynamic=False, quantity=False)
+    a, b = rep[0].worst["k"], rep[1].worst["k"]
+    assert a.exact_margin == pytest.approx(b.exact_margin, rel=1e-9)
+    assert a.mu_peak == pytest.approx(b.mu_peak, rel=1e-6)
+
+
+def test_controller_without_error_input_raises():
+    from gantry.robustness.gantry_uncertainty import as_controller, error_controller
+
+    with pytest.raises(ConfigError, match="no error input"):
+        error_controller(as_controller((np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1))),
+                                       input_names=("r",)))
+
+
+@pytest.mark.slow
+def test_project_simulator_cross_check(K_lti):
+    # independent code: the project simulator (sampled controller and inner loop, T = 1e-4 s). It redesigns
+    # the compensator (3.5) for the actual k, so compare with exact_k_margin(compensator_tracks_k=True):
+    # a stiffer belt destabilizes there. The sampled loop is stable 5 % inside the continuous-time margin and
+    # unstable 25 % outside it (the ZOH shifts the boundary by ~+19 % at the ~4 krad/s crossing, docs/robustness.md).
+    from gantry.designs.lti import design_lti
+    from gantry.robustness.gantry_uncertainty import exact_k_margin, simulate_margin_project
+    from gantry.simulation.controller import DiscreteLTI
+
+    lo, hi = exact_k_margin(K_lti, lp=LoopParameters(compensator_tracks_k=True, F_v=0.0))
+    assert lo == np.inf and 10 < hi < 30
+    ctrl = DiscreteLTI.from_object(design_lti().zoh)
+    inside = simulate_margin_project(ctrl, hi, side=1.0, factor=0.05)
+    outside = simulate_margin_project(ctrl, hi, side=1.0, factor=0.25)
+    assert inside.growth_inside < 1e-3
+    assert outside.growth_outside > 1.0
+
+
+def test_stored_gs_controller_frozen_interpolation():
+    # (4.28) at theta_dot = 0 with a symmetric rate pair: mean of the two rate vertices, linear in theta
+    from gantry.robustness.gantry_uncertainty import stored_controller
+
+    class Stored:
+        kind = "GS"
+        record = {"inputs": ["r", "e_J"]}
+        arrays = {"theta_grid": np.array([0.2, 0.4, 0.6]), "rate_pair": np.array([-3.5, 3.5])}
+
+        def matrices(self, method):
+            assert method == "cont"
+            D = np.zeros((3, 2, 1, 2))
+            for i in range(3):
+                for j in range(2):
+                    D[i, j, 0, 1] = 10 * i + j
+            return np.zeros((3, 2, 1, 1)), np.zeros((3, 2, 1, 2)), np.zeros((3, 2, 1, 1)), D
+
+    K = stored_controller(Stored())
+    assert K(0.3).D[0, 1] == pytest.approx(5.5)   # between 0.5 (theta=0.2) and 10.5 (theta=0.4)
+    assert K(0.6).D[0, 1] == pytest.approx(20.5)
+    assert list(K(0.5).input_labels) == ["r", "e_J"]

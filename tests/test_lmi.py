@@ -185,21 +185,26 @@ def _plant_with_D22() -> GeneralizedPlant:
     return P
 
 
-def test_closed_loop_matches_python_control_interconnect():
-    # second algorithm: python-control interconnect of P and K with named signals (D22 != 0)
+def test_closed_loop_matches_frequency_domain_lft():
+    # second algorithm: the lower LFT in the frequency domain,
+    # G_cl(s) = P11 + P12 K (I - P22 K)^-1 P21 with positive feedback u = K y (4.2), D22 != 0
     P = _plant_with_D22()
     rng = np.random.default_rng(1)
     nk = 3
-    K = control.ss(-2 * np.eye(nk) + 0.2 * rng.standard_normal((nk, nk)), 0.3 * rng.standard_normal((nk, P.ny)),
-                   0.3 * rng.standard_normal((P.nu, nk)), 0.1 * rng.standard_normal((P.nu, P.ny)),
-                   inputs=list(P.y_names), outputs=list(P.u_names), name="K")
-    Pss = P.to_statespace()
-    ref = control.interconnect([Pss, K], inplist=list(P.w_names), outlist=list(P.z_names))
+    Ak = -2 * np.eye(nk) + 0.2 * rng.standard_normal((nk, nk))
+    Bk, Ck = 0.3 * rng.standard_normal((nk, P.ny)), 0.3 * rng.standard_normal((P.nu, nk))
+    Dk = 0.1 * rng.standard_normal((P.nu, P.ny))
+    K = control.ss(Ak, Bk, Ck, Dk, inputs=list(P.y_names), outputs=list(P.u_names), name="K")
     cl = closed_loop(P, K)
+    assert list(cl.input_labels) == list(P.w_names) and list(cl.output_labels) == list(P.z_names)
+    A, B, C, D = P.packed()
     for s in (0.3j, 2j, 1 + 1j):
-        G1 = cl(s)
-        G2 = ref(s)
-        np.testing.assert_allclose(np.atleast_2d(G1), np.atleast_2d(G2), rtol=1e-9, atol=1e-12)
+        G = C @ np.linalg.solve(s * np.eye(P.n) - A, B) + D
+        P11, P12 = G[:P.nz, :P.nw], G[:P.nz, P.nw:]
+        P21, P22 = G[P.nz:, :P.nw], G[P.nz:, P.nw:]
+        Ks = Ck @ np.linalg.solve(s * np.eye(nk) - Ak, Bk) + Dk
+        ref = P11 + P12 @ Ks @ np.linalg.solve(np.eye(P.ny) - P22 @ Ks, P21)
+        np.testing.assert_allclose(np.atleast_2d(cl(s)), ref, rtol=1e-9, atol=1e-12)
 
 
 def test_absorb_D22_gives_the_loop_of_the_D22_free_design():

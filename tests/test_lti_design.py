@@ -7,8 +7,9 @@ import warnings
 import numpy as np
 import pytest
 
-from gantry.designs.figure_4_1 import READINGS, THESIS_READING, LTIReading, design_beam, lti_generalized_plant
-from gantry.designs.lti import design_lti
+from gantry.designs.figure_4_1 import (READINGS, REPRODUCING_READING, THESIS_READING, LTIReading, design_beam,
+                                       lti_generalized_plant)
+from gantry.designs.lti import THESIS_GAMMA_OPTIONS, design_lti
 from gantry.designs.lti_analysis import (freqresp, loop_plant, robust_stability, sensitivity,
                                          singular_value_spread)
 from gantry.designs.weights import G_I
@@ -47,6 +48,21 @@ def test_gamma_beside_thesis(design, thesis):
     rec = design.record()
     assert rec["thesis_gamma"] == g_thesis and rec["gamma"] == design.gamma
     assert design.reading == THESIS_READING and rec["reading"]["q_flex"] == "q1"
+
+
+def test_reproducing_reading_gives_thesis_gamma(thesis):
+    # thesis Section 4.1.2: gamma = 1.67 after LMI optimization; reproduced by q_flex = c_{1,4} q_1
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = design_lti(reading=REPRODUCING_READING, options=THESIS_GAMMA_OPTIONS)
+    g_thesis = thesis["designs"]["LTI"]["gamma"]
+    print(f"reproducing reading: gamma_opt = {d.gamma_opt:.4f} (thesis {g_thesis})")
+    assert abs(d.gamma_opt / g_thesis - 1) < 0.02
+    assert d.verified_norm <= 1.02 * d.gamma
+    # documented finding (docs/lti_design.md): this controller destabilizes the 2nd bending mode of the
+    # N = 5 beam without friction, and is stable once the joint is damped as by the friction model
+    assert robust_stability(d).worst_damping < 0
+    assert robust_stability(d, joint_damping=1e4).all_stable
 
 
 @pytest.mark.parametrize("W_z2", [1e-6, 1e-8, 1e-10])
@@ -179,3 +195,18 @@ def test_bad_input(kw, match):
 def test_bad_reading():
     with pytest.raises(ParameterError, match="q_flex"):
         LTIReading(q_flex="tip")
+
+
+def test_gamma_table_row_matches_design(design):
+    # the table function reruns the same designs: its literal entry equals the fixture's gamma_opt
+    from gantry.designs.lti_analysis import gamma_table
+
+    rows = gamma_table({"literal": THESIS_READING}, riccati_W_z2=(1e-6,), lmi_bounds=(1e2,), robust=False)
+    assert len(rows) == 1 and rows[0]["q_flex"] == "q1"
+    assert abs(rows[0]["lmi_bound=100"] - design.gamma_opt) < 1e-6 * design.gamma_opt
+    assert abs(rows[0]["riccati_W_z2=1e-06"] / RICCATI_REF[1e-6] - 1) < 2e-3
+
+
+def test_joint_damping_validation(design):
+    with pytest.raises(ParameterError, match="joint_damping"):
+        robust_stability(design, joint_damping=-1.0)

@@ -84,6 +84,20 @@ def test_g_scaling_tightens_bound_for_real_blocks():
     assert mu_bounds(np.array([[-2.5 + 0j]]), one).lower == pytest.approx(2.5)
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_mixed_real_complex_lower_bound_is_certified(seed):
+    # definition (2.32) with real blocks: the returned Delta has real scalar blocks, det(I - M Delta) = 0,
+    # and lower <= the (D,G) upper bound (second algorithm)
+    M = _cplx(np.random.default_rng(seed), 4, 4)
+    st = BlockStructure.of(real_scalar("F", 2), complex_full("P", 1), real_scalar("k"))
+    r = mu_bounds(M, st, method="lmi")
+    assert 0 < r.lower <= r.upper * (1 + 1e-6)
+    D = r.delta
+    assert abs(D[0, 0].imag) < 1e-12 and abs(D[3, 3].imag) < 1e-12 and D[0, 0] == pytest.approx(D[1, 1])
+    assert abs(np.linalg.det(np.eye(4) - M @ D)) < 1e-8 * np.linalg.norm(M, 2) ** 4
+    assert np.linalg.norm(D, 2) == pytest.approx(1 / r.lower, rel=1e-8)
+
+
 def test_mu_sweep_of_scalar_system_is_its_gain():
     # single 1x1 complex block: mu(M(jw)) = |M(jw)|, peak = H-inf norm of a 2nd-order resonance
     wn, z = 10.0, 0.05

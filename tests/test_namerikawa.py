@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from gantry.bench.namerikawa import (
-    EMS_STRUCTURE, PantographParameters, ems_central_k1, ems_model, ems_mu_peak, ems_printed_controller,
+    ems_central_k1, ems_model, ems_mu_peak, ems_printed_controller,
     magnetic_bearing_axis, magnetic_bearing_model, match_roots, ncf_stability_margin, pantograph_box_stability,
     pantograph_model, pantograph_printed_controller, run_namerikawa_bench, shaped_plant, zpk_of,
 )
@@ -53,6 +53,31 @@ def test_printed_3_12_not_table_3_1_was_used_for_k1(k1_central):
     assert err_p < 1e-4 < 1e-3 < err_t
 
 
+def test_print_explained_by_gamma_slightly_below_1_3():
+    # hypothesis (docs/namerikawa.md): K1 was computed at a gamma just below 1.3. Fitting gamma to ONE printed
+    # number (the fastest pole -734.7) must then reproduce the other 12 printed numbers of (3.28) to 0.3 %
+    from gantry.bench.namerikawa import ems_gamma_reproducing_print
+
+    g = ems_gamma_reproducing_print()
+    assert 1.29 < g < 1.3
+    z = zpk_of(ems_central_k1(gamma=g).K)
+    assert z.gain == pytest.approx(printed("ems.K1.gain"), rel=3e-3)
+    assert np.max(match_roots(z.zeros, printed("ems.K1.zeros"))[1]) < 3e-3
+    assert np.max(match_roots(z.poles, printed("ems.K1.poles"))[1]) < 3e-3
+
+
+def test_k2_rebuilt_from_first_order_d_fit():
+    # (3.29)-(3.30): K step at gamma_2 = 1.0 with D(s) = g (s+176.6)/(s+15.75) (shape read off K2, gain g fitted to
+    # our mu D-scales): zeros within 0.5 %, all poles but the fastest within 2 % (docs/namerikawa.md)
+    from gantry.bench.namerikawa import ems_k2_diagnostic
+
+    res, g = ems_k2_diagnostic()
+    z = zpk_of(res.K)
+    assert np.max(match_roots(z.zeros, printed("ems.K2.zeros"))[1]) < 5e-3
+    perr = np.sort(match_roots(z.poles, printed("ems.K2.poles"))[1])
+    assert perr[-2] < 0.02 and perr[-1] < 0.15
+
+
 def test_ems_mu_printed_k1_not_robust_k2_robust():
     # text after (3.28): peak of mu with K1 not below 1; after (3.30): with K2 below 1.
     w = np.logspace(-1, 4, 150)
@@ -61,7 +86,8 @@ def test_ems_mu_printed_k1_not_robust_k2_robust():
     assert s1.peak_lower >= 1.0
     assert s2.peak_upper < 1.0
     # two 1x1 complex blocks: the D-scaled bound is exact, so both bounds agree (2.42)
-    assert s1.peak_upper == pytest.approx(s1.peak_lower, rel=1e-6)
+    assert np.allclose(s1.upper, s1.lower, rtol=1e-6)
+    assert s1.peak_upper >= s1.peak_lower
 
 
 def test_magnetic_bearing_eps_max_4_significant_digits():

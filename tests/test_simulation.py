@@ -9,7 +9,6 @@ same model (second integrator), and the interpolation formula (4.28).
 from __future__ import annotations
 
 import dataclasses
-import math
 import warnings
 
 import numpy as np
@@ -120,7 +119,7 @@ def test_settling_times_converge_when_halving_h(pid, split):
     hp = head_profile(x_start=0.2, x_end=0.225)
     out = []
     for n_sub in (2, 4):
-        sc = Scenario(name="conv", beam_profile=thesis_profile(25, "smooth"), horizon=2.0, controller=pid,
+        sc = Scenario(name="conv", beam_profile=thesis_profile(25, "smooth"), horizon=0.8, controller=pid,
                       head_profile=hp, friction=split, quantize=False, n_sub=n_sub)
         out.append(_settling_triplet(simulate(sc)))
     n_settled = 0
@@ -151,7 +150,7 @@ def test_friction_integrator_agrees_with_explicit_rk4(pid, monkeypatch):
 
 def test_moving_head_run_reports_everything(pid, thesis):
     hp = head_profile(x_start=0.2, x_end=0.225)
-    sc = Scenario(name="moving", beam_profile=thesis_profile(25, "smooth"), horizon=2.0, controller=pid,
+    sc = Scenario(name="moving", beam_profile=thesis_profile(25, "smooth"), horizon=0.8, controller=pid,
                   head_profile=hp)
     res = simulate(sc)
     m = res.metrics
@@ -284,15 +283,75 @@ def test_lti_smooth_500_moving_head_settles(thesis):
     ctrl = _lti_controller()
     if ctrl is None:
         pytest.skip("gantry.designs.lti not available")
-    sc = Scenario(name="lti-500-moving", beam_profile=thesis_profile(500, "smooth"), horizon=0.8,
+    # horizon 1.5 s: the error must stay in the corridor for >= 0.3 s after settling
+    sc = Scenario(name="lti-500-moving", beam_profile=thesis_profile(500, "smooth"), horizon=1.5,
                   controller=ctrl, head_profile=head_profile())
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GantryWarning)
         res = simulate(sc)
     m = res.metrics
     assert m.joint.settled and m.tip.settled
+    assert m.joint.margin_ms > 300.0 and m.tip.margin_ms > 300.0
     assert m.joint.time_ms > 1e3 * thesis_profile(500, "smooth").duration - 10.0
     j, t = thesis["table_4_1"]["LTI"]["moving"]
     print(f"\nLTI 0.5 m smooth, moving head: joint {m.joint.time_ms:.1f} ms (thesis {j}), "
           f"tip {m.tip.time_ms:.1f} ms (thesis {t}); peak error {1e3 * m.peak_error_motion:.2f} mm "
           f"(thesis ~17.5 mm); limit active {m.limit_samples} samples")
+
+
+def test_response_figures_render(pid, tmp_path):
+    from gantry.reports.responses import error_zoom_figure, overview_figure, save_figure
+
+    res = simulate(Scenario(name="fig", beam_profile=thesis_profile(10, "smooth"), horizon=0.12,
+                            controller=pid, head_fixed=0.4))
+    p1 = save_figure(overview_figure(res), tmp_path / "overview.png", dpi=40)
+    p2 = save_figure(error_zoom_figure([res, res], labels=["a", "b"]), tmp_path / "zoom.png", dpi=40)
+    assert p1.stat().st_size > 1000 and p2.stat().st_size > 1000
+
+
+def test_mass_matrix_follows_the_moving_head():
+    # M(x_H(t)) is evaluated at the actual head position: after the head has moved
+    # 0.2 -> 0.6 m the free beam rings at the x_H = 0.6 frequency of the model
+    # (eigenproblem of (2.17)), not at the x_H = 0.2 one.
+    from gantry.model.beam import lpv_beam
+
+    sc = Scenario(name="free-moving", beam_profile=None, horizon=0.9, controller=None, head_profile=head_profile(),
+                  actuator="ideal", friction=FrictionSplit.off(), quantize=False, initial_tip_impulse=1e-3)
+    res = simulate(sc)
+    late = res.t >= 0.4
+    part = dataclasses.replace(res, t=res.t[late], signals={k: v[late] for k, v in res.signals.items()})
+    w = lpv_beam(PROTOTYPE).bending_frequencies
+    assert _free_frequency(part) == pytest.approx(w(0.6)[0], rel=0.01)
+    assert abs(_free_frequency(part) - w(0.2)[0]) > 0.1 * w(0.2)[0]
+
+
+def test_motion_from_a_nonzero_start(pid):
+    # initial state of Section 4.1.2: at rest at y_J = r(t0) with u_K(t0) = 0; the
+    # response is then translation invariant (same errors as a move starting at 0)
+    runs = []
+    for start in (0.0, 0.25):
+        prof = jerk_limited_profile(0.01, v_max=0.3, a_max=12.5, t_r=0.015, start=start)
+        runs.append(simulate(Scenario(name="offset", beam_profile=prof, horizon=0.1, controller=pid,
+                                      head_fixed=0.4, quantize=False)))
+    assert runs[1]["y_J"][0] == pytest.approx(0.25, abs=1e-12)
+    assert abs(runs[1]["u_K"][0]) < 1e-3
+    np.testing.assert_allclose(runs[1]["e_J"], runs[0]["e_J"], rtol=0, atol=1e-9)
+
+
+def test_adapter_for_interpolated_controller_objects(pid):
+    # an object shaped like gantry.controllers.interpolation's controller (grid arrays,
+    # rate bounds, input names) is wrapped into a ScheduledGrid without copying semantics
+    from types import SimpleNamespace
+
+    from gantry.simulation.controller import as_position_controller
+
+    q = 3
+    rep = lambda M: np.broadcast_to(M, (q, 2) + M.shape).copy()  # noqa: E731
+    obj = SimpleNamespace(theta_grid=np.linspace(0.2, 0.6, q), rate_bounds=(-3.5, 3.5), A=rep(pid.A),
+                          B=rep(pid.B), C=rep(pid.C)[:, :, 0, :], D=rep(pid.D)[:, :, 0, :], T=pid.T,
+                          input_names=("r", "e_J"), name="GS-obj")
+    ctrl = as_position_controller(obj)
+    assert isinstance(ctrl, ScheduledGrid) and ctrl.name == "GS-obj" and ctrl.inputs == ("r", "e_J")
+    np.testing.assert_array_equal(ctrl.C[1, 0], pid.C)
+    with pytest.raises(ConfigError, match="not a position controller"):
+        as_position_controller(object())

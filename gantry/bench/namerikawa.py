@@ -20,7 +20,7 @@ as results. Choices and findings are documented in ``docs/namerikawa.md``.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any, Literal, Sequence
 
 import control
@@ -480,6 +480,28 @@ def ems_gamma_reproducing_print() -> float:
     return float(brentq(f, 1.28, 1.32, xtol=1e-6))
 
 
+def ems_k2_diagnostic(*, grid: np.ndarray | None = None):
+    """Rebuild K2 (3.30): K step at gamma_2 = 1.0 (3.29) with a first-order D(s) (diagnostic).
+
+    The D-scale's zero (-176.6) and pole (-15.75) are read off the printed K2
+    (the scaled plant's extra states appear as a pole and a zero of K2); only its
+    gain is fitted, by log-least squares to the optimal D-scales of the mu upper
+    bound of F_l(P, K1) with the central K1 at gamma = 1.3 (the first D-K step).
+    Returns (CentralController, fitted gain).
+    """
+    from gantry.robustness.dk import _scaled_plant
+
+    w = np.logspace(-1, 3, 200) if grid is None else grid
+    K1 = ems_central_k1(gamma=1.3).K
+    P = ems_generalized_plant()
+    sw = mu_sweep(lft_lower_ss(P, K1, n_u=1, n_y=1), EMS_STRUCTURE, w, lower=False)
+    shape = np.abs((1j * w + 176.6) / (1j * w + 15.75))
+    g = float(np.exp(np.mean(np.log(sw.d_scales[:, 0] / shape))))
+    D = control.ss(control.tf([g, g * 176.6], [1.0, 15.75]))
+    Ps = _scaled_plant(P, EMS_STRUCTURE, [D, None], 1, 1)
+    return central_controller(Ps, n_u=1, n_y=1, gamma=1.0), g
+
+
 def run_namerikawa_bench(*, include_box: bool = True, n_grid: int = 3) -> list[dict]:
     """All benchmark rows {"quantity", "computed", "printed", "source", ["rel_error"], ["note"]}.
 
@@ -519,6 +541,12 @@ def run_namerikawa_bench(*, include_box: bool = True, n_grid: int = 3) -> list[d
         rows.append(_row(f"EMS mu peak (3.25) upper bound, printed {name}", sw.peak_upper, key))
         rows.append(_row(f"EMS mu peak (3.25) lower bound, printed {name}", sw.peak_lower, key))
         rows.append(_row(f"EMS mu peak frequency, printed {name} [rad/s]", sw.omega_peak, None, printed_value=None))
+    res2, g2 = ems_k2_diagnostic()
+    zk2 = zpk_of(res2.K)
+    rows.append(_row("EMS K2 rebuilt at gamma=1.0, D(s) = g(s+176.6)/(s+15.75), g fitted (diagnostic): gain",
+                     zk2.gain, "ems.K2.gain", note=f"g = {g2:.4g}; D zero/pole read off the printed K2"))
+    rows += _root_rows("EMS K2 rebuilt (diagnostic): zeros", zk2.zeros, "ems.K2.zeros")
+    rows += _root_rows("EMS K2 rebuilt (diagnostic): poles", zk2.poles, "ems.K2.poles")
     # ---- magnetic bearing
     for d, ke, kg in (("v", "mb.eps_v_max", "mb.gamma_v"), ("h", "mb.eps_h_max", "mb.gamma_h")):
         eps = ncf_stability_margin(shaped_plant(d))
@@ -536,8 +564,12 @@ def run_namerikawa_bench(*, include_box: bool = True, n_grid: int = 3) -> list[d
     if include_box:
         for name in ("K_mu", "K_game"):
             bs = pantograph_box_stability(pantograph_printed_controller(name), n_grid=n_grid)
-            rows.append(_row(f"Pantograph {name}: stable points of the Table 4.2 box (n_grid={n_grid})",
-                             f"{bs.n_stable}/{bs.n_points}", "pg.box_stable"))
+            quantity = f"Pantograph {name}: stable points of the Table 4.2 box (n_grid={n_grid})"
+            if name == "K_mu":
+                rows.append(_row(quantity, f"{bs.n_stable}/{bs.n_points}", "pg.box_stable"))
+            else:
+                rows.append(_row(quantity, f"{bs.n_stable}/{bs.n_points}", None,
+                                 note="the text makes no robustness claim for K_game"))
             rows.append(_row(f"Pantograph {name}: worst closed-loop spectral abscissa over the box [1/s]",
                              bs.worst_abscissa, None, printed_value=None))
     return rows

@@ -42,7 +42,8 @@ PRINTED: dict[str, dict[str, Any]] = {
                              complex(-27.30, 67.00), complex(-27.30, -67.00)], "source": "(4.16)"},
     "pg.Kmu.mu_peak": {"value": 0.851, "source": "text before (4.33), Sec. 4.4.3, p. 88"},
     "pg.Kmu.scaled_norm": {"value": 0.885, "source": "text before (4.33)"},
-    "pg.box_stable": {"value": "robustly stable (text, experiments Sec. 4.5)", "source": "Sec. 4.5"},
+    "pg.box_stable": {"value": "sup mu = 0.851 < 1: robust performance, hence stability over Table 4.2",
+                      "source": "text before (4.33), Sec. 4.4.3, p. 88"},
 }
 
 

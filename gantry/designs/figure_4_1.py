@@ -30,7 +30,10 @@ The integrator G_I is a block of the generalized plant (so the plant has
 final controller multiplies its error input by G_I (Section 4.1.2,
 "Controller Implementation"), order 9 + 1 = 10 as the thesis states.
 
-Alternative readings of the lost figure are selected with :class:`LTIReading`.
+Alternative readings of the lost figure are selected with :class:`LTIReading`
+(:data:`READINGS`); :data:`THESIS_READING` is the literal one (default),
+:data:`REPRODUCING_READING` (q_flex = c_{1,4} q_1) the one whose gamma matches
+the thesis's 1.67.
 """
 
 from __future__ import annotations
@@ -46,11 +49,13 @@ from gantry.designs.weights import G_I, W_z1, as_state_space
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.plant import GeneralizedPlant
 
-__all__ = ["LTIReading", "THESIS_READING", "READINGS", "lti_generalized_plant", "lti_blocks", "design_beam"]
+__all__ = ["LTIReading", "THESIS_READING", "REPRODUCING_READING", "READINGS", "lti_generalized_plant",
+           "lti_blocks", "design_beam"]
 
 _D1 = ("beam_force", "actuator_input")
 _D2 = ("joint_output", "filtered_measurement")
-_QFLEX = ("q1", "q1_dq1", "head_deflection", "tip_deflection", "head_flexible", "tip_flexible")
+_QFLEX = ("q1", "q1_dq1", "head_deflection", "tip_deflection", "head_flexible", "tip_flexible",
+          "q1_k_normalized")
 _BASIS = ("galerkin", "coupled_modal")
 _Z1 = ("eps", "e_J")
 
@@ -70,12 +75,14 @@ class LTIReading:
         dynamics") enters: added to y_J before the error (so it is seen by
         z1 and y2 alike), or to the measured filtered error eps only (y2 =
         eps + W_d2 d2; z1 sees the noise-free eps).
-    q_flex : {"q1", "q1_dq1", "head_deflection", "tip_deflection", "head_flexible", "tip_flexible"}
+    q_flex : {"q1", "q1_dq1", "head_deflection", "tip_deflection", "head_flexible", "tip_flexible", "q1_k_normalized"}
         The penalized flexible activity: the generalized coordinate q_1 of
         the flexible mode (2.11); q_1 and dq_1/dt; the deflection
         (W_1(x) - W_1(0)) q_1 of the beam at the head x = x_H or the tip x = l
         relative to the joint; the flexible part W_1(x) q_1 of the
-        displacement (2.11) at the head or the tip.
+        displacement (2.11) at the head or the tip; the coordinate
+        c_{1,4} q_1 of the mode shape in the k-form of (2.8) (cosh
+        coefficient 1 instead of the normalization (2.9)).
     basis : {"galerkin", "coupled_modal"}
         Beam state coordinates: the Galerkin coordinates q of (2.11)/(2.17)
         (M(x_H) not diagonal), or the modal coordinates eta of the beam with
@@ -113,6 +120,11 @@ class LTIReading:
 #: The reading used by default: the most literal one (see docs/lti_design.md).
 THESIS_READING = LTIReading()
 
+#: The reading whose LMI gamma reproduces the thesis's 1.67 (q_flex = c_{1,4} q_1; numerically
+#: the same as the head's flexible displacement W_1(0.5) q_1): 1.658-1.668 for variable bounds
+#: 3e4-1e10 (design coordinates), but not robustly stable with the N = 5 beam (docs/lti_design.md).
+REPRODUCING_READING = LTIReading(q_flex="q1_k_normalized")
+
 #: The readings tabulated in docs/lti_design.md.
 READINGS: dict[str, LTIReading] = {
     "literal": THESIS_READING,
@@ -124,6 +136,7 @@ READINGS: dict[str, LTIReading] = {
     "coupled_modal": LTIReading(basis="coupled_modal"),
     "head_flexible": LTIReading(q_flex="head_flexible"),
     "tip_flexible": LTIReading(q_flex="tip_flexible"),
+    "q1_k_normalized": LTIReading(q_flex="q1_k_normalized"),
     "z1_on_e_J": LTIReading(z1_on="e_J"),
     "head_deflection_d2_measurement": LTIReading(q_flex="head_deflection", d2_entry="filtered_measurement"),
 }
@@ -171,6 +184,8 @@ def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: in
     rel_tip = np.concatenate([[0.0], Wl[1:] - W0[1:], np.zeros(n)])
     abs_head = np.concatenate([[0.0], Wx[1:], np.zeros(n)])
     abs_tip = np.concatenate([[0.0], Wl[1:], np.zeros(n)])
+    k_norm = np.zeros(2 * n)
+    k_norm[1] = beam.modes.c[1, 3]  # q~_1 = c_{1,4} q_1 for W~_1 = W_1 / c_{1,4} (k-form of (2.8))
     states = beam.state_names
     if reading.basis == "coupled_modal":
         # q = V eta with K V = M V Lambda, V^T M V = I (modes of the beam with the head at x_H)
@@ -185,11 +200,13 @@ def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: in
         A, B = Ti @ A @ T, Ti @ B
         C_y, rel_head, rel_tip = C_y @ T, rel_head @ T, rel_tip @ T
         abs_head, abs_tip = abs_head @ T, abs_tip @ T
+        k_norm = np.zeros(2 * n)
+        k_norm[1] = beam.modes.c[1, 3]
         states = [f"eta{i}" for i in range(n)] + [f"deta{i}" for i in range(n)]
         # in the modal basis q_flex is eta_1 itself: e1, de1 keep their meaning
     rows = {"q1": [e1], "q1_dq1": [e1, de1], "head_deflection": [rel_head],
             "tip_deflection": [rel_tip], "head_flexible": [abs_head],
-            "tip_flexible": [abs_tip]}[reading.q_flex]
+            "tip_flexible": [abs_tip], "q1_k_normalized": [k_norm]}[reading.q_flex]
     q_names = ["q_flex"] if len(rows) == 1 else ["q_flex", "dq_flex"]
     C = np.vstack([C_y] + [np.atleast_2d(r) for r in rows])
     return control.ss(A, B, C, np.zeros((C.shape[0], 1)), inputs=["F_0"], outputs=["y_J"] + q_names,

@@ -16,8 +16,8 @@ time in units of 1/omega0 (default 1e-3 s) and diagonally balanced states
 transformation (:class:`gantry.synthesis.scaling.PlantScaling`); the
 controller is mapped back and verified again on the plant in SI units. The
 engine's own scaling normalizes the column [B2; D12] to unit norm, which
-makes D12 ~ 1e-17 for this plant: the conic solver then fails (see
-``docs/lti_design.md``). The LMI variable bound ``options.variable_bound``
+leaves D12 = 2.5e-11 beside ||B2|| ~ 1 for this plant: the conic solver then
+fails (see ``docs/lti_design.md``). The LMI variable bound ``options.variable_bound``
 is therefore understood in design coordinates.
 """
 
@@ -41,12 +41,14 @@ from gantry.synthesis.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, balance_states, transform_plant
 from gantry.synthesis.verify import VerificationReport, controller_ss, verify_controller
 
-__all__ = ["DesignCoordinates", "LTIDesign", "design_lti", "DEFAULT_LMI_OPTIONS", "THESIS_GAMMA_KEY",
+__all__ = ["DesignCoordinates", "LTIDesign", "design_lti", "DEFAULT_LMI_OPTIONS", "THESIS_GAMMA_OPTIONS", "THESIS_GAMMA_KEY",
            "thesis_lti_values"]
 
 #: Default LMI options of the design: variable bound 1e2 in design coordinates (module docstring),
 #: the largest tried bound whose controller is robustly stable with the N = 5 beam (docs/lti_design.md).
 DEFAULT_LMI_OPTIONS = SynthesisOptions(scale=False, variable_bound=1e2, backoff=0.01)
+#: LMI options with which REPRODUCING_READING gives gamma_opt ~ 1.66 (thesis 1.67), docs/lti_design.md.
+THESIS_GAMMA_OPTIONS = SynthesisOptions(scale=False, variable_bound=1e8, backoff=0.01)
 #: Key of the thesis's gamma in ``gantry.reference.thesis_tables()``.
 THESIS_GAMMA_KEY = ("designs", "LTI", "gamma")
 
@@ -220,7 +222,10 @@ def design_lti(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, ze
     N : int
         Flexible modes of the design beam (thesis: 1).
     reading : LTIReading
-        Reading of the lost Figure 4.1 (``docs/lti_design.md``).
+        Reading of the lost Figure 4.1 (``docs/lti_design.md``). Default: the
+        literal, robustly stable reading (gamma ~ 2.94). ``REPRODUCING_READING``
+        with :data:`THESIS_GAMMA_OPTIONS` gives the thesis's gamma ~ 1.66 but
+        destabilizes the second bending mode of the N = 5 beam.
     method : {"lmi", "riccati"}
         Synthesis engine (thesis: LMI). The Riccati method needs W_z2 > 0
         and, at W_z2 = 1e-10, works only thanks to the design coordinates.

@@ -73,7 +73,7 @@ def freqresp(sys: Any, omega: np.ndarray) -> np.ndarray:
 
 
 def loop_plant(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: int = 1,
-               actuator: str = "ideal"):
+               actuator: str = "ideal", joint_damping: float = 0.0):
     """Plant from u_K to y_J: actuator in series with the beam (Section 3.3).
 
     Parameters
@@ -88,6 +88,10 @@ def loop_plant(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: int
         around the belt drive (2.23)-(2.24) (output: belt force F_t), reduced
         to its minimal part (its rigid load states, unobservable from F_t and
         duplicating the beam's rigid mode, are removed by ``control.minreal``).
+    joint_damping : float
+        Linear viscous friction c >= 0 at the joint, F_0 = u_B - c v_J [N s/m]
+        (the viscous part F_v of (2.16) is 100; the saturation that replaces
+        sgn(v) acts like c = F_c * 1e4 = 5e5 near standstill).
 
     Returns
     -------
@@ -97,8 +101,12 @@ def loop_plant(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: int
     from gantry.model.beam import lpv_beam
     from gantry.model.transmission import belt_drive, compensated_transmission, ideal_actuator
 
+    from gantry._validate import require_nonnegative
+
     require_one_of("actuator", actuator, ("ideal", "compensated"))
-    beam = lpv_beam(params, N).state_space(x_H, inputs=("joint",), outputs=("joint",))
+    c = require_nonnegative("joint_damping", joint_damping)
+    lb = lpv_beam(params, N)
+    beam = lb.state_space(x_H, inputs=("joint",), outputs=("joint",))
     if actuator == "ideal":
         act = ideal_actuator(params.inner_loop)
     else:
@@ -110,6 +118,8 @@ def loop_plant(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: int
                               tol=1e-6, verbose=False)
     Aa, Ba, Ca, Da = (np.asarray(M, float) for M in (act.A, act.B, act.C, act.D))
     Ab, Bb, Cb = (np.asarray(M, float) for M in (beam.A, beam.B, beam.C))
+    if c > 0:
+        Ab = Ab - c * Bb @ lb.output_row("joint_velocity")[None, :]
     na, nb = Aa.shape[0], Ab.shape[0]
     A = np.block([[Aa, np.zeros((na, nb))], [Bb @ Ca, Ab]])
     B = np.vstack([Ba, Bb @ Da])
@@ -346,6 +356,8 @@ class RobustStabilityRecord:
         "compensated" or "ideal".
     T : float
         Sampling time of the sampled-data check [s].
+    joint_damping : float
+        Viscous joint friction of the check [N s/m].
     """
 
     x_H: np.ndarray
@@ -360,6 +372,7 @@ class RobustStabilityRecord:
     N: int
     actuator: str
     T: float
+    joint_damping: float = 0.0
 
     def to_record(self) -> dict:
         """JSON-able dict."""
@@ -369,7 +382,7 @@ class RobustStabilityRecord:
                 "sampled_min_damping": self.sampled_min_damping.tolist(),
                 "stable": [bool(s) for s in self.stable], "worst_x_H": self.worst_x_H,
                 "worst_damping": self.worst_damping, "all_stable": bool(self.all_stable),
-                "N": self.N, "actuator": self.actuator, "T": self.T}
+                "N": self.N, "actuator": self.actuator, "T": self.T, "joint_damping": self.joint_damping}
 
 
 def _damping(poles: np.ndarray) -> float:
@@ -391,7 +404,8 @@ def _loop_matrices(Gp, K, e_col: int, r_col: int):
 
 
 def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
-                     actuator: str = "compensated", T: float | None = None) -> RobustStabilityRecord:
+                     actuator: str = "compensated", T: float | None = None,
+                     joint_damping: float = 0.0) -> RobustStabilityRecord:
     """Stability of the LTI controller for every frozen head position (Section 4.1.2).
 
     The final controller (inputs [r, e_J]) closes the loop e_J = r - y_J
@@ -411,6 +425,9 @@ def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
         Transmission model (default: inner-loop compensator (3.5) on the belt drive).
     T : float, optional
         Sampling time; default that of ``design.zoh``.
+    joint_damping : float
+        Viscous friction at the joint [N s/m] (see :func:`loop_plant`; default 0:
+        friction excluded, as in the design model of Section 3.3).
 
     Returns
     -------
@@ -434,7 +451,7 @@ def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
     Kd_m = (Kd.A, Kd.B, Kd.C, Kd.D)
     mr, md, sr, sd, st = [], [], [], [], []
     for x in xs:
-        Gp = loop_plant(design.params, x_H=float(x), N=N, actuator=actuator)
+        Gp = loop_plant(design.params, x_H=float(x), N=N, actuator=actuator, joint_damping=joint_damping)
         poles = np.linalg.eigvals(_loop_matrices(Gp, Kc_m, e_col, r_col))
         mr.append(float(np.max(poles.real)))
         md.append(_damping(poles))
@@ -452,7 +469,8 @@ def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
     return RobustStabilityRecord(x_H=xs, max_real_part=np.array(mr), min_damping=md_a,
                                  sampled_spectral_radius=np.array(sr), sampled_min_damping=np.array(sd),
                                  stable=np.array(st), worst_x_H=float(xs[k]), worst_damping=float(md_a[k]),
-                                 all_stable=bool(all(st)), N=int(N), actuator=actuator, T=Ts)
+                                 all_stable=bool(all(st)), N=int(N), actuator=actuator, T=Ts,
+                                 joint_damping=float(joint_damping))
 
 
 def gamma_table(readings: dict | None = None, *, riccati_W_z2: tuple[float, ...] = (1e-6, 1e-8, 1e-10),

@@ -159,6 +159,17 @@ class DesignSpec(_Strict):
     synthesis: SynthesisSpec = SynthesisSpec()
     discretization: DiscretizationSpec = DiscretizationSpec()
     parameter_dependence: Literal["XY", "X_const", "Y_const"] = "XY"
+    reading: str = Field("literal", description="Reading of the lost synthesis diagram (Figure 4.1/4.7/4.8), "
+                                                "a key of gantry.designs.figure_4_1.READINGS (docs/lti_design.md).")
+
+    @field_validator("reading")
+    @classmethod
+    def _reading(cls, v: str) -> str:
+        from gantry.designs.figure_4_1 import READINGS
+
+        if v not in READINGS:
+            raise ValueError(f"unknown reading {v!r}; allowed: {sorted(READINGS)}")
+        return v
 
     @model_validator(mode="after")
     def _rates(self) -> "DesignSpec":

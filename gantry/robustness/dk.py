@@ -28,7 +28,7 @@ from scipy.optimize import least_squares
 from gantry._validate import require_int_at_least
 from gantry.errors import ConfigError, DimensionError
 from gantry.robustness.glover_doyle import CentralController, gamma_optimal
-from gantry.robustness.lft import freqresp, lft_lower_ss
+from gantry.robustness.lft import lft_lower_ss
 from gantry.robustness.mu import MuSweep, mu_sweep
 from gantry.robustness.uncertainty import BlockStructure
 

@@ -60,7 +60,6 @@ from typing import Callable, Literal, Mapping, Sequence
 
 import control
 import numpy as np
-import scipy.linalg as sla
 
 from gantry._validate import require_in_range, require_int_at_least, require_nonnegative, require_positive
 from gantry.errors import ConfigError, DimensionError, StabilizabilityError
@@ -96,6 +95,12 @@ class LoopParameters:
         Flexible modes of the beam (5 as the simulator; 1 as the design model).
     friction_joint_fraction : float
         Share of F_v acting at the joint guide (rest at the tip).
+    compensator_tracks_k : bool
+        False (default, the physical reading): the inner-loop compensator (3.5)
+        keeps its design for the nominal k of ``params``. True: it is redesigned
+        for the actual k, as :func:`gantry.simulation.simulate` does when given
+        parameters with another k (used to cross-check with the project simulator;
+        the loop is then not affine in k, so only exact sweeps apply).
     """
 
     k: float = PROTOTYPE.transmission.k
@@ -104,6 +109,7 @@ class LoopParameters:
     x_H: float = 0.5
     N: int = 5
     friction_joint_fraction: float = 0.5
+    compensator_tracks_k: bool = False
 
     def __post_init__(self) -> None:
         require_positive("k", self.k)
@@ -129,6 +135,8 @@ def _matrices(lp: LoopParameters, params: GantryParameters, *, c_override: float
     c = lp.M_H / (1.0 + lp.M_H * float(w @ w)) if c_override is None else c_override
     Minv = np.eye(n) - c * np.outer(w, w)
     drive0 = belt_drive(params)                    # nominal drive: the compensator's design data
+    if lp.compensator_tracks_k:
+        drive0 = replace(drive0, k=lp.k)
     comp = inner_loop_compensator(params.inner_loop, drive0)
     A_K, B_K, C_K, D_K = (np.asarray(M, dtype=float) for M in (comp.A, comp.B, comp.C, comp.D))
     g, k0 = drive0.torque_gain, drive0.k
@@ -182,14 +190,51 @@ def loop_plant(lp: LoopParameters = LoopParameters(), params: GantryParameters =
 
 
 # =========================================================================== controller handling
-def error_controller(K: control.StateSpace) -> tuple[control.StateSpace, tuple[int, ...]]:
+_DEFAULT_INPUTS = {1: ("e_J",), 2: ("r", "e_J"), 3: ("r", "e_J", "e_T")}
+
+
+def as_controller(obj, *, input_names: Sequence[str] | None = None) -> control.StateSpace:
+    """A position controller as a ``control.StateSpace`` with named inputs.
+
+    ``obj`` is a StateSpace or an (A, B, C, D) tuple (e.g. ``GSDesign.continuous_controller(x_H)``).
+    Inputs are named ``input_names`` if given; else a StateSpace keeps names from
+    {"r", "e_J", "e_T"}, and unnamed inputs are read by count: 1 -> (e_J,),
+    2 -> (r, e_J), 3 -> (r, e_J, e_T) (the thesis's LTI/GS1-GS2 and GS3 controllers).
+    """
+    if isinstance(obj, control.StateSpace):
+        A, B, C, D = ss_abcd(obj)
+        labels = list(getattr(obj, "input_labels", []))
+    else:
+        try:
+            A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in obj)
+        except (TypeError, ValueError):
+            raise ConfigError(f"A controller must be a StateSpace or an (A, B, C, D) tuple; got {type(obj).__name__}.") from None
+        labels = []
+    m = D.shape[1]
+    if input_names is not None:
+        names = tuple(input_names)
+    elif labels and set(labels) <= {"r", "e_J", "e_T"}:
+        names = tuple(labels)
+    elif m in _DEFAULT_INPUTS:
+        names = _DEFAULT_INPUTS[m]
+    else:
+        raise ConfigError(f"Cannot name the {m} controller inputs; pass input_names from ['r', 'e_J', 'e_T'].")
+    if len(names) != m:
+        raise DimensionError(f"Controller has {m} inputs; got {len(names)} input names {list(names)}.")
+    if A.size == 0:
+        return control.ss([], [], [], D, inputs=list(names), outputs=["u_K"])
+    return control.ss(A, B, C, D, inputs=list(names), outputs=["u_K"])
+
+
+def error_controller(K) -> tuple[control.StateSpace, tuple[int, ...]]:
     """The error channels of a position controller and the plant outputs they read.
 
-    ``K`` has inputs named from {"r", "e_J", "e_T"} (unnamed: the last input is
-    taken as e_J) and one output u_K. Returns (K_e, output_indices) with K_e
-    the columns of the error inputs and output_indices into [y_J, y_T].
+    ``K`` (see :func:`as_controller`) has inputs from {"r", "e_J", "e_T"} and one
+    output u_K. Returns (K_e, output_indices): K_e keeps the columns of the error
+    inputs, output_indices index [y_J, y_T].
     """
-    labels = list(getattr(K, "input_labels", []))
+    K = as_controller(K)
+    labels = list(K.input_labels)
     cols, outs = [], []
     for i, lab in enumerate(labels):
         if lab == "e_J":
@@ -199,11 +244,43 @@ def error_controller(K: control.StateSpace) -> tuple[control.StateSpace, tuple[i
             cols.append(i)
             outs.append(1)
     if not cols:
-        cols, outs = [K.ninputs - 1], [0]
+        raise ConfigError(f"The controller has no error input e_J/e_T; inputs are {labels}.")
     A, B, C, D = ss_abcd(K)
     if C.shape[0] != 1:
         raise DimensionError(f"The position controller must have one output u_K; got {C.shape[0]}.")
     return control.ss(A, B[:, cols], C, D[:, cols]), tuple(outs)
+
+
+def stored_controller(design) -> "control.StateSpace | Callable[[float], control.StateSpace]":
+    """Continuous controller of a stored design (``gantry.io.controller_store.StoredDesign``).
+
+    LTI: a StateSpace with the record's input names. GS: a callable x_H ->
+    StateSpace frozen at theta = x_H, theta_dot = 0, by the two-dimensional
+    interpolation (4.28) of the stored continuous grid controllers: linear in
+    theta between the neighbouring grid points (4.23)-(4.25), and in theta_dot with
+    eta_d = -theta_d1 / (theta_d2 - theta_d1) (the one-dimensional case after (4.28)).
+    """
+    A, B, C, D = (np.asarray(M, dtype=float) for M in design.matrices("cont"))
+    inputs = tuple(design.record.get("inputs", ()))
+    if design.kind == "LTI":
+        return as_controller((A, B, C, D), input_names=inputs or None)
+    grid = np.asarray(design.arrays["theta_grid"], dtype=float)
+    rate = np.asarray(design.arrays["rate_pair"], dtype=float)
+    eta_d = -rate[0] / (rate[1] - rate[0])
+
+    def at(x_H: float) -> control.StateSpace:
+        x = float(np.clip(x_H, grid[0], grid[-1]))
+        kap = int(np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2))
+        eta = (x - grid[kap]) / (grid[kap + 1] - grid[kap])
+
+        def mix(M: np.ndarray) -> np.ndarray:
+            lo = (1 - eta_d) * M[kap, 0] + eta_d * M[kap, 1]
+            hi = (1 - eta_d) * M[kap + 1, 0] + eta_d * M[kap + 1, 1]
+            return (1 - eta) * lo + eta * hi
+
+        return as_controller((mix(A), mix(B), mix(C), mix(D)), input_names=inputs or None)
+
+    return at
 
 
 def closed_loop_matrix(G: control.StateSpace, K: control.StateSpace) -> np.ndarray:
@@ -434,7 +511,7 @@ def _a_of_param(name: str, lp: LoopParameters, params: GantryParameters, K: cont
 def _with_k(lp: LoopParameters, k: float) -> LoopParameters:
     # k may go through zero in the affine extrapolation; bypass validation for the LFT extraction
     obj = object.__new__(LoopParameters)
-    for f_ in ("F_v", "M_H", "x_H", "N", "friction_joint_fraction"):
+    for f_ in ("F_v", "M_H", "x_H", "N", "friction_joint_fraction", "compensator_tracks_k"):
         object.__setattr__(obj, f_, getattr(lp, f_))
     object.__setattr__(obj, "k", k)
     return obj
@@ -560,12 +637,10 @@ def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: f
         target = np.maximum(target, np.linalg.norm(d, axis=1))
     W = covering_weight(omega, target, order=order)
     M = _additive_M(G0, K_at(x_H0), W)
-    R = freqresp(M, omega)
+    # one full complex block (w: n_y channels added to y, z: u): mu = sigma_max, computed by mu_sweep
     st = BlockStructure.of(complex_full("x_H", len(outs), 1))
-    sw = mu_sweep(R.transpose(0, 1, 2), st, omega, lower=False) if R.shape[1:] == (1, len(outs)) else None
-    sig = np.array([np.linalg.norm(r, 2) for r in R])
-    kpk = int(np.argmax(sig))
-    mu_pk = float(sig[kpk]) if sw is None else sw.peak_upper
+    sw = mu_sweep(M, st, omega, lower=False)
+    mu_pk = sw.peak_upper
     # direct family check
     decays = []
     dense = np.linspace(x_range[0], x_range[1], 41)
@@ -587,7 +662,7 @@ def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: f
     summary = (f"mu of the x_H cover: peak {mu_pk:.3g} -> {'robustly stable' if mu_pk < 1 else 'not proven'} "
                f"for the set (2.63) (margin x{margin:.3g}); direct: {'stable' if stable else 'UNSTABLE'} for all "
                f"x_H in [{x_range[0]}, {x_range[1]}], stable interval found [{lo:.3g}, {hi:.3g}] m")
-    return DynamicMargin(name="x_H", mu_peak=mu_pk, omega_peak=float(omega[kpk]), mu_margin=float(margin),
+    return DynamicMargin(name="x_H", mu_peak=mu_pk, omega_peak=sw.omega_peak, mu_margin=float(margin),
                          weight_order=order, family_stable=stable, family_min_decay=float(min(decays)),
                          extra={"stable_interval": (lo, hi), "x_grid": dense.tolist(), "decay": decays},
                          summary=summary)
@@ -611,10 +686,10 @@ def bending_modes_margin(K_at: Callable[[float], control.StateSpace], *, N_true:
         Ke, outs = error_controller(K_at(float(x)))
         d = (freqresp(GN, omega) - freqresp(G1, omega))[:, list(outs), 0]
         W = covering_weight(omega, np.linalg.norm(d, axis=1), order=order)
-        R = freqresp(_additive_M(G1, K_at(float(x)), W), omega)
-        sig = np.array([np.linalg.norm(r, 2) for r in R])
-        if sig.max() > worst:
-            worst, wpk = float(sig.max()), float(omega[int(np.argmax(sig))])
+        st = BlockStructure.of(complex_full("modes", len(outs), 1))
+        sw = mu_sweep(_additive_M(G1, K_at(float(x)), W), st, omega, lower=False)
+        if sw.peak_upper > worst:
+            worst, wpk = sw.peak_upper, sw.omega_peak
         decays.append(-spectral_abscissa(closed_loop_matrix(GN, K_at(float(x)))))
     stable = bool(min(decays) > 0)
     margin = 1.0 / worst if worst > 0 else np.inf
@@ -780,6 +855,74 @@ def simulate_margin(K: control.StateSpace, delta_star: float, *, name: Literal["
                            growth_outside=growth(A_out), t_end=t_end)
 
 
+def exact_k_margin(K, *, lp: LoopParameters = LoopParameters(), params: GantryParameters = PROTOTYPE,
+                   delta_max: float = 20.0) -> tuple[float, float]:
+    """Exact (minus, plus) relative k margins by rebuilding the loop at each k (any compensator option).
+
+    Unlike :func:`parameter_margin` this needs no affine LFT, so it also works with
+    ``lp.compensator_tracks_k = True``.
+    """
+    Kc = as_controller(K)
+
+    def A_of(rel: float) -> np.ndarray:
+        return closed_loop_matrix(loop_plant(replace(lp, k=lp.k * (1 + rel)), params), Kc)
+
+    return (eigen_sweep_margin(lambda d: A_of(-d), delta_max=0.999999),
+            eigen_sweep_margin(A_of, delta_max=delta_max))
+
+
+@dataclass(frozen=True)
+class ProjectSimulationCheck:
+    """The project simulator (:func:`gantry.simulation.simulate`) run just inside / outside a k margin.
+
+    Attributes
+    ----------
+    k_inside, k_outside : float
+        Belt stiffness of the two runs [N/m].
+    growth_inside, growth_outside : float
+        max|y_J - mean| over the last quarter / over the first quarter after a tip impulse.
+    horizon : float
+        Simulated time [s].
+    """
+
+    k_inside: float
+    k_outside: float
+    growth_inside: float
+    growth_outside: float
+    horizon: float
+
+
+def simulate_margin_project(discrete_controller, delta_star: float, *, side: float = -1.0, x_H: float = 0.5,
+                            factor: float = 0.05, horizon: float = 1.5, impulse: float = 1e-2,
+                            params: GantryParameters = PROTOTYPE) -> ProjectSimulationCheck:
+    """Confirm a k margin with the project's (nonlinear, sampled) simulator, friction off, no quantization.
+
+    The simulator redesigns the inner loop (3.5) for the k in ``params``, so
+    ``delta_star`` must come from :func:`exact_k_margin` with
+    ``compensator_tracks_k=True``. ``discrete_controller`` is a simulator
+    controller (e.g. ``DiscreteLTI.from_object(design.zoh)``).
+    """
+    from gantry.simulation import simulate
+    from gantry.simulation.scenario import FrictionSplit, Scenario
+
+    require_positive("delta_star", delta_star)
+    k0 = params.transmission.k
+    out = []
+    ks = (k0 * (1 + side * delta_star * (1 - factor)), k0 * (1 + side * delta_star * (1 + factor)))
+    for k in ks:
+        p = replace(params, transmission=replace(params.transmission, k=k))
+        sc = Scenario(name="k_margin", beam_profile=None, horizon=horizon, controller=discrete_controller,
+                      head_fixed=x_H, friction=FrictionSplit.off(), quantize=False, force_limit=False,
+                      initial_tip_impulse=impulse)
+        y = np.asarray(simulate(sc, params=p).signals["y_J"], dtype=float)
+        q = y.size // 4
+        a = np.abs(y[-q:] - np.mean(y[-q:]))
+        b = np.abs(y[:q] - np.mean(y[:q]))
+        out.append(float(np.max(a) / max(np.max(b), 1e-300)) if np.all(np.isfinite(y)) else float("inf"))
+    return ProjectSimulationCheck(k_inside=ks[0], k_outside=ks[1], growth_inside=out[0], growth_outside=out[1],
+                                  horizon=horizon)
+
+
 # =========================================================================== library entry point
 @dataclass(frozen=True)
 class ControllerRobustness:
@@ -835,6 +978,33 @@ class ControllerRobustness:
                        f"+-{100 * q.mu_variation:.1f} % (mu) / +-{_fmt_pct(q.exact_variation)} (exact)")
         return out
 
+    def table_rows(self) -> list[dict]:
+        """One row per uncertainty: {"controller", "uncertainty", "mu", "exact", "conservatism"} (for CLI tables)."""
+        rows = []
+        for name, lst in self.parameters.items():
+            mu_min = min(m.mu_margin for m in lst)
+            ex_lo = min(m.exact_minus for m in lst)
+            ex_hi = min(m.exact_plus for m in lst)
+            ex = min(ex_lo, ex_hi)
+            rows.append({"controller": self.controller, "uncertainty": f"{name} (relative, worst x_H)",
+                         "mu": f"+-{_fmt_pct(mu_min)}",
+                         "exact": f"-{_fmt_pct(min(ex_lo, 1.0))} .. +{_fmt_pct(ex_hi)}",
+                         "conservatism": (ex / mu_min) if np.isfinite(ex) and mu_min > 0 else None})
+        for dm in (self.head_position, self.modes):
+            if dm is not None:
+                rows.append({"controller": self.controller, "uncertainty": f"{dm.name} (additive cover)",
+                             "mu": f"peak {dm.mu_peak:.3g}",
+                             "exact": "family stable" if dm.family_stable else "family UNSTABLE",
+                             "conservatism": None})
+        if self.quantity is not None:
+            q = self.quantity
+            rows.append({"controller": self.controller,
+                         "uncertainty": f"largest k variation with F_v +-{100 * q.fv_variation:.0f} %",
+                         "mu": f"+-{100 * q.mu_variation:.1f} %", "exact": f"+-{_fmt_pct(q.exact_variation)}",
+                         "conservatism": (q.exact_variation / q.mu_variation) if q.mu_variation > 0 and
+                         np.isfinite(q.exact_variation) else None})
+        return rows
+
     def to_record(self) -> dict:
         """JSON-able record."""
         from dataclasses import asdict
@@ -868,9 +1038,11 @@ def gantry_robustness(controllers: Mapping[str, control.StateSpace | Callable[[f
 
     Parameters
     ----------
-    controllers : mapping name -> StateSpace or callable x_H -> StateSpace
+    controllers : mapping name -> controller or callable x_H -> controller
         An LTI controller, or a gain-scheduled one frozen at x_H (e.g.
-        ``GSDesign.continuous_controller``). Inputs from {"r", "e_J", "e_T"}, output u_K.
+        ``GSDesign.continuous_controller``, which returns (A, B, C, D)). A
+        controller is a StateSpace or (A, B, C, D) with inputs [r, e_J] or
+        [r, e_J, e_T] (see :func:`as_controller`) and output u_K.
     x_H_grid : sequence of float
         Frozen head positions [m].
     parameters : sequence of {"k", "F_v", "M_H"}
@@ -890,7 +1062,14 @@ def gantry_robustness(controllers: Mapping[str, control.StateSpace | Callable[[f
     """
     out = []
     for cname, ctrl in controllers.items():
-        K_at = ctrl if callable(ctrl) and not isinstance(ctrl, control.StateSpace) else (lambda x, c=ctrl: c)
+        if callable(ctrl) and not isinstance(ctrl, control.StateSpace):
+            def K_at(x: float, f=ctrl) -> control.StateSpace:
+                return as_controller(f(x))
+        else:
+            fixed = as_controller(ctrl)
+
+            def K_at(x: float, c=fixed) -> control.StateSpace:
+                return c
         per: dict[str, list[ParameterMargin]] = {p: [] for p in parameters}
         for x in x_H_grid:
             lp = LoopParameters(x_H=float(x), N=N)

@@ -26,8 +26,10 @@ Lower bound
     (for real blocks only real eigenvalues count), so it is always a true lower
     bound. For real blocks the iteration is run as if complex and projected to
     the vertices (sign of the real part, or all sign patterns when there are
-    few real blocks); the real lower bound can be loose (real mu is
-    discontinuous in frequency, and is zero wherever no real eigenvalue exists).
+    few real blocks); with complex blocks present, these are then rotated by a
+    common phase until an eigenvalue crosses the real axis. The real lower
+    bound can be loose (real mu is discontinuous in frequency, and is zero
+    wherever no real eigenvalue exists).
 """
 
 from __future__ import annotations
@@ -35,13 +37,13 @@ from __future__ import annotations
 import itertools
 import warnings
 from dataclasses import dataclass, field
-from typing import Callable, Literal, Sequence
+from typing import Literal, Sequence
 
 import numpy as np
 import scipy.optimize as so
 
 from gantry._validate import require_int_at_least, require_one_of
-from gantry.errors import DimensionError, SolverAccuracyWarning, SolverError
+from gantry.errors import DimensionError, SolverError
 from gantry.robustness.lft import freqresp
 from gantry.robustness.uncertainty import BlockStructure
 
@@ -462,6 +464,74 @@ def _validated_lower(M: np.ndarray, st: BlockStructure, parts: list) -> tuple[fl
     return float(abs(lam[k])) / nrm, Delta / lam[k]
 
 
+def _phase_search(M: np.ndarray, st: BlockStructure, parts: list, n_theta: int = 64) -> tuple[float, np.ndarray]:
+    """Mixed structures: rotate all complex blocks by a common phase until an eigenvalue of M Delta is real.
+
+    Real blocks stay fixed (at +-1); along theta the eigenvalues move continuously,
+    a sign change of Im(lambda) of a tracked eigenvalue is refined by bisection and
+    gives a real eigenvalue, hence a certified lower bound |lambda| / sigma_max(Delta).
+    """
+    cplx = [i for i, b in enumerate(st.blocks) if not b.is_real]
+    if not cplx:
+        return 0.0, np.zeros((st.n_w, st.n_z), dtype=complex)
+
+    def delta(theta: float) -> np.ndarray:
+        q = list(parts)
+        for i in cplx:
+            q[i] = np.exp(1j * theta) * np.asarray(q[i])
+        return st.assemble(q)
+
+    def eig(theta: float) -> np.ndarray:
+        return np.linalg.eigvals(M @ delta(theta))
+
+    thetas = np.linspace(0.0, 2 * np.pi, n_theta + 1)
+    lam_prev = eig(thetas[0])
+    best, best_delta = 0.0, np.zeros((st.n_w, st.n_z), dtype=complex)
+    for k in range(1, thetas.size):
+        lam = eig(thetas[k])
+        for j, lp in enumerate(lam_prev):
+            if abs(lp) < 1e-12 * max(1.0, np.max(np.abs(lam_prev))):
+                continue
+            jn = int(np.argmin(np.abs(lam - lp)))
+            ln = lam[jn]
+            if np.sign(lp.imag) != np.sign(ln.imag) and lp.real * ln.real > 0:
+                a, b, fa, target = thetas[k - 1], thetas[k], lp.imag, lp
+                for _ in range(50):
+                    mid = 0.5 * (a + b)
+                    lm = eig(mid)
+                    cur = lm[int(np.argmin(np.abs(lm - target)))]
+                    if np.sign(cur.imag) == np.sign(fa):
+                        a, fa, target = mid, cur.imag, cur
+                    else:
+                        b = mid
+                    if abs(cur.imag) <= 1e-12 * abs(cur):
+                        break
+                Dm = delta(0.5 * (a + b))
+                val, Dc = _validated_lower_tol(M, st, Dm, tol=1e-7)
+                if val > best:
+                    best, best_delta = val, Dc
+        lam_prev = lam
+    return best, best_delta
+
+
+def _validated_lower_tol(M: np.ndarray, st: BlockStructure, Delta: np.ndarray, tol: float) -> tuple[float, np.ndarray]:
+    """Certified value from a Delta with a (nearly) real eigenvalue; the small imaginary part is
+    removed by scaling the complex blocks (exact: the returned Delta makes I - M Delta singular)."""
+    nrm = np.linalg.norm(Delta, 2)
+    lam, V = np.linalg.eig(M @ Delta)
+    ok = np.abs(lam.imag) <= tol * np.maximum(np.abs(lam), 1e-300)
+    if not np.any(ok) or nrm == 0:
+        return 0.0, np.zeros_like(Delta)
+    k = int(np.argmax(np.where(ok, np.abs(lam), -1)))
+    lr = float(lam[k].real)
+    # exact correction: Delta' = Delta / lambda (complex blocks absorb the residual phase, real blocks get
+    # Delta/|lambda| sign(lambda)); accept only if det(I - M Delta') is numerically zero
+    Dc = Delta / lr
+    if abs(np.linalg.det(np.eye(M.shape[0]) - M @ Dc)) > 1e-6 * max(1.0, np.linalg.norm(M @ Dc, 2)) ** M.shape[0]:
+        return 0.0, np.zeros_like(Delta)
+    return abs(lr) / nrm, Dc
+
+
 def _lower(M: np.ndarray, st: BlockStructure, rng: np.random.Generator, n_starts: int,
            warm: tuple[np.ndarray, np.ndarray] | None) -> tuple[float, np.ndarray, tuple[np.ndarray, np.ndarray]]:
     starts = []
@@ -501,6 +571,10 @@ def _lower(M: np.ndarray, st: BlockStructure, rng: np.random.Generator, n_starts
             val, D = _validated_lower(M, st, c)
             if val > best:
                 best, best_delta, best_vec = val, D, (bn, wn)
+            if real_idx and len(real_idx) < len(st.blocks):
+                val, D = _phase_search(M, st, c)
+                if val > best:
+                    best, best_delta, best_vec = val, D, (bn, wn)
     return best, best_delta, best_vec
 
 
@@ -545,7 +619,7 @@ def mu_bounds(M: np.ndarray, structure: BlockStructure, *, method: UpperMethod =
 
 def mu_sweep(sys_or_response, structure: BlockStructure, omega: Sequence[float] | np.ndarray, *,
              method: UpperMethod = "fast", n_starts: int = 1, seed: int = 0,
-             lower: bool = True) -> MuSweep:
+             lower: bool = True, refine: int = 3) -> MuSweep:
     """mu bounds of a stable system's frequency response over ``omega`` (Theorem 2.6, (2.50)).
 
     Parameters
@@ -564,6 +638,12 @@ def mu_sweep(sys_or_response, structure: BlockStructure, omega: Sequence[float] 
         frequency's vectors are always used as a warm start).
     lower : bool
         Compute the lower bound (power iteration) too.
+    refine : int
+        Number of the highest local maxima of the upper bound refined by a bounded
+        scalar search between their grid neighbours (only when a system, not a
+        response array, is given). Sharp peaks of lightly damped modes are
+        otherwise missed by a grid. ``peak_upper``/``omega_peak`` then come from
+        the refined values; the arrays stay on the grid.
 
     Returns
     -------
@@ -595,7 +675,23 @@ def mu_sweep(sys_or_response, structure: BlockStructure, omega: Sequence[float] 
     ku = int(np.argmax(up))
     kl = int(np.argmax(lo))
     pu, pl = float(up[ku]), float(lo[kl])
-    return MuSweep(omega=w, upper=up, lower=lo, d_scales=ds, peak_upper=pu, omega_peak=float(w[ku]),
+    wpk = float(w[ku])
+    if refine > 0 and not isinstance(sys_or_response, np.ndarray) and w.size >= 3:
+        import scipy.optimize as so_
+
+        interior = [k for k in range(1, w.size - 1) if up[k] >= up[k - 1] and up[k] >= up[k + 1]]
+        interior.sort(key=lambda k: -up[k])
+
+        def neg_upper(x: float) -> float:
+            Mx = structure.check_matrix(freqresp(sys_or_response, [x])[0])
+            return -_upper_fast(Mx, structure)[0]
+
+        for k in interior[:refine]:
+            a, b = float(w[k - 1]), float(w[k + 1])
+            r = so_.minimize_scalar(neg_upper, bounds=(a, b), method="bounded", options={"xatol": 1e-6 * b})
+            if -r.fun > pu:
+                pu, wpk = float(-r.fun), float(r.x)
+    return MuSweep(omega=w, upper=up, lower=lo, d_scales=ds, peak_upper=pu, omega_peak=wpk,
                    peak_lower=pl, omega_peak_lower=float(w[kl]),
                    margin=(1.0 / pu if pu > 0 else np.inf), margin_upper=(1.0 / pl if pl > 0 else np.inf),
                    method=method)

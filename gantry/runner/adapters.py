@@ -26,9 +26,12 @@ def _ss_arrays(prefix: str, A, B, C, D) -> dict[str, np.ndarray]:
 
 
 def _lti(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    from gantry.designs.lti import DEFAULT_LMI_OPTIONS, design_lti
+    from gantry.designs.figure_4_1 import READINGS
+    from gantry.designs.lti import DEFAULT_LMI_OPTIONS, THESIS_GAMMA_OPTIONS, design_lti
 
-    opts = DEFAULT_LMI_OPTIONS
+    # the literal reading's documented default bound (1e2) vs the bound with which the
+    # gamma-reproducing reading gives ~1.66 (1e8), both in design coordinates (docs/lti_design.md)
+    opts = DEFAULT_LMI_OPTIONS if spec.reading == "literal" else THESIS_GAMMA_OPTIONS
     changes = {}
     if spec.synthesis.variable_bound is not None:
         changes["variable_bound"] = spec.synthesis.variable_bound
@@ -38,7 +41,7 @@ def _lti(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray
         opts = dataclasses.replace(opts, **changes)
     w = _weights(spec)
     w.pop("W_z1_mix", None)
-    d = design_lti(params, x_H=spec.x_H, options=opts, T=spec.discretization.T, **w)
+    d = design_lti(params, x_H=spec.x_H, options=opts, T=spec.discretization.T, reading=READINGS[spec.reading], **w)
     K = d.final_controller
     arrays = _ss_arrays("cont", K.A, K.B, K.C, K.D)
     arrays.update(_ss_arrays("zoh", d.zoh.A, d.zoh.B, d.zoh.C, d.zoh.D))
@@ -46,7 +49,7 @@ def _lti(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray
     rec = d.record()
     rec.update({"id": spec.id, "kind": "LTI", "type": spec.type, "inputs": list(K.input_labels),
                 "outputs": list(K.output_labels), "T": spec.discretization.T,
-                "variable_bound": opts.variable_bound,
+                "variable_bound": opts.variable_bound, "reading_name": spec.reading,
                 "solver_status": rec.get("synthesis", {}).get("solver_status")})
     return rec, arrays
 

@@ -117,13 +117,15 @@ def _settling_table(table_id: str, title: str, key: str):
     def build(params, ctx) -> TableSpec:
         scen = [s for s in _load_index(ctx["out_dir"], "scenarios/index.json") if s.get("table") == table_id]
         ref = thesis_tables().get(f"table_{table_id.replace('.', '_')}", {})
+        # the thesis's row for a controller is that of its design type (LTI, GS1, ...)
+        types = {d["id"]: d["type"] for d in _load_index(ctx["out_dir"], "designs/index.json")}
         rows = []
         for s in scen:
             if key == "head":
                 case = s["head"]
             else:
                 case = str(s["distance_mm"])
-            thesis_pair = (ref.get(s["controller"], {}) or {}).get(case)
+            thesis_pair = (ref.get(types.get(s["controller"], s["controller"]), {}) or {}).get(case)
             row: dict[str, Any] = {"controller": s["controller"]}
             if key == "head":
                 row["head"] = case

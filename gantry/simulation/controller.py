@@ -25,7 +25,7 @@ scheduling : theta = measured head position x_H [m], rate = estimated head
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np

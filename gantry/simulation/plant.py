@@ -17,7 +17,8 @@ the head trajectory) so the numba kernel needs no Python objects.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -55,10 +56,32 @@ class PlantArrays:
     M_total: float
     l: float
     _modes: object
+    _grid: np.ndarray = field(repr=False)
+    _Wg: np.ndarray = field(repr=False)
+    _dWg: np.ndarray = field(repr=False)
 
     def W(self, x: np.ndarray | float) -> np.ndarray:
-        """Mode shapes W(x) (2.8); shape (len(x), N+1) for an array x."""
+        """Mode shapes W(x) (2.8) from gantry.model; shape (len(x), N+1) for an array x."""
         return np.asarray(self._modes.W(x), dtype=float)
+
+    def W_fast(self, x: np.ndarray) -> np.ndarray:
+        """W(x) by cubic Hermite interpolation of W and W' tabulated every l/8000.
+
+        The interpolation error is below (alpha_N h)^4 / 384 ~ 1e-15 relative
+        for N = 5 (h = 1e-4 m); used for the head trajectory tables, where W is
+        needed at tens of thousands of positions.
+        """
+        x = np.clip(np.asarray(x, dtype=float).ravel(), 0.0, self.l)
+        g = self._grid
+        hstep = g[1] - g[0]
+        i = np.minimum((x / hstep).astype(np.int64), g.size - 2)
+        s = ((x - g[i]) / hstep)[:, None]
+        h00 = 2 * s ** 3 - 3 * s ** 2 + 1
+        h10 = s ** 3 - 2 * s ** 2 + s
+        h01 = -2 * s ** 3 + 3 * s ** 2
+        h11 = s ** 3 - s ** 2
+        return (h00 * self._Wg[i] + h10 * hstep * self._dWg[i]
+                + h01 * self._Wg[i + 1] + h11 * hstep * self._dWg[i + 1])
 
     @property
     def n_modes(self) -> int:
@@ -66,6 +89,7 @@ class PlantArrays:
         return int(self.omega.size)
 
 
+@lru_cache(maxsize=16)
 def plant_arrays(params: GantryParameters = PROTOTYPE, *, N: int = 5) -> PlantArrays:
     """Collect the simulation arrays from :func:`gantry.model.beam.lpv_beam` (2.17).
 
@@ -75,12 +99,15 @@ def plant_arrays(params: GantryParameters = PROTOTYPE, *, N: int = 5) -> PlantAr
         Robot data (Table 2.1).
     N : int, keyword-only
         Number of flexible modes (thesis simulation model: 5, Section 3.3).
+
+    Results are cached per (params, N) (both immutable).
     """
     from gantry.model.beam import lpv_beam
 
     beam = lpv_beam(params, N=N)
     modes = beam.modes
     l = params.beam.l
+    grid = np.linspace(0.0, l, 8001)
     t = params.transmission
     return PlantArrays(
         omega=np.array(modes.omega, dtype=float),
@@ -90,5 +117,6 @@ def plant_arrays(params: GantryParameters = PROTOTYPE, *, N: int = 5) -> PlantAr
         M_H=float(params.head.M_H),
         r_1=float(t.r_1), J_1=float(t.J_1), k=float(t.k),
         M_total=float(params.total_mass), l=float(l),
-        _modes=modes,
+        _modes=modes, _grid=grid,
+        _Wg=np.asarray(modes.W(grid), dtype=float), _dWg=np.asarray(modes.W_derivative(grid, 1), dtype=float),
     )

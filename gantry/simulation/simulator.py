@@ -380,10 +380,12 @@ def _trajectory_tables(plant, x_stages: np.ndarray) -> tuple[np.ndarray, ...]:
     """W(x_H), M^{-1} W(0), M^{-1} W(l) and W(.)^T M^{-1} W(.) along the head trajectory.
 
     M^{-1} = I - M_H w w^T / (1 + M_H w^T w) (Sherman-Morrison), w = W(x_H).
-    Mode shapes are evaluated once per distinct head position.
+    Mode shapes are evaluated once per distinct head position (by
+    :meth:`PlantArrays.W_fast` when there are many).
     """
     xu, inv = np.unique(x_stages, return_inverse=True)
-    Wu = np.asarray(plant.W(xu), dtype=float).reshape(-1, plant.n_modes)
+    Wu = plant.W(xu) if xu.size <= 64 else plant.W_fast(xu)
+    Wu = np.asarray(Wu, dtype=float).reshape(-1, plant.n_modes)
     sm = plant.M_H / (1.0 + plant.M_H * np.sum(Wu * Wu, axis=1))
     a0 = plant.W0[None, :] - (sm * (Wu @ plant.W0))[:, None] * Wu
     al = plant.Wl[None, :] - (sm * (Wu @ plant.Wl))[:, None] * Wu
@@ -463,4 +465,8 @@ def simulate_many(scenarios: Iterable[Scenario], *, params: GantryParameters = P
     if jobs == 1 or len(scenarios) <= 1:
         return [simulate(s, params=params) for s in scenarios]
     with ProcessPoolExecutor(max_workers=min(jobs, len(scenarios))) as pool:
-        return list(pool.map(_simulate_star, [(s, params) for s in scenarios]))
+        results = list(pool.map(_simulate_star, [(s, params) for s in scenarios]))
+    for res in results:  # warnings raised in the workers are re-issued here
+        for msg in res.warnings:
+            warnings.warn(f"scenario '{res.name}': {msg}", GantryWarning, stacklevel=2)
+    return results

@@ -29,10 +29,13 @@ P^-1), equivalent to the projected LMIs (4.6) of Theorem 4.2. The controller
 Pipeline (see ``docs/synthesis.md``): reject a non-stabilizable /
 non-detectable plant; set D22 = 0 (restored at the end by
 :func:`~gantry.synthesis.verify.absorb_D22`); scale
-(:mod:`gantry.synthesis.scaling`); solve 1: minimize gamma; solve 2
-("back-off"): at ``gamma_b = (1 + backoff) gamma_opt`` minimize the
-condition number of ``[X I; I Y]``; reconstruct; unscale; verify
-(:func:`~gantry.synthesis.verify.verify_controller`).
+(:mod:`gantry.synthesis.scaling`: frequency, gamma normalization, u/y,
+state balancing, rebalancing from the solution); solve 1: minimize gamma
+(variable bound imposed lazily); solve 2 ("back-off"): at
+``gamma_b = (1 + backoff) gamma_opt`` maximize the margin (or minimize the
+condition number) of ``[X I; I Y]``; reconstruct; unscale; verify
+(:func:`~gantry.synthesis.verify.verify_controller`) - escalating the
+back-off if no controller passes.
 """
 
 from __future__ import annotations
@@ -323,57 +326,205 @@ def _bounds(scaling: PlantScaling, R: float | None, t_frame: np.ndarray | None =
     return np.diag(R * ratio2), np.diag(R / ratio2)
 
 
-def _bounds_with_cap(bX, bY, cap: float | None, n: int):
-    """Combine the variable bound with a scalar cap ``X, Y <= cap I`` (scaled coordinates)."""
+def _frame_factor(scaling: PlantScaling, t_frame: np.ndarray | None) -> np.ndarray:
+    """``r = T / T_f`` with ``X_s = r X_f r`` and ``Y_s = r^-1 Y_f r^-1``."""
+    return scaling.t if t_frame is None else scaling.t / t_frame
+
+
+def _frame_norms(scaling: PlantScaling, t_frame, sol: LMISolution) -> tuple[float, float]:
+    """``lambda_max`` of X and Y in the frame of the variable bound."""
+    r = _frame_factor(scaling, t_frame)
+    rr = r[:, None] * r[None, :]
+    return (float(np.max(np.linalg.eigvalsh(_sym(sol.X / rr)))),
+            float(np.max(np.linalg.eigvalsh(_sym(sol.Y * rr)))))
+
+
+def _within_bound(scaling: PlantScaling, t_frame, sol: LMISolution, R: float | None) -> bool:
+    if R is None:
+        return True
+    nx, ny_ = _frame_norms(scaling, t_frame, sol)
+    return nx <= R * (1 + 1e-6) and ny_ <= R * (1 + 1e-6)
+
+
+def _cap_bounds(bX, bY, cap: float | None, n: int):
+    """Combine a diagonal bound with a scalar cap ``X, Y <= cap I`` (elementwise min of the diagonals)."""
     if cap is None:
         return bX, bY
-    capm = cap * np.eye(n)
+    c = np.full(n, cap)
     if bX is None:
-        return capm, capm
-    return np.minimum(bX, capm) + 0 * bX, np.minimum(bY, capm)
+        return np.diag(c), np.diag(c)
+    return np.diag(np.minimum(np.diag(bX), c)), np.diag(np.minimum(np.diag(bY), c))
 
 
-def _try_backoff(P: GeneralizedPlant, P0: GeneralizedPlant, Ps: GeneralizedPlant, scaling: PlantScaling,
-                 sol1: LMISolution | None, gamma_b_s: float, opts: SynthesisOptions, bX, bY,
-                 log: list) -> tuple[Any, LMISolution, float, Any] | None:
-    """Back-off solves at the scaled gamma ``gamma_b_s``; first verified controller wins."""
-    cap = None
-    if sol1 is not None:
-        cap = 10.0 * max(float(np.max(np.linalg.eigvalsh(sol1.X))), float(np.max(np.linalg.eigvalsh(sol1.Y))), 1.0)
-    gamma_b = gamma_b_s * scaling.gamma0
-    for mode in _BACKOFF_MODES:
-        entry: dict[str, Any] = {"mode": mode, "gamma": gamma_b}
-        log.append(entry)
-        if mode == "max_margin":
-            bx, by = _bounds_with_cap(bX, bY, cap if cap is not None else 1e6, P.n)
-        else:
-            bx, by = bX, bY
+class _Run:
+    """State of one hinf_lmi call (plant, options, frame of the variable bound, logs)."""
+
+    def __init__(self, P: GeneralizedPlant, opts: SynthesisOptions):
+        self.P = P
+        self.P0 = P.without_D22()
+        self.opts = opts
+        self.R = opts.variable_bound
+        self.t_frame = self.scaling(1.0).t if (opts.bound_frame == "balanced" and opts.scale) else None
+        self.log: list[dict] = []
+
+    def scaling(self, g0: float) -> PlantScaling:
+        if not self.opts.scale:
+            return PlantScaling.identity(self.P0)
+        return compute_scaling(self.P0, omega0=self.opts.frequency_scale, gamma0=float(g0))
+
+    def bounds(self, scaling: PlantScaling):
+        return _bounds(scaling, self.R, self.t_frame)
+
+    def solve(self, scaling: PlantScaling, *, mode: str, gamma_s: float | None = None, bounded: bool = False,
+              cap: float | None = None, phase: str = "") -> LMISolution:
+        bX, bY = self.bounds(scaling) if bounded else (None, None)
+        bX, bY = _cap_bounds(bX, bY, cap, self.P.n)
+        entry: dict[str, Any] = {"phase": phase, "mode": mode, "gamma0": scaling.gamma0, "bounded": bounded}
+        self.log.append(entry)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", SolverAccuracyWarning)
-                sol = solve_lmi(Ps, gamma=gamma_b_s, options=opts, bound_X=bx, bound_Y=by, mode=mode)
+                sol = solve_lmi(scaling.apply(self.P0), gamma=gamma_s, options=self.opts, bound_X=bX,
+                                bound_Y=bY, mode=mode)
         except (SolverError, InfeasibleError) as exc:
             entry["error"] = f"{type(exc).__name__}: {exc}"
-            continue
+            raise
         entry.update(sol.info)
-        Ks, cond = reconstruct_controller(Ps, sol)
-        entry["reconstruction_cond"] = cond
-        if Ks is None:
-            entry["error"] = "I - XY singular"
-            continue
-        Ak, Bk, Ck, Dk = scaling.unscale_controller(*Ks)
-        try:
-            Ak, Bk, Ck, Dk = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
-        except VerificationError as exc:
-            entry["error"] = str(exc)
-            continue
-        rep = check_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma_b, tol=opts.verify_tol,
-                               reconstruction_cond=cond, max_cond=opts.max_cond)
-        entry["verified_norm"] = rep.hinf_norm
-        entry["passed"] = rep.passed
-        if rep.passed:
-            return (Ak, Bk, Ck, Dk), sol, cond, rep
+        entry["gamma"] = sol.gamma * scaling.gamma0
+        if self.R is not None:
+            entry["frame_norm_X"], entry["frame_norm_Y"] = _frame_norms(scaling, self.t_frame, sol)
+        return sol
+
+
+def _rebalanced(scaling: PlantScaling, sol: LMISolution) -> PlantScaling | None:
+    """State scaling that equalizes the diagonals of X and Y: ``f = (Y_ii / X_ii)^(1/4)``."""
+    dx, dy = np.abs(np.diag(sol.X)), np.abs(np.diag(sol.Y))
+    if np.any(dx <= 0) or np.any(dy <= 0) or not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy))):
+        return None
+    from gantry.synthesis.scaling import _pow2
+
+    f = _pow2(np.clip((dy / dx) ** 0.25, 2.0 ** -8, 2.0 ** 8))
+    if np.all(f == 1.0):
+        return None
+    return PlantScaling(scaling.omega0, scaling.t * f, scaling.s_u, scaling.s_y, scaling.gamma0)
+
+
+def _minimize_gamma(run: _Run) -> tuple[LMISolution, PlantScaling]:
+    """Solve 1: minimize gamma. See docs/synthesis.md ("solve 1").
+
+    (a) gamma normalization: re-solve with ``gamma0 = gamma_opt`` until the
+    scaled optimum lies in [1/4, 4]; (b) rebalancing: re-solve after the state
+    scaling that equalizes diag(X) and diag(Y), while gamma improves by > 0.1 %
+    and the solution satisfies the variable bound; (c) the variable bound is
+    imposed as a constraint only if the first solution violates it (a feasible
+    point of the unbounded problem within the bound is feasible for the
+    bounded one), then (a)-(b) are repeated with the bound.
+    """
+    from gantry.synthesis.scaling import _pow2
+
+    opts = run.opts
+
+    def better(a, b):
+        return b is None or a[0].gamma * a[1].gamma0 < b[0].gamma * b[1].gamma0 * (1 - 1e-3)
+
+    def search(bounded: bool, g_start: float):
+        best = None
+        g0, tried = g_start, set()
+        fallbacks = [g_start * 1e2, g_start * 1e-2, g_start * 1e4, g_start * 1e-4]
+        for _ in range(6):
+            tried.add(g0)
+            sc = run.scaling(g0)
+            try:
+                sol = run.solve(sc, mode="min_gamma", bounded=bounded, phase="normalize")
+            except SolverError:
+                nxt = [c for c in fallbacks if c not in tried]
+                if not nxt or not opts.scale:
+                    break
+                g0 = nxt[0]
+                continue
+            if better((sol, sc), best):
+                best = (sol, sc)
+            if not opts.scale or (0.25 <= sol.gamma <= 4.0 and sol.status in _OK):
+                break
+            g_new = float(_pow2(sol.gamma * sc.gamma0))
+            if g_new in tried:
+                break
+            g0 = g_new
+        if best is None:
+            return None
+        for _ in range(opts.rebalance_iter if opts.scale else 0):
+            sc2 = _rebalanced(best[1], best[0])
+            if sc2 is None:
+                break
+            try:
+                sol2 = run.solve(sc2, mode="min_gamma", bounded=bounded, phase="rebalance")
+            except SolverError:
+                break
+            if not better((sol2, sc2), best):
+                break
+            if not bounded and not _within_bound(sc2, run.t_frame, sol2, run.R):
+                break  # keep the last solution that satisfies the variable bound
+            best = (sol2, sc2)
+        return best
+
+    best = search(False, 1.0)
+    if best is None:
+        raise SolverError(f"{run.P.name}: the gamma minimization failed for every scaling tried: "
+                          + "; ".join(str(e.get("error")) for e in run.log if "error" in e))
+    if not _within_bound(best[1], run.t_frame, best[0], run.R):
+        bounded = search(True, best[1].gamma0)
+        if bounded is None:
+            raise SolverError(f"{run.P.name}: the gamma minimization with variable_bound = {run.R:.3g} failed: "
+                              + "; ".join(str(e.get("error")) for e in run.log if "error" in e))
+        best = bounded
+    return best
+
+
+def _controller_from(run: _Run, scaling: PlantScaling, sol: LMISolution, gamma_b: float, entry: dict):
+    """Reconstruct, unscale, absorb D22 and check one LMI solution; return (K, cond, report) or None."""
+    P, opts = run.P, run.opts
+    Ps = scaling.apply(run.P0)
+    Ks, cond = reconstruct_controller(Ps, sol)
+    entry["reconstruction_cond"] = cond
+    if Ks is None:
+        entry["error"] = "I - XY singular"
+        return None
+    Ak, Bk, Ck, Dk = scaling.unscale_controller(*Ks)
+    try:
+        Ak, Bk, Ck, Dk = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
+    except VerificationError as exc:
+        entry["error"] = str(exc)
+        return None
+    rep = check_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma_b, tol=opts.verify_tol,
+                           reconstruction_cond=cond, max_cond=opts.max_cond)
+    entry["verified_norm"] = rep.hinf_norm
+    entry["passed"] = rep.passed
+    if not rep.passed:
         entry["error"] = "; ".join(rep.failures)
+        return None
+    return (Ak, Bk, Ck, Dk), cond, rep
+
+
+def _backoff(run: _Run, scaling: PlantScaling, sol1: LMISolution, gamma_b: float):
+    """Solve 2 at ``gamma_b`` (modes in turn) and return the first verified controller, or None."""
+    gamma_b_s = gamma_b / scaling.gamma0
+    cap = 10.0 * max(float(np.max(np.linalg.eigvalsh(sol1.X))), float(np.max(np.linalg.eigvalsh(sol1.Y))), 1.0)
+    for mode in _BACKOFF_MODES:
+        try:
+            sol = run.solve(scaling, mode=mode, gamma_s=gamma_b_s, bounded=False,
+                            cap=cap if mode == "max_margin" else None, phase="backoff")
+            if not _within_bound(scaling, run.t_frame, sol, run.R):
+                sol = run.solve(scaling, mode=mode, gamma_s=gamma_b_s, bounded=True,
+                                cap=cap if mode == "max_margin" else None, phase="backoff")
+        except (SolverError, InfeasibleError):
+            continue
+        entry = run.log[-1]
+        if not _within_bound(scaling, run.t_frame, sol, run.R):
+            entry["error"] = "solution violates the variable bound"
+            continue
+        out = _controller_from(run, scaling, sol, gamma_b, entry)
+        if out is not None:
+            return out[0], sol, out[1], out[2]
     return None
 
 
@@ -383,7 +534,9 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
 
     Minimizes gamma over the LMIs (module docstring), backs off to
     ``(1 + options.backoff) gamma_opt`` for a well-conditioned reconstruction,
-    and returns a controller only after independent verification.
+    and returns a controller only after independent verification. If no
+    controller passes at ``(1 + backoff) gamma_opt``, the back-off is
+    increased (x4, up to three times) and a SolverAccuracyWarning is issued.
 
     Parameters
     ----------
@@ -426,117 +579,57 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
                              f"nu={P.nu}, ny={P.ny}.")
     if gamma is not None:
         require_positive("gamma", gamma)
-    P0 = P.without_D22()
-    residuals: dict[str, Any] = {}
-    P0.check_stabilizable_detectable() if not opts.scale else None
+    run = _Run(P, opts)
+    run.scaling(1.0).apply(run.P0).check_stabilizable_detectable()
+    residuals: dict[str, Any] = {"solves": run.log}
 
-    def make_scaling(g0: float) -> PlantScaling:
-        if not opts.scale:
-            return PlantScaling.identity(P0)
-        return compute_scaling(P0, omega0=opts.frequency_scale, gamma0=float(g0))
-
-    if opts.bound_frame == "balanced":
-        t_frame = make_scaling(1.0).t
-    else:
-        t_frame = None
-
-    # ---- solve 1: minimize gamma (with gamma normalization) -------------------
-    sol1: LMISolution | None = None
-    g0 = float(_pow2(gamma)) if (gamma is not None and opts.scale) else 1.0
-    scaling = make_scaling(g0)
-    Ps = scaling.apply(P0)
-    Ps.check_stabilizable_detectable()
-    solve1_log: list = []
     if gamma is None:
-        tried = {g0}
-        candidates = [1e2, 1e-2, 1e4]
-        for _ in range(5):
-            bX, bY = _bounds(scaling, opts.variable_bound, t_frame)
-            try:
-                with warnings.catch_warnings(record=True) as caught:
-                    warnings.simplefilter("always", SolverAccuracyWarning)
-                    s1 = solve_lmi(Ps, gamma=None, options=opts, bound_X=bX, bound_Y=bY, mode="min_gamma")
-                solve1_log.append({"gamma0": scaling.gamma0, **s1.info})
-            except SolverError as exc:
-                solve1_log.append({"gamma0": scaling.gamma0, "error": str(exc)})
-                nxt = [c for c in candidates if c not in tried]
-                if not nxt or not opts.scale:
-                    break
-                g0 = nxt[0]
-            else:
-                if sol1 is None or s1.status in _OK or sol1.status not in _OK:
-                    sol1, sol1_scaling, sol1_caught = s1, scaling, caught
-                if not opts.scale or (0.25 <= s1.gamma <= 4.0 and s1.status in _OK):
-                    break
-                g_new = float(_pow2(s1.gamma * scaling.gamma0))
-                if g_new in tried:
-                    break
-                g0 = g_new
-            tried.add(g0)
-            scaling = make_scaling(g0)
-            Ps = scaling.apply(P0)
-        residuals["solve_min_gamma"] = solve1_log
-        if sol1 is None:
-            raise SolverError(f"{P.name}: the gamma minimization failed for every normalization tried: "
-                              + "; ".join(str(e.get("error")) for e in solve1_log))
-        for c in sol1_caught:
-            warnings.warn(c.message, SolverAccuracyWarning, stacklevel=2)
-        scaling = sol1_scaling
-        Ps = scaling.apply(P0)
+        sol1, scaling = _minimize_gamma(run)
         gamma_opt = sol1.gamma * scaling.gamma0
         if gamma_opt > opts.gamma_max:
             raise InfeasibleError(f"{P.name}: the minimal gamma {gamma_opt:.6g} exceeds gamma_max = "
                                   f"{opts.gamma_max:.6g}.")
-        deltas = [opts.backoff * 4.0 ** k for k in range(4)] if opts.backoff > 0 else [0.0, 0.01, 0.04]
+        deltas = [opts.backoff * 4.0 ** k for k in range(4)] if opts.backoff > 0 else [0.0, 0.01, 0.04, 0.16]
     else:
         gamma_opt = float(gamma)
-        deltas = [0.0]
-    bX, bY = _bounds(scaling, opts.variable_bound, t_frame)
-
-    # ---- solve 2: back-off + reconstruction + verification ---------------------
-    backoff_log: list = []
-    found = None
-    for delta in deltas:
-        if gamma is None and delta == 0.0:
-            # reconstruct from solve 1 directly
-            backoff_log.append({"mode": "solve1", "gamma": gamma_opt})
-            Ks, cond = reconstruct_controller(Ps, sol1)
-            if Ks is not None:
-                Ak, Bk, Ck, Dk = absorb_D22(*scaling.unscale_controller(*Ks), P.D22)
-                rep = check_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma_opt, tol=opts.verify_tol,
-                                       reconstruction_cond=cond, max_cond=opts.max_cond)
-                backoff_log[-1].update(verified_norm=rep.hinf_norm, passed=rep.passed)
-                if rep.passed:
-                    found = ((Ak, Bk, Ck, Dk), sol1, cond, rep)
-                    gamma_b = gamma_opt
-                    break
-            continue
-        gamma_b_s = (1.0 + delta) * (gamma_opt / scaling.gamma0)
+        scaling = run.scaling(float(_pow2(gamma)))
         try:
-            found = _try_backoff(P, P0, Ps, scaling, sol1, gamma_b_s, opts, bX, bY, backoff_log)
-        except InfeasibleError:
-            found = None
+            sol1 = run.solve(scaling, mode="feasible", gamma_s=gamma / scaling.gamma0, bounded=False,
+                             phase="fixed")
+            if not _within_bound(scaling, run.t_frame, sol1, run.R):
+                sol1 = run.solve(scaling, mode="feasible", gamma_s=gamma / scaling.gamma0, bounded=True,
+                                 phase="fixed")
+        except InfeasibleError as exc:
+            raise InfeasibleError(f"{P.name}: no controller achieves gamma = {gamma:.6g}: {exc}") from exc
+        deltas = [0.0]
+
+    found = None
+    gamma_b = gamma_opt
+    for delta in deltas:
+        gamma_b = (1.0 + delta) * gamma_opt
+        if delta == 0.0 and gamma is None:
+            entry = {"phase": "backoff", "mode": "solve1", "gamma": gamma_b}
+            run.log.append(entry)
+            out = _controller_from(run, scaling, sol1, gamma_b, entry)
+            found = None if out is None else (out[0], sol1, out[1], out[2])
+        else:
+            found = _backoff(run, scaling, sol1, gamma_b)
         if found is not None:
-            gamma_b = gamma_b_s * scaling.gamma0
             break
-    residuals["backoff"] = backoff_log
     if found is None:
-        solved = [e for e in backoff_log if "error" not in e or e.get("passed") is False]
-        if gamma is not None and not solved and any("InfeasibleError" in str(e.get("error", ""))
-                                                    for e in backoff_log):
-            raise InfeasibleError(f"{P.name}: no controller achieves gamma = {gamma:.6g}: the LMIs (4.15) are "
-                                  "infeasible (" + "; ".join(str(e.get("error")) for e in backoff_log) + ").")
         raise VerificationError(f"{P.name}: no reconstructed controller passed verification; attempts: "
-                                + "; ".join(f"{e.get('mode')} at gamma {e.get('gamma'):.6g}: "
-                                            f"{e.get('error', 'failed')}" for e in backoff_log))
+                                + "; ".join(f"{e.get('mode')} at gamma {e.get('gamma', float('nan')):.6g}: "
+                                            f"{e.get('error', 'failed')}" for e in run.log
+                                            if e.get("phase") in ("backoff", "fixed")))
+    (Ak, Bk, Ck, Dk), sol, cond, rep = found
     if gamma is None and gamma_b > (1.0 + opts.backoff) * gamma_opt * (1 + 1e-12):
         warnings.warn(f"{P.name}: back-off increased to gamma = {gamma_b:.6g} = "
                       f"(1 + {gamma_b / gamma_opt - 1:.3g}) gamma_opt for a verified controller.",
                       SolverAccuracyWarning, stacklevel=2)
-    (Ak, Bk, Ck, Dk), sol, cond, rep = found
-    if sol.status in _INACCURATE:
-        warnings.warn(f"{P.name}: back-off solve status {sol.status!r}; the controller passed the "
-                      "independent verification.", SolverAccuracyWarning, stacklevel=2)
+    statuses = [e.get("status") for e in run.log if e.get("status")]
+    if sol.status in _INACCURATE or sol1.status in _INACCURATE:
+        warnings.warn(f"{P.name}: solver status 'optimal_inaccurate' in solve 1 or 2; the controller passed "
+                      "the independent verification.", SolverAccuracyWarning, stacklevel=2)
     if gamma is None and rep.hinf_norm < gamma_opt * (1.0 - 1e-3):
         # a verified controller beats the "minimal" gamma: solve 1 stopped short of the infimum
         residuals["gamma_opt_inexact"] = True
@@ -544,6 +637,12 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
                       f"{gamma_opt:.6g}: the gamma minimization stopped short of the infimum (typical of "
                       "singular problems); the reported gamma is still a verified bound.",
                       SolverAccuracyWarning, stacklevel=2)
+    if run.R is not None:
+        nx, ny_ = _frame_norms(scaling, run.t_frame, sol)
+        residuals["variable_bound"] = {"R": run.R, "frame": opts.bound_frame, "norm_X": nx, "norm_Y": ny_,
+                                       "active": bool(max(nx, ny_) >= 0.99 * run.R)}
+    residuals["statuses"] = statuses
+    residuals["backoff_used"] = gamma_b / gamma_opt - 1.0
     K = controller_ss(P, Ak, Bk, Ck, Dk, name="K_lmi")
     return HinfResult(controller=K, gamma=gamma_b, gamma_opt=gamma_opt, verified_norm=rep.hinf_norm,
                       closed_loop_poles=rep.closed_loop_poles, closed_loop_stable=rep.closed_loop_stable,

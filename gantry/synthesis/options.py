@@ -39,7 +39,8 @@ class SynthesisOptions:
         (a deterministic function of the plant, invariant, up to powers of 2,
         under a change of the units of the states). ``"original"``: the
         coordinates of the plant as given (depends on the units chosen for
-        the states; numerically harder when these are badly scaled).
+        the states; numerically harder when these are badly scaled). With
+        ``scale=False`` the bound always applies in the original coordinates.
     backoff : float
         Relative back-off delta >= 0: the controller is reconstructed from a
         second solve at ``gamma = (1 + delta) * gamma_opt`` that minimizes the
@@ -48,6 +49,10 @@ class SynthesisOptions:
     scale : bool
         Apply the scaling pipeline of :mod:`gantry.synthesis.scaling`
         (frequency, u/y and diagonal state scaling) before solving.
+    rebalance_iter : int
+        Extra solves of the gamma minimization after re-scaling the states so
+        that diag(X) = diag(Y) (stops when gamma improves by less than 0.1 %).
+        Helps singular problems get closer to their infimum.
     frequency_scale : float or None
         The frequency w0 of the scaling ``s -> w0 s``; ``None`` = automatic
         (geometric mean of the smallest and largest pole moduli).
@@ -75,6 +80,7 @@ class SynthesisOptions:
     bound_frame: str = "balanced"
     backoff: float = 0.01
     scale: bool = True
+    rebalance_iter: int = 4
     frequency_scale: float | None = None
     gamma_max: float = 1e6
     strict_margin: float = 1e-8
@@ -101,6 +107,10 @@ class SynthesisOptions:
         require_nonnegative("verify_tol", self.verify_tol)
         require_positive("max_cond", self.max_cond)
         require_positive("solver_eps", self.solver_eps)
+        if isinstance(self.rebalance_iter, bool) or not isinstance(self.rebalance_iter, int) \
+                or self.rebalance_iter < 0:
+            raise ParameterError(
+                f"The 'rebalance_iter' parameter must be an integer >= 0. Got {self.rebalance_iter!r} instead.")
         if isinstance(self.solver_max_iter, bool) or not isinstance(self.solver_max_iter, int) \
                 or self.solver_max_iter < 1:
             raise ParameterError(

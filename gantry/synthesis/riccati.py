@@ -12,8 +12,10 @@ rank (and no invariant zeros on the imaginary axis). Singular problems
 (e.g. the thesis's ``W_z2 = 1e-10``) raise ConfigError; use
 :func:`gantry.synthesis.lmi.hinf_lmi` for them.
 
-A gamma counts as achieved if SB10FD succeeds and its controller stabilizes
-the scaled plant. The controller returned is computed at
+A gamma counts as achieved if SB10FD succeeds and the controller passes
+:func:`gantry.synthesis.verify.check_controller` with tolerance 1e-6 on the
+scaled plant (SB10FD alone can return a stabilizing controller whose
+closed-loop norm exceeds gamma many times near the optimum). The controller returned is computed at
 ``(1 + options.backoff) * gamma_opt`` (as for the LMI method) and verified
 on the original plant.
 """
@@ -30,7 +32,7 @@ from gantry.errors import ConfigError, DimensionError, InfeasibleError, SolverEr
 from gantry.synthesis.options import SynthesisOptions
 from gantry.synthesis.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
-from gantry.synthesis.verify import HinfResult, absorb_D22, closed_loop_matrices, controller_ss, verify_controller
+from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss, verify_controller
 
 _SINGULAR_INFO = {1: "[A - jwI, B2; C1, D12] loses column rank on the imaginary axis",
                   2: "[A - jwI, B1; C2, D21] loses row rank on the imaginary axis",
@@ -59,18 +61,20 @@ def _sb10fd(Ps: GeneralizedPlant, gamma: float):
 
 
 def _admissible(Ps: GeneralizedPlant, gamma: float):
-    """SB10FD succeeds at gamma and its controller stabilizes the (scaled) plant.
+    """SB10FD succeeds at gamma and its controller passes :func:`check_controller` (tol 1e-6).
 
-    The closed-loop norm is not recomputed in the bisection (SB10FD's
-    admissibility tests imply ``||G_cl|| < gamma``); the final controller is
-    verified in full.
+    SB10FD's own admissibility tests are not enough numerically: near the
+    optimum it can return a stabilizing controller whose closed-loop norm is
+    far above gamma, so every candidate is checked.
     """
     K, rc = _sb10fd(Ps, gamma)
     if K is None:
         return None, rc
-    Acl = closed_loop_matrices(Ps, K)[0]
-    if not np.all(np.isfinite(Acl)) or np.max(np.linalg.eigvals(Acl).real) >= 0.0:
-        return None, "unstable"
+    if not np.all(np.isfinite(K[0])):
+        return None, "non-finite controller"
+    rep = check_controller(Ps, K, gamma=gamma, tol=1e-6)
+    if not rep.passed:
+        return None, rep.failures
     return K, rc
 
 
