@@ -20,14 +20,14 @@ TARGET_S = 30.0
 def main() -> None:
     from gantry.designs.lti import design_lti
     from gantry.params import PROTOTYPE
-    from gantry.robustness.gantry_uncertainty import LoopParameters, _a_of_param, affine_lft
+    from gantry.robustness.gantry_uncertainty import LoopParameters, closed_loop_function, affine_lft
     from gantry.robustness.mu import mu_sweep
     from gantry.robustness.uncertainty import BlockStructure, real_scalar
 
     K = design_lti().final_controller
     lp = LoopParameters()
-    Ak = affine_lft("k", _a_of_param("k", lp, PROTOTYPE, K), lp.k, lp.k)
-    Af = affine_lft("F_v", _a_of_param("F_v", lp, PROTOTYPE, K), lp.F_v, lp.F_v)
+    Ak = affine_lft("k", closed_loop_function("k", lp, PROTOTYPE, K), lp.k, lp.k)
+    Af = affine_lft("F_v", closed_loop_function("F_v", lp, PROTOTYPE, K), lp.F_v, lp.F_v)
     B = np.hstack([Ak.B_p, Af.B_p])
     C = np.vstack([Ak.C_p, Af.C_p])
     M = control.ss(Ak.A0, B, C, np.zeros((C.shape[0], B.shape[1])))

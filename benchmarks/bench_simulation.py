@@ -7,6 +7,7 @@ interpolated GS controller (4.28) on a q = 41 grid with 10 states, T = 1e-4 s,
 
 Run:  python benchmarks/bench_simulation.py           (speed)
       python benchmarks/bench_simulation.py --study   (+ convergence and friction-split tables)
+      python benchmarks/bench_simulation.py --lti-table   (+ Tables 4.1/4.2 LTI rows, both LTI readings)
 
 The machine is shared: compare the CPU time with the target when the load is high.
 """
@@ -115,6 +116,33 @@ def study() -> None:
                       f"{fmt(m.tip)} {fmt(m.head_y)}  peak err {1e3 * m.peak_error_motion:.1f} mm, "
                       f"limit {m.limit_samples} samples")
 
+def lti_table() -> None:
+    """Tables 4.1/4.2 (LTI rows) with both readings of the LTI design (docs/simulation.md)."""
+    from gantry.designs.figure_4_1 import REPRODUCING_READING
+    from gantry.designs.lti import THESIS_GAMMA_OPTIONS, design_lti
+    from gantry.reference import thesis_tables
+    from gantry.simulation import DiscreteLTI
+
+    th = thesis_tables()
+    ctrls = {"LTI-1.67": DiscreteLTI.from_object(design_lti(reading=REPRODUCING_READING,
+                                                            options=THESIS_GAMMA_OPTIONS).zoh, name="LTI-1.67"),
+             "LTI-2.9": DiscreteLTI.from_object(design_lti().zoh, name="LTI-2.9")}
+    scs, keys = [], []
+    for cn, c in ctrls.items():
+        for kind, tab in (("smooth", "table_4_1"), ("bang-bang", "table_4_2")):
+            for head in ("0.2", "0.4", "0.6", "moving"):
+                kw = dict(head_profile=head_profile()) if head == "moving" else dict(head_fixed=float(head))
+                scs.append(Scenario(name=f"{cn}-{kind}-{head}", beam_profile=thesis_profile(500, kind), horizon=1.5,
+                                    controller=c, **kw))
+                keys.append((cn, kind, head, th[tab]["LTI"][head]))
+    f = lambda st: "   -  " if st.time_ms is None else f"{st.time_ms:6.1f}"  # noqa: E731
+    print("\nTables 4.1 / 4.2, LTI: joint / tip [ms] (simulated) vs thesis (experiment)")
+    for k, r in zip(keys, simulate_many(scs, jobs=2)):
+        m = r.metrics
+        print(f"  {k[0]:8} {k[1]:9} {k[2]:6} {f(m.joint)} {f(m.tip)}   thesis {k[3]}   "
+              f"peak error {1e3 * m.peak_error_motion:.1f} mm, limit {m.limit_samples} samples")
+
+
 if __name__ == "__main__":
     import sys
 
@@ -122,3 +150,5 @@ if __name__ == "__main__":
     main()
     if "--study" in sys.argv:
         study()
+    if "--lti-table" in sys.argv:
+        lti_table()

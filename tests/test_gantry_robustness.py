@@ -12,7 +12,7 @@ from gantry.params import PROTOTYPE
 from gantry.robustness.gantry_uncertainty import (
     LoopParameters, affine_lft, closed_loop_matrix, eigen_sweep_margin, gantry_robustness, head_position_margin,
     loop_plant, parameter_margin, quantity_of_uncertainty, real_mu_rank_one, simulate_margin,
-    _a_of_param,
+    closed_loop_function,
 )
 from gantry.robustness.lft import freqresp
 
@@ -44,7 +44,7 @@ def test_loop_plant_matches_design_model_below_actuator_bandwidth():
 def test_affine_lft_reproduces_the_perturbed_loop(K_lti):
     # the LFT A0 + delta B C equals the loop rebuilt with k0 (1 + delta) (exact, (2.59))
     lp = LoopParameters()
-    lft = affine_lft("k", _a_of_param("k", lp, PROTOTYPE, K_lti), lp.k, lp.k)
+    lft = affine_lft("k", closed_loop_function("k", lp, PROTOTYPE, K_lti), lp.k, lp.k)
     assert lft.rank == 1
     for d in (-0.4, 0.3, 1.7):
         A = closed_loop_matrix(loop_plant(replace(lp, k=lp.k * (1 + d))), K_lti)
@@ -183,3 +183,21 @@ def test_stored_gs_controller_frozen_interpolation():
     assert K(0.3).D[0, 1] == pytest.approx(5.5)   # between 0.5 (theta=0.2) and 10.5 (theta=0.4)
     assert K(0.6).D[0, 1] == pytest.approx(20.5)
     assert list(K(0.5).input_labels) == ["r", "e_J"]
+
+
+def test_cover_interconnections_match_frequency_domain_formulas(K_lti):
+    # analytic: additive M = -K S W, input-multiplicative M = -T W, S = 1/(1 + K_e G), T = K_e G S (SISO e_J)
+    import control
+
+    from gantry.robustness.gantry_uncertainty import _additive_M, _multiplicative_M, error_controller
+
+    G = loop_plant()
+    W = control.ss(control.tf([1.0, 10.0], [1.0, 100.0]))
+    w = np.array([3.0, 80.0, 700.0])
+    Ke, outs = error_controller(K_lti)
+    g = freqresp(G, w)[:, 0, 0]
+    k = freqresp(Ke, w)[:, 0, 0]
+    ww = freqresp(W, w)[:, 0, 0]
+    S = 1 / (1 + k * g)
+    assert np.allclose(freqresp(_additive_M(G, K_lti, W), w)[:, 0, 0], -k * S * ww, rtol=1e-4)
+    assert np.allclose(freqresp(_multiplicative_M(G, K_lti, W), w)[:, 0, 0], -k * g * S * ww, rtol=1e-4)

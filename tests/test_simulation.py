@@ -355,3 +355,14 @@ def test_adapter_for_interpolated_controller_objects(pid):
     np.testing.assert_array_equal(ctrl.C[1, 0], pid.C)
     with pytest.raises(ConfigError, match="not a position controller"):
         as_position_controller(object())
+
+
+def test_too_coarse_internal_step_rejected(pid):
+    # a stiffer beam (75 % mass, same I_z: omega_5 ~ 31500 rad/s) needs n_sub >= 3
+    params = PROTOTYPE.with_beam(rho_A=0.75 * PROTOTYPE.beam.rho_A)
+    sc = Scenario(name="stiff", beam_profile=thesis_profile(10, "smooth"), horizon=0.1, controller=pid,
+                  head_fixed=0.4, n_sub=2)
+    with pytest.raises(ConfigError, match="'n_sub' parameter must be >= 3"):
+        simulate(sc, params=params)
+    res = simulate(dataclasses.replace(sc, n_sub=3), params=params)
+    assert res.metrics.peak_force > 0

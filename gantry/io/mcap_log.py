@@ -17,6 +17,7 @@ Topics and fields (units in ``gantry.units``)::
     /current     i_q                          current command (2.26)
     /force       F_ty, F_f0, F_fl             belt force, friction at joint and tip (2.16)
     /scheduling  theta, theta_rate            GS scheduling parameter and its rate
+    /actuator    phi_1 (belt drive) or x_T1 (ideal actuator (3.6) output state)
 
 The file is written to a temporary file in the target directory and renamed
 (atomic).
@@ -48,6 +49,7 @@ TOPICS: dict[str, dict[str, str]] = {
     "/current": {"i_q": "i_q"},
     "/force": {"F_ty": "F_ty", "F_f0": "F_f0", "F_fl": "F_fl"},
     "/scheduling": {"theta": "theta", "theta_rate": "theta_rate"},
+    "/actuator": {"phi_1": "phi_1", "x_T1": "x_T1"},
 }
 
 

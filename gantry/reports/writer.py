@@ -48,7 +48,7 @@ class TableSpec:
         return "table_" + self.id.replace(".", "_").replace(" ", "_").lower()
 
 
-def fmt(value: Any, digits: int = 5) -> str:
+def fmt(value: Any, digits: int = 5, max_items: int = 6) -> str:
     """Format a cell: numbers to ``digits`` significant digits, None as an em dash."""
     if value is None:
         return "—"
@@ -64,8 +64,14 @@ def fmt(value: Any, digits: int = 5) -> str:
         if abs(value) >= 1e6 or abs(value) < 1e-3:
             return f"{value:.{digits - 1}e}"
         return f"{value:.{digits}g}"
+    if isinstance(value, complex):
+        return f"{fmt(value.real, digits)}{'+' if value.imag >= 0 else '-'}{fmt(abs(value.imag), digits)}j"
+    if isinstance(value, dict) and set(value) == {"real", "imag"}:
+        return fmt(complex(value["real"], value["imag"]), digits)
     if isinstance(value, (list, tuple)):
-        return ", ".join(fmt(v, digits) for v in value)
+        items = [fmt(v, 4) for v in value[:max_items]]
+        more = f", ... ({len(value)} values)" if len(value) > max_items else ""
+        return "[" + ", ".join(items) + more + "]"
     return str(value)
 
 

@@ -496,8 +496,14 @@ class DynamicMargin:
 
 
 # =========================================================================== analyses
-def _a_of_param(name: str, lp: LoopParameters, params: GantryParameters, K: control.StateSpace
-                ) -> Callable[[float], np.ndarray]:
+def closed_loop_function(name: str, lp: LoopParameters, params: GantryParameters, K
+                         ) -> Callable[[float], np.ndarray]:
+    """v -> closed-loop state matrix with parameter ``name`` set to v (others from ``lp``).
+
+    ``name`` is a field of :class:`LoopParameters` ("k", "F_v", ...) or "c", the
+    head-mass factor c = M_H/(1 + M_H |W(x_H)|^2). Used to extract the LFTs
+    (:func:`affine_lft`) and for eigenvalue sweeps.
+    """
     def f(v: float) -> np.ndarray:
         if name == "c":
             A, B, C = _matrices(lp, params, c_override=v)
@@ -506,6 +512,9 @@ def _a_of_param(name: str, lp: LoopParameters, params: GantryParameters, K: cont
         G = control.ss(A, B, C, np.zeros((2, 1)))
         return closed_loop_matrix(G, K)
     return f
+
+
+_a_of_param = closed_loop_function
 
 
 def _with_k(lp: LoopParameters, k: float) -> LoopParameters:
@@ -616,11 +625,38 @@ def _additive_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateS
     return cl * W if ny == 1 else cl * control.append(*([W] * ny))
 
 
+def _multiplicative_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateSpace) -> control.StateSpace:
+    """System seen by an input-multiplicative perturbation G = G0 (1 + W Delta): M = -(1 + K_e G0)^{-1} K_e G0 W."""
+    Ke, outs = error_controller(K)
+    A, B, C, D = ss_abcd(G0)
+    C = C[list(outs)]
+    D = D[list(outs)]
+    ny = C.shape[0]
+    # P: inputs [d; u], outputs [u_out; e], e = -G0 (u + d)
+    Pm = control.ss(A, np.hstack([B, B]), np.vstack([np.zeros((1, A.shape[0])), -C]),
+                    np.block([[np.zeros((1, 1)), np.ones((1, 1))], [-D, -D]]))
+    return lft_lower_ss(Pm, Ke, n_u=1, n_y=ny) * W
+
+
+def _cover(kind: str, R0: np.ndarray, Rx: np.ndarray, outs: tuple[int, ...]) -> np.ndarray:
+    d = (Rx - R0)[:, list(outs), 0]
+    if kind == "additive":
+        return np.linalg.norm(d, axis=1)
+    if len(outs) != 1:
+        raise ConfigError("A multiplicative cover needs a controller with one error input (e_J); use 'additive'.")
+    return np.abs(d[:, 0] / R0[:, outs[0], 0])
+
+
 def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: float = 0.5,
                          x_range: tuple[float, float] = X_H_RANGE, lp: LoopParameters = LoopParameters(),
                          params: GantryParameters = PROTOTYPE, omega: np.ndarray = DEFAULT_OMEGA,
-                         order: int = 2, n_x: int = 9) -> DynamicMargin:
-    """x_H as an additive perturbation covering G(x_H) - G(x_H0), x_H in ``x_range`` ((2.61)-(2.63)).
+                         order: int = 2, n_x: int = 9,
+                         kind: Literal["additive", "multiplicative"] = "additive") -> DynamicMargin:
+    """x_H as a dynamic perturbation covering G(x_H) - G(x_H0), x_H in ``x_range`` ((2.61)-(2.63)).
+
+    ``kind="additive"``: G = G0 + W Delta, |W| >= |G(x_H) - G0| (2.62);
+    ``kind="multiplicative"``: G = G0 (1 + W Delta), |W| >= |G(x_H) - G0| / |G0|
+    (one error input only).
 
     ``K_at(x_H)`` returns the controller used at x_H (LTI: the same for all);
     the mu test uses K_at(x_H0). The direct check closes K_at(x) around G(x) for
@@ -630,15 +666,20 @@ def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: f
     G0 = loop_plant(replace(lp, x_H=x_H0), params)
     R0 = freqresp(G0, omega)
     Ke, outs = error_controller(K_at(x_H0))
+    if kind not in ("additive", "multiplicative"):
+        raise ConfigError(f"The 'kind' parameter must be one of ['additive', 'multiplicative']. Got {kind!r} instead.")
     target = np.zeros(omega.size)
     for x in xs:
         Rx = freqresp(loop_plant(replace(lp, x_H=float(x)), params), omega)
-        d = (Rx - R0)[:, list(outs), 0]
-        target = np.maximum(target, np.linalg.norm(d, axis=1))
+        target = np.maximum(target, _cover(kind, R0, Rx, outs))
     W = covering_weight(omega, target, order=order)
-    M = _additive_M(G0, K_at(x_H0), W)
-    # one full complex block (w: n_y channels added to y, z: u): mu = sigma_max, computed by mu_sweep
-    st = BlockStructure.of(complex_full("x_H", len(outs), 1))
+    if kind == "additive":
+        M = _additive_M(G0, K_at(x_H0), W)
+        # one full complex block (w: n_y channels added to y, z: u): mu = sigma_max, computed by mu_sweep
+        st = BlockStructure.of(complex_full("x_H", len(outs), 1))
+    else:
+        M = _multiplicative_M(G0, K_at(x_H0), W)
+        st = BlockStructure.of(complex_full("x_H", 1, 1))
     sw = mu_sweep(M, st, omega, lower=False)
     mu_pk = sw.peak_upper
     # direct family check
@@ -659,12 +700,13 @@ def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: f
         lo = float(x)
     stable = bool(min(decays) > 0)
     margin = 1.0 / mu_pk if mu_pk > 0 else np.inf
-    summary = (f"mu of the x_H cover: peak {mu_pk:.3g} -> {'robustly stable' if mu_pk < 1 else 'not proven'} "
+    summary = (f"mu of the {kind} x_H cover: peak {mu_pk:.3g} -> {'robustly stable' if mu_pk < 1 else 'not proven'} "
                f"for the set (2.63) (margin x{margin:.3g}); direct: {'stable' if stable else 'UNSTABLE'} for all "
                f"x_H in [{x_range[0]}, {x_range[1]}], stable interval found [{lo:.3g}, {hi:.3g}] m")
     return DynamicMargin(name="x_H", mu_peak=mu_pk, omega_peak=sw.omega_peak, mu_margin=float(margin),
                          weight_order=order, family_stable=stable, family_min_decay=float(min(decays)),
-                         extra={"stable_interval": (lo, hi), "x_grid": dense.tolist(), "decay": decays},
+                         extra={"stable_interval": (lo, hi), "x_grid": dense.tolist(), "decay": decays,
+                                "kind": kind},
                          summary=summary)
 
 

@@ -29,7 +29,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from gantry._validate import (require_in_range, require_int_at_least, require_nonnegative,
+from gantry._validate import (require_finite, require_in_range, require_int_at_least, require_nonnegative,
                               require_one_of, require_positive)
 from gantry.errors import ConfigError
 
@@ -204,7 +204,8 @@ class Scenario:
                 raise ConfigError(f"The '{nm}' parameter must have .duration and .evaluate(t). "
                                   f"Got {type(p).__name__} instead.")
         if self.head_fixed is not None:
-            object.__setattr__(self, "head_fixed", float(self.head_fixed))
+            object.__setattr__(self, "head_fixed", require_finite("head_fixed", self.head_fixed))
+        require_finite("initial_tip_impulse", self.initial_tip_impulse)
 
     @property
     def motion_duration(self) -> float:

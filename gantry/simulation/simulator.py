@@ -45,6 +45,8 @@ from gantry.simulation.xaxis import HeadTrajectory, fixed_head, simulate_head
 #: settling corridor of the thesis (Section 4.3)
 SETTLING_TOL = 10e-6
 SCHEME = 0
+#: stability limit (with margin) of omega h for the explicit part of ARS(4,4,3) (exact: 1.57)
+OMEGA_H_MAX = 1.5
 
 UNITS: dict[str, str] = {
     "t": "s", "r": "m", "y_J": "m", "y_T": "m", "y_H": "m", "y_J_meas": "m", "y_T_meas": "m",
@@ -251,6 +253,13 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
     qrot = params.sensors.rotary_resolution if scenario.quantize else 0.0
     ks = params.friction.sat_slope
     plant = plant_arrays(params, N=scenario.N)
+    # explicit part of ARS(4,4,3) is stable on the imaginary axis for omega h < 1.57
+    w_max = float(np.max(plant.omega))
+    if SCHEME == 0 and w_max * T / n_sub > OMEGA_H_MAX:
+        need = int(math.ceil(w_max * T / OMEGA_H_MAX))
+        raise ConfigError(
+            f"The 'n_sub' parameter must be >= {need} for this beam (highest mode {w_max:.0f} rad/s: "
+            f"omega h must stay <= {OMEGA_H_MAX} for the explicit integrator). Got {n_sub} instead.")
 
     # ---------------- x-axis first (independent of the y-axis)
     if scenario.head_fixed is not None:

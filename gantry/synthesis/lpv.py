@@ -94,6 +94,9 @@ class LPVSynthesisOptions:
         GS problems whose solutions need a huge condition number.
     coupling_margin : float
         mu of [X I; I Y] >= mu I in the feasibility back-off (scaled coordinates).
+    backoff_margin : float
+        The feasibility back-off imposes L <= -backoff_margin I (scaled
+        coordinates), so that (4.15) also holds between the design points.
     strict_margin : float
         L < 0 is imposed as L <= -strict_margin I in scaled coordinates.
     frequency_scale : float or None
@@ -133,7 +136,8 @@ class LPVSynthesisOptions:
     bound_coordinates: str = "scaled"
     backoff: float = 0.01
     backoff_objective: str = "feasibility"
-    coupling_margin: float = 1e-3
+    coupling_margin: float = 1e-2
+    backoff_margin: float = 1e-3
     strict_margin: float = 1e-8
     frequency_scale: float | None = None
     state_scaling: bool = True
@@ -163,6 +167,7 @@ class LPVSynthesisOptions:
         require_nonnegative("strict_margin", self.strict_margin)
         require_one_of("backoff_objective", self.backoff_objective, ["feasibility", "condition"])
         require_nonnegative("coupling_margin", self.coupling_margin)
+        require_nonnegative("backoff_margin", self.backoff_margin)
         if self.frequency_scale is not None:
             require_positive("frequency_scale", self.frequency_scale)
         require_positive("gamma_max", self.gamma_max)
@@ -306,12 +311,16 @@ class LMIVerification:
     worst_coupling: float
     elapsed: float
 
-    def worst_points(self, k: int) -> np.ndarray:
-        """The k points with the largest LMI violation (or smallest coupling margin)."""
+    def worst_points(self, k: int, *, separation: float = 0.0) -> np.ndarray:
+        """Up to k violating points, worst first, at least ``separation`` apart (max-norm)."""
         score = np.maximum(self.lmi_max_eig.max(axis=1), -self.coupling_min_eig)
-        order = np.argsort(-score)
-        bad = [i for i in order if score[i] >= 0][:k]
-        return self.points[bad]
+        chosen: list[int] = []
+        for i in np.argsort(-score):
+            if score[i] < 0 or len(chosen) >= k:
+                break
+            if all(np.max(np.abs(self.points[i] - self.points[j])) > separation for j in chosen):
+                chosen.append(int(i))
+        return self.points[chosen]
 
 
 @dataclass(frozen=True, eq=False)
@@ -569,6 +578,7 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         sc = 1.0
     fX, fY, fH = bX.values(pts), bY.values(pts), bH.values(pts)
     eps = options.strict_margin
+    eps_l = max(eps, options.backoff_margin) if feasibility else eps
 
     def comb(f: np.ndarray, Vs: list) -> Any:
         terms = [float(c) * V for c, V in zip(f, Vs) if c != 0.0]
@@ -604,7 +614,7 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
                  "Ah": Ah, "Bh": Bh, "Ch": Ch, "Dh": Dh}
             M = lmi_blocks(v, P, gamma, eye=np.eye, bmat=cp.bmat, s=sc)
             L = M.shape[0]
-            cons.append(0.5 * (M + M.T) << -eps * np.eye(L))
+            cons.append(0.5 * (M + M.T) << -eps_l * np.eye(L))
             n_lmis += 1
         I = np.eye(n)
         Cpl = cp.bmat([[X, sc * I], [sc * I, Y]])
@@ -630,14 +640,18 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     prob = cp.Problem(objective, cons)
     kwargs: dict[str, Any] = {}
     if options.solver == "CLARABEL":
+        # chordal decomposition off: Clarabel 0.11 panics in decomp_augment on some of these problems
         kwargs = dict(tol_gap_abs=options.solver_eps, tol_gap_rel=options.solver_eps,
-                      tol_feas=options.solver_eps, max_iter=options.solver_max_iter)
+                      tol_feas=options.solver_eps, max_iter=options.solver_max_iter,
+                      chordal_decomposition_enable=False)
     elif options.solver == "SCS":
         kwargs = dict(eps=options.solver_eps, max_iters=options.solver_max_iter)
     t0 = time.perf_counter()
     try:
         prob.solve(solver=options.solver, verbose=options.verbose, **kwargs)
-    except Exception as exc:  # cvxpy.error.SolverError and numerical failures
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as exc:  # cvxpy SolverError, numerical failures, pyo3 PanicException
         raise SolverError(f"LPV LMI solve ({stage}) failed in {options.solver}: {exc}") from exc
     elapsed = time.perf_counter() - t0
     status = str(prob.status)
@@ -664,7 +678,7 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     V = rates_s.shape[0]
     Pg = {k: np.repeat(Ps[k], V, axis=0) for k in Ps}
     Lm = _assemble_numpy(sol, Pg, np.repeat(pts, V, axis=0), np.tile(rates_s, (G, 1)), gval)
-    lmi_res = float(np.max(np.linalg.eigvalsh(Lm)[:, -1] + eps / sv))
+    lmi_res = float(np.max(np.linalg.eigvalsh(Lm)[:, -1] + eps_l / sv))
     cpl_min = float(np.min(np.linalg.eigvalsh(_coupling_numpy(sol, pts))[:, 0]))
     residual = max(lmi_res, -cpl_min)
     n_var = sum(int(np.prod(v.shape)) for v in prob.variables())
@@ -826,6 +840,11 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
     while True:
         sol, gamma_opt = _minimize_gamma(design, options, w0, t, bases, solves, rounds)
         ver = verify_lpv(sol, dense) if dense is not None else None
+        if ver is not None and os.environ.get("GANTRY_LPV_DEBUG"):
+            k = int(np.argmax(ver.lmi_max_eig.max(axis=1)))
+            print(f"[lpv] round {rounds}: gamma {sol.gamma:.5g}, dense max eig {ver.worst_lmi:.3g} at "
+                  f"{ver.points[k].tolist()}, min coupling {ver.worst_coupling:.3g}; "
+                  f"design grid {design.points.ravel().tolist()}")
         if ver is None or ver.passed:
             break
         if on_failure == "raise" or rounds >= options.refine_rounds:
@@ -833,7 +852,8 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
                 f"Dense-grid verification of (4.15) failed after {rounds} refinement round(s): "
                 f"max LMI eigenvalue {ver.worst_lmi:.3g} (must be < 0), min coupling eigenvalue "
                 f"{ver.worst_coupling:.3g} (must be > 0).")
-        worst = ver.worst_points(options.refine_points)
+        span = np.array([np.ptp(dense.grid[nm]) for nm in dense.names])
+        worst = ver.worst_points(options.refine_points, separation=float(0.05 * span.min()))
         new_grid = {}
         for j, name in enumerate(design.names):
             new_grid[name] = np.unique(np.concatenate([design.grid[name], worst[:, j]]))

@@ -8,7 +8,8 @@ The minimal gamma is found by a **bounded** bisection on
 1e100 and can hang on infeasible problems).
 
 Only *regular* problems are handled: D12 full column rank, D21 full row
-rank (and no invariant zeros on the imaginary axis). Singular problems
+rank (relative smallest singular value >= 1e-8 after the u/y normalization of
+:mod:`gantry.synthesis.scaling`), and no invariant zeros on the imaginary axis. Singular problems
 (e.g. the thesis's ``W_z2 = 1e-10``) raise ConfigError; use
 :func:`gantry.synthesis.lmi.hinf_lmi` for them.
 
@@ -33,6 +34,9 @@ from gantry.synthesis.options import SynthesisOptions
 from gantry.synthesis.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
 from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss, verify_controller
+
+#: relative sigma_min of D12 / D21 (after u/y normalization) below which the problem counts as singular
+_REGULAR_TOL = 1e-8
 
 _SINGULAR_INFO = {1: "[A - jwI, B2; C1, D12] loses column rank on the imaginary axis",
                   2: "[A - jwI, B1; C2, D21] loses row rank on the imaginary axis",
@@ -129,10 +133,12 @@ def hinf_riccati(P: GeneralizedPlant, *, gamma_low: float | None = None, gamma_h
         raise ConfigError(f"{P.name}: the H-inf problem is singular (nz={P.nz} < nu={P.nu} or "
                           f"nw={P.nw} < ny={P.ny}); use hinf_lmi.")
     P0 = P.without_D22()
-    scaling = compute_scaling(P0, omega0=opts.frequency_scale) if opts.scale else PlantScaling.identity(P0)
+    # no D12 floor here: the regularity test must see D12, D21 as they are (unit u/y normalization)
+    scaling = (compute_scaling(P0, omega0=opts.frequency_scale, d12_floor=0.0) if opts.scale
+               else PlantScaling.identity(P0))
     Ps = scaling.apply(P0)
     Ps.check_stabilizable_detectable()
-    if not Ps.is_regular(tol=1e-10):
+    if not Ps.is_regular(tol=_REGULAR_TOL):
         r12, r21 = Ps.rank_D12_D21()
         raise ConfigError(f"{P.name}: the H-inf problem is singular (relative sigma_min(D12) = {r12:.3g}, "
                           f"sigma_min(D21) = {r21:.3g}); the Riccati method needs D12 of full column "

@@ -26,7 +26,9 @@ the common scalar gamma0 is divided out, and multiplied back into gamma.
 smallest and the largest nonzero pole modulus, the state scaling ``T`` by
 balancing the system matrix ``[A B; C 0]`` (Osborne iteration on the state
 rows/columns only, like SLICOT TB01ID), and ``S_u``, ``S_y`` so that the
-columns of ``[B2; D12]`` and the rows of ``[C2 D21]`` have unit 2-norm.
+columns of ``[B2; D12]`` and the rows of ``[C2 D21]`` have unit 2-norm -
+except that a nonzero column of D12 (row of D21) is not allowed to fall below
+``d12_floor`` (nearly singular problems, see :func:`compute_scaling`).
 All factors are powers of 2 (exact in floating point).
 """
 
@@ -225,7 +227,7 @@ def auto_frequency(A: np.ndarray) -> float:
 
 
 def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None, gamma0: float = 1.0,
-                    rounds: int = 3) -> PlantScaling:
+                    rounds: int = 3, d12_floor: float = 1e-3) -> PlantScaling:
     """Choose the scaling of :class:`PlantScaling` for a plant.
 
     Parameters
@@ -238,6 +240,13 @@ def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None, gamma0:
         Common w/z scale (an estimate of the optimal gamma); not chosen here.
     rounds : int
         Alternations of state balancing and u/y normalization.
+    d12_floor : float
+        If a column of the scaled D12 is nonzero but smaller than this (a
+        nearly singular problem), the control input is scaled up until it
+        equals ``d12_floor`` and the states are re-balanced (the large B2 is
+        absorbed by the state scaling); likewise a row of D21 by scaling y
+        down. 0 disables. Without this, D12 = 2.5e-11 next to ||B2|| = 1 on the
+        gantry plant (W_z2 = 1e-10) made Clarabel fail (docs/synthesis.md).
 
     Returns
     -------
@@ -256,4 +265,20 @@ def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None, gamma0:
         ry = np.linalg.norm(np.hstack([Ps.C2, Ps.D21]), axis=1)
         s_u = s_u * np.where(cu > 0, _pow2(1.0 / np.where(cu > 0, cu, 1.0)), 1.0)
         s_y = s_y * np.where(ry > 0, _pow2(np.where(ry > 0, ry, 1.0)), 1.0)
+    if d12_floor > 0 and (P.nu or P.ny):
+        # nearly singular D12 (e.g. W_z2 = 1e-10): raise u so that the D12 column is not lost
+        # in rounding next to B2; likewise lower y for a nearly singular D21 row; then
+        # re-balance the states (the large B2 / C2 are absorbed by T)
+        Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y, gamma0=gamma0)
+        cd = np.linalg.norm(Ps.D12, axis=0)
+        rd = np.linalg.norm(Ps.D21, axis=1)
+        up = np.where((cd > 0) & (cd < d12_floor), d12_floor / np.where(cd > 0, cd, 1.0), 1.0)
+        uy = np.where((rd > 0) & (rd < d12_floor), d12_floor / np.where(rd > 0, rd, 1.0), 1.0)
+        if np.any(up > 1.0) or np.any(uy > 1.0):
+            s_u = s_u * _pow2(up)
+            s_y = s_y / _pow2(uy)
+            for _ in range(rounds):
+                Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y, gamma0=gamma0)
+                A, B, C, _ = Ps.packed()
+                t = t * balance_states(A, B, C)
     return PlantScaling(w0, t, s_u, s_y, float(gamma0))

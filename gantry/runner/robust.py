@@ -1,0 +1,46 @@
+"""``gantry robustness``: structured-singular-value margins of the experiment's controllers.
+
+For every stored design of the experiment (designed first if needed), the
+real-parameter margins (belt stiffness k, viscous friction F_v, head mass
+M_H) by mu and by a direct eigenvalue sweep, the head-position and
+unmodeled-mode covers, and the quantity-of-uncertainty bisection on k
+(:func:`gantry.robustness.gantry_uncertainty.gantry_robustness`). Written to
+``results/<experiment>/robustness.json`` and ``robustness.csv``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from gantry.io.controller_store import load_design
+from gantry.io.experiment import load_experiment
+from gantry.io.results import write_csv, write_json
+from gantry.provenance import provenance
+from gantry.reports.writer import TableSpec
+from gantry.runner.options import RunOptions
+
+
+def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
+    """Run the robustness analysis for every design of the experiment at ``path``."""
+    from gantry.robustness.gantry_uncertainty import gantry_robustness, stored_controller
+    from gantry.runner.designs import design_dirs, run_designs
+
+    exp = load_experiment(path)
+    params = exp.model.parameters()
+    run_designs(exp, opts)
+    dirs = design_dirs(exp, opts, params)
+    controllers = {d.id: stored_controller(load_design(dirs[d.id])) for d in exp.designs}
+    results = gantry_robustness(controllers, params=params)
+    out = opts.out_dir(exp.name)
+    rows = [r for res in results for r in res.table_rows()]
+    write_json(out / "robustness.json", {"controllers": [r.to_record() for r in results],
+                                          "provenance": provenance(experiment=str(path))})
+    write_csv(out / "robustness.csv", rows)
+    for res in results:
+        if opts.console is not None:
+            for line in res.summary_lines():
+                opts.console.print(line, highlight=False, markup=False)
+    return {"stage": "robustness", "experiment": exp.name, "out_dir": str(out),
+            "_tables": [TableSpec("robustness", "Robustness margins: mu bound vs exact real-parameter sweep", rows,
+                                  ["controller", "uncertainty", "mu", "exact", "conservatism"])]}
