@@ -238,3 +238,45 @@ def test_verification_rejects_bad_controllers():
         verify_controller(P, K0, gamma=1.0, reconstruction_cond=1e14, max_cond=1e12)
     with pytest.raises(DimensionError, match="controller must map"):
         closed_loop(P, (np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), np.zeros((1, 2))))
+
+
+# ---- invariance of the whole engine under a change of units -------------------------
+
+def _change_units(P: GeneralizedPlant, *, omega0: float, seed: int) -> GeneralizedPlant:
+    """The same plant with time in units of 1/omega0, states and u, y in random powers of 10.
+
+    G_new(s) = diag(I, S_y^-1) G(s / omega0) diag(I, S_u): the optimal gamma is unchanged (analytic).
+    """
+    from gantry.synthesis.scaling import transform_plant
+
+    rng = np.random.default_rng(seed)
+    return transform_plant(P, omega0=omega0, t=10.0 ** rng.integers(-4, 5, P.n),
+                           s_u=10.0 ** rng.integers(-4, 5, P.nu), s_y=10.0 ** rng.integers(-4, 5, P.ny))
+
+
+@pytest.mark.parametrize("seed", [2, 7])
+def test_gamma_invariant_under_change_of_units_regular(seed):
+    # analytic: gamma_opt does not depend on units of time, states, u and y
+    P = rand_plant(seed)
+    Q = _change_units(P, omega0=1e-3, seed=seed)      # time in ms: poles x 1000
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SolverAccuracyWarning)
+        rP, rQ = hinf_lmi(P), hinf_lmi(Q)
+    assert rQ.gamma_opt == pytest.approx(rP.gamma_opt, rel=2e-3)
+    assert rQ.verified_norm <= rQ.gamma * 1.01
+
+
+def test_badly_scaled_singular_plant():
+    # the singular plant of test_singular_plant_... in badly chosen units (time in 1/3000 s,
+    # states and signals spanning 1e-4..1e4) with D12 = 1e-10: the engine must still return a
+    # verified controller, with about the same gamma (singular: the infimum is approached, so 5 %)
+    P = GeneralizedPlant(A=[[0.0, 1.0], [0.0, -1.0]], B1=[[0.0, 0.0], [1.0, 0.0]], B2=[[0.0], [1.0]],
+                         C1=[[1.0, 0.0], [0.0, 0.0]], C2=[[1.0, 0.0]], D12=[[0.0], [1e-10]],
+                         D21=[[0.0, 1.0]], name="singular")
+    Q = _change_units(P, omega0=1.0 / 3000.0, seed=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SolverAccuracyWarning)
+        rP = hinf_lmi(P, options=SynthesisOptions(variable_bound=None))
+        rQ = hinf_lmi(Q, options=SynthesisOptions(variable_bound=None))
+    assert rQ.closed_loop_stable and rQ.verified_norm <= rQ.gamma * 1.02
+    assert rQ.gamma_opt == pytest.approx(rP.gamma_opt, rel=0.05)

@@ -134,3 +134,20 @@ def test_identity_scaling_is_identity():
     Ps = PlantScaling.identity(P).apply(P)
     for a, b in zip(P.packed(), Ps.packed()):
         np.testing.assert_array_equal(a, b)
+
+
+def test_d12_floor_lifts_nearly_singular_D12():
+    # W_z2 = 1e-10 style: after the unit u-normalization D12 would be ~1e-10; the floor raises it
+    # to >= d12_floor / sqrt(2) (power-of-2 rounding) while the transfer function relation holds
+    P = _badly_scaled_plant(6)
+    P = GeneralizedPlant(A=P.A, B1=P.B1, B2=P.B2, C1=P.C1, C2=P.C2, D11=P.D11,
+                         D12=np.array([[0.0], [1e-10]]), D21=P.D21)
+    plain = compute_scaling(P, d12_floor=0.0).apply(P)
+    lifted_sc = compute_scaling(P, d12_floor=1e-3)
+    lifted = lifted_sc.apply(P)
+    assert np.linalg.norm(plain.D12) < 1e-8
+    assert 1e-3 / math.sqrt(2) <= np.linalg.norm(lifted.D12) <= 1e-3 * math.sqrt(2)
+    # still the same plant up to the known transformation (checked through the closed-loop norm of K = 0)
+    K0 = (np.zeros((0, 0)), np.zeros((0, P.ny)), np.zeros((P.nu, 0)), np.zeros((P.nu, P.ny)))
+    assert hinf_norm(closed_loop_matrices(lifted, K0))[0] == pytest.approx(
+        hinf_norm(closed_loop_matrices(P, K0))[0], rel=1e-6)

@@ -30,11 +30,24 @@ def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
     params = exp.model.parameters()
     run_designs(exp, opts)
     dirs = design_dirs(exp, opts, params)
-    controllers = {d.id: stored_controller(load_design(dirs[d.id])) for d in exp.designs}
-    results = gantry_robustness(controllers, params=params)
+    from gantry.errors import GantryError
+
+    results, failed = [], []
+    rows: list[dict[str, Any]] = []
+    for d in exp.designs:
+        ctrl = stored_controller(load_design(dirs[d.id]))
+        try:
+            res = gantry_robustness({d.id: ctrl}, params=params)
+        except GantryError as exc:
+            # e.g. a controller whose nominal loop with the 12th-order beam is unstable: no margin exists
+            failed.append({"controller": d.id, "error": str(exc)})
+            rows.append({"controller": d.id, "uncertainty": "nominal loop (N = 5 beam)", "mu": "—",
+                         "exact": "unstable", "conservatism": None, "note": str(exc)})
+            continue
+        results += res
+        rows += [r for x in res for r in x.table_rows()]
     out = opts.out_dir(exp.name)
-    rows = [r for res in results for r in res.table_rows()]
-    write_json(out / "robustness.json", {"controllers": [r.to_record() for r in results],
+    write_json(out / "robustness.json", {"controllers": [r.to_record() for r in results], "failed": failed,
                                           "provenance": provenance(experiment=str(path))})
     write_csv(out / "robustness.csv", rows)
     for res in results:

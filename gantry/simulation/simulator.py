@@ -346,7 +346,7 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
     z0 = np.array([y0 / plant.r_1, 0.0]) if mode == 0 else np.zeros(2)
 
     out = np.zeros((n_steps, K.N_CH))
-    t_kernel = time.perf_counter()
+    t_kernel, c_kernel = time.perf_counter(), time.process_time()
     status, k_fail = K.run_y_axis(
         n_steps, T, n_sub, plant.omega ** 2, 2.0 * plant.zeta * plant.omega, plant.W0, plant.Wl, plant.M_H,
         Wtab, A0tab, ALtab, Gtab,
@@ -356,7 +356,7 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
         KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, ctrl is not None,
         xi0, q0, qd0, z0, SCHEME, out)
-    t_kernel = time.perf_counter() - t_kernel
+    t_kernel, c_kernel = time.perf_counter() - t_kernel, time.process_time() - c_kernel
     if status != 0:
         raise SimulationError(f"scenario '{scenario.name}' diverged at t = {k_fail * T:.4f} s "
                               f"(controller '{controller_id}', actuator '{scenario.actuator}', n_sub = {n_sub}).")
@@ -377,7 +377,7 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         "quantize": scenario.quantize, "force_limit": scenario.force_limit, "F_max": F_max,
         "i_max": i_max, "head": "fixed" if head.fixed else "moving",
         "head_fixed": scenario.head_fixed, "motion_duration": t_motion, "horizon": scenario.horizon,
-        "wall_time_s": wall, "kernel_time_s": t_kernel, "realtime_factor": scenario.horizon / wall if wall > 0 else math.inf,
+        "wall_time_s": wall, "kernel_time_s": t_kernel, "kernel_cpu_s": c_kernel, "realtime_factor": scenario.horizon / wall if wall > 0 else math.inf,
         "experiment": scenario.experiment,
     }
     return SimulationResult(name=scenario.name, controller_id=controller_id, t=t, signals=sig,
