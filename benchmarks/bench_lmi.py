@@ -58,8 +58,6 @@ def gantry_like_plant(*, W_z2: float = 1e-10, W_d1: float = 9e4, W_d2: float = 0
 
 
 def main() -> None:
-    import dataclasses
-
     from gantry.synthesis.lmi import hinf_lmi
     from gantry.synthesis.options import SynthesisOptions
     from gantry.synthesis.riccati import hinf_riccati
@@ -100,6 +98,21 @@ def main() -> None:
         except Exception as exc:  # noqa: BLE001 - report, do not hide
             ric = f"failed: {type(exc).__name__}: {exc}"
     print(f"regular variant W_z2 = 1e-2: LMI gamma_opt = {rl.gamma_opt:.5g} ({t_l:.1f} s), Riccati = {ric}")
+    # the real gantry LTI plant (Figure 4.1, built by gantry.designs), when available
+    try:
+        from gantry.designs.figure_4_1 import REPRODUCING_READING, THESIS_READING, lti_generalized_plant
+    except ImportError:
+        return
+    for label, reading in (("literal", THESIS_READING), ("reproducing", REPRODUCING_READING)):
+        Pg = lti_generalized_plant(reading=reading)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            rg = hinf_lmi(Pg)
+            dt = time.perf_counter() - t0
+        print(f"Figure 4.1 plant ({label}, n={Pg.n}), hinf_lmi defaults: gamma_opt = {rg.gamma_opt:.4g} "
+              f"(thesis 1.67), verified = {rg.verified_norm:.4g}, {dt:.2f} s "
+              f"(target < {TARGET_S:.0f} s) -> {'OK' if dt < TARGET_S else 'SLOW'}")
 
 
 if __name__ == "__main__":

@@ -12,5 +12,5 @@ scenarios:
     heads: [moving]
     horizon: 0.8
     table: "4.1"
-tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1"]
+tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "head"]
 figures: ["sensitivity", "responses"]

@@ -24,5 +24,5 @@ scenarios:
     heads: [moving]
     horizon: 0.8
     table: "4.1"
-tables: ["gamma", "4.1"]
+tables: ["gamma", "4.1", "head"]
 figures: ["sensitivity", "responses"]

@@ -22,5 +22,5 @@ scenarios:
                {distance_mm: 250, type: bang-bang}, {distance_mm: 500, type: bang-bang}]
     heads: [moving]
     table: "4.4"
-tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "4.2", "4.3", "4.4"]
+tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "4.2", "4.3", "4.4", "head"]
 figures: ["4.19", "4.20", "sensitivity", "responses"]

@@ -88,3 +88,12 @@ def test_unconnected_block_input_is_an_error():
 def test_gain_block_shape_error():
     with pytest.raises(DimensionError, match="does not map"):
         gain_block(np.ones((2, 3)), inputs=["a", "b"], outputs=["c"])
+
+
+def test_unused_block_output_is_allowed():
+    # a diagnostic output that is neither in z nor in y is harmless
+    blocks = [tf_block([1.0], [1.0, 1.0], input="u", output="y_G", name="G"),
+              gain_block(2.0, inputs="u", outputs="spare", name="spare"),
+              sum_block(["r", "-y_G"], "e")]
+    P = build_generalized_plant(blocks, w=["r"], u=["u"], z=["y_G"], y=["e"])
+    assert P.n == 1 and P.z_names == ("y_G",)

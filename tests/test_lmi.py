@@ -280,3 +280,73 @@ def test_badly_scaled_singular_plant():
         rQ = hinf_lmi(Q, options=SynthesisOptions(variable_bound=None))
     assert rQ.closed_loop_stable and rQ.verified_norm <= rQ.gamma * 1.02
     assert rQ.gamma_opt == pytest.approx(rP.gamma_opt, rel=0.05)
+
+
+def test_verified_norms_agree_with_slicot_ab13dd(lmi_vs_riccati):
+    # second algorithm for the verification itself: SLICOT AB13DD on every synthesized closed loop
+    import slycot
+
+    for P, r, _ in lmi_vs_riccati:
+        A, B, C, D = closed_loop_matrices(P, r.controller)
+        n = A.shape[0]
+        ref, _ = slycot.ab13dd("C", "I", "S", "D", n, B.shape[1], C.shape[0], A, np.eye(n), B, C, D)
+        assert r.verified_norm == pytest.approx(float(ref), rel=1e-6), P.name
+
+
+def test_thesis_figure_4_1_plant_if_available():
+    # integration: the singular (W_z2 = 1e-10) Figure 4.1 plant of gantry.designs with default options.
+    # Property (analytic): a smaller variable bound cannot give a smaller gamma.
+    fig = pytest.importorskip("gantry.designs.figure_4_1")
+    P = fig.lti_generalized_plant()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SolverAccuracyWarning)
+        r_def = hinf_lmi(P)
+        r_small = hinf_lmi(P, options=SynthesisOptions(variable_bound=1e2))
+    for r in (r_def, r_small):
+        assert r.closed_loop_stable
+        assert r.verified_norm <= r.gamma * (1 + r.options.verify_tol)
+    assert r_def.gamma_opt <= r_small.gamma_opt * (1 + 1e-3)
+
+
+# ---- enforcement of solver status and verification inside hinf_lmi ---------------
+
+def _patched_solve(monkeypatch, status: str):
+    orig = lmi_mod._solve
+
+    def fake(prob, options):
+        st, info = orig(prob, options)
+        info["status"] = status
+        return status, info
+
+    monkeypatch.setattr(lmi_mod, "_solve", fake)
+
+
+def test_inaccurate_status_warns_but_verified_result_is_returned(monkeypatch):
+    _patched_solve(monkeypatch, "optimal_inaccurate")
+    with pytest.warns(SolverAccuracyWarning, match="optimal_inaccurate"):
+        r = hinf_lmi(k0_optimal_plant())
+    assert r.solver_status == "optimal_inaccurate"
+    assert r.verified_norm <= r.gamma * (1 + r.options.verify_tol)
+
+
+def test_solver_failure_status_raises(monkeypatch):
+    _patched_solve(monkeypatch, "solver_error")
+    with pytest.raises(SolverError, match="solver_error"):
+        hinf_lmi(k0_optimal_plant())
+
+
+def test_unverifiable_controller_is_never_returned(monkeypatch):
+    # sabotage the reconstruction: a destabilizing controller must raise VerificationError
+    def bad(P, sol):
+        n = P.n
+        return (np.eye(n), np.ones((n, P.ny)), np.ones((P.nu, n)), 10.0 * np.ones((P.nu, P.ny))), 1.0
+
+    monkeypatch.setattr(lmi_mod, "reconstruct_controller", bad)
+    with pytest.raises(VerificationError, match="no reconstructed controller passed verification"):
+        hinf_lmi(k0_optimal_plant())
+
+
+def test_no_control_input_is_a_dimension_error():
+    P = GeneralizedPlant(A=[[-1.0]], B1=[[1.0]], B2=np.zeros((1, 0)), C1=[[1.0]], C2=[[1.0]], D21=[[1.0]])
+    with pytest.raises(DimensionError, match="nu=0"):
+        hinf_lmi(P)

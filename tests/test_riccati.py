@@ -5,8 +5,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import control
-import numpy as np
 import pytest
 
 from gantry.errors import ConfigError, InfeasibleError, StabilizabilityError
@@ -26,11 +24,16 @@ def test_analytic_k0_plant():
 
 
 @pytest.mark.parametrize("seed", [1, 4, 9])
-def test_against_python_control_hinfsyn(seed):
-    # second algorithm: python-control hinfsyn (SLICOT SB10AD, its own gamma iteration)
+def test_against_slicot_sb10ad(seed):
+    # second algorithm: SLICOT SB10AD (its own gamma iteration, the routine behind python-control's
+    # hinfsyn), started from a finite gamma and in bisection mode (job=1) to keep it fast
+    import slycot
+
     P = rand_plant(seed).without_D22()
     r = hinf_riccati(P, rtol=1e-5)
-    _, _, g_ref, _ = control.hinfsyn(P.to_statespace(), P.ny, P.nu)
+    A, B, C, D = P.packed()
+    g_ref = slycot.sb10ad(P.n, P.nw + P.nu, P.nz + P.ny, P.nu, P.ny, 10.0 * r.gamma_opt, A, B, C, D,
+                          job=1, gtol=1e-6)[0]
     assert r.gamma_opt == pytest.approx(float(g_ref), rel=2e-3)
 
 

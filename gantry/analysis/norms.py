@@ -15,7 +15,10 @@ a refinement of the bisection of Boyd, Balakrishnan and Kabamba (1989):
 The lower bound is raised to the largest ``sigma_max(G(j omega))`` at the
 midpoints of the imaginary-axis crossings until ``H_gamma`` has none at
 ``gamma = (1 + 2 rtol) gamma_low``. The states are first balanced (a
-diagonal similarity, which leaves G unchanged).
+diagonal similarity, which leaves G unchanged). As a guard against crossings
+missed by the (tolerance-based) imaginary-axis test, a 400-point log sweep
+over the pole frequencies with a golden-section refinement of its maximum
+follows; if it finds a larger value the iteration restarts from there.
 
 This is the norm used to verify every synthesized controller (thesis
 (4.4): the L2 gain of a stable LTI closed loop equals its H-inf norm).
@@ -126,7 +129,7 @@ def _hamiltonian(A, B, C, D, gamma):
 
 
 def hinf_norm(sys: Any, *, rtol: float = 1e-8, max_iter: int = 100,
-              imag_tol: float = 1e-8) -> tuple[float, float]:
+              imag_tol: float = 1e-6) -> tuple[float, float]:
     """H-inf norm and peak frequency of a stable continuous-time system.
 
     .. math::
@@ -183,25 +186,50 @@ def hinf_norm(sys: Any, *, rtol: float = 1e-8, max_iter: int = 100,
         g_low, w_peak = d_norm, math.inf
     if g_low == 0.0:
         return 0.0, 0.0
-    for _ in range(max_iter):
-        gamma = (1.0 + 2.0 * rtol) * g_low
-        H = _hamiltonian(A, B, C, D, gamma)
-        ev = np.linalg.eigvals(H)
-        hn = float(np.linalg.norm(H, 1))
-        scale = np.maximum(np.abs(ev), 1e-6 * hn)
-        on_axis = ev[(np.abs(ev.real) <= imag_tol * scale) & (ev.imag >= 0.0)]
-        if on_axis.size == 0:
-            break
-        w = np.unique(np.concatenate([[0.0], np.sort(on_axis.imag)]))
-        if w.size < 2:
-            # a crossing at 0 only: evaluate there
-            mids = np.array([0.0, float(w[0])])
-        else:
-            lo, hi = w[:-1], w[1:]
-            mids = np.concatenate([(lo + hi) / 2.0, np.sqrt(np.maximum(lo, 0.0) * hi), hi])
-        sig = _sigma_at(A, B, C, D, mids)
+    # guard grid: a log sweep over the pole frequencies, to catch crossings that the
+    # imaginary-axis test misses at flat or very sharp peaks
+    mags = np.abs(poles)
+    lo_w = max(float(np.min(mags)), 1e-12) / 10.0
+    hi_w = float(np.max(mags)) * 10.0
+    guard = np.concatenate([np.logspace(math.log10(lo_w), math.log10(hi_w), 400), np.abs(poles.imag)])
+    guard = guard[guard > 0.0]
+    for _restart in range(4):
+        for _ in range(max_iter):
+            gamma = (1.0 + 2.0 * rtol) * g_low
+            H = _hamiltonian(A, B, C, D, gamma)
+            ev = np.linalg.eigvals(H)
+            hn = float(np.linalg.norm(H, 1))
+            scale = np.maximum(np.abs(ev), 1e-6 * hn)
+            on_axis = ev[(np.abs(ev.real) <= imag_tol * scale) & (ev.imag >= 0.0)]
+            if on_axis.size == 0:
+                break
+            w = np.unique(np.concatenate([[0.0], np.sort(on_axis.imag)]))
+            if w.size < 2:
+                mids = np.array([0.0, float(w[0])])
+            else:
+                lo, hi = w[:-1], w[1:]
+                mids = np.concatenate([(lo + hi) / 2.0, np.sqrt(np.maximum(lo, 0.0) * hi), hi])
+            sig = _sigma_at(A, B, C, D, mids)
+            k = int(np.argmax(sig))
+            if sig[k] <= g_low * (1.0 + rtol):
+                break  # no progress: the crossings were spurious (rounding)
+            g_low, w_peak = float(sig[k]), float(mids[k])
+        # refine around the best guard-grid points (golden-section on log omega)
+        sig = _sigma_at(A, B, C, D, guard)
         k = int(np.argmax(sig))
-        if sig[k] <= g_low * (1.0 + rtol):
-            break  # no progress: the crossings were spurious (rounding)
-        g_low, w_peak = float(sig[k]), float(mids[k])
+        w_best, s_best = float(guard[k]), float(sig[k])
+        a, b = math.log(w_best / 1.05), math.log(w_best * 1.05)
+        gr = (math.sqrt(5.0) - 1.0) / 2.0
+        for _ in range(40):
+            c1, c2 = b - gr * (b - a), a + gr * (b - a)
+            s1, s2 = _sigma_at(A, B, C, D, np.exp([c1, c2]))
+            if s1 >= s2:
+                b = c2
+            else:
+                a = c1
+            if max(s1, s2) > s_best:
+                s_best, w_best = float(max(s1, s2)), float(math.exp(c1 if s1 >= s2 else c2))
+        if s_best <= g_low * (1.0 + rtol):
+            break
+        g_low, w_peak = s_best, w_best
     return (1.0 + rtol) * g_low, w_peak

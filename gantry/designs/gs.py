@@ -38,7 +38,7 @@ from gantry.synthesis.plant import GeneralizedPlant
 
 __all__ = ["GSWeights", "GSDesign", "FrozenCheck", "gs_weights", "gs_plant", "gs_lpv_plant",
            "physical_plant", "design_gs", "frozen_stability", "DESIGN_GRID", "RATE_BOUNDS",
-           "VERIFY_GRID", "CONTROLLER_GRID"]
+           "VERIFY_GRID", "CONTROLLER_GRID", "default_gs_options"]
 
 #: Design grid Theta of (4.30) [m].
 DESIGN_GRID = (0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65)
@@ -142,7 +142,12 @@ def _actuator(params: GantryParameters, actuator: str):
     if actuator == "ideal":
         S = tr.ideal_actuator(params.inner_loop)
     else:
+        import control
+
         S = tr.compensated_transmission(params.inner_loop, tr.belt_drive(params), outputs=("F_t",))
+        # the rigid load states (y, dy) are unobservable from F_t (marginal modes at 0): keep the
+        # minimal part, which is (3.4) plus the stable cancelled pole at -alpha~
+        S = control.minreal(S, tol=1e-7, verbose=False)
     return tuple(np.asarray(M, dtype=float) for M in (S.A, S.B, S.C, S.D))
 
 
@@ -383,6 +388,20 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
 
 
 # ----------------------------------------------------------------- design
+def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
+    """Synthesis options of the GS designs: quadratic basis, D_hat = 0, bound 1e8 (scaled).
+
+    Deviation from the thesis: (4.29) uses the affine basis; with our design
+    model and a variable bound of 1e8 the affine basis makes the LMIs
+    numerically infeasible or yields gamma ~ 90-130 (docs/gs_design.md), so the
+    quadratic basis X(theta) = X_0 + p X_1 + p^2 X_2 is the default here.
+    Pass ``basis="affine"`` to run the thesis's choice.
+    """
+    base = dict(basis="quadratic", solver_eps=1e-8)
+    base.update(changes)
+    return LPVSynthesisOptions(**base)
+
+
 @dataclass(frozen=True, eq=False)
 class GSDesign:
     """One GS design (Section 4.2.3): synthesis, verification, controllers, checks.
@@ -439,7 +458,7 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
               method: str = "zoh", factorization: str = "N=I-XY,M=I",
               design_grid: Sequence[float] = DESIGN_GRID, rate_bounds: tuple[float, float] = RATE_BOUNDS,
               **weights: Any) -> GSDesign:
-    """Run one of the thesis's GS designs (Section 4.2.3).
+    """Run one of the thesis's GS designs (Section 4.2.3) (default options: :func:`default_gs_options`).
 
     Parameters
     ----------
@@ -472,7 +491,7 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
     t0 = time.perf_counter()
     wt = gs_weights(kind, **weights)
     lpv = gs_lpv_plant(kind, weights=wt, params=params, grid=design_grid, rate_bounds=rate_bounds)
-    synth = hinf_lpv(lpv, options=options or LPVSynthesisOptions(),
+    synth = hinf_lpv(lpv, options=options or default_gs_options(),
                      verify_grid={"x_H": VERIFY_GRID} if verify else None)
     ctrl = None
     if controllers:

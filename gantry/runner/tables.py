@@ -182,7 +182,25 @@ def _t53(params, ctx) -> TableSpec:
                      notes=notes)
 
 
+def _thead(params, ctx) -> TableSpec:
+    """x-axis head settling (+-10 um) of the moving-head 0.5 m scenarios, beside the thesis's 342 ms (Figure 4.6)."""
+    ref = thesis_tables()["head_settling_ms_0_4m"]
+    rows = []
+    for s in _load_index(ctx["out_dir"], "scenarios/index.json"):
+        hx = s["settling"].get("head_x")
+        if s.get("head") != "moving" or hx is None or s.get("distance_mm") != 500:
+            continue
+        val = hx["time_ms"] if hx["settled"] else None
+        rows.append({"scenario": s["id"], "head_x_ms": val, "head_x_ms_thesis": ref,
+                     "head_x_ms_diff": None if val is None else val - ref})
+    return TableSpec("head", "x-axis head settling time [ms], 0.4 m head move (Figure 4.6)", rows,
+                     ["scenario", "head_x_ms", "head_x_ms_thesis", "head_x_ms_diff"],
+                     notes="The head is moved by gantry's x-axis controller (docs/simulation.md); the thesis used "
+                           "an unpublished controller from earlier work, so only the order of magnitude is comparable.")
+
+
 TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
+    "head": _thead,
     "5.3": _t53,
     "2.2": _t22,
     "eig": _teig,

@@ -53,7 +53,7 @@ ARS_ROW = np.array([0, 1, 2, 1, 3])
 ROWS_PER_STEP = 3
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _sat(z):
     if z > 1.0:
         return 1.0
@@ -69,13 +69,13 @@ def _quant(x, q):
     return x
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _friction(v, Fc, Fv, ks):
     """(2.16) with sgn replaced by a saturation of slope ks."""
     return Fc * _sat(ks * v) + Fv * v
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _minv(w, MH, x, out):
     """out = M^{-1} x with M = I + M_H w w^T (Sherman-Morrison)."""
     n = w.size
@@ -89,7 +89,7 @@ def _minv(w, MH, x, out):
         out[i] = x[i] - s * w[i]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _friction_linear(v, Fc, Fv, ks, region):
     """Slope and offset of the friction law in a given region (-1, 0, +1)."""
     if region == 0:
@@ -97,7 +97,7 @@ def _friction_linear(v, Fc, Fv, ks, region):
     return Fv, region * Fc
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _region(v, ks):
     z = ks * v
     if z > 1.0:
@@ -107,7 +107,7 @@ def _region(v, ks):
     return 0
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
     """Solve v + dt G f(v) = v0 (2 unknowns, f piecewise linear and monotone).
 
@@ -153,7 +153,7 @@ def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
     return _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _friction_step(qd, a0, al, G, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, corr):
     """Implicit friction stage: qd <- qd - dt M^{-1} B f(v(qd_new)) (in place).
 
@@ -174,7 +174,7 @@ def _friction_step(qd, a0, al, G, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, corr):
         qd[i] -= dt * corr[i]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz, tmp, tmp2,
            Wl, FcJ, FvJ, FcT, FvT, ks, fr_in):
     """y-axis dynamics; friction included only if ``fr_in`` (explicit scheme)."""

@@ -94,7 +94,7 @@ def build_generalized_plant(blocks: Sequence[Any], *, w: Sequence[str], u: Seque
         Name of the plant.
     check_unused : bool
         Raise DimensionError if some block input is left unconnected
-        (python-control would only warn).
+        (python-control would only warn). Unused block outputs are allowed.
 
     Returns
     -------
@@ -141,10 +141,16 @@ def build_generalized_plant(blocks: Sequence[Any], *, w: Sequence[str], u: Seque
         if connections is not None:
             kw["connections"] = list(connections)
         sys = control.interconnect(syslist, **kw)
-    msgs = [str(c.message) for c in caught if "unused" in str(c.message).lower()
-            or "not connected" in str(c.message).lower()]
+    # unconnected block *inputs* are errors (a signal was forgotten); unused block outputs
+    # (diagnostic signals not needed in w, u, z, y) are harmless and ignored
+    msgs = [str(c.message) for c in caught if "unused input" in str(c.message).lower()]
     if check_unused and msgs:
-        raise DimensionError("build_generalized_plant: " + " ".join(msgs))
+        raise DimensionError("build_generalized_plant: " + " ".join(msgs)
+                             + " (connect these signals or list them in w / u).")
+    for c in caught:
+        text = str(c.message).lower()
+        if "unused output" not in text and "unused input" not in text:
+            warnings.warn(c.message, c.category, stacklevel=2)
     ss = control.ss(sys)
     states = list(getattr(ss, "state_labels", []))
     if len(states) != ss.nstates or len(set(states)) != len(states):

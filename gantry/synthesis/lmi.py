@@ -32,8 +32,8 @@ non-detectable plant; set D22 = 0 (restored at the end by
 (:mod:`gantry.synthesis.scaling`: frequency, gamma normalization, u/y,
 state balancing, rebalancing from the solution); solve 1: minimize gamma
 (variable bound imposed lazily); solve 2 ("back-off"): at
-``gamma_b = (1 + backoff) gamma_opt`` maximize the margin (or minimize the
-condition number) of ``[X I; I Y]``; reconstruct; unscale; verify
+``gamma_b = (1 + backoff) gamma_opt`` minimize the condition number (or
+maximize the margin) of ``[X I; I Y]``; reconstruct; unscale; verify
 (:func:`~gantry.synthesis.verify.verify_controller`) - escalating the
 back-off if no controller passes.
 """
@@ -53,13 +53,11 @@ from gantry.errors import (DimensionError, InfeasibleError, SolverAccuracyWarnin
 from gantry.synthesis.options import SynthesisOptions
 from gantry.synthesis.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
-from gantry.synthesis.verify import (HinfResult, absorb_D22, check_controller, controller_ss,
-                                     verify_controller)
+from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss
 
 __all__ = ["hinf_lmi", "HinfResult", "LMISolution", "solve_lmi", "reconstruct_controller"]
 
-_CLARABEL_EXTRA: dict = {}
-_BACKOFF_MODES = ("max_margin", "min_cond", "feasible")
+_BACKOFF_MODES = ("min_cond", "max_margin", "feasible")
 _OK = ("optimal",)
 _INACCURATE = ("optimal_inaccurate",)
 _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
@@ -119,7 +117,7 @@ def _solve(prob, options: SynthesisOptions) -> tuple[str, dict]:
     kw: dict[str, Any] = {"verbose": options.verbose}
     if options.solver == "CLARABEL":
         kw.update(tol_gap_abs=options.solver_eps, tol_gap_rel=options.solver_eps,
-                  tol_feas=options.solver_eps, max_iter=options.solver_max_iter, **_CLARABEL_EXTRA)
+                  tol_feas=options.solver_eps, max_iter=options.solver_max_iter)
     elif options.solver == "SCS":
         kw.update(eps=options.solver_eps, max_iters=max(options.solver_max_iter, 10000))
     t0 = time.perf_counter()
@@ -370,7 +368,8 @@ class _Run:
     def scaling(self, g0: float) -> PlantScaling:
         if not self.opts.scale:
             return PlantScaling.identity(self.P0)
-        return compute_scaling(self.P0, omega0=self.opts.frequency_scale, gamma0=float(g0))
+        return compute_scaling(self.P0, omega0=self.opts.frequency_scale, gamma0=float(g0),
+                               d12_floor=self.opts.d12_floor)
 
     def bounds(self, scaling: PlantScaling):
         return _bounds(scaling, self.R, self.t_frame)

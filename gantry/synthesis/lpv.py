@@ -682,6 +682,9 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     cpl_min = float(np.min(np.linalg.eigvalsh(_coupling_numpy(sol, pts))[:, 0]))
     residual = max(lmi_res, -cpl_min)
     n_var = sum(int(np.prod(v.shape)) for v in prob.variables())
+    if os.environ.get("GANTRY_LPV_DEBUG"):
+        st = getattr(prob.solver_stats, "solve_time", None)
+        print(f"[lpv] {stage} gamma={gval:.6g} status={status} total {elapsed:.2f}s solver {st}")
     report = SolveReport(stage=stage, status=status, gamma=gval,
                          kappa=float(kappa.value) if conditioning else None, solve_time=elapsed,
                          iterations=getattr(prob.solver_stats, "num_iters", None),
@@ -773,7 +776,8 @@ def _minimize_gamma(design: GriddedLPVPlant, options: LPVSynthesisOptions, w0: f
         solves.append(_failed_report(f"min-gamma[{rounds}]", float("nan"), exc))
     # bisection on the conditioning problem
     best: LPVSolution | None = None
-    hi = max(options.gamma_start, 2.0 * lo)
+    growth = 1.0 + max(4.0 * options.bisection_rtol, 0.05) if lo > 0 else 2.0
+    hi = lo * growth if lo > 0 else options.gamma_start
     while best is None:
         if hi > options.gamma_max:
             raise InfeasibleError(f"The LPV LMIs (4.15) have no solution with gamma <= gamma_max = "
@@ -783,7 +787,8 @@ def _minimize_gamma(design: GriddedLPVPlant, options: LPVSynthesisOptions, w0: f
             solves.append(rep)
         except (InfeasibleError, SolverError) as exc:
             solves.append(_failed_report(f"bisect[{rounds}]", hi, exc))
-            lo, hi = hi, 2.0 * hi
+            lo, hi = hi, growth * hi
+            growth = growth ** 2
     while lo <= 0 or hi / lo - 1.0 > options.bisection_rtol:
         mid = 0.5 * hi if lo <= 0 else float(np.sqrt(lo * hi))
         if lo <= 0 and mid < 1e-3:

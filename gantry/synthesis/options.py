@@ -49,6 +49,11 @@ class SynthesisOptions:
     scale : bool
         Apply the scaling pipeline of :mod:`gantry.synthesis.scaling`
         (frequency, u/y and diagonal state scaling) before solving.
+    d12_floor : float
+        Smallest norm allowed for a nonzero column of D12 (row of D21) after
+        the u/y normalization of the scaling pipeline (nearly singular
+        problems such as W_z2 = 1e-10); see
+        :func:`gantry.synthesis.scaling.compute_scaling`. 0 disables.
     rebalance_iter : int
         Extra solves of the gamma minimization after re-scaling the states so
         that diag(X) = diag(Y) (stops when gamma improves by less than 0.1 %).
@@ -80,6 +85,7 @@ class SynthesisOptions:
     bound_frame: str = "balanced"
     backoff: float = 0.01
     scale: bool = True
+    d12_floor: float = 1e-3
     rebalance_iter: int = 4
     frequency_scale: float | None = None
     gamma_max: float = 1e6
@@ -107,6 +113,7 @@ class SynthesisOptions:
         require_nonnegative("verify_tol", self.verify_tol)
         require_positive("max_cond", self.max_cond)
         require_positive("solver_eps", self.solver_eps)
+        require_nonnegative("d12_floor", self.d12_floor)
         if isinstance(self.rebalance_iter, bool) or not isinstance(self.rebalance_iter, int) \
                 or self.rebalance_iter < 0:
             raise ParameterError(

@@ -1,0 +1,128 @@
+"""Tests of gantry.designs.gs: the GS generalized plants (Figures 4.7, 4.8) and the GS designs (Section 4.2.3)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from gantry.designs.gs import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID, design_gs, gs_lpv_plant, gs_plant,
+                               gs_weights)
+from gantry.errors import ParameterError
+
+
+def _dc_gain_weight_states(P, out: str, inp: str) -> float:
+    """DC gain of the path through the W_z1 states only (r does not reach the beam with u = 0)."""
+    iw = [i for i, s in enumerate(P.state_names) if s.startswith("x_Wz1")]
+    i, o = P.w_names.index(inp), P.z_names.index(out)
+    A = P.A[np.ix_(iw, iw)]
+    return float(P.D11[o, i] - P.C1[o, iw] @ np.linalg.solve(A, P.B1[iw, i]))
+
+
+def test_grids_are_the_thesis_grids(thesis):
+    d = thesis["designs"]
+    assert list(DESIGN_GRID) == d["gs_design_grid"]                       # (4.30)
+    assert len(VERIFY_GRID) == 401 and VERIFY_GRID[0] == 0.2 and VERIFY_GRID[-1] == 0.6
+    assert len(CONTROLLER_GRID) == d["gs_controller_grid"]["q"] == 41
+
+
+def test_weights_are_the_thesis_parameters(thesis):
+    for kind in ("GS1", "GS2", "GS3"):
+        w = gs_weights(kind)
+        ref = thesis["designs"][kind]
+        for key in ("omega", "W_d1", "W_d2", "W_z3"):
+            assert getattr(w, key) == ref[key]
+    assert gs_weights("GS1").c_I == thesis["designs"]["GS1"]["c_I"]
+    assert list(gs_weights("GS3").W_z1_mix) == thesis["designs"]["GS3"]["W_z1_mix"]
+    with pytest.raises(ParameterError, match="Unknown weight"):
+        gs_weights("GS2", W_z9=1.0)
+    with pytest.raises(ParameterError, match="kind"):
+        gs_weights("GS4")
+
+
+@pytest.mark.parametrize("kind, n, ny, nw", [("GS1", 9, 2, 3), ("GS2", 7, 2, 3), ("GS3", 7, 3, 4)])
+def test_plant_structure(kind, n, ny, nw):
+    # Section 4.2.3: D12 = 0 (z2 dropped, singular problem); only A and B1 depend on theta = x_H
+    P1, P2 = gs_plant(0.25, kind=kind), gs_plant(0.55, kind=kind)
+    assert (P1.n, P1.ny, P1.nw, P1.nu) == (n, ny, nw, 1)
+    assert np.all(P1.D12 == 0)
+    for name in ("B2", "C1", "C2", "D11", "D21"):
+        np.testing.assert_array_equal(getattr(P1, name), getattr(P2, name))
+    assert not np.allclose(P1.A, P2.A) and not np.allclose(P1.B1, P2.B1)
+    assert np.linalg.matrix_rank(P1.D21) == ny   # D21 full row rank
+
+
+def test_gs2_weight_is_inverse_first_order_sensitivity():
+    # (4.31)-(4.32): z1 = S_d^-1 e_J; at DC S_d(0) = 1e-7, so |z1/r| = 1e7 |e_J/r| with the loop open:
+    # open loop (u = 0, beam at rest) e_J = r, hence DC gain from r to z1 ~ 1e7 (analytic)
+    P = gs_plant(0.4, kind="GS2")
+    g = _dc_gain_weight_states(P, "z1", "r")
+    assert g == pytest.approx(1e7, rel=1e-3)
+
+
+def test_gs3_mixes_joint_and_tip_errors():
+    # (4.34): z1 = S_d^-1 (0.75 e_J + 0.25 e_T): the d2_J and d2_T feedthroughs to z1 are -0.75, -0.25 times W_d2
+    P = gs_plant(0.4, kind="GS3")
+    w = gs_weights("GS3")
+    iz = P.z_names.index("z1")
+    np.testing.assert_allclose(P.D11[iz, [P.w_names.index("d2_J"), P.w_names.index("d2_T")]],
+                               [-0.75 * w.W_d2, -0.25 * w.W_d2])
+
+
+def test_lpv_plant_rate_bounds():
+    lpv = gs_lpv_plant("GS2")
+    assert lpv.names == ("x_H",)
+    assert lpv.parameter("x_H").rate_bounds == (-3.5, 3.5)
+    np.testing.assert_allclose(lpv.grid["x_H"], DESIGN_GRID)
+
+
+@pytest.fixture(scope="module")
+def gs2():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return design_gs("GS2")
+
+
+def test_gs2_end_to_end(gs2, thesis):
+    rec = gs2.record()
+    # feasible, verified on the dense grid (4.15): max eig < 0, coupling > 0
+    assert rec["verified"] is True
+    assert rec["dense_max_eig"] < 0 and rec["dense_min_coupling_eig"] > 0
+    assert rec["dense_points"] == 401
+    assert rec["gamma_thesis"] == thesis["designs"]["GS2"]["gamma"]
+    assert np.isfinite(rec["gamma"]) and rec["gamma"] > 0
+    # frozen-parameter stability: design model and 12th-order beam
+    assert all(c["stable"] for c in rec["frozen_checks"]), rec["frozen_checks"]
+    assert gs2.controller.q == 41 and gs2.controller.A.shape == (41, 2, 7, 7)
+
+
+def test_gs2_frozen_loops_meet_gamma(gs2):
+    # independent: Hamiltonian H-inf norm of frozen closed loops (design plant, theta_dot = 0) <= gamma
+    from gantry.analysis.norms import hinf_norm
+    from gantry.synthesis.verify import closed_loop_matrices
+
+    for x in (0.2, 0.337, 0.6):
+        K = gs2.synthesis.controller(x, 0.0)
+        M = closed_loop_matrices(gs_plant(x, kind="GS2"), (K.A, K.B, K.C, K.D))
+        norm, _ = hinf_norm(M)
+        assert norm <= gs2.gamma * 1.001
+
+
+def test_gs2_interpolation_error_q41_below_one_percent(gs2):
+    from gantry.controllers.interpolation import interpolation_error
+
+    rec = interpolation_error(gs2.continuous_controller, q=41, theta_range=(0.2, 0.6), rate_bounds=(-3.5, 3.5),
+                              method="continuous", n_test=1)
+    assert rec.relative_error < 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["GS1", "GS3"])
+def test_other_designs_end_to_end(kind):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = design_gs(kind)
+    rec = d.record()
+    assert rec["verified"] and rec["dense_max_eig"] < 0
+    assert all(c["stable"] for c in rec["frozen_checks"])
