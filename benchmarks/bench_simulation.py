@@ -129,19 +129,19 @@ def lti_table() -> None:
              "LTI-2.9": DiscreteLTI.from_object(design_lti().zoh, name="LTI-2.9")}
     scs, keys = [], []
     for cn, c in ctrls.items():
-        for kind, tab in (("smooth", "table_4_1"), ("bang-bang", "table_4_2")):
-            for head in ("0.2", "0.4", "0.6", "moving"):
-                kw = dict(head_profile=head_profile()) if head == "moving" else dict(head_fixed=float(head))
-                scs.append(Scenario(name=f"{cn}-{kind}-{head}", beam_profile=thesis_profile(500, kind), horizon=1.5,
-                                    controller=c, **kw))
-                keys.append((cn, kind, head, th[tab]["LTI"][head]))
-    f = lambda st: "   -  " if st.time_ms is None else f"{st.time_ms:6.1f}"  # noqa: E731
-    print("\nTables 4.1 / 4.2, LTI: joint / tip [ms] (simulated) vs thesis (experiment)")
+        for split_name, split in (("joint", FrictionSplit()), ("rails", FrictionSplit.rails())):
+            for kind, tab in (("smooth", "table_4_1"), ("bang-bang", "table_4_2")):
+                for head in ("0.2", "0.4", "0.6", "moving"):
+                    kw = dict(head_profile=head_profile()) if head == "moving" else dict(head_fixed=float(head))
+                    scs.append(Scenario(name=f"{cn}-{split_name}-{kind}-{head}", beam_profile=thesis_profile(500, kind),
+                                        horizon=1.5, controller=c, friction=split, **kw))
+                    keys.append((cn, split_name, kind, head, th[tab]["LTI"][head]))
+    f = lambda st: "   -  " if st is None or st.time_ms is None else f"{st.time_ms:6.1f}"  # noqa: E731
+    print("\nTables 4.1 / 4.2, LTI: joint / tip / tip with offset removed [ms] (simulated, 1.5 s) vs thesis (experiment)")
     for k, r in zip(keys, simulate_many(scs, jobs=2)):
         m = r.metrics
-        print(f"  {k[0]:8} {k[1]:9} {k[2]:6} {f(m.joint)} {f(m.tip)}   thesis {k[3]}   "
-              f"peak error {1e3 * m.peak_error_motion:.1f} mm, limit {m.limit_samples} samples")
-
+        print(f"  {k[0]:8} {k[1]:5} {k[2]:9} {k[3]:6} {f(m.joint)} {f(m.tip)} {f(m.tip_offset_removed)}   thesis {k[4]}"
+              f"   peak error {1e3 * m.peak_error_motion:.1f} mm, limit {m.limit_samples} samples")
 
 if __name__ == "__main__":
     import sys

@@ -366,3 +366,52 @@ def test_too_coarse_internal_step_rejected(pid):
         simulate(sc, params=params)
     res = simulate(dataclasses.replace(sc, n_sub=3), params=params)
     assert res.metrics.peak_force > 0
+
+
+def test_interpolated_controller_of_the_gs_module_matches_4_28():
+    # second implementation of (4.24)-(4.28): gantry.controllers.interpolation
+    interp = pytest.importorskip("gantry.controllers.interpolation")
+    from gantry.simulation.controller import as_position_controller
+
+    def fn(th, thd):  # a continuous controller whose matrices depend on (theta, theta_dot)
+        A = np.array([[-100.0 - 50 * th, 1.0], [0.0, -300.0 + 10 * thd]])
+        B = np.array([[1.0, 2.0 + th], [0.5, -1.0]])
+        C = np.array([[1e4 * (1 + th), -3e3]])
+        D = np.array([[0.0, 1e5 * (1 + 0.1 * thd)]])
+        return A, B, C, D
+
+    ic = interp.build_interpolated_controller(fn, theta_grid=np.linspace(0.2, 0.6, 41), rate_bounds=(-3.5, 3.5),
+                                              T=1e-4, input_names=("r", "e_J"))
+    sg = as_position_controller(ic)
+    assert isinstance(sg, ScheduledGrid)
+    rng = np.random.default_rng(3)
+    for th, thd in zip(rng.uniform(0.2, 0.6, 20), rng.uniform(-3.5, 3.5, 20)):
+        for mine, theirs in zip(sg.matrices(th, thd), ic.matrices(th, thd)):
+            np.testing.assert_allclose(mine, theirs, rtol=1e-12, atol=1e-12)
+
+
+def test_simulating_an_interpolated_controller_object(pid):
+    # the GS module's controller object goes straight into a Scenario; constant matrices -> LTI result
+    interp = pytest.importorskip("gantry.controllers.interpolation")
+    ic = interp.build_interpolated_controller(lambda th, thd: (pid.A, pid.B, pid.C, pid.D),
+                                              theta_grid=np.linspace(0.2, 0.6, 5), rate_bounds=(-3.5, 3.5),
+                                              T=pid.T, method="continuous", input_names=("r", "e_J"))
+    kw = dict(beam_profile=thesis_profile(10, "smooth"), horizon=0.15, head_profile=head_profile(x_start=0.2, x_end=0.21))
+    a = simulate(Scenario(name="lti", controller=pid, **kw))
+    b = simulate(Scenario(name="gs", controller=ic, **kw))
+    np.testing.assert_allclose(a["y_J"], b["y_J"], rtol=0, atol=1e-12)
+    assert b.metrics.schedule_clamped_samples == 0
+
+
+def test_tip_offset_removal_metric(pid):
+    # Section 4.1.3: a steady tip-joint offset is removed before judging the tip; with
+    # friction at the tip (rails split) the model holds the beam bent
+    sc = Scenario(name="off", beam_profile=thesis_profile(25, "smooth"), horizon=0.8, controller=pid,
+                  head_fixed=0.4, friction=FrictionSplit.rails())
+    res = simulate(sc)
+    m = res.metrics
+    last = res.t >= res.t[-1] - 0.05
+    assert m.tip_offset == pytest.approx(np.mean(res["y_T"][last] - res["y_J"][last]))
+    assert m.tip_offset_removed is not None
+    d = m.as_dict()
+    assert d["tip_offset_um"] == pytest.approx(1e6 * m.tip_offset)

@@ -79,6 +79,11 @@ class GSWeights:
     shared_d2 : bool
         GS3 only: one d2 on both sensors (D21 then loses row rank) instead of
         one per sensor (default).
+    q_flex : {"q1", "q1_k_normalized"}
+        Reading of q_flex in z3 = W_z3 q_flex, as the LTI design's readings
+        (docs/lti_design.md): the Galerkin coordinate q_1 (literal, default),
+        or c_{1,4} q_1 (the k-form of (2.8); the reading that reproduces the
+        LTI gamma = 1.67).
     """
 
     kind: str
@@ -91,9 +96,11 @@ class GSWeights:
     W_z1_mix: tuple[float, float] | None = None
     W_z2: float | None = None
     shared_d2: bool = False
+    q_flex: str = "q1"
 
     def __post_init__(self) -> None:
         require_one_of("kind", self.kind, _KINDS)
+        require_one_of("q_flex", self.q_flex, ["q1", "q1_k_normalized"])
         require_positive("omega", self.omega)
         for name in ("W_d1", "W_d2", "W_z3"):
             require_positive(name, getattr(self, name))
@@ -119,7 +126,7 @@ def gs_weights(kind: str, **overrides: Any) -> GSWeights:
     """
     require_one_of("kind", kind, _KINDS)
     base = dict(_DEFAULTS[kind])
-    allowed = set(base) | {"W_z2", "shared_d2"}
+    allowed = set(base) | {"W_z2", "shared_d2", "q_flex"}
     unknown = sorted(set(overrides) - allowed)
     if unknown:
         raise ParameterError(f"Unknown weight parameters {unknown} for {kind}; allowed: {sorted(allowed)}.")
@@ -258,7 +265,7 @@ def _build(b: _Blocks, x_H: float, *, performance: bool = True) -> GeneralizedPl
     nq = b.N + 1
     for i in range(1, nq):
         zx = np.zeros(n)
-        zx[nT + i] = wt.W_z3
+        zx[nT + i] = wt.W_z3 * (b.beam.modes.c[i, 3] if wt.q_flex == "q1_k_normalized" else 1.0)
         z_rows_x.append(zx)
         z_rows_w.append(np.zeros(nw))
         z_rows_u.append(np.zeros(1))

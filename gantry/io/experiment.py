@@ -239,8 +239,17 @@ class ScenarioSpec(_Strict):
 
 
 class SimulationSpec(_Strict):
+    """Simulation settings (docs/simulation.md).
+
+    ``friction_joint_fraction``: share of the y-axis friction (2.16) at the joint; the rest acts at
+    the tip. The thesis does not say; gantry's default 0.5 has the beam resting on one rail at each
+    end. (All friction at the joint, 1.0, destabilizes the gamma-1.67 LTI design at fixed heads 0.2
+    and 0.4 m; see docs/simulation.md.) ``n_sub``: integration substeps per sampling period
+    (2 is converged to < 0.06 ms with exact encoders; 4 leaves a margin).
+    """
+
     actuator: Literal["compensated", "ideal"] = "compensated"
-    n_sub: Annotated[int, Field(ge=1, le=1000)] = 20
+    n_sub: Annotated[int, Field(ge=1, le=1000)] = 4
     friction_joint_fraction: Annotated[float, Field(ge=0, le=1)] = 0.5
     quantize: bool = True
     log_rate_hz: PositiveFloat = 1000.0

@@ -139,13 +139,17 @@ def _settling_table(table_id: str, title: str, key: str):
                 row[f"{part}_ms_diff"] = (val - thesis_pair[idx]) if (val is not None and thesis_pair) else None
                 if not st["settled"]:
                     row[f"{part}_reason"] = st.get("reason")
-            for part in ("head_y", "head_x"):
+            for part in ("tip_raw", "head_y", "head_x"):
                 st = s["settling"].get(part)
                 if st is not None:
                     row[f"{part}_ms"] = st["time_ms"] if st["settled"] else None
+            row["tip_offset_um"] = s.get("metrics", {}).get("tip_offset_um")
+            row["peak_error_mm"] = s.get("metrics", {}).get("peak_error_motion_mm")
+            row["limit_hit"] = s.get("metrics", {}).get("limit_hit")
             rows.append(row)
         cols = ["controller", key if key == "head" else "distance_mm", "joint_ms", "joint_ms_thesis", "joint_ms_diff",
-                "tip_ms", "tip_ms_thesis", "tip_ms_diff", "head_y_ms", "head_x_ms"]
+                "tip_ms", "tip_ms_thesis", "tip_ms_diff", "tip_raw_ms", "tip_offset_um", "head_y_ms", "head_x_ms",
+                "peak_error_mm"]
         return TableSpec(table_id, title, rows, cols, notes=ctx.get("notes", {}).get(table_id, ""))
     return build
 

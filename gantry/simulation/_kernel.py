@@ -281,19 +281,28 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                 i0 = 0; eta = 0.0
             else:
                 s = (theta - th0) / dth
+                # round-off (e.g. quantize(0.2) = 0.19999999999999998) is not an excursion
                 if s < 0.0:
-                    s = 0.0; sch = 1.0
+                    if s < -1e-9:
+                        sch = 1.0
+                    s = 0.0
                 elif s > qgrid - 1.0:
-                    s = qgrid - 1.0; sch = 1.0
+                    if s > qgrid - 1.0 + 1e-9:
+                        sch = 1.0
+                    s = qgrid - 1.0
                 i0 = int(s)
                 if i0 > qgrid - 2:
                     i0 = qgrid - 2
                 eta = s - i0
             etad = (rate - rate0) / (rate1 - rate0)
             if etad < 0.0:
-                etad = 0.0; rcl = 1.0
+                if etad < -1e-9:
+                    rcl = 1.0
+                etad = 0.0
             elif etad > 1.0:
-                etad = 1.0; rcl = 1.0
+                if etad > 1.0 + 1e-9:
+                    rcl = 1.0
+                etad = 1.0
             if qgrid == 1:
                 rcl = 0.0
             i1 = i0 + 1 if qgrid > 1 else 0

@@ -96,6 +96,14 @@ class ScenarioMetrics:
     schedule_clamped_samples, rate_clamped_samples : int
         Samples where the measured x_H or estimated v_H lay outside the GS grid
         and were clamped to its border (never extrapolated).
+    tip_offset : float
+        Mean tip-joint offset y_T - y_J over the last 50 ms of the horizon [m].
+    tip_offset_removed : SettlingResult
+        Tip settling after subtracting ``tip_offset`` -- the thesis's data
+        processing ("tip position usually deviated from joint position by about
+        20 um in average ... this offset ... was removed in all position error
+        plots", Section 4.1.3). With friction at the tip the model holds such an
+        offset (the beam stays bent by up to F_c,tip / k_tip).
     """
 
     joint: SettlingResult
@@ -109,6 +117,8 @@ class ScenarioMetrics:
     limit_samples: int
     schedule_clamped_samples: int
     rate_clamped_samples: int
+    tip_offset: float = 0.0
+    tip_offset_removed: SettlingResult | None = None
 
     def as_dict(self) -> dict:
         """Flat dict (ms / um / N) for tables and JSON."""
@@ -122,6 +132,8 @@ class ScenarioMetrics:
             "peak_command_N": self.peak_command, "limit_hit": self.limit_hit,
             "limit_samples": self.limit_samples, "schedule_clamped_samples": self.schedule_clamped_samples,
             "rate_clamped_samples": self.rate_clamped_samples,
+            "tip_offset_um": 1e6 * self.tip_offset,
+            "tip_offset_removed_settling_ms": st(self.tip_offset_removed),
         }
 
 
@@ -363,10 +375,19 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
 
     sig = _signals(out, head, rdot, mode)
     metrics = _metrics(sig, t, t_motion, head)
-    for nm, cnt in (("measured x_H outside the controller's scheduling grid", metrics.schedule_clamped_samples),
-                    ("estimated v_H outside the controller's rate bounds", metrics.rate_clamped_samples)):
-        if cnt:
-            notes.append(f"{nm} at {cnt} samples; clamped to the grid border (not extrapolated).")
+    if ctrl is not None and ctrl.scheduled:
+        lo_t, hi_t = float(ga.theta[0]), float(ga.theta[-1])
+        lo_r, hi_r = float(ga.rate[0]), float(ga.rate[1])
+        th_exc = max(0.0, float(np.max(sig["theta"])) - hi_t, lo_t - float(np.min(sig["theta"])))
+        r_exc = max(0.0, float(np.max(sig["theta_rate"])) - hi_r, lo_r - float(np.min(sig["theta_rate"])))
+        for nm, cnt, exc, unit in (
+                (f"measured x_H outside the scheduling grid [{lo_t}, {hi_t}] m", metrics.schedule_clamped_samples,
+                 th_exc * 1e6, "um"),
+                (f"estimated v_H outside the rate bounds [{lo_r}, {hi_r}] m/s", metrics.rate_clamped_samples,
+                 r_exc, "m/s")):
+            if cnt:
+                notes.append(f"{nm} at {cnt} samples (by up to {exc:.3g} {unit}); clamped to the grid border "
+                             "(not extrapolated).")
     for msg in notes:
         warnings.warn(f"scenario '{scenario.name}': {msg}", GantryWarning, stacklevel=2)
     wall = time.perf_counter() - wall0
@@ -436,12 +457,15 @@ def _metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float, head: H
     moving = t <= t_motion + 1e-12
     peak_err = float(np.max(np.abs(sig["e_J"][moving]))) if moving.any() else 0.0
     lim = int(np.sum(sig["limit_active"] > 0.5))
+    last = t >= t[-1] - 0.05
+    tip_offset = float(np.mean(sig["y_T"][last] - sig["y_J"][last]))
     return ScenarioMetrics(
         joint=st(r_end - sig["y_J"]), tip=st(r_end - sig["y_T"]), head_y=st(r_end - sig["y_H"]),
         head_x=None if head.fixed else st(head.x_ref[-1] - head.x),
         peak_error_motion=peak_err, peak_force=float(np.max(np.abs(sig["F_ty"]))),
         peak_command=float(np.max(np.abs(sig["u_K"]))), limit_hit=lim > 0, limit_samples=lim,
-        schedule_clamped_samples=sch, rate_clamped_samples=rcl)
+        schedule_clamped_samples=sch, rate_clamped_samples=rcl,
+        tip_offset=tip_offset, tip_offset_removed=st(r_end - sig["y_T"] + tip_offset))
 
 
 def _simulate_star(args: tuple[Scenario, GantryParameters]) -> SimulationResult:

@@ -136,8 +136,8 @@ class LPVSynthesisOptions:
     bound_coordinates: str = "scaled"
     backoff: float = 0.01
     backoff_objective: str = "feasibility"
-    coupling_margin: float = 1e-2
-    backoff_margin: float = 1e-3
+    coupling_margin: float = 1e-3
+    backoff_margin: float = 1e-4
     strict_margin: float = 1e-8
     frequency_scale: float | None = None
     state_scaling: bool = True
@@ -148,8 +148,8 @@ class LPVSynthesisOptions:
     solver_eps: float = 1e-9
     solver_max_iter: int = 500
     accept_inaccurate: bool = True
-    refine_rounds: int = 3
-    refine_points: int = 2
+    refine_rounds: int = 4
+    refine_points: int = 3
     verbose: bool = False
 
     def __post_init__(self) -> None:
@@ -842,8 +842,20 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
     solves: list[SolveReport] = []
     design = plant
     rounds = 0
+    g_prev: float | None = None
     while True:
-        sol, gamma_opt = _minimize_gamma(design, options, w0, t, bases, solves, rounds)
+        sol = None
+        if g_prev is not None:
+            # refinement round: first try the previous (verified-elsewhere) gamma on the refined grid
+            try:
+                sol, rep = _solve_once(design, options, w0, t, bases, gamma_fixed=g_prev, stage=f"refine[{rounds}]")
+                solves.append(rep)
+            except (InfeasibleError, SolverError) as exc:
+                solves.append(_failed_report(f"refine[{rounds}]", g_prev, exc))
+                sol = None
+        if sol is None:
+            sol, gamma_opt = _minimize_gamma(design, options, w0, t, bases, solves, rounds)
+        g_prev = sol.gamma
         ver = verify_lpv(sol, dense) if dense is not None else None
         if ver is not None and os.environ.get("GANTRY_LPV_DEBUG"):
             k = int(np.argmax(ver.lmi_max_eig.max(axis=1)))
