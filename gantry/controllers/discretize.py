@@ -54,6 +54,21 @@ def _named(sys: control.StateSpace, A, B, C, D, T: float, suffix: str) -> contro
                       states=list(sys.state_labels), name=f"{sys.name}_{suffix}")
 
 
+def zoh_matrices(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """ZOH matrices (3.14): Abar = e^{AT}, Bbar = int_0^T e^{A(T - tau)} B dtau.
+
+    Both from one block matrix exponential expm([[A, B], [0, 0]] T).
+    """
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    B = np.asarray(B, dtype=float).reshape(A.shape[0], -1)
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A * T
+    M[:n, n:] = B * T
+    E = scipy.linalg.expm(M)
+    return E[:n, :n], E[:n, n:]
+
+
 def zoh(sys: control.StateSpace, T: float) -> control.StateSpace:
     """Zero-order-hold discretization (3.14) of an LTI system.
 
@@ -77,12 +92,8 @@ def zoh(sys: control.StateSpace, T: float) -> control.StateSpace:
     """
     T = require_positive("T", T)
     A, B, C, D = _continuous(sys)
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n] = A * T
-    M[:n, n:] = B * T
-    E = scipy.linalg.expm(M)
-    return _named(sys, E[:n, :n], E[:n, n:], C, D, T, "zoh")
+    Ad, Bd = zoh_matrices(A, B, T)
+    return _named(sys, Ad, Bd, C, D, T, "zoh")
 
 
 def tustin(sys: control.StateSpace, T: float) -> control.StateSpace:

@@ -51,6 +51,32 @@ class InitialStateRecord:
     rank: int
 
 
+def steady_initial_state(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
+                         y0: np.ndarray) -> np.ndarray:
+    r"""Controller initial state of Section 4.1.2 for the discrete controller (3.14).
+
+    xi_0 solves the equality-constrained least-squares problem
+
+    .. math::
+
+        \min_{\xi_0} \|(\bar A - I)\xi_0 + \bar B y_0\|_2
+        \quad\text{s.t.}\quad C \xi_0 + D y_0 = 0,
+
+    i.e. u_K(t0) = 0 exactly and xi_1 = A xi_0 + B y_0 ~ xi_0 (a steady
+    controller state), for the initial controller input y_0 = [r(t0), 0, ...]
+    (joint at rest at y_J = r(t0)). Solved as xi = xi_p + Z v with
+    C xi_p = -D y_0 (minimum norm) and Z a basis of null(C).
+    """
+    A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (A, B, C, D))
+    y = np.asarray(y0, dtype=float).reshape(-1)
+    n = A.shape[0]
+    xi_p, *_ = np.linalg.lstsq(C, -D @ y, rcond=None)
+    Z = scipy.linalg.null_space(C)
+    M1 = np.eye(n) - A
+    v, *_ = np.linalg.lstsq(M1 @ Z, B @ y - M1 @ xi_p, rcond=None)
+    return xi_p + Z @ v
+
+
 @dataclass(frozen=True)
 class DiscreteController:
     """A discrete LTI controller xi_{k+1} = A xi_k + B y_k, u_k = C xi_k + D y_k (3.14).
@@ -149,17 +175,9 @@ class DiscreteController:
             Initial controller input, e.g. ``[r(t0), 0]``.
         """
         y = self._y(y0)
-        n = self.n
-        M = np.vstack([np.eye(n) - self.A, self.C])
+        M = np.vstack([np.eye(self.n) - self.A, self.C])
         rank = int(np.linalg.matrix_rank(M))
-        # u_K(t0) = 0 exactly (equality), xi_1 - xi_0 as small as possible (least squares):
-        # xi = xi_p + Z v with C xi_p = -D y0 (minimum norm) and Z a basis of null(C)
-        b1 = self.B @ y
-        xi_p, *_ = np.linalg.lstsq(self.C, -self.D @ y, rcond=None)
-        Z = scipy.linalg.null_space(self.C)
-        M1 = np.eye(n) - self.A
-        v, *_ = np.linalg.lstsq(M1 @ Z, b1 - M1 @ xi_p, rcond=None)
-        xi = xi_p + Z @ v
+        xi = steady_initial_state(self.A, self.B, self.C, self.D, y)
         u0 = self.C @ xi + self.D @ y
         step = float(np.linalg.norm(self.A @ xi + self.B @ y - xi))
         return InitialStateRecord(xi0=xi, u0=u0, step_residual=step, rank=int(rank))

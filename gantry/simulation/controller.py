@@ -29,7 +29,6 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-import scipy.linalg as sla
 
 from gantry._validate import require_positive
 from gantry.errors import ConfigError, DimensionError
@@ -82,42 +81,10 @@ def _check_inputs(inputs: tuple[str, ...], ny: int) -> tuple[str, ...]:
     return inputs
 
 
-def steady_initial_state(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
-                         y0: np.ndarray) -> np.ndarray:
-    """Controller initial state of Section 4.1.2: u_K(t0) = 0 and xi_1 ~ xi_0.
-
-    Solves ``[(A - I); C] xi_0 = -[B; D] y0`` in the least-squares sense
-    (minimum norm), for the discrete controller (3.14)
-    ``xi_{k+1} = A xi_k + B y_k``, ``u_k = C xi_k + D y_k``, and the initial
-    input ``y0 = [r(t0), 0, ...]``.
-
-    Parameters
-    ----------
-    A, B, C, D : ndarray
-        Discrete controller matrices.
-    y0 : ndarray, shape (ny,)
-        Initial controller input.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        The initial state xi_0.
-    """
-    n = A.shape[0]
-    lhs = np.vstack([A - np.eye(n), C])
-    rhs = -np.concatenate([B @ y0, D @ y0])
-    xi0, *_ = np.linalg.lstsq(lhs, rhs, rcond=None)
-    return xi0
-
-
-def zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Zero-order-hold discretization (3.14): (e^{AT}, int_0^T e^{A tau} d tau B)."""
-    n, m = A.shape[0], B.shape[1]
-    blk = np.zeros((n + m, n + m))
-    blk[:n, :n] = A * T
-    blk[:n, n:] = B * T
-    E = sla.expm(blk)
-    return E[:n, :n], E[:n, n:]
+# One implementation each, shared with the controller package: the initial state of
+# Section 4.1.2 and the ZOH discretization (3.14).
+from gantry.controllers.discretize import zoh_matrices as zoh  # noqa: E402
+from gantry.controllers.lti import steady_initial_state  # noqa: E402
 
 
 @dataclass(frozen=True)

@@ -148,7 +148,7 @@ class LPVSynthesisOptions:
     solver_eps: float = 1e-9
     solver_max_iter: int = 500
     accept_inaccurate: bool = True
-    refine_rounds: int = 4
+    refine_rounds: int = 6
     refine_points: int = 3
     verbose: bool = False
 
