@@ -210,3 +210,41 @@ def test_record_reports_status_and_residuals(toy_result):
     assert rec["verified"] is True and rec["dense_max_eig"] < 0
     assert all(s["status"] in ("optimal", "optimal_inaccurate", "solver_error", "infeasible") for s in rec["solves"])
     assert rec["solves"][0]["stage"].startswith("min-gamma")
+
+
+def _bump_plant(p: float) -> GeneralizedPlant:
+    """Equal plants at p = 0 and p = 1, a lightly damped one in between: a 2-point design grid misses it."""
+    b = np.sin(np.pi * p)
+    A = np.array([[0.0, 1.0], [-1.0 - 3.0 * b, -0.4 + 0.38 * b]])
+    return GeneralizedPlant(A=A, B1=np.array([[0.0, 0.0], [1.0, 0.0]]), B2=np.array([[0.0], [1.0]]),
+                            C1=np.array([[1.0, 0.0], [0.0, 0.0]]), C2=np.array([[1.0, 0.0]]),
+                            D12=np.array([[0.0], [0.1]]), D21=np.array([[0.0, 1.0]]), name="bump")
+
+
+def test_refinement_loop_adds_the_violating_points():
+    # the thesis's loop (Section 4.2.1): a failed dense-grid check adds the worst points and solves again
+    from gantry.errors import VerificationError
+
+    par = SchedulingParameter("p", bounds=(0.0, 1.0), rate_bounds=(-0.1, 0.1))
+    lpv = GriddedLPVPlant.from_function(lambda th: _bump_plant(th["p"]), [par], {"p": [0.0, 1.0]})
+    dense = {"p": np.linspace(0.0, 1.0, 51)}
+    opts = LPVSynthesisOptions(basis="constant", **PLAIN)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with pytest.raises(VerificationError, match="Dense-grid verification"):
+            hinf_lpv(lpv, options=opts, verify_grid=dense, on_failure="raise")
+        res = hinf_lpv(lpv, options=opts, verify_grid=dense)
+    assert res.refinement_rounds >= 1 and res.verification.passed
+    added = set(np.round(res.design_points.ravel(), 6)) - {0.0, 1.0}
+    assert added and all(0.05 < p < 0.95 for p in added)
+
+
+def test_single_point_grid_reduces_to_lti():
+    # one grid point, affine basis: the p-coordinate is 0 there, the problem is the LTI one
+    from gantry.synthesis.lmi import hinf_lmi
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = hinf_lpv(toy_lpv(grid=(0.4,)), options=LPVSynthesisOptions(backoff=0.0))
+        lti = hinf_lmi(toy_plant(0.4))
+    assert res.gamma_opt == pytest.approx(lti.gamma_opt, rel=1e-4)

@@ -36,7 +36,7 @@ from gantry.synthesis.lpv import LPVSynthesisOptions, LPVSynthesisResult, hinf_l
 from gantry.synthesis.lpv_plant import GriddedLPVPlant, SchedulingParameter
 from gantry.synthesis.plant import GeneralizedPlant
 
-__all__ = ["GSWeights", "GSDesign", "FrozenCheck", "gs_weights", "gs_plant", "gs_lpv_plant",
+__all__ = ["GSWeights", "GSDesign", "FrozenCheck", "gs_weights", "gs_plant", "gs_lpv_plant", "final_controller",
            "physical_plant", "design_gs", "frozen_stability", "DESIGN_GRID", "RATE_BOUNDS",
            "VERIFY_GRID", "CONTROLLER_GRID", "default_gs_options"]
 
@@ -369,6 +369,16 @@ def _final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float,
     C = np.hstack([CK, weights.c_I * d2])
     D = DK.copy()
     return A, B, C, D
+
+
+def final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float = 0.0,
+                     factorization: str = "N=I-XY,M=I") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Final continuous controller (A, B, C, D) at (x_H, x_H_dot), inputs [r, e_J(, e_T)], output u_K.
+
+    (4.18)-(4.21); for GS1 with the integrator filter G_I (4.8) on the eps input
+    (K diag(1, G_I), order n + 1), as the LTI design (Section 4.1.2).
+    """
+    return _final_controller(synth, weights, x_H, x_H_dot, factorization)
 
 
 def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = VERIFY_GRID,

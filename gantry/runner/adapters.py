@@ -47,6 +47,12 @@ def _lti(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray
     arrays.update(_ss_arrays("zoh", d.zoh.A, d.zoh.B, d.zoh.C, d.zoh.D))
     arrays.update(_ss_arrays("tustin", d.tustin.A, d.tustin.B, d.tustin.C, d.tustin.D))
     rec = d.record()
+    syn, ver = rec.get("synthesis", {}), rec.get("verification_si", {})
+    # the issue-3 record fields at the top level (the SI-unit verification is the authoritative one)
+    rec.update({"closed_loop_poles": ver.get("closed_loop_poles", syn.get("closed_loop_poles")),
+                "residuals": syn.get("residuals"),
+                "reconstruction_cond": ver.get("reconstruction_cond", syn.get("reconstruction_cond")),
+                "versions": rec.get("provenance", {}).get("versions")})
     rec.update({"id": spec.id, "kind": "LTI", "type": spec.type, "inputs": list(K.input_labels),
                 "outputs": list(K.output_labels), "T": spec.discretization.T,
                 "variable_bound": opts.variable_bound, "reading_name": spec.reading,

@@ -28,13 +28,15 @@ Numerics (docs/gs_design.md): the LMIs are solved in scaled coordinates: a
 frequency scaling s -> w0 s' (realization (A/w0, B/sqrt(w0), C/sqrt(w0), D),
 which leaves X, Y unchanged; the rate bounds become nu/w0) and a diagonal
 state scaling common to all grid points. ``variable_bound`` R means
-X(theta_i) <= R I and Y(theta_i) <= R I in the coordinates of the plant as
-given, as in the LTI engine (:class:`gantry.synthesis.options.SynthesisOptions`).
+X(theta_i) <= R I and Y(theta_i) <= R I in these scaled coordinates by
+default (``bound_coordinates="original"``: in the plant's coordinates, the
+meaning of the LTI engine's option; see docs/gs_design.md why the default
+differs). Debug output: ``logging.getLogger("gantry.synthesis.lpv")``.
 """
 
 from __future__ import annotations
 
-import os
+import logging
 import time
 import warnings
 from dataclasses import dataclass, field, replace
@@ -53,6 +55,8 @@ from gantry.synthesis.plant import GeneralizedPlant
 __all__ = ["LPVSynthesisOptions", "LPVSolution", "LMIVerification", "LPVSynthesisResult",
            "ControllerMatrices", "SolveReport", "hinf_lpv", "verify_lpv", "lmi_blocks",
            "FACTORIZATIONS"]
+
+_log = logging.getLogger(__name__)
 
 #: Factorizations I - XY = N M of (4.17) (Scherer).
 FACTORIZATIONS = ("N=I-XY,M=I", "N=X-inv(Y),M=-Y", "N=-X,M=Y-inv(X)")
@@ -376,8 +380,13 @@ class LPVSynthesisResult:
     def record(self) -> dict[str, Any]:
         """JSON-able summary: gamma, solves (status, residuals), verification."""
         v = self.verification
+        ok = [s for s in self.solves if s.status in ("optimal", "optimal_inaccurate") and s.gamma == self.gamma]
+        final = ok[-1] if ok else None
         return {
             "gamma": self.gamma,
+            "solver_status": None if final is None else final.status,
+            "status": None if final is None else final.status,
+            "solver_residual": None if final is None else final.residual,
             "gamma_opt": self.gamma_opt,
             "design_points": self.design_points.tolist(),
             "refinement_rounds": self.refinement_rounds,
@@ -509,7 +518,7 @@ def _resolve_bases(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> tupl
         base = options.basis
     else:
         center = {p.name: 0.5 * (plant.grid[p.name][0] + plant.grid[p.name][-1]) for p in plant.parameters}
-        scale = {p.name: max(0.5 * (plant.grid[p.name][-1] - plant.grid[p.name][0]), 1e-12)
+        scale = {p.name: (0.5 * (plant.grid[p.name][-1] - plant.grid[p.name][0]) or 1.0)
                  for p in plant.parameters}
         degree = {"constant": 0, "affine": 1, "quadratic": 2}[options.basis]
         base = polynomial_basis(names, degree, center=center, scale=scale)
@@ -525,15 +534,9 @@ def _resolve_bases(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> tupl
 
 
 # ------------------------------------------------------------------- solve
-def _bound_cons(V, d: np.ndarray, r, R_s) -> list:
-    """``V <= r diag(d / max d)``, ``r <= R_s``: the variable bound with a scalar slack (as the LTI engine)."""
-    dm = float(np.max(d))
-    return [V << r * np.diag(d / dm), r <= R_s * dm]
-
-
 def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
-                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str,
-                _pre_t: np.ndarray | None = None) -> tuple[LPVSolution, SolveReport]:
+                bases: tuple[Basis, Basis, Basis], *, gamma_fixed: float | None, stage: str
+                ) -> tuple[LPVSolution, SolveReport]:
     """One conic solve of (4.15) on the design grid.
 
     ``gamma_fixed = None``: minimize gamma. Otherwise the back-off solve at the
@@ -549,7 +552,7 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
         from gantry.errors import DimensionError
 
         raise DimensionError("hinf_lpv needs D22 = 0 (no direct feedthrough from u to y); got a nonzero D22.")
-    Ps = _scale_stack(S, w0, t if _pre_t is None else _pre_t)
+    Ps = _scale_stack(S, w0, t)
     pts = plant.points
     G = pts.shape[0]
     n, nu, ny = S.A.shape[1], S.B2.shape[2], S.C2.shape[1]
@@ -667,7 +670,9 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     def val(Vs: list | None, shape: tuple[int, ...]) -> np.ndarray:
         if Vs is None:
             return np.zeros((KH,) + shape)
-        return np.stack([np.asarray(V.value, dtype=float) for V in Vs]) / sv
+        # a basis term that enters no constraint (e.g. f_k = 0 at every grid point) has no value: 0
+        return np.stack([np.zeros(V.shape) if V.value is None else np.asarray(V.value, dtype=float)
+                         for V in Vs]) / sv
 
     Xv, Yv = val(Xk, (n, n)), val(Yk, (n, n))
     sol = LPVSolution(gamma=gval, basis_X=bX, basis_Y=bY, basis_hat=bH,
@@ -682,9 +687,8 @@ def _solve_once(plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float,
     cpl_min = float(np.min(np.linalg.eigvalsh(_coupling_numpy(sol, pts))[:, 0]))
     residual = max(lmi_res, -cpl_min)
     n_var = sum(int(np.prod(v.shape)) for v in prob.variables())
-    if os.environ.get("GANTRY_LPV_DEBUG"):
-        st = getattr(prob.solver_stats, "solve_time", None)
-        print(f"[lpv] {stage} gamma={gval:.6g} status={status} total {elapsed:.2f}s solver {st}")
+    _log.debug("%s gamma=%.6g status=%s total %.2fs solver %s", stage, gval, status, elapsed,
+               getattr(prob.solver_stats, "solve_time", None))
     report = SolveReport(stage=stage, status=status, gamma=gval,
                          kappa=float(kappa.value) if conditioning else None, solve_time=elapsed,
                          iterations=getattr(prob.solver_stats, "num_iters", None),
@@ -737,8 +741,7 @@ def verify_lpv(solution: LPVSolution, plant: GriddedLPVPlant, *, gamma: float | 
 
 def _failed_report(stage: str, gamma: float, exc: Exception) -> SolveReport:
     status = "infeasible" if isinstance(exc, InfeasibleError) else "solver_error"
-    if os.environ.get("GANTRY_LPV_DEBUG"):
-        print(f"[lpv] {stage} gamma={gamma:.6g}: {exc}")
+    _log.debug("%s gamma=%.6g: %s", stage, gamma, exc)
     return SolveReport(stage=stage, status=status, gamma=float(gamma), kappa=None, solve_time=float("nan"),
                        iterations=None, residual=float("nan"), coupling_min_eig=float("nan"),
                        n_variables=0, n_lmis=0)
@@ -857,11 +860,11 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
             sol, gamma_opt = _minimize_gamma(design, options, w0, t, bases, solves, rounds)
         g_prev = sol.gamma
         ver = verify_lpv(sol, dense) if dense is not None else None
-        if ver is not None and os.environ.get("GANTRY_LPV_DEBUG"):
+        if ver is not None:
             k = int(np.argmax(ver.lmi_max_eig.max(axis=1)))
-            print(f"[lpv] round {rounds}: gamma {sol.gamma:.5g}, dense max eig {ver.worst_lmi:.3g} at "
-                  f"{ver.points[k].tolist()}, min coupling {ver.worst_coupling:.3g}; "
-                  f"design grid {design.points.ravel().tolist()}")
+            _log.debug("round %d: gamma %.5g, dense max eig %.3g at %s, min coupling %.3g; design grid %s",
+                       rounds, sol.gamma, ver.worst_lmi, ver.points[k].tolist(), ver.worst_coupling,
+                       design.points.ravel().tolist())
         if ver is None or ver.passed:
             break
         if on_failure == "raise" or rounds >= options.refine_rounds:

@@ -1,0 +1,55 @@
+"""Adapter from a GS design spec to :func:`gantry.designs.gs.design_gs` and the stored format."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from gantry.io.experiment import DesignSpec
+
+
+def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Run a GS1-GS3 design (verified on the dense grid or it raises); return (record, arrays)."""
+    import dataclasses
+
+    from gantry.controllers.interpolation import build_interpolated_controller
+    from gantry.designs.gs import DESIGN_GRID, RATE_BOUNDS, _final_controller, default_gs_options, design_gs
+
+    w = {k: v for k, v in spec.weights.model_dump().items() if v is not None}
+    if "W_z1_mix" in w:
+        w["W_z1_mix"] = tuple(w["W_z1_mix"])
+    opts = default_gs_options()
+    changes = {}
+    if spec.synthesis.variable_bound is not None:
+        changes["variable_bound"] = spec.synthesis.variable_bound
+    if spec.synthesis.backoff is not None:
+        changes["backoff"] = spec.synthesis.backoff
+    if spec.parameter_dependence == "X_const":
+        changes["x_constant"] = True
+    elif spec.parameter_dependence == "Y_const":
+        changes["y_constant"] = True
+    if changes:
+        opts = dataclasses.replace(opts, **changes)
+    grid = tuple(spec.design_grid) if spec.design_grid else DESIGN_GRID
+    rates = tuple(spec.rate_bounds) if spec.rate_bounds else RATE_BOUNDS
+    T = spec.discretization.T
+    d = design_gs(spec.type, params, options=opts, q=spec.controller_grid.q, T=T, method="zoh",
+                  design_grid=grid, rate_bounds=rates, **w)
+    zoh = d.controller
+    theta = np.asarray(zoh.theta_grid, float)
+    fn = lambda th, thd: _final_controller(d.synthesis, d.weights, th, thd, d.factorization)  # noqa: E731
+    common = dict(theta_grid=theta, rate_bounds=tuple(rates), T=T, input_names=tuple(zoh.input_names),
+                  output_names=tuple(zoh.output_names))
+    tus = build_interpolated_controller(fn, method="tustin", **common)
+    cont = build_interpolated_controller(fn, method="continuous", **common)
+    arrays: dict[str, np.ndarray] = {"theta_grid": theta, "rate_pair": np.asarray(rates, float)}
+    for prefix, c in (("zoh", zoh), ("tustin", tus), ("cont", cont)):
+        for m in "ABCD":
+            arrays[f"{prefix}_{m}"] = np.ascontiguousarray(getattr(c, m), dtype=float)
+    rec = d.record()
+    rec.update({"id": spec.id, "kind": "GS", "type": spec.type, "inputs": list(zoh.input_names),
+                "outputs": list(zoh.output_names), "T": T, "gamma": float(d.gamma),
+                "variable_bound": getattr(opts, "variable_bound", None)})
+    rec.setdefault("solver_status", rec.get("status"))
+    return rec, arrays

@@ -1,0 +1,62 @@
+"""`gantry design` on the LTI experiment: stored record and controller load back and are consistent."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gantry.io.controller_store import load_design, position_controller
+from gantry.runner import RunOptions, design
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def lti_designs(tmp_path_factory):
+    out = tmp_path_factory.mktemp("res")
+    summary = design(ROOT / "experiments" / "lti.yaml", RunOptions(results_root=out))
+    return out, summary
+
+
+def test_record_has_issue_fields(lti_designs):
+    out, summary = lti_designs
+    rec = json.loads((out / "lti" / "designs" / "LTI" / "record.json").read_text())
+    for key in ("gamma", "verified_norm", "closed_loop_stable", "closed_loop_poles", "solver_status",
+                "residuals", "reconstruction_cond", "versions"):
+        assert key in rec, key
+    assert rec["closed_loop_stable"] is True
+    assert rec["verified_norm"] <= 1.02 * rec["gamma"]
+    poles = np.array([complex(p["real"], p["imag"]) if isinstance(p, dict) else p
+                      for p in rec["closed_loop_poles"]]) if isinstance(rec["closed_loop_poles"], list) else None
+    if poles is None:  # stored as {"real": [...], "imag": [...]}
+        cp = rec["closed_loop_poles"]
+        poles = np.asarray(cp["real"]) + 1j * np.asarray(cp["imag"])
+    assert np.all(poles.real < 0)
+
+
+def test_stored_controller_loads_back_and_matches_zoh_of_continuous(lti_designs):
+    from gantry.controllers.discretize import zoh_matrices
+
+    out, _ = lti_designs
+    d = load_design(out / "lti" / "designs" / "LTI")
+    A, B, C, D = d.matrices("cont")
+    Ad, Bd, Cd, Dd = d.matrices("zoh")
+    # second computation of (3.14) from the stored continuous controller
+    Ad2, Bd2 = zoh_matrices(A, B, d.record["T"])
+    assert np.allclose(Ad, Ad2, rtol=1e-9, atol=1e-12) and np.allclose(Bd, Bd2, rtol=1e-9, atol=1e-12)
+    assert A.shape[0] == 10  # thesis: "This controller then has an order of 10"
+    ctrl = position_controller(d)
+    assert ctrl.inputs == ("r", "e_J") and ctrl.n_states == 10
+
+
+def test_design_cache_hit(lti_designs):
+    out, _ = lti_designs
+    again = design(ROOT / "experiments" / "lti.yaml", RunOptions(results_root=out))
+    assert all(row["cached"] for row in again["designs"])
+    gammas = {r["id"]: r["gamma"] for r in again["designs"]}
+    # the gamma-reproducing reading lands at the thesis's 1.67 (Section 4.1.2), the literal reading does not
+    assert gammas["LTI-1.67"] == pytest.approx(1.67, rel=0.01)
+    assert gammas["LTI"] > 2.0
