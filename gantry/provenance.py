@@ -45,11 +45,29 @@ def git_commit() -> str:
         return "unknown"
 
 
+@lru_cache(maxsize=1)
+def source_fingerprint() -> str:
+    """SHA-256 (16 hex digits) of gantry's own source files: changes whenever the code does.
+
+    Used in cache keys, so a cached design is never reused by different code
+    (the package version alone does not change between development commits).
+    """
+    import hashlib
+
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        h.update(str(f.relative_to(root)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def provenance(**extra: Any) -> dict[str, Any]:
     """A provenance record: versions, git commit, UTC time, plus ``extra`` fields."""
     rec: dict[str, Any] = {
         "versions": versions(),
         "git_commit": git_commit(),
+        "source_fingerprint": source_fingerprint(),
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
     }
     rec.update(extra)

@@ -126,3 +126,33 @@ def test_other_designs_end_to_end(kind):
     rec = d.record()
     assert rec["verified"] and rec["dense_max_eig"] < 0
     assert all(c["stable"] for c in rec["frozen_checks"])
+
+
+def test_gs1_final_controller_filters_eps_by_G_I():
+    # Section 4.1.2 / 4.2.3: K_final = K diag(1, G_I), G_I = (s + c_I)/s (4.8); check the frequency response
+    from gantry.designs.gs import final_controller
+    from gantry.synthesis.lpv import ControllerMatrices
+
+    rng = np.random.default_rng(0)
+    AK = -np.eye(3) + 0.1 * rng.standard_normal((3, 3))
+    BK, CK, DK = rng.standard_normal((3, 2)), rng.standard_normal((1, 3)), np.zeros((1, 2))
+
+    class _Stub:
+        def controller(self, theta, theta_dot, *, factorization):
+            return ControllerMatrices(A=AK, B=BK, C=CK, D=DK, theta=theta, theta_dot=theta_dot,
+                                      cond_N=1.0, cond_M=1.0)
+
+    w = gs_weights("GS1")
+    A, B, C, D = final_controller(_Stub(), w, 0.4, 0.0)
+    assert A.shape == (4, 4)   # order n + 1 (thesis: 9 + 1 = 10)
+    for s in (1j * 3.0, 1j * 300.0):
+        K = CK @ np.linalg.solve(s * np.eye(3) - AK, BK) + DK
+        Kf = C @ np.linalg.solve(s * np.eye(4) - A, B) + D
+        np.testing.assert_allclose(Kf, K @ np.diag([1.0, (s + w.c_I) / s]), rtol=1e-10)
+
+
+def test_bound_coordinates_option_is_validated():
+    from gantry.synthesis.lpv import LPVSynthesisOptions
+
+    with pytest.raises(ParameterError, match="bound_coordinates"):
+        LPVSynthesisOptions(bound_coordinates="physical")

@@ -406,7 +406,7 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
 
 # ----------------------------------------------------------------- design
 def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
-    """Synthesis options of the GS designs: quadratic basis, D_hat = 0, bound 1e8 (scaled).
+    """Synthesis options of the GS designs: quadratic basis, D_hat = 0, bound 1e8 (scaled), solver_eps 1e-7.
 
     Deviation from the thesis: (4.29) uses the affine basis; with our design
     model and a variable bound of 1e8 the affine basis makes the LMIs
@@ -414,7 +414,7 @@ def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
     quadratic basis X(theta) = X_0 + p X_1 + p^2 X_2 is the default here.
     Pass ``basis="affine"`` to run the thesis's choice.
     """
-    base = dict(basis="quadratic", solver_eps=1e-8)
+    base = dict(basis="quadratic", solver_eps=1e-7)
     base.update(changes)
     return LPVSynthesisOptions(**base)
 

@@ -10,6 +10,7 @@ resolved experiment, versions, solver versions, git commit and wall times in
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -111,7 +112,8 @@ def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
     t0 = time.perf_counter()
     exp = load_experiment(path)
     d = design(path, opts)
-    s = simulate(path, opts) if exp.scenarios else {"scenarios": []}
+    again = replace(opts, force=False)  # the designs were just (re)done: later stages load them
+    s = simulate(path, again) if exp.scenarios else {"scenarios": []}
     if exp.sweeps:
         sweep(path, opts)
     r = report(path, opts)

@@ -26,12 +26,15 @@ from gantry.runner.progress import progress_bar
 
 
 def design_key(spec: DesignSpec, params) -> str:
-    """Cache key: hash of the design spec, the model parameters and the gantry version."""
+    """Cache key: hash of the design spec, the model parameters, the gantry version and its source code."""
     import hashlib
     import json
 
+    from gantry.provenance import source_fingerprint
+
     blob = json.dumps({"spec": spec.model_dump(mode="json"), "params": dataclasses.asdict(params),
-                       "version": gantry.__version__}, sort_keys=True, default=str).encode()
+                       "version": gantry.__version__, "source": source_fingerprint()},
+                      sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
 
 

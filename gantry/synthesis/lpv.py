@@ -88,8 +88,8 @@ class LPVSynthesisOptions:
         mixes state units (N/s of the actuator against m of the beam) and
         makes the problem ill-posed (docs/gs_design.md).
     backoff : float
-        delta >= 0 of the back-off solve at gamma = (1 + delta) gamma_opt,
-        which minimizes the condition number of [X I; I Y]; 0 = none.
+        delta >= 0 of the back-off solve at gamma = (1 + delta) gamma_opt
+        (``backoff_objective``); 0 = return the min-gamma solution.
     backoff_objective : {"feasibility", "condition"}
         Fixed-gamma problem of the back-off / bisection solves.
         "feasibility": [X I; I Y] >= coupling_margin I, minimize the bound
@@ -105,14 +105,16 @@ class LPVSynthesisOptions:
         L < 0 is imposed as L <= -strict_margin I in scaled coordinates.
     frequency_scale : float or None
         w0 of s -> w0 s'; None = automatic (geometric mean of the smallest and
-        largest nonzero pole moduli over the design grid).
+        largest pole moduli over the design grid, poles below 1e-6 of the
+        largest ignored, rounded to a power of 2).
     state_scaling : bool
-        Diagonal state scaling (matrix balancing of the mean A) common to all
-        grid points.
+        Diagonal state scaling (``balance_states`` of the grid-mean plant)
+        common to all grid points.
     gamma_max : float
         Upper bound on gamma in the first solve.
     gamma_start : float
-        First gamma tried by the bisection fallback (doubled until feasible).
+        First gamma of the bisection fallback when no min-gamma value is
+        known (doubled until feasible).
     bisection_rtol : float
         Relative width hi/lo - 1 at which the gamma bisection stops.
     solver : str
