@@ -25,8 +25,6 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 TARGET_DESIGN_S = 60.0
 TARGET_VERIFY_S = 30.0
 

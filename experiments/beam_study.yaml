@@ -12,12 +12,14 @@ scenarios:
     profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 890}]
     heads: [moving]
     head_profile: {distance: 0.4, v_max: 3.0, a_max: 30, t_r: 0.01}
-    horizon: 0.8
+    horizon: 1.5
     table: "5.3"
 sweeps:
   - name: beam_mass
     parameter: [model.beam.beam_mass_pct, model.beam.I_z_pct]
     values: [[100, 100.0], [75, 100.0], [60, 92.8], [50, 64.5], [40, 52.3], [30, 35.6], [20, 15.8]]
     outputs: [gamma, settling]
+    designs: [GS2]
+    scenario_tables: ["5.3"]
 tables: ["5.3"]
 figures: ["5.2"]

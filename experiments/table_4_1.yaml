@@ -6,7 +6,7 @@ scenarios:
   - controllers: [LTI, LTI-1.67, GS1, GS2, GS3]
     profiles: [{distance_mm: 500, type: smooth}]
     heads: ["0.2", "0.4", "0.6", moving]
-    horizon: 0.8
+    horizon: 1.5
     table: "4.1"
 tables: ["gamma", "4.1"]
 figures: ["4.19"]

@@ -6,7 +6,7 @@ scenarios:
   - controllers: [LTI, LTI-1.67, GS1, GS2, GS3]
     profiles: [{distance_mm: 500, type: bang-bang}]
     heads: ["0.2", "0.4", "0.6", moving]
-    horizon: 0.8
+    horizon: 1.5
     table: "4.2"
 tables: ["gamma", "4.2"]
 figures: ["4.19"]

@@ -12,7 +12,7 @@ scenarios:
       - {distance_mm: 250, type: smooth}
       - {distance_mm: 500, type: smooth}
     heads: [moving]
-    horizon: 0.8
+    horizon: 1.5
     table: "4.3"
 tables: ["gamma", "4.3"]
 figures: ["4.20"]

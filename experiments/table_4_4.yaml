@@ -12,7 +12,7 @@ scenarios:
       - {distance_mm: 250, type: bang-bang}
       - {distance_mm: 500, type: bang-bang}
     heads: [moving]
-    horizon: 0.8
+    horizon: 1.5
     table: "4.4"
 tables: ["gamma", "4.4"]
 figures: ["4.20"]

@@ -6,21 +6,40 @@ scenarios:
   - controllers: [LTI, LTI-1.67, GS1, GS2, GS3]
     profiles: [{distance_mm: 500, type: smooth}]
     heads: ["0.2", "0.4", "0.6", moving]
+    horizon: 1.5
     table: "4.1"
   - controllers: [LTI, LTI-1.67, GS1, GS2, GS3]
     profiles: [{distance_mm: 500, type: bang-bang}]
     heads: ["0.2", "0.4", "0.6", moving]
+    horizon: 1.5
     table: "4.2"
   - controllers: [LTI, LTI-1.67, GS2]
     profiles: [{distance_mm: 10, type: smooth}, {distance_mm: 25, type: smooth}, {distance_mm: 50, type: smooth},
                {distance_mm: 100, type: smooth}, {distance_mm: 250, type: smooth}, {distance_mm: 500, type: smooth}]
     heads: [moving]
+    horizon: 1.5
     table: "4.3"
   - controllers: [LTI, LTI-1.67, GS2]
     profiles: [{distance_mm: 10, type: bang-bang}, {distance_mm: 25, type: bang-bang},
                {distance_mm: 50, type: bang-bang}, {distance_mm: 100, type: bang-bang},
                {distance_mm: 250, type: bang-bang}, {distance_mm: 500, type: bang-bang}]
     heads: [moving]
+    horizon: 1.5
     table: "4.4"
-tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "4.2", "4.3", "4.4", "head"]
-figures: ["4.19", "4.20", "sensitivity", "responses"]
+  # Section 5.3 beam study: the moving-head 0.5 m move on each beam's time-optimal profile (Table 5.1)
+  - controllers: [GS2]
+    profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 890}]
+    heads: [moving]
+    head_profile: {distance: 0.4, v_max: 3.0, a_max: 30, t_r: 0.01}
+    horizon: 1.5
+    table: "5.3"
+sweeps:
+  # one GS2 design and simulation per redesigned beam of Table 5.2 (10 % violates the yield limit)
+  - name: beam_mass
+    parameter: [model.beam.beam_mass_pct, model.beam.I_z_pct]
+    values: [[100, 100.0], [75, 100.0], [60, 92.8], [50, 64.5], [40, 52.3], [30, 35.6], [20, 15.8]]
+    outputs: [gamma, settling]
+    designs: [GS2]
+    scenario_tables: ["5.3"]
+tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "4.2", "4.3", "4.4", "head", "5.3"]
+figures: ["4.19", "4.20", "5.2", "sensitivity", "responses"]

@@ -32,7 +32,7 @@ The arrays are plain float64 C-contiguous, for numba kernels:
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
 import numpy as np

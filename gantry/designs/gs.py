@@ -24,13 +24,13 @@ the measured position(s). The block reading is documented in docs/gs_design.md.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
-from typing import Any, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 
-from gantry._validate import require_in_range, require_int_at_least, require_one_of, require_positive
-from gantry.errors import ParameterError, VerificationError
+from gantry._validate import require_int_at_least, require_one_of, require_positive
+from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.lpv import LPVSynthesisOptions, LPVSynthesisResult, hinf_lpv
 from gantry.synthesis.lpv_plant import GriddedLPVPlant, SchedulingParameter

@@ -268,6 +268,9 @@ class SweepSpec(_Strict):
     values: list[Any] = Field(..., min_length=1)
     outputs: list[Literal["gamma", "verified_norm", "settling", "joint_ms", "tip_ms", "head_y_ms"]] = Field(
         default_factory=lambda: ["gamma"])
+    designs: list[str] | None = Field(None, description="Design ids the sweep re-runs (default: all).")
+    scenario_tables: list[str] | None = Field(
+        None, description="Only the scenario specs with these 'table' values are re-run (default: all).")
 
     @model_validator(mode="after")
     def _shape(self) -> "SweepSpec":

@@ -14,9 +14,16 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
     import dataclasses
 
     from gantry.controllers.interpolation import build_interpolated_controller
-    from gantry.designs.gs import DESIGN_GRID, RATE_BOUNDS, _final_controller, default_gs_options, design_gs
+    from gantry.designs.gs import DESIGN_GRID, RATE_BOUNDS, default_gs_options, design_gs, final_controller
+
+    from gantry.errors import ConfigError
 
     w = {k: v for k, v in spec.weights.model_dump().items() if v is not None}
+    q_flex = {"literal": "q1", "q1_k_normalized": "q1_k_normalized"}.get(spec.reading)
+    if q_flex is None:
+        raise ConfigError(f"design {spec.id}: reading {spec.reading!r} is not available for GS designs; "
+                          "allowed: 'literal', 'q1_k_normalized'.")
+    w["q_flex"] = q_flex
     if "W_z1_mix" in w:
         w["W_z1_mix"] = tuple(w["W_z1_mix"])
     opts = default_gs_options()
@@ -38,7 +45,7 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
                   design_grid=grid, rate_bounds=rates, **w)
     zoh = d.controller
     theta = np.asarray(zoh.theta_grid, float)
-    fn = lambda th, thd: _final_controller(d.synthesis, d.weights, th, thd, d.factorization)  # noqa: E731
+    fn = lambda th, thd: final_controller(d.synthesis, d.weights, th, thd, d.factorization)  # noqa: E731
     common = dict(theta_grid=theta, rate_bounds=tuple(rates), T=T, input_names=tuple(zoh.input_names),
                   output_names=tuple(zoh.output_names))
     tus = build_interpolated_controller(fn, method="tustin", **common)

@@ -44,6 +44,17 @@ def derived_experiments(exp: Experiment, sweep: SweepSpec) -> list[tuple[Any, Ex
     """(value, experiment) for every value of the sweep; each experiment is validated."""
     base = resolved_dict(exp)
     base["sweeps"] = []
+    if sweep.designs is not None:
+        base["designs"] = [d for d in base["designs"] if d["id"] in sweep.designs]
+    if sweep.scenario_tables is not None:
+        base["scenarios"] = [s for s in base["scenarios"] if s.get("table") in sweep.scenario_tables]
+    keep = {d["id"] for d in base["designs"]}
+    for sc in base["scenarios"]:
+        if sc["controllers"] != "all":
+            sc["controllers"] = [c for c in sc["controllers"] if c in keep]
+    base["scenarios"] = [sc for sc in base["scenarios"] if sc["controllers"] == "all" or sc["controllers"]]
+    base["tables"] = []
+    base["figures"] = []
     params = sweep.parameter if isinstance(sweep.parameter, list) else [sweep.parameter]
     out = []
     for i, value in enumerate(sweep.values):

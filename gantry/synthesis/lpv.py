@@ -39,7 +39,7 @@ from __future__ import annotations
 import logging
 import time
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -48,7 +48,7 @@ from gantry._validate import (require_int_at_least, require_nonnegative, require
                               require_positive)
 from gantry.errors import (InfeasibleError, ParameterError, SolverAccuracyWarning, SolverError,
                            VerificationError)
-from gantry.synthesis.basis import Basis, affine_basis, constant_basis, polynomial_basis
+from gantry.synthesis.basis import Basis, constant_basis, polynomial_basis
 from gantry.synthesis.lpv_plant import GriddedLPVPlant, PlantStack
 from gantry.synthesis.plant import GeneralizedPlant
 
