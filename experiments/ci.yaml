@@ -3,12 +3,17 @@
 # (settling times to 1 ms, gammas to 1 %).
 name: ci
 description: Regression subset for CI.
-include: [lti.yaml]
+include: [lti.yaml, gs2.yaml]
 scenarios:
   - controllers: [LTI, LTI-1.67]
     profiles: [{distance_mm: 500, type: smooth}, {distance_mm: 10, type: smooth}]
     heads: [moving]
     horizon: 0.8
+    table: "4.3"
+  - controllers: [GS2]
+    profiles: [{distance_mm: 500, type: smooth}]
+    heads: [moving]
+    horizon: 1.5
     table: "4.3"
 check: {settling_tol_ms: 1.0, gamma_rtol: 0.01}
 tables: ["gamma", "4.3"]

@@ -45,18 +45,28 @@ def git_commit() -> str:
         return "unknown"
 
 
-@lru_cache(maxsize=1)
-def source_fingerprint() -> str:
-    """SHA-256 (16 hex digits) of gantry's own source files: changes whenever the code does.
+#: The parts of gantry a design depends on (the cache key of designs covers their source).
+DESIGN_SOURCES = ("model", "synthesis", "designs", "controllers", "analysis", "params.py", "_validate.py",
+                  "errors.py", "reference.py", "data")
 
-    Used in cache keys, so a cached design is never reused by different code
-    (the package version alone does not change between development commits).
+
+@lru_cache(maxsize=None)
+def source_fingerprint(parts: tuple[str, ...] = DESIGN_SOURCES) -> str:
+    """SHA-256 (16 hex digits) of gantry's source files under ``parts``: changes whenever that code does.
+
+    Used in the design cache key, so a cached design is never reused by
+    different design code (the package version alone does not change between
+    development commits).
     """
     import hashlib
 
     root = Path(__file__).resolve().parent
     h = hashlib.sha256()
-    for f in sorted(root.rglob("*.py")):
+    files = []
+    for part in parts:
+        p = root / part
+        files += [p] if p.is_file() else sorted(p.rglob("*.py")) + sorted(p.rglob("*.yaml"))
+    for f in files:
         h.update(str(f.relative_to(root)).encode())
         h.update(f.read_bytes())
     return h.hexdigest()[:16]
@@ -67,7 +77,7 @@ def provenance(**extra: Any) -> dict[str, Any]:
     rec: dict[str, Any] = {
         "versions": versions(),
         "git_commit": git_commit(),
-        "source_fingerprint": source_fingerprint(),
+        "design_source_fingerprint": source_fingerprint(),
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
     }
     rec.update(extra)

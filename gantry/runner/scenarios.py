@@ -16,7 +16,7 @@ those, so gantry uses the same Section 3.6 parameters. An explicit
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -36,7 +36,7 @@ class ScenarioJob:
 
     id: str
     controller_id: str
-    table: str | None
+    tables: tuple[str, ...]
     distance_mm: float
     profile_type: str
     head: str
@@ -91,7 +91,7 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
     specs = {d.id: d for d in exp.designs}
     out = opts.out_dir(exp.name) / "scenarios"
     prov = provenance(experiment=exp.name)
-    jobs: list[ScenarioJob] = []
+    by_id: dict[str, ScenarioJob] = {}
     sim = exp.simulation
     for spec in exp.scenarios:
         ctrl_ids = list(specs) if spec.controllers == "all" else spec.controllers
@@ -112,13 +112,19 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
                     meta = {"experiment": exp.name, "scenario": sid, "controller_id": cid,
                             "controller_record": str(dirs[cid] / "record.json"),
                             "git_commit": prov["git_commit"], **{f"version.{k}": v for k, v in prov["versions"].items()}}
-                    jobs.append(ScenarioJob(sid, cid, spec.table, dist_mm, kind, label, scen, params, str(out),
-                                            sim.mcap, meta))
-    ids = [j.id for j in jobs]
-    dup = sorted({i for i in ids if ids.count(i) > 1})
-    if dup:
-        raise ConfigError(f"experiment {exp.name}: scenarios repeat: {dup}.")
-    return jobs
+                    table = (spec.table,) if spec.table else ()
+                    if sid in by_id:
+                        # the same run listed by two tables (e.g. the 0.5 m moving-head move of Tables 4.1
+                        # and 4.3): simulate it once and report it in both, if the settings agree
+                        prev = by_id[sid]
+                        if prev.scenario.horizon != scen.horizon:
+                            raise ConfigError(f"experiment {exp.name}: scenario {sid} appears twice with different "
+                                              f"horizons ({prev.scenario.horizon} s, {scen.horizon} s).")
+                        by_id[sid] = replace(prev, tables=prev.tables + tuple(t for t in table if t not in prev.tables))
+                        continue
+                    by_id[sid] = ScenarioJob(sid, cid, table, dist_mm, kind, label, scen, params, str(out),
+                                             sim.mcap, meta)
+    return list(by_id.values())
 
 
 def _run_job(job: ScenarioJob) -> dict[str, Any]:

@@ -31,7 +31,7 @@ def simulate_job(job) -> dict[str, Any]:
     out = Path(job.out_dir)
     m = res.metrics
     row: dict[str, Any] = {
-        "id": job.id, "controller": job.controller_id, "table": job.table, "distance_mm": job.distance_mm,
+        "id": job.id, "controller": job.controller_id, "tables": list(job.tables), "distance_mm": job.distance_mm,
         "type": job.profile_type, "head": job.head,
         # "tip": the thesis's method (its tables come from plots with the ~20 um steady tip-joint offset
         # removed, Section 4.1.3); "tip_raw": without that correction.

@@ -115,7 +115,7 @@ def _tgamma(params, ctx) -> TableSpec:
 
 def _settling_table(table_id: str, title: str, key: str):
     def build(params, ctx) -> TableSpec:
-        scen = [s for s in _load_index(ctx["out_dir"], "scenarios/index.json") if s.get("table") == table_id]
+        scen = [s for s in _load_index(ctx["out_dir"], "scenarios/index.json") if table_id in s.get("tables", ())]
         ref = thesis_tables().get(f"table_{table_id.replace('.', '_')}", {})
         # the thesis's row for a controller is that of its design type (LTI, GS1, ...)
         types = {d["id"]: d["type"] for d in _load_index(ctx["out_dir"], "designs/index.json")}
