@@ -72,3 +72,18 @@ def test_never_left_corridor_is_zero():
 def test_bad_input(t, e, kw, exc, match):
     with pytest.raises(exc, match=match):
         settling_time(t, e, **kw)
+
+
+def test_entering_just_before_the_end_is_not_settled():
+    """A decay that reaches the corridor 10 ms before the end has not been shown to stay inside."""
+    import numpy as np
+
+    from gantry.analysis.settling import settling_time
+
+    t = np.linspace(0.0, 1.0, 10001)
+    tau = 0.99 / np.log(100e-6 / 10e-6)          # |e| = 100 um exp(-t/tau) hits 10 um at t = 0.99 s
+    e = 100e-6 * np.exp(-t / tau)
+    res = settling_time(t, e, tol=10e-6)
+    assert not res.settled and res.time_ms is None and "before the end" in res.reason
+    res = settling_time(t, e, tol=10e-6, min_margin=0.005)
+    assert res.settled and abs(res.time_ms - 990.0) < 0.2  # analytic: tau ln(A/tol)

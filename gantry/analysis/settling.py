@@ -52,7 +52,7 @@ class SettlingResult:
 
 
 def settling_time(t: np.ndarray, error: np.ndarray, *, tol: float = 10e-6,
-                  t0: float = 0.0) -> SettlingResult:
+                  t0: float = 0.0, min_margin: float = 0.05) -> SettlingResult:
     """Settling time of ``error`` into the corridor ``|error| <= tol``.
 
     Parameters
@@ -65,6 +65,12 @@ def settling_time(t: np.ndarray, error: np.ndarray, *, tol: float = 10e-6,
         Corridor half-width; the thesis uses +-10 um (Section 4.3).
     t0 : float, keyword-only
         Start of the motion [s]; the settling time is counted from here.
+    min_margin : float, keyword-only
+        The error must stay inside the corridor for at least this long before
+        the end of the horizon [s] (default 50 ms); a signal that enters the
+        corridor only just before the end has not been shown to stay there,
+        and is reported as not settled ("entered the corridor only ... ms
+        before the end of the horizon").
 
     Returns
     -------
@@ -105,4 +111,8 @@ def settling_time(t: np.ndarray, error: np.ndarray, *, tol: float = 10e-6,
     e1, e2 = es[k], es[k + 1]
     frac = (e1 - tol) / (e1 - e2) if e1 != e2 else 1.0
     t_s = ts[k] + frac * (ts[k + 1] - ts[k])
-    return SettlingResult(True, 1000.0 * (t_s - t0), "settled", tol, 1000.0 * (ts[-1] - t_s))
+    margin = ts[-1] - t_s
+    if margin < min_margin:
+        return SettlingResult(False, None, f"entered the corridor only {1000.0 * margin:.1f} ms before the end of "
+                              f"the horizon (at least {1000.0 * min_margin:.0f} ms required)", tol, 1000.0 * margin)
+    return SettlingResult(True, 1000.0 * (t_s - t0), "settled", tol, 1000.0 * margin)

@@ -29,7 +29,12 @@ _COMMON = (
     "robustly stable with the 12th-order beam, slower); `LTI-1.67` is the reading whose gamma reproduces the "
     "thesis's 1.67 (q_flex penalized as c_14 q_1) and whose joint settling times come within a few percent of "
     "the measurements, but which destabilizes the second bending mode of the 12th-order beam unless "
-    "friction damps it (docs/lti_design.md)."
+    "friction damps it (docs/lti_design.md). (v) *The GS controllers do not reach the thesis's gammas*: "
+    "GS1/GS2/GS3 come out at gamma 11.5/22.0/17.0 against 5.48/9.52/6.12 (singular problems whose gamma "
+    "depends on the variable bound, scaling and the solver's stopping point, docs/gs_design.md); with a "
+    "performance bound 2-3 times looser they track the reference slowly (peak errors of 0.1 m during a "
+    "0.5 m move instead of the thesis's ~2 cm) and mostly do not settle within the 1.5 s horizon. These "
+    "cells are reported as not settled, with the reason, rather than as numbers."
 )
 
 TABLE_NOTES: dict[str, str] = {
