@@ -177,7 +177,10 @@ def _t53(params, ctx) -> TableSpec:
     ref = thesis_tables()["beam_design_study"]["best_beam_mass_pct"]
     for r in rows:
         r["best"] = r["beam_mass_pct"] == best
-    notes = (f"Best beam mass (shortest worst-of-joint/tip/head settling time): {best} % of M_B,0 "
+    best_txt = (f"{best} % of M_B,0" if best is not None else
+                "none: no beam's closed loop settled within the horizon (the GS2 designs reach gamma ~20 or more, "
+                "not the thesis's 9.52, and track slowly; see the notes of Table 4.1)")
+    notes = (f"Best beam mass (shortest worst-of-joint/tip/head settling time): {best_txt} "
              f"(thesis, Figure 5.2: about {ref} %). One GS2 design per beam (Section 5.3), 0.5 m move on the "
              "beam's own time-optimal profile (Table 5.1), head 0.2 -> 0.6 m with v_max 3 m/s, a_max 30 m/s^2, "
              "t_r 0.01 s.")
