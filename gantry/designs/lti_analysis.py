@@ -26,7 +26,6 @@ be inaccurate for the badly scaled generalized plant).
 from __future__ import annotations
 
 import io
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any

@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from gantry.io.experiment import Experiment, load_experiment, resolved_dict
 from gantry.io.results import write_json
@@ -44,19 +44,25 @@ def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall:
     write_json(run_file, rec)
 
 
-def design(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
-    """Synthesize, verify and store every design of the experiment (cached)."""
-    from gantry.runner.designs import run_designs
-
+def _stage(stage: str, path: str | Path, opts: RunOptions | None,
+           work: Callable[[Experiment, RunOptions], dict[str, Any]]) -> dict[str, Any]:
+    """Load the experiment, run one stage's ``work``, record its wall time in run.json; return the summary."""
     opts = opts or RunOptions()
     path = Path(path)
     exp = load_experiment(path)
     t0 = time.perf_counter()
-    records = run_designs(exp, opts)
+    summary = work(exp, opts)
     wall = time.perf_counter() - t0
-    _record_run(exp, path, opts, "design", wall)
-    return {"stage": "design", "experiment": exp.name, "designs": records, "wall_time_s": wall,
-            "out_dir": str(opts.out_dir(exp.name))}
+    _record_run(exp, path, opts, stage, wall)
+    return {"stage": stage, "experiment": exp.name, "out_dir": str(opts.out_dir(exp.name)), **summary,
+            "wall_time_s": wall}
+
+
+def design(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Synthesize, verify and store every design of the experiment (cached)."""
+    from gantry.runner.designs import run_designs
+
+    return _stage("design", path, opts, lambda exp, o: {"designs": run_designs(exp, o)})
 
 
 def simulate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
@@ -64,46 +70,26 @@ def simulate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 
-    opts = opts or RunOptions()
-    path = Path(path)
-    exp = load_experiment(path)
-    t0 = time.perf_counter()
-    run_designs(exp, opts)  # cached: loads stored designs
-    rows = run_scenarios(exp, opts)
-    wall = time.perf_counter() - t0
-    _record_run(exp, path, opts, "simulate", wall)
-    return {"stage": "simulate", "experiment": exp.name, "scenarios": rows, "wall_time_s": wall,
-            "out_dir": str(opts.out_dir(exp.name))}
+    def work(exp: Experiment, o: RunOptions) -> dict[str, Any]:
+        run_designs(exp, o)  # cached: loads stored designs
+        return {"scenarios": run_scenarios(exp, o)}
+
+    return _stage("simulate", path, opts, work)
 
 
 def report(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
     """Write report.md, tables.json, CSV tables and figures for the experiment."""
     from gantry.runner.reporting import write_experiment_report
 
-    opts = opts or RunOptions()
-    path = Path(path)
-    exp = load_experiment(path)
-    t0 = time.perf_counter()
-    summary = write_experiment_report(exp, opts)
-    wall = time.perf_counter() - t0
-    _record_run(exp, path, opts, "report", wall)
-    summary.update({"stage": "report", "experiment": exp.name, "wall_time_s": wall})
-    return summary
+    return _stage("report", path, opts, write_experiment_report)
 
 
 def sweep(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
     """Run the experiment's parameter sweeps (through the executor: local processes or Dask)."""
     from gantry.runner.sweeps import run_sweeps
 
-    opts = opts or RunOptions()
-    path = Path(path)
-    exp = load_experiment(path)
-    t0 = time.perf_counter()
-    res = run_sweeps(exp, opts)
-    wall = time.perf_counter() - t0
-    _record_run(exp, path, opts, "sweep", wall)
-    return {"stage": "sweep", "experiment": exp.name, "sweeps": {k: len(v) for k, v in res.items()},
-            "wall_time_s": wall, "out_dir": str(opts.out_dir(exp.name))}
+    return _stage("sweep", path, opts,
+                  lambda exp, o: {"sweeps": {k: len(v) for k, v in run_sweeps(exp, o).items()}})
 
 
 def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:

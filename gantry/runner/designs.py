@@ -16,13 +16,12 @@ from pathlib import Path
 from typing import Any
 
 import gantry
-from gantry.executor import make_executor
 from gantry.io.controller_store import load_design, save_design
 from gantry.io.experiment import DesignSpec, Experiment
 from gantry.io.results import write_json
 from gantry.reference import thesis_tables
 from gantry.runner.options import RunOptions
-from gantry.runner.progress import progress_bar
+from gantry.runner.progress import map_items
 
 
 def design_key(spec: DesignSpec, params) -> str:
@@ -74,12 +73,8 @@ def run_designs(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
     dirs = design_dirs(exp, opts, params)
     todo = [d for d in exp.designs if opts.force or not (dirs[d.id] / "record.json").exists()]
     if todo:
-        ex = make_executor(opts.executor, jobs=min(opts.jobs, len(todo)), scheduler=opts.scheduler)
-        try:
-            with progress_bar(opts.console, f"designing {', '.join(d.id for d in todo)}", len(todo)) as bar:
-                ex.map(_work, [(d, params, str(dirs[d.id])) for d in todo], on_done=lambda i: bar.advance())
-        finally:
-            ex.close()
+        map_items(opts, _work, [(d, params, str(dirs[d.id])) for d in todo],
+                  f"designing {', '.join(d.id for d in todo)}")
     out = opts.out_dir(exp.name) / "designs"
     rows = []
     for d in exp.designs:

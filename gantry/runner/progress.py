@@ -31,3 +31,16 @@ def progress_bar(console, description: str, total: int) -> Iterator[_Bar | _Null
                   console=console, transient=False) as prog:
         task = prog.add_task(description, total=total)
         yield _Bar(prog, task)
+
+
+def map_items(opts, fn, items, description: str) -> list:
+    """Map ``fn`` over ``items`` with the run's executor (local processes or Dask), showing progress."""
+    from gantry.executor import make_executor
+
+    items = list(items)
+    ex = make_executor(opts.executor, jobs=min(opts.jobs, max(1, len(items))), scheduler=opts.scheduler)
+    try:
+        with progress_bar(opts.console, description, len(items)) as bar:
+            return ex.map(fn, items, on_done=lambda i: bar.advance())
+    finally:
+        ex.close()

@@ -17,17 +17,14 @@ those, so gantry uses the same Section 3.6 parameters. An explicit
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
 from gantry.errors import ConfigError
-from gantry.executor import make_executor
 from gantry.io.controller_store import load_design, position_controller
-from gantry.io.experiment import (ExplicitProfile, Experiment, NamedProfile, OptimalProfile, ScenarioSpec,
-                                  resolved_dict)
+from gantry.io.experiment import ExplicitProfile, Experiment, NamedProfile, OptimalProfile, ScenarioSpec
 from gantry.io.results import write_json
 from gantry.runner.options import RunOptions
-from gantry.runner.progress import progress_bar
+from gantry.runner.progress import map_items
 
 
 @dataclass(frozen=True)
@@ -139,11 +136,6 @@ def run_scenarios(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
     jobs = build_jobs(exp, opts)
     if not jobs:
         return []
-    ex = make_executor(opts.executor, jobs=opts.jobs, scheduler=opts.scheduler)
-    try:
-        with progress_bar(opts.console, f"simulating {len(jobs)} scenarios", len(jobs)) as bar:
-            rows = ex.map(_run_job, jobs, on_done=lambda i: bar.advance())
-    finally:
-        ex.close()
+    rows = map_items(opts, _run_job, jobs, f"simulating {len(jobs)} scenarios")
     write_json(opts.out_dir(exp.name) / "scenarios" / "index.json", rows)
     return rows

@@ -11,17 +11,15 @@ from __future__ import annotations
 
 import copy
 from dataclasses import replace
-from pathlib import Path
 from typing import Any
 
 from pydantic import ValidationError
 
 from gantry.errors import ConfigError
-from gantry.executor import make_executor
 from gantry.io.experiment import Experiment, SweepSpec, resolved_dict
 from gantry.io.results import write_json
 from gantry.runner.options import RunOptions
-from gantry.runner.progress import progress_bar
+from gantry.runner.progress import map_items
 
 
 def _set_path(data: dict[str, Any], dotted: str, value: Any, *, where: str) -> None:
@@ -95,12 +93,7 @@ def run_sweeps(exp: Experiment, opts: RunOptions) -> dict[str, list[dict[str, An
     results: dict[str, list[dict[str, Any]]] = {}
     for sweep in exp.sweeps:
         items = [(v, e, sweep, replace(opts, jobs=1, console=None)) for v, e in derived_experiments(exp, sweep)]
-        ex = make_executor(opts.executor, jobs=opts.jobs, scheduler=opts.scheduler)
-        try:
-            with progress_bar(opts.console, f"sweep {sweep.name}", len(items)) as bar:
-                rows = ex.map(_sweep_item, items, on_done=lambda i: bar.advance())
-        finally:
-            ex.close()
+        rows = map_items(opts, _sweep_item, items, f"sweep {sweep.name}")
         write_json(opts.out_dir(exp.name) / "sweeps" / f"{sweep.name}.json",
                    {"sweep": sweep.model_dump(mode="json"), "rows": rows})
         results[sweep.name] = rows
