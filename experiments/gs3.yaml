@@ -14,3 +14,4 @@ scenarios:
     heads: [moving]
     table: "4.1"
 tables: ["gamma", "4.1"]
+figures: ["sensitivity", "responses"]

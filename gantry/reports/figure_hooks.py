@@ -57,6 +57,61 @@ def sensitivity_figures(out: Path, experiment) -> list[tuple[str, str]]:
     return made
 
 
+def gs_sensitivity_figures(out: Path, experiment, save) -> list[tuple[str, str]]:
+    """Figure 4.9 analogue: S and T of every stored GS design, frozen at x_H = 0.2, 0.4, 0.6 (theta_dot = 0),
+    with the design model (N = 1, ideal actuator), beside the desired first-order S_d (4.31) (GS2/GS3) or
+    the second-order S_d, T_d (4.7) (GS1)."""
+    import matplotlib.pyplot as plt
+
+    from gantry.designs.lti_analysis import freqresp, loop_plant
+    from gantry.designs.weights import S_d, S_d_first_order, T_d
+    from gantry.io.controller_store import load_design
+    from gantry.robustness.gantry_uncertainty import stored_controller
+
+    idx = out / "designs" / "index.json"
+    if not idx.exists():
+        return []
+    params = experiment.model.parameters()
+    w = np.logspace(0, 5, 300)
+    s = 1j * w
+    made = []
+    for row in json.loads(idx.read_text()):
+        d = load_design(out / "designs" / row["id"])
+        if d.kind != "GS":
+            continue
+        K_at = stored_controller(d)
+        wt = d.record.get("weights", {})
+        omega = float(wt.get("omega", 400.0))
+        fig, ax = plt.subplots(figsize=(7, 3.6))
+        for x_H in (0.2, 0.4, 0.6):
+            G = freqresp(loop_plant(params, x_H=x_H, N=1, actuator="ideal"), w)[:, 0, 0]
+            Kf = freqresp(K_at(x_H), w)
+            labels = list(d.record["inputs"])
+            K_e = Kf[:, 0, labels.index("e_J")]
+            if "e_T" in labels:  # GS3: the tip error sees the same plant in this rigid view of the loop
+                K_e = K_e + Kf[:, 0, labels.index("e_T")]
+            L = G * K_e
+            S = 1.0 / (1.0 + L)
+            ax.loglog(w, np.abs(S), lw=1, label=f"S, x_H = {x_H}")
+            ax.loglog(w, np.abs(L * S), lw=1, ls="--", label=f"T, x_H = {x_H}")
+        if d.record.get("type") == "GS1":
+            ax.loglog(w, np.abs(np.asarray(S_d(omega=omega, zeta=float(wt.get("zeta", 0.9)))(s)).ravel()), "k", lw=1.5,
+                      label="S_d (4.7)")
+            ax.loglog(w, np.abs(np.asarray(T_d(omega=omega, zeta=float(wt.get("zeta", 0.9)))(s)).ravel()), "k--",
+                      lw=1.5, label="T_d (4.7)")
+        else:
+            ax.loglog(w, np.abs(np.asarray(S_d_first_order(omega=omega)(s)).ravel()), "k", lw=1.5, label="S_d (4.31)")
+        ax.set_xlabel("frequency [rad/s]")
+        ax.set_ylabel("magnitude")
+        ax.set_ylim(1e-8, 10)
+        ax.set_title(f"{row['id']}: frozen S, T (theta_dot = 0), design model, gamma = {d.record.get('gamma', float('nan')):.3g}",
+                     fontsize=9)
+        ax.legend(fontsize=6, ncols=2)
+        paths = save(fig, out, f"fig_4_9_{row['id']}")
+        made.append((f"Figure 4.9 analogue: frozen S and T of {row['id']} beside the desired sensitivity", paths[0]))
+    return made
+
+
 def response_figures(out: Path, save) -> list[tuple[str, str]]:
     import matplotlib.pyplot as plt
 
@@ -95,7 +150,7 @@ def response_figures(out: Path, save) -> list[tuple[str, str]]:
 def make(name: str, *, out: Path, tables: dict[str, Any], experiment, save) -> list[tuple[str, str]]:
     """Make the named figure (see the module docstring)."""
     if name == "sensitivity":
-        return sensitivity_figures(out, experiment)
+        return sensitivity_figures(out, experiment) + gs_sensitivity_figures(out, experiment, save)
     if name == "responses":
         return response_figures(out, save)
     raise ConfigError(f"Unknown figure {name!r} in 'figures'; allowed: {list(KNOWN)}.")
