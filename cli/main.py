@@ -92,13 +92,18 @@ def _options(jobs: int, executor: str, scheduler: Optional[str], results: Path, 
                         console=console)
 
 
+def _stage(name: str, experiment: Optional[Path], opts) -> None:
+    """Run one runner stage on the experiment and print its summary."""
+    r = _runner()
+    summary = _run(getattr(r, name), _experiment_path(experiment), opts)
+    r.print_summary(summary, console)
+
+
 @app.command()
 def design(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
            results: Path = ResultsOpt, executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
     """Synthesize, verify and store the experiment's controllers."""
-    r = _runner()
-    summary = _run(r.design, _experiment_path(experiment), _options(jobs, executor, scheduler, results, force))
-    r.print_summary(summary, console)
+    _stage("design", experiment, _options(jobs, executor, scheduler, results, force))
 
 
 @app.command()
@@ -106,35 +111,27 @@ def simulate(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt,
              results: Path = ResultsOpt, executor: str = ExecutorOpt,
              scheduler: Optional[str] = SchedulerOpt) -> None:
     """Run the experiment's closed-loop scenarios; write MCAP logs and settling times."""
-    r = _runner()
-    summary = _run(r.simulate, _experiment_path(experiment), _options(jobs, executor, scheduler, results, force))
-    r.print_summary(summary, console)
+    _stage("simulate", experiment, _options(jobs, executor, scheduler, results, force))
 
 
 @app.command()
 def report(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt) -> None:
     """Write report.md, tables.json, CSV tables and figures; print the tables."""
-    r = _runner()
-    summary = _run(r.report, _experiment_path(experiment), _options(jobs, "local", None, results))
-    r.print_summary(summary, console)
+    _stage("report", experiment, _options(jobs, "local", None, results))
 
 
 @app.command()
 def sweep(experiment: Optional[Path] = ExperimentArg, jobs: int = JobsOpt, results: Path = ResultsOpt,
           executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
     """Run the experiment's parameter sweeps (local processes or Dask)."""
-    r = _runner()
-    summary = _run(r.sweep, _experiment_path(experiment), _options(jobs, executor, scheduler, results))
-    r.print_summary(summary, console)
+    _stage("sweep", experiment, _options(jobs, executor, scheduler, results))
 
 
 @app.command()
 def run(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
         results: Path = ResultsOpt, executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
     """design + simulate + report."""
-    r = _runner()
-    summary = _run(r.run, _experiment_path(experiment), _options(jobs, executor, scheduler, results, force))
-    r.print_summary(summary, console)
+    _stage("run", experiment, _options(jobs, executor, scheduler, results, force))
 
 
 @app.command()
@@ -154,9 +151,7 @@ def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] =
 @app.command()
 def robustness(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt) -> None:
     """Structured-singular-value robustness margins of the experiment's controllers."""
-    r = _runner()
-    summary = _run(r.robustness, _experiment_path(experiment), _options(jobs, "local", None, results))
-    r.print_summary(summary, console)
+    _stage("robustness", experiment, _options(jobs, "local", None, results))
 
 
 @bench_app.command("namerikawa")

@@ -52,6 +52,34 @@ def _c(a: np.ndarray) -> np.ndarray:
     return out
 
 
+def grid_weights(theta_grid: np.ndarray, rate_bounds: Sequence[float], theta: float,
+                 theta_dot: float) -> tuple[int, float, float]:
+    """(kappa - 1, eta, eta_d) of (4.24)-(4.26) on a uniform grid, clamped to it.
+
+    kappa is 0-based; theta outside [theta_1, theta_q] gives the border cell with
+    eta in {0, 1}, and eta_d is clamped to [0, 1]. Callers decide beforehand
+    whether out-of-range values are an error, a warning or (the simulator) counted.
+    (The thesis's (4.26) prints theta(t) in the numerator; theta_dot is meant.)
+    """
+    g = theta_grid
+    q = len(g)
+    lo, hi = rate_bounds
+    dth = (g[-1] - g[0]) / (q - 1)
+    kappa = int(np.floor((theta - g[0]) / dth))           # (4.24), 0-based
+    kappa = min(max(kappa, 0), q - 2)
+    eta = (theta - g[kappa]) / (g[kappa + 1] - g[kappa])  # (4.25)
+    eta = min(max(eta, 0.0), 1.0)
+    eta_d = (theta_dot - lo) / (hi - lo)                  # (4.26), with theta_dot
+    eta_d = min(max(eta_d, 0.0), 1.0)
+    return kappa, float(eta), float(eta_d)
+
+
+def blend(M: np.ndarray, kappa: int, eta: float, eta_d: float) -> np.ndarray:
+    """The two-dimensional interpolation (4.28) of the grid of matrices ``M[i, j]`` (shape (q, 2, ...))."""
+    return ((1 - eta_d) * ((1 - eta) * M[kappa, 0] + eta * M[kappa + 1, 0])
+            + eta_d * ((1 - eta) * M[kappa, 1] + eta * M[kappa + 1, 1]))
+
+
 @dataclass(frozen=True, eq=False)
 class InterpolatedController:
     """The 2q pre-computed discrete controllers (4.23) and the interpolation (4.24)-(4.28).
@@ -166,13 +194,7 @@ class InterpolatedController:
             warnings.warn(f"Interpolated controller: {msg}; clamped to the grid.", GantryWarning, stacklevel=3)
             th = min(max(th, g[0]), g[-1])
             thd = min(max(thd, lo), hi)
-        dth = (g[-1] - g[0]) / (self.q - 1)
-        kappa = int(np.floor((th - g[0]) / dth))              # (4.24), 0-based
-        kappa = min(max(kappa, 0), self.q - 2)
-        eta = (th - g[kappa]) / (g[kappa + 1] - g[kappa])     # (4.25)
-        eta = min(max(eta, 0.0), 1.0)
-        eta_d = (thd - lo) / (hi - lo)                        # (4.26), with theta_dot
-        return kappa, float(eta), float(eta_d)
+        return grid_weights(g, (lo, hi), th, thd)
 
     def matrices(self, theta: float, theta_dot: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Discrete (A_K, B_K, C_K, D_K) at (theta, theta_dot) by (4.28).
@@ -186,11 +208,7 @@ class InterpolatedController:
             eta_d = -theta_d1 / (theta_d2 - theta_d1) (end of Section 4.2.2).
         """
         k, eta, ed = self.weights(theta, theta_dot)
-        w = ((1 - ed) * (1 - eta), (1 - ed) * eta, ed * (1 - eta), ed * eta)
-        out = []
-        for M in (self.A, self.B, self.C, self.D):
-            out.append(w[0] * M[k, 0] + w[1] * M[k + 1, 0] + w[2] * M[k, 1] + w[3] * M[k + 1, 1])
-        return tuple(out)  # type: ignore[return-value]
+        return tuple(blend(M, k, eta, ed) for M in (self.A, self.B, self.C, self.D))  # type: ignore[return-value]
 
     def initial_state(self, y0: Sequence[float] | np.ndarray, theta: float) -> np.ndarray:
         """Initial controller state xi_0 by the rule of Section 4.1.2 (frozen theta, theta_dot = 0).

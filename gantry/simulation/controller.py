@@ -289,30 +289,15 @@ class ScheduledGrid:
 
     def matrices(self, theta: float, rate: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Interpolated (A, B, C, D) at (theta, rate) by (4.24)-(4.28) (clamped to the grid)."""
-        i, eta, eta_d = _weights(self.theta_grid, self.rate_pair, theta, rate)
-        out = []
-        for M in (self.A, self.B, self.C, self.D):
-            out.append((1 - eta_d) * ((1 - eta) * M[i, 0] + eta * M[i + 1, 0])
-                       + eta_d * ((1 - eta) * M[i, 1] + eta * M[i + 1, 1]))
-        return tuple(out)  # type: ignore[return-value]
+        from gantry.controllers.interpolation import blend, grid_weights
+
+        i, eta, eta_d = grid_weights(self.theta_grid, self.rate_pair, theta, rate)
+        return tuple(blend(M, i, eta, eta_d) for M in (self.A, self.B, self.C, self.D))  # type: ignore[return-value]
 
     def initial_state(self, y0: np.ndarray, *, theta: float, rate: float = 0.0) -> np.ndarray:
         """Initial state per Section 4.1.2 with the matrices at (theta, rate)."""
         A, B, C, D = self.matrices(theta, rate)
         return steady_initial_state(A, B, C, D, np.asarray(y0, float))
-
-
-def _weights(theta_grid: np.ndarray, rate_pair: np.ndarray, theta: float, rate: float) -> tuple[int, float, float]:
-    """(kappa - 1, eta, eta_d) of (4.24)-(4.26), clamped to the grid."""
-    q = theta_grid.size
-    dth = theta_grid[1] - theta_grid[0]
-    s = (theta - theta_grid[0]) / dth
-    s = min(max(s, 0.0), q - 1.0)
-    i = min(int(s), q - 2)
-    eta = s - i
-    eta_d = (rate - rate_pair[0]) / (rate_pair[1] - rate_pair[0])
-    eta_d = min(max(eta_d, 0.0), 1.0)
-    return i, eta, eta_d
 
 
 def as_position_controller(obj: object, *, inputs: tuple[str, ...] | None = None) -> PositionController:
