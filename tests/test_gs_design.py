@@ -43,10 +43,13 @@ def test_weights_are_the_thesis_parameters(thesis):
 
 @pytest.mark.parametrize("kind, n, ny, nw", [("GS1", 9, 2, 3), ("GS2", 7, 2, 3), ("GS3", 7, 3, 4)])
 def test_plant_structure(kind, n, ny, nw):
-    # Section 4.2.3: D12 = 0 (z2 dropped, singular problem); only A and B1 depend on theta = x_H
+    # Section 4.2.3: with z2 dropped (thesis) D12 = 0, a singular problem; gantry's default keeps
+    # z2 = 1e-5 u_K (DEFAULT_W_Z2); only A and B1 depend on theta = x_H
     P1, P2 = gs_plant(0.25, kind=kind), gs_plant(0.55, kind=kind)
     assert (P1.n, P1.ny, P1.nw, P1.nu) == (n, ny, nw, 1)
-    assert np.all(P1.D12 == 0)
+    assert P1.D12[P1.z_names.index("z2"), 0] == pytest.approx(1e-5)
+    P0 = gs_plant(0.25, weights=gs_weights(kind, W_z2=0.0))
+    assert "z2" not in P0.z_names and np.all(P0.D12 == 0)
     for name in ("B2", "C1", "C2", "D11", "D21"):
         np.testing.assert_array_equal(getattr(P1, name), getattr(P2, name))
     assert not np.allclose(P1.A, P2.A) and not np.allclose(P1.B1, P2.B1)
@@ -103,10 +106,56 @@ def test_gs2_frozen_loops_meet_gamma(gs2):
     from gantry.synthesis.verify import closed_loop_matrices
 
     for x in (0.2, 0.337, 0.6):
-        K = gs2.synthesis.controller(x, 0.0)
-        M = closed_loop_matrices(gs_plant(x, kind="GS2"), (K.A, K.B, K.C, K.D))
+        K = gs2.continuous_controller(x, 0.0)   # SI units (the synthesis ran in design coordinates)
+        M = closed_loop_matrices(gs_plant(x, kind="GS2"), K)
         norm, _ = hinf_norm(M)
         assert norm <= gs2.gamma * 1.001
+    # the design's own frozen-norm record (41 points) agrees and passed
+    rec = gs2.record()["frozen_norm"]
+    assert rec["passed"] and rec["points"] == 41 and rec["max_norm"] <= gs2.gamma * 1.01
+
+
+def test_gs2_gamma_beside_thesis(gs2, thesis):
+    # design coordinates + W_z2 = 1e-5 (docs/gs_design.md): gamma 10.98 against the thesis's 9.52;
+    # the engine's own coordinates gave 22.0 (docs/gs_investigation.md)
+    g_th = thesis["designs"]["GS2"]["gamma"]
+    assert g_th == pytest.approx(9.52)
+    assert 0.8 * g_th < gs2.gamma < 1.25 * g_th
+
+
+def test_gs2_sampled_data_loop_is_stable(gs2):
+    # ZOH plant + discrete interpolated controller at 10 kHz, 401 points, both plant models
+    rec = gs2.record()["sampled_checks"]
+    assert len(rec) == 2 and all(c["stable"] and c["points"] == 401 for c in rec)
+    assert all(c["worst_spectral_radius"] < 1.0 for c in rec)
+
+
+def test_sampled_data_check_rejects_thesis_weights_without_z2():
+    # without z2 the lowest-gamma controller has poles near 13 krad/s: the continuous frozen checks pass,
+    # its 10 kHz ZOH loop is unstable and the design is rejected (docs/gs_investigation.md, Section 4)
+    from gantry.errors import VerificationError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with pytest.raises(VerificationError, match="ZOH"):
+            design_gs("GS2", W_z2=0.0)
+
+
+def test_scaled_lpv_plant_rates_are_per_scaled_time():
+    from gantry.designs.gs import design_scaling
+
+    sc = design_scaling(gs_weights("GS2"))
+    lpv = gs_lpv_plant("GS2", scaling=sc)
+    assert sc.omega0 == 1e3
+    assert lpv.parameter("x_H").rate_bounds == pytest.approx((-3.5e-3, 3.5e-3))
+    # norm-preserving: G_s(j w / omega0) = diag(1, 1/S_u) G(j w) diag(...) on the w -> z block (u, y unscaled parts)
+    P0, P1 = gs_plant(0.3, kind="GS2"), lpv.evaluate(x_H=0.3)
+
+    def Gzw(P, s):
+        return P.C1 @ np.linalg.solve(s * np.eye(P.n) - P.A, P.B1) + P.D11
+
+    for w in (1.0, 400.0, 2e4):
+        np.testing.assert_allclose(Gzw(P1, 1j * w / sc.omega0), Gzw(P0, 1j * w), rtol=1e-8, atol=1e-12)
 
 
 def test_gs2_interpolation_error_q41_below_one_percent(gs2):

@@ -14,8 +14,12 @@ mode after the ideal actuator (3.6)) and the weights of
   z1 = S_d^-1 (0.75 e_J + 0.25 e_T) (4.34).
 
 In every design w = [r, d1, d2] (GS3: d2 = [d2_J, d2_T], one noise per
-sensor, see docs/gs_design.md), z = [z1, z3] with z3 = W_z3 q_flex (z2 = W_z2 u_K
-is not used, as in the thesis; it can be switched on with ``W_z2``), u = u_K.
+sensor, see docs/gs_design.md), z = [z1, z2, z3] with z3 = W_z3 q_flex and
+z2 = W_z2 u_K, u = u_K. Deviation: the thesis does not use z2; gantry keeps a
+small W_z2 = 1e-5 (:data:`DEFAULT_W_Z2`) because without it the lowest-gamma
+controllers have poles near 13 krad/s and their 10 kHz ZOH loop is unstable
+(the sampled-data check of :func:`design_gs` rejects them;
+docs/gs_investigation.md). ``W_z2=0`` (or None) drops z2 as in the thesis.
 d1 is a force W_d1 d1 at the beam joint (so B1 depends on x_H, as the thesis
 states: "only A and B1 depend on theta"), d2 an output disturbance W_d2 d2 on
 the measured position(s). The block reading is documented in docs/gs_design.md.
@@ -34,11 +38,14 @@ from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.lpv import LPVSynthesisOptions, LPVSynthesisResult, hinf_lpv
 from gantry.synthesis.lpv_plant import GriddedLPVPlant, SchedulingParameter
+from gantry.designs.lti import DesignCoordinates
 from gantry.synthesis.plant import GeneralizedPlant
+from gantry.synthesis.scaling import PlantScaling
 
 __all__ = ["GSWeights", "GSDesign", "FrozenCheck", "gs_weights", "gs_plant", "gs_lpv_plant", "final_controller",
            "physical_plant", "design_gs", "frozen_stability", "DESIGN_GRID", "RATE_BOUNDS",
-           "VERIFY_GRID", "CONTROLLER_GRID", "default_gs_options"]
+           "VERIFY_GRID", "CONTROLLER_GRID", "default_gs_options", "design_scaling", "SampledCheck",
+           "sampled_stability", "FrozenNormCheck", "frozen_norms", "DESIGN_COORDINATES_X_H", "DEFAULT_W_Z2"]
 
 #: Design grid Theta of (4.30) [m].
 DESIGN_GRID = (0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65)
@@ -46,14 +53,19 @@ DESIGN_GRID = (0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65)
 RATE_BOUNDS = (-3.5, 3.5)
 #: Dense verification grid {0.2, 0.201, ..., 0.6} m (Section 4.2.3).
 VERIFY_GRID = tuple(np.round(np.linspace(0.2, 0.6, 401), 6))
+#: Head position at which the common design coordinates are computed [m] (:func:`design_scaling`).
+DESIGN_COORDINATES_X_H = 0.4
 #: Controller grid {0.2, 0.21, ..., 0.6} m, q = 41 (Section 4.2.3).
 CONTROLLER_GRID = tuple(np.round(np.linspace(0.2, 0.6, 41), 6))
 
 _KINDS = ("GS1", "GS2", "GS3")
+#: Weight of z2 = W_z2 u_K in all GS designs (module docstring; thesis: z2 not used).
+DEFAULT_W_Z2 = 1e-5
+
 _DEFAULTS: dict[str, dict[str, Any]] = {
-    "GS1": dict(omega=450.0, zeta=0.9, c_I=1100.0, W_d1=2000.0, W_d2=0.3, W_z3=5.0, W_z1_mix=None),
-    "GS2": dict(omega=400.0, zeta=None, c_I=None, W_d1=2000.0, W_d2=0.5, W_z3=5.0, W_z1_mix=None),
-    "GS3": dict(omega=450.0, zeta=None, c_I=None, W_d1=2000.0, W_d2=0.1, W_z3=4.0, W_z1_mix=(0.75, 0.25)),
+    "GS1": dict(omega=450.0, zeta=0.9, c_I=1100.0, W_d1=2000.0, W_d2=0.3, W_z3=5.0, W_z1_mix=None, W_z2=DEFAULT_W_Z2),
+    "GS2": dict(omega=400.0, zeta=None, c_I=None, W_d1=2000.0, W_d2=0.5, W_z3=5.0, W_z1_mix=None, W_z2=DEFAULT_W_Z2),
+    "GS3": dict(omega=450.0, zeta=None, c_I=None, W_d1=2000.0, W_d2=0.1, W_z3=4.0, W_z1_mix=(0.75, 0.25), W_z2=DEFAULT_W_Z2),
 }
 
 
@@ -75,7 +87,8 @@ class GSWeights:
     W_z1_mix : tuple of float or None
         GS3: weights of e_J and e_T in z1 (4.34).
     W_z2 : float or None
-        Weight of z2 = W_z2 u_K; None = z2 not used (thesis).
+        Weight of z2 = W_z2 u_K; None or 0 = z2 not used (thesis). Default
+        :data:`DEFAULT_W_Z2` (module docstring).
     shared_d2 : bool
         GS3 only: one d2 on both sensors (D21 then loses row rank) instead of
         one per sensor (default).
@@ -111,6 +124,8 @@ class GSWeights:
             if self.W_z1_mix is None or len(self.W_z1_mix) != 2:
                 raise ParameterError(f"The 'W_z1_mix' parameter must be a pair (4.34). Got {self.W_z1_mix!r} instead.")
             object.__setattr__(self, "W_z1_mix", tuple(float(v) for v in self.W_z1_mix))
+        if self.W_z2 is not None and float(self.W_z2) == 0.0:
+            object.__setattr__(self, "W_z2", None)
         if self.W_z2 is not None:
             require_positive("W_z2", self.W_z2)
 
@@ -320,12 +335,38 @@ def physical_plant(x_H: float, *, tip: bool = False, params: GantryParameters = 
 def gs_lpv_plant(kind: str = "GS2", *, weights: GSWeights | None = None, params: GantryParameters = PROTOTYPE,
                  grid: Sequence[float] = DESIGN_GRID, rate_bounds: tuple[float, float] = RATE_BOUNDS,
                  bounds: tuple[float, float] = (0.18, 0.65), N: int = 1,
-                 actuator: str = "ideal") -> GriddedLPVPlant:
-    """The GS design plant G(x_H) on the design grid (4.30), scheduled by ``x_H``."""
+                 actuator: str = "ideal", scaling: PlantScaling | None = None) -> GriddedLPVPlant:
+    """The GS design plant G(x_H) on the design grid (4.30), scheduled by ``x_H``.
+
+    With ``scaling`` (a :class:`PlantScaling`, see :func:`design_scaling`) every
+    grid plant is expressed in the same scaled coordinates and the rate bounds
+    are given per scaled time unit (theta_dot / omega0).
+    """
     weights = weights or gs_weights(kind)
     b = _blocks(weights, params, N, actuator)
-    par = SchedulingParameter("x_H", bounds=tuple(bounds), rate_bounds=tuple(rate_bounds), unit="m")
-    return GriddedLPVPlant.from_function(lambda th: _build(b, th["x_H"]), [par], {"x_H": list(grid)})
+    w0 = 1.0 if scaling is None else float(scaling.omega0)
+    par = SchedulingParameter("x_H", bounds=tuple(bounds), rate_bounds=tuple(float(r) / w0 for r in rate_bounds),
+                              unit="m")
+    if scaling is None:
+        return GriddedLPVPlant.from_function(lambda th: _build(b, th["x_H"]), [par], {"x_H": list(grid)})
+    return GriddedLPVPlant.from_function(lambda th: scaling.apply(_build(b, th["x_H"])), [par],
+                                         {"x_H": list(grid)})
+
+
+def design_scaling(weights: GSWeights, params: GantryParameters = PROTOTYPE, *,
+                   coordinates: DesignCoordinates | None = None,
+                   x_H_ref: float = DESIGN_COORDINATES_X_H) -> PlantScaling:
+    """One common norm-preserving transform of all GS grid plants (docs/gs_design.md).
+
+    The LTI design's :class:`~gantry.designs.lti.DesignCoordinates` (u_K in
+    1e5 N, time in ms, states balanced) computed on the plant at ``x_H_ref``
+    and applied to every grid point, so that the LMI variable bound and the
+    solver see the same well-scaled data as in the LTI design. Without it the
+    LPV engine's own scaling (u in N, balancing of the grid-mean plant) gives
+    gamma 22.0 instead of 10.98 for GS2 (docs/gs_investigation.md).
+    """
+    coordinates = coordinates or DesignCoordinates()
+    return coordinates.scaling(_build(_blocks(weights, params, 1, "ideal"), float(x_H_ref)))
 
 
 # ----------------------------------------------------------------- checks
@@ -354,14 +395,29 @@ class FrozenCheck:
                 "worst_max_real_pole": float(self.max_real_pole[k]), "points": int(self.x_H.size)}
 
 
-def _final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float,
-                      factorization: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Controller with inputs [r, e_J(, e_T)]: for GS1 the eps input is filtered by G_I (4.8)."""
-    K = synth.controller({"x_H": x_H}, {"x_H": x_H_dot}, factorization=factorization)
-    if weights.kind != "GS1":
+def _synthesized_controller(synth: LPVSynthesisResult, x_H: float, x_H_dot: float, factorization: str,
+                            scaling: PlantScaling | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """K(x_H, x_H_dot) of (4.18)-(4.21) for the design plant, in SI units (GS1: inputs [r, eps]).
+
+    With ``scaling`` the synthesis ran in scaled coordinates: the rate is passed
+    per scaled time unit and the controller mapped back to SI units
+    (:meth:`PlantScaling.unscale_controller`).
+    """
+    w0 = 1.0 if scaling is None else float(scaling.omega0)
+    K = synth.controller({"x_H": x_H}, {"x_H": x_H_dot / w0}, factorization=factorization)
+    if scaling is None:
         return K.A, K.B, K.C, K.D
+    return scaling.unscale_controller(K.A, K.B, K.C, K.D)
+
+
+def _final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float,
+                      factorization: str, scaling: PlantScaling | None = None,
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Controller with inputs [r, e_J(, e_T)]: for GS1 the eps input is filtered by G_I (4.8)."""
+    AK, BK, CK, DK = _synthesized_controller(synth, x_H, x_H_dot, factorization, scaling)
+    if weights.kind != "GS1":
+        return AK, BK, CK, DK
     # K diag(1, G_I): G_I = 1 + c_I / s on input 2, state x_F: dx_F = e_J, eps = c_I x_F + e_J
-    AK, BK, CK, DK = K.A, K.B, K.C, K.D
     nK = AK.shape[0]
     b2, d2 = BK[:, [1]], DK[:, [1]]
     A = np.block([[AK, weights.c_I * b2], [np.zeros((1, nK)), np.zeros((1, 1))]])
@@ -372,18 +428,21 @@ def _final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float,
 
 
 def final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float = 0.0,
-                     factorization: str = "N=I-XY,M=I") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                     factorization: str = "N=I-XY,M=I", scaling: PlantScaling | None = None,
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Final continuous controller (A, B, C, D) at (x_H, x_H_dot), inputs [r, e_J(, e_T)], output u_K.
 
     (4.18)-(4.21); for GS1 with the integrator filter G_I (4.8) on the eps input
     (K diag(1, G_I), order n + 1), as the LTI design (Section 4.1.2).
+    ``scaling``: the transform the synthesis ran in (:func:`design_scaling`).
     """
-    return _final_controller(synth, weights, x_H, x_H_dot, factorization)
+    return _final_controller(synth, weights, x_H, x_H_dot, factorization, scaling)
 
 
 def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = VERIFY_GRID,
                      params: GantryParameters = PROTOTYPE, N: int = 1, actuator: str = "ideal",
-                     factorization: str = "N=I-XY,M=I", label: str | None = None) -> FrozenCheck:
+                     factorization: str = "N=I-XY,M=I", label: str | None = None,
+                     scaling: PlantScaling | None = None) -> FrozenCheck:
     """Closed-loop poles of the frozen controller K(x_H, 0) with a plant model, over x_H.
 
     ``N = 1, actuator = "ideal"`` is the design model (Section 3.3);
@@ -397,24 +456,143 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
     worst = np.empty(xs.size)
     for i, x in enumerate(xs):
         P = _build(b, float(x), performance=False)
-        K = _final_controller(synth, weights, float(x), 0.0, factorization)
+        K = _final_controller(synth, weights, float(x), 0.0, factorization, scaling)
         Acl = closed_loop_matrices(P, K)[0]
         worst[i] = float(np.max(np.linalg.eigvals(Acl).real))
     lab = label or f"N={N}, {actuator} actuator"
     return FrozenCheck(label=lab, x_H=xs, max_real_pole=worst, stable=bool(np.all(worst < 0)))
 
 
+@dataclass(frozen=True)
+class SampledCheck:
+    """Sampled-data stability of the 10 kHz loop over x_H (theta_dot = 0).
+
+    The plant (u_K -> y) is discretized by ZOH at T (the D/A converter holds
+    u_K), closed with the discrete controller of the implementation (the
+    interpolated controller (4.28) at (x_H, 0)); the loop is stable iff the
+    spectral radius rho of its transition matrix is < 1. A continuous-time
+    frozen check passes controllers whose poles are too fast for 10 kHz
+    (docs/gs_investigation.md, Section 4), so this check is part of the design.
+
+    Attributes
+    ----------
+    label : str
+    x_H : (G,) array
+    spectral_radius : (G,) array
+    stable : bool
+    """
+
+    label: str
+    x_H: np.ndarray
+    spectral_radius: np.ndarray
+    stable: bool
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        k = int(np.argmax(self.spectral_radius))
+        return {"label": self.label, "stable": self.stable, "worst_x_H": float(self.x_H[k]),
+                "worst_spectral_radius": float(self.spectral_radius[k]), "points": int(self.x_H.size)}
+
+
+def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERIFY_GRID,
+                      params: GantryParameters = PROTOTYPE, N: int = 1, actuator: str = "ideal",
+                      label: str | None = None) -> SampledCheck:
+    """Spectral radius of the ZOH plant (3.14) with the discrete interpolated controller, over x_H.
+
+    ``controller`` is an :class:`~gantry.controllers.interpolation.InterpolatedController`
+    of a discrete method ("zoh" or "tustin"); its sampling time T is used for the plant.
+    """
+    from gantry.controllers.discretize import zoh_matrices
+
+    if controller.method == "continuous":
+        raise ParameterError("sampled_stability needs a discrete controller (method 'zoh' or 'tustin').")
+    T = float(controller.T)
+    b = _blocks(gs_weights("GS3" if kind == "GS3" else "GS2"), params, N, actuator)
+    xs = np.asarray(x_H, dtype=float)
+    rho = np.empty(xs.size)
+    for i, x in enumerate(xs):
+        P = _build(b, float(x), performance=False)
+        if np.any(P.D22):
+            raise ParameterError("sampled_stability assumes a strictly proper plant (D22 = 0).")
+        Ad, Bd = zoh_matrices(P.A, P.B2, T)
+        Ak, Bk, Ck, Dk = (np.asarray(m) for m in controller.matrices(float(x), 0.0))
+        # x+ = Ad x + Bd u, u = Ck xi + Dk y, xi+ = Ak xi + Bk y, y = C2 x (w = 0)
+        Acl = np.block([[Ad + Bd @ Dk @ P.C2, Bd @ Ck], [Bk @ P.C2, Ak]])
+        rho[i] = float(np.max(np.abs(np.linalg.eigvals(Acl))))
+    lab = label or f"N={N}, {actuator} actuator, T={T:g} s"
+    return SampledCheck(label=lab, x_H=xs, spectral_radius=rho, stable=bool(np.all(rho < 1.0)))
+
+
+@dataclass(frozen=True)
+class FrozenNormCheck:
+    """Independent check of the L2-gain bound at frozen parameters (theta_dot = 0).
+
+    (4.15) is affine in theta_dot and holds at both rate bounds, hence at
+    theta_dot = 0; with X_dot = Y_dot = 0 it is the bounded-real LMI of the
+    frozen loop, so ||T_zw(x_H)||_inf < gamma at every x_H. The norm is
+    computed by Hamiltonian bisection (:func:`gantry.analysis.norms.hinf_norm`)
+    on the SI-unit design plant with the SI-unit controller, independently of
+    the LMI solution and the scaling.
+
+    Attributes
+    ----------
+    x_H : (G,) array
+    norm : (G,) array
+    gamma : float
+    passed : bool
+        max norm <= gamma (1 + tol).
+    tol : float
+    """
+
+    x_H: np.ndarray
+    norm: np.ndarray
+    gamma: float
+    passed: bool
+    tol: float
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        k = int(np.argmax(self.norm))
+        return {"passed": self.passed, "gamma": self.gamma, "max_norm": float(self.norm[k]),
+                "worst_x_H": float(self.x_H[k]), "tol": self.tol, "points": int(self.x_H.size),
+                "method": "Hamiltonian bisection (Bruinsma-Steinbuch)"}
+
+
+def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = CONTROLLER_GRID,
+                 params: GantryParameters = PROTOTYPE, factorization: str = "N=I-XY,M=I",
+                 scaling: PlantScaling | None = None, tol: float = 0.01) -> FrozenNormCheck:
+    """Closed-loop H-inf norm of the design plant with K(x_H, 0) at each x_H (:class:`FrozenNormCheck`)."""
+    from gantry.analysis.norms import hinf_norm
+    from gantry.synthesis.verify import closed_loop_matrices
+
+    b = _blocks(weights, params, 1, "ideal")
+    xs = np.asarray(x_H, dtype=float)
+    norms = np.empty(xs.size)
+    for i, x in enumerate(xs):
+        P = _build(b, float(x))
+        K = _synthesized_controller(synth, float(x), 0.0, factorization, scaling)
+        norms[i] = hinf_norm(closed_loop_matrices(P, K))[0]
+    g = float(synth.gamma)
+    return FrozenNormCheck(x_H=xs, norm=norms, gamma=g, passed=bool(np.max(norms) <= g * (1.0 + tol)), tol=tol)
+
+
 # ----------------------------------------------------------------- design
 def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
-    """Synthesis options of the GS designs: quadratic basis, D_hat = 0, bound 1e8 (scaled), solver_eps 1e-7.
+    """Synthesis options of the GS designs: quadratic basis, D_hat = 0, bound 1e8, solver_eps 1e-7.
+
+    The LMIs are solved on the plants in the common design coordinates of
+    :func:`design_scaling` (as the LTI design), so the engine's own frequency
+    and state scaling are off (``frequency_scale=1``, ``state_scaling=False``)
+    and the bound R = 1e8 applies in design coordinates, as for the LTI design
+    that reproduces gamma = 1.67.
 
     Deviation from the thesis: (4.29) uses the affine basis; with our design
-    model and a variable bound of 1e8 the affine basis makes the LMIs
-    numerically infeasible or yields gamma ~ 90-130 (docs/gs_design.md), so the
-    quadratic basis X(theta) = X_0 + p X_1 + p^2 X_2 is the default here.
-    Pass ``basis="affine"`` to run the thesis's choice.
+    model the affine basis costs gamma (GS2: 16.8 against 4.5 in the same
+    coordinates, docs/gs_investigation.md), so the quadratic basis
+    X(theta) = X_0 + p X_1 + p^2 X_2 is the default. Pass ``basis="affine"``
+    to run the thesis's choice.
     """
-    base = dict(basis="quadratic", solver_eps=1e-7)
+    base = dict(basis="quadratic", solver_eps=1e-7, frequency_scale=1.0, state_scaling=False)
     base.update(changes)
     return LPVSynthesisOptions(**base)
 
@@ -428,12 +606,22 @@ class GSDesign:
     kind : str
     weights : GSWeights
     synthesis : LPVSynthesisResult
-        gamma, solver reports, dense-grid verification (4.15).
+        gamma, solver reports, dense-grid verification (4.15), all in the
+        scaled coordinates of ``scaling``.
     controller : InterpolatedController or None
         The 2q discretized controllers (4.23) for online interpolation (4.28).
     frozen_checks : tuple of FrozenCheck
+        Continuous-time frozen-parameter stability (design model, 12th-order beam).
     thesis_gamma : float or None
     elapsed : float
+    factorization : str
+    scaling : PlantScaling or None
+        The common design-coordinate transform (:func:`design_scaling`); None =
+        the synthesis ran on the SI plants (with the engine's own scaling).
+    sampled_checks : tuple of SampledCheck
+        Stability of the sampled-data loop with the discrete controller.
+    frozen_norm : FrozenNormCheck or None
+        Independent (Hamiltonian) H-inf norm of the frozen loops against gamma.
     """
 
     kind: str
@@ -444,6 +632,9 @@ class GSDesign:
     thesis_gamma: float | None
     elapsed: float
     factorization: str = "N=I-XY,M=I"
+    scaling: PlantScaling | None = None
+    sampled_checks: tuple[SampledCheck, ...] = ()
+    frozen_norm: FrozenNormCheck | None = None
 
     @property
     def gamma(self) -> float:
@@ -451,8 +642,8 @@ class GSDesign:
         return self.synthesis.gamma
 
     def continuous_controller(self, x_H: float, x_H_dot: float = 0.0):
-        """Final continuous controller (A, B, C, D) at (x_H, x_H_dot), inputs [r, e_J(, e_T)]."""
-        return _final_controller(self.synthesis, self.weights, x_H, x_H_dot, self.factorization)
+        """Final continuous controller (A, B, C, D) at (x_H, x_H_dot) in SI units, inputs [r, e_J(, e_T)]."""
+        return _final_controller(self.synthesis, self.weights, x_H, x_H_dot, self.factorization, self.scaling)
 
     def record(self) -> dict[str, Any]:
         """JSON-able record: gamma (computed) beside the thesis value, solver status, checks."""
@@ -462,6 +653,9 @@ class GSDesign:
             "gamma_thesis": self.thesis_gamma,
             "weights": self.weights.to_record(),
             "frozen_checks": [c.to_record() for c in self.frozen_checks],
+            "sampled_checks": [c.to_record() for c in self.sampled_checks],
+            "frozen_norm": None if self.frozen_norm is None else self.frozen_norm.to_record(),
+            "design_coordinates": None if self.scaling is None else self.scaling.to_record(),
             "design_elapsed_seconds": self.elapsed,
             "factorization": self.factorization,
             "controller_grid_q": None if self.controller is None else int(self.controller.theta_grid.size),
@@ -474,6 +668,7 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
               controllers: bool = True, checks: bool = True, q: int = 41, T: float = 1e-4,
               method: str = "zoh", factorization: str = "N=I-XY,M=I",
               design_grid: Sequence[float] = DESIGN_GRID, rate_bounds: tuple[float, float] = RATE_BOUNDS,
+              coordinates: DesignCoordinates | None = DesignCoordinates(),
               **weights: Any) -> GSDesign:
     """Run one of the thesis's GS designs (Section 4.2.3) (default options: :func:`default_gs_options`).
 
@@ -482,20 +677,27 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
     kind : {"GS1", "GS2", "GS3"}
     params : GantryParameters
     options : LPVSynthesisOptions, optional
-        Default: affine basis (4.29), D_hat = 0, variable bound 1e8.
+        Default: :func:`default_gs_options` (quadratic basis, D_hat = 0, bound 1e8).
     verify : bool
         Dense-grid check on x_H in 0.2:0.001:0.6 (refinement loop on failure).
     controllers : bool
         Build the q controllers (4.23), discretized (ZOH, T), for interpolation.
     checks : bool
-        Frozen-parameter stability with the design model and with the
-        12th-order beam + compensated transmission.
+        Frozen-parameter checks: continuous-time stability with the design model
+        and with the 12th-order beam + compensated transmission, sampled-data
+        stability of both with the discrete controller (needs ``controllers``),
+        and the independent frozen H-inf norm against gamma. A failed check
+        raises :class:`~gantry.errors.VerificationError`.
     q, T, method :
         Controller grid size, sampling time [s], "zoh" or "tustin".
     factorization : str
         Choice in (4.17).
     design_grid, rate_bounds :
         (4.30).
+    coordinates : DesignCoordinates or None
+        Common design coordinates of all grid plants (:func:`design_scaling`);
+        None = solve on the SI plants with the engine's own scaling (then pass
+        options with ``frequency_scale=None, state_scaling=True``).
     **weights :
         Overrides of :func:`gs_weights` (omega, W_d1, ...).
 
@@ -503,13 +705,17 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
     -------
     GSDesign
     """
+    from gantry.errors import VerificationError
     from gantry.reference import thesis_tables
 
     t0 = time.perf_counter()
     wt = gs_weights(kind, **weights)
-    lpv = gs_lpv_plant(kind, weights=wt, params=params, grid=design_grid, rate_bounds=rate_bounds)
-    synth = hinf_lpv(lpv, options=options or default_gs_options(),
-                     verify_grid={"x_H": VERIFY_GRID} if verify else None)
+    sc = None if coordinates is None else design_scaling(wt, params, coordinates=coordinates)
+    lpv = gs_lpv_plant(kind, weights=wt, params=params, grid=design_grid, rate_bounds=rate_bounds, scaling=sc)
+    if options is None:
+        options = default_gs_options() if sc is not None else default_gs_options(frequency_scale=None,
+                                                                                  state_scaling=True)
+    synth = hinf_lpv(lpv, options=options, verify_grid={"x_H": VERIFY_GRID} if verify else None)
     ctrl = None
     if controllers:
         from gantry.controllers.interpolation import build_interpolated_controller
@@ -517,19 +723,31 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         grid = np.linspace(min(VERIFY_GRID), max(VERIFY_GRID), require_int_at_least("q", q, 2))
         y_names = ("r", "e_J", "e_T") if kind == "GS3" else ("r", "e_J")
         ctrl = build_interpolated_controller(
-            lambda th, thd: _final_controller(synth, wt, th, thd, factorization),
+            lambda th, thd: _final_controller(synth, wt, th, thd, factorization, sc),
             theta_grid=grid, rate_bounds=rate_bounds, T=T, method=method,
             input_names=y_names, output_names=("u_K",))
     frozen: list[FrozenCheck] = []
+    sampled: list[SampledCheck] = []
+    fnorm = None
     if checks:
-        frozen.append(frozen_stability(synth, wt, params=params, N=1, actuator="ideal",
-                                       factorization=factorization, label="design model (N=1, ideal actuator)"))
-        frozen.append(frozen_stability(synth, wt, params=params, N=5, actuator="compensated",
-                                       factorization=factorization,
-                                       label="12th-order beam (N=5), compensated transmission"))
+        models = ((1, "ideal", "design model (N=1, ideal actuator)"),
+                  (5, "compensated", "12th-order beam (N=5), compensated transmission"))
+        for N, act, lab in models:
+            frozen.append(frozen_stability(synth, wt, params=params, N=N, actuator=act,
+                                           factorization=factorization, label=lab, scaling=sc))
+        if ctrl is not None and ctrl.method != "continuous":
+            for N, act, lab in models:
+                sampled.append(sampled_stability(ctrl, kind=kind, params=params, N=N, actuator=act,
+                                                 label=f"{lab}, {method.upper()} T = {T:g} s"))
+        fnorm = frozen_norms(synth, wt, params=params, factorization=factorization, scaling=sc)
+        failed = ([c.label for c in frozen if not c.stable] + [c.label for c in sampled if not c.stable]
+                  + ([] if fnorm.passed else [f"frozen H-inf norm {np.max(fnorm.norm):.4g} > gamma {fnorm.gamma:.4g}"]))
+        if failed:
+            raise VerificationError(f"{kind} design failed its checks: {'; '.join(failed)}.")
     try:
         g_th = float(thesis_tables()["designs"][kind]["gamma"])
     except Exception:  # pragma: no cover - reference file missing
         g_th = None
     return GSDesign(kind=kind, weights=wt, synthesis=synth, controller=ctrl, frozen_checks=tuple(frozen),
-                    thesis_gamma=g_th, elapsed=time.perf_counter() - t0, factorization=factorization)
+                    thesis_gamma=g_th, elapsed=time.perf_counter() - t0, factorization=factorization,
+                    scaling=sc, sampled_checks=tuple(sampled), frozen_norm=fnorm)

@@ -246,11 +246,17 @@ class SimulationSpec(_Strict):
     end. (All friction at the joint, 1.0, destabilizes the gamma-1.67 LTI design at fixed heads 0.2
     and 0.4 m; see docs/simulation.md.) ``n_sub``: integration substeps per sampling period
     (2 is converged to < 0.06 ms with exact encoders; 4 leaves a margin).
+    ``friction_model``: "stiction" (default) replaces the slope sigma = 1e4 s/m of the saturated sign
+    function in (2.16) by 1e8 s/m, so that the beam sticks at standstill as the hardware does; "thesis"
+    keeps the model's slope (``model.friction.sat_slope``, Table 2.1 text: 1e4 s/m), under which the
+    beam creeps at F / (F_c sigma) ~ 80 um/s against a 40 N holding force and many loops never stay
+    within +-10 um (docs/simulation.md, "Friction model").
     """
 
     actuator: Literal["compensated", "ideal"] = "compensated"
     n_sub: Annotated[int, Field(ge=1, le=1000)] = 4
     friction_joint_fraction: Annotated[float, Field(ge=0, le=1)] = 0.5
+    friction_model: Literal["stiction", "thesis"] = "stiction"
     quantize: bool = True
     log_rate_hz: PositiveFloat = 1000.0
     mcap: bool = True

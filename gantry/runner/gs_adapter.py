@@ -14,7 +14,7 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
     import dataclasses
 
     from gantry.controllers.interpolation import build_interpolated_controller
-    from gantry.designs.gs import DESIGN_GRID, RATE_BOUNDS, default_gs_options, design_gs, final_controller
+    from gantry.designs.gs import DESIGN_GRID, RATE_BOUNDS, default_gs_options, design_gs
 
     from gantry.errors import ConfigError
 
@@ -45,7 +45,7 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
                   design_grid=grid, rate_bounds=rates, **w)
     zoh = d.controller
     theta = np.asarray(zoh.theta_grid, float)
-    fn = lambda th, thd: final_controller(d.synthesis, d.weights, th, thd, d.factorization)  # noqa: E731
+    fn = d.continuous_controller
     common = dict(theta_grid=theta, rate_bounds=tuple(rates), T=T, input_names=tuple(zoh.input_names),
                   output_names=tuple(zoh.output_names))
     tus = build_interpolated_controller(fn, method="tustin", **common)

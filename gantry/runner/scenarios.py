@@ -77,6 +77,18 @@ def _head(spec: ScenarioSpec, case, distance_mm: float):
     return None, x, (case if isinstance(case, str) else f"{x:g}")
 
 
+#: Slope of the saturated sign function of (2.16) for ``friction_model: stiction`` [s/m]: with the
+#: simulator's implicit friction stage this is Coulomb stiction (creep below 1e-8 m/s at 40 N).
+STICTION_SAT_SLOPE = 1.0e8
+
+
+def simulation_parameters(params, friction_model: str):
+    """The parameters the simulator gets: ``friction_model`` "stiction" sets sat_slope = STICTION_SAT_SLOPE."""
+    if friction_model == "thesis":
+        return params
+    return replace(params, friction=replace(params.friction, sat_slope=STICTION_SAT_SLOPE))
+
+
 def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
     """Expand the experiment's scenario specs into jobs (designs must exist in the cache)."""
     from gantry.provenance import provenance
@@ -85,6 +97,7 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
 
     params = exp.model.parameters()
     dirs = design_dirs(exp, opts, params)
+    sim_params = simulation_parameters(params, exp.simulation.friction_model)
     specs = {d.id: d for d in exp.designs}
     out = opts.out_dir(exp.name) / "scenarios"
     prov = provenance(experiment=exp.name)
@@ -119,7 +132,7 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
                                               f"horizons ({prev.scenario.horizon} s, {scen.horizon} s).")
                         by_id[sid] = replace(prev, tables=prev.tables + tuple(t for t in table if t not in prev.tables))
                         continue
-                    by_id[sid] = ScenarioJob(sid, cid, table, dist_mm, kind, label, scen, params, str(out),
+                    by_id[sid] = ScenarioJob(sid, cid, table, dist_mm, kind, label, scen, sim_params, str(out),
                                              sim.mcap, meta)
     return list(by_id.values())
 
