@@ -415,3 +415,30 @@ def test_tip_offset_removal_metric(pid):
     assert m.tip_offset_removed is not None
     d = m.as_dict()
     assert d["tip_offset_um"] == pytest.approx(1e6 * m.tip_offset)
+
+
+def test_stiction_holds_the_stopped_beam_the_thesis_slope_lets_it_creep():
+    # docs/simulation.md "Friction model": with the implicit friction stage, sat_slope = 1e8 s/m
+    # (the runner's friction_model "stiction") is Coulomb stiction; with the thesis's 1e4 s/m a
+    # stopped beam creeps at ~F / (F_c 1e4) under the controller's holding force
+    from gantry.runner.scenarios import STICTION_SAT_SLOPE, simulation_parameters
+
+    ctrl = _lti_controller()
+    if ctrl is None:
+        pytest.skip("gantry.designs.lti not available")
+    assert simulation_parameters(PROTOTYPE, "thesis") is PROTOTYPE
+    stick = simulation_parameters(PROTOTYPE, "stiction")
+    assert stick.friction.sat_slope == STICTION_SAT_SLOPE == 1e8 and PROTOTYPE.friction.sat_slope == 1e4
+    sc = Scenario(name="creep", beam_profile=thesis_profile(500, "smooth"), horizon=1.5, controller=ctrl,
+                  head_fixed=0.4, friction=FrictionSplit.rails())
+    drift = {}
+    for label, p in (("thesis", PROTOTYPE), ("stiction", stick)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", GantryWarning)
+            res = simulate(sc, params=p)
+        k0, k1 = np.searchsorted(res.t, [1.0, 1.5 - 1e-9])
+        drift[label] = abs(res["y_J"][k1] - res["y_J"][k0])
+        held = np.abs(res["u_K"][k0:k1]).max()
+        assert held > 1.0    # the controller still pushes against friction after the move
+    assert drift["stiction"] < 1e-7        # stuck: < 0.1 um in 0.5 s
+    assert drift["thesis"] > 1e-6          # creeps: > 1 um in 0.5 s

@@ -145,9 +145,13 @@ def print_summary(summary: dict[str, Any], console) -> None:
     if summary.get("_tables"):
         print_tables(summary["_tables"], console)
     for d in summary.get("designs", []) or []:
+        if d.get("verified_norm") is not None:
+            check = f"verified = {fmt(d.get('verified_norm'))}"
+        else:
+            check = (f"dense max eig = {fmt(d.get('dense_max_eig'))}, frozen max norm = "
+                     f"{fmt(d.get('frozen_norm_max'))}, 10 kHz rho = {fmt(d.get('sampled_max_spectral_radius'))}")
         console.print(f"design {d['id']:<8} {d['type']:<4} gamma = {fmt(d.get('gamma'))}"
-                      f" (thesis {fmt(d.get('gamma_thesis'))}), verified = {fmt(d.get('verified_norm'))}"
-                      f"{' [cached]' if d.get('cached') else ''}")
+                      f" (thesis {fmt(d.get('gamma_thesis'))}), {check}{' [cached]' if d.get('cached') else ''}")
     for s in summary.get("scenarios", []) or []:
         st = s.get("settling", {})
         def cell(k):

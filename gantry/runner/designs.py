@@ -55,7 +55,8 @@ def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool) -> dict[
             "verified_norm": record.get("verified_norm"), "dense_max_eig": record.get("dense_max_eig"),
             "closed_loop_stable": record.get("closed_loop_stable"), "solver_status": record.get("solver_status"),
             "variable_bound": record.get("variable_bound"), "cached": cached,
-            "wall_time_s": record.get("wall_time_s")}
+            "wall_time_s": record.get("wall_time_s"), "frozen_norm_max": record.get("frozen_norm_max"),
+            "sampled_max_spectral_radius": record.get("sampled_max_spectral_radius")}
 
 
 def design_dirs(exp: Experiment, opts: RunOptions, params=None) -> dict[str, Path]:

@@ -59,4 +59,8 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
                 "outputs": list(zoh.output_names), "T": T, "gamma": float(d.gamma),
                 "variable_bound": getattr(opts, "variable_bound", None)})
     rec.setdefault("solver_status", rec.get("status"))
+    # independent checks, flattened for the summary and the gamma table
+    rec["frozen_norm_max"] = (rec.get("frozen_norm") or {}).get("max_norm")
+    rho = [c["worst_spectral_radius"] for c in rec.get("sampled_checks", [])]
+    rec["sampled_max_spectral_radius"] = max(rho) if rho else None
     return rec, arrays

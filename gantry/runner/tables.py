@@ -103,14 +103,19 @@ def _tgamma(params, ctx) -> TableSpec:
         r = {"controller": d["id"], "type": d["type"], "gamma": d.get("gamma"),
              "gamma_thesis": ref.get(d["type"], {}).get("gamma"), "verified_norm": d.get("verified_norm"),
              "variable_bound": d.get("variable_bound"), "solver_status": d.get("solver_status"),
-             "dense_max_eig": d.get("dense_max_eig")}
+             "dense_max_eig": d.get("dense_max_eig"), "frozen_norm_max": d.get("frozen_norm_max"),
+             "sampled_max_spectral_radius": d.get("sampled_max_spectral_radius")}
         rows.append(r)
     return TableSpec("gamma", "L2-gain bounds of the designs", rows,
                      ["controller", "type", "gamma", "gamma_thesis", "verified_norm", "dense_max_eig",
-                      "variable_bound", "solver_status"],
-                     notes="gamma: the bound certified by our LMI solution; verified_norm: the independently "
-                           "computed closed-loop H-inf norm (LTI) or the dense-grid check (GS). The GS problems "
-                           "and the LTI problem with W_z2 = 1e-10 are singular: gamma depends on the variable bound.")
+                      "frozen_norm_max", "sampled_max_spectral_radius", "variable_bound", "solver_status"],
+                     notes="gamma: the bound certified by our LMI solution; verified_norm (LTI): the independently "
+                           "computed closed-loop H-inf norm; dense_max_eig (GS): largest eigenvalue of (4.15) over "
+                           "x_H = 0.2:0.001:0.6 x the rate bounds (must be < 0); frozen_norm_max (GS): largest "
+                           "Hamiltonian-bisection H-inf norm of the frozen loops K(x_H, 0) (must be <= gamma); "
+                           "sampled_max_spectral_radius (GS): worst 10 kHz ZOH loop (must be < 1). The GS problems "
+                           "(z2 = 1e-5 u_K) and the LTI problem with W_z2 = 1e-10 are nearly singular: gamma "
+                           "depends on the variable bound.")
 
 
 def _settling_table(table_id: str, title: str, key: str):
