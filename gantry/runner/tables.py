@@ -129,7 +129,7 @@ def _settling_table(table_id: str, title: str, key: str):
             if key == "head":
                 case = s["head"]
             else:
-                case = str(s["distance_mm"])
+                case = f"{float(s['distance_mm']):g}"   # thesis keys "10", "500" (distance_mm may be 500.0)
             thesis_pair = (ref.get(types.get(s["controller"], s["controller"]), {}) or {}).get(case)
             row: dict[str, Any] = {"controller": s["controller"]}
             if key == "head":
