@@ -145,10 +145,10 @@ def test_scaled_lpv_plant_rates_are_per_scaled_time():
     from gantry.designs.gs import design_scaling
 
     sc = design_scaling(gs_weights("GS2"))
-    lpv = gs_lpv_plant("GS2", scaling=sc)
+    lpv = gs_lpv_plant("GS2").transformed(sc)   # what hinf_lpv(..., coordinates=sc) solves on
     assert sc.omega0 == 1e3
     assert lpv.parameter("x_H").rate_bounds == pytest.approx((-3.5e-3, 3.5e-3))
-    # norm-preserving: G_s(j w / omega0) = diag(1, 1/S_u) G(j w) diag(...) on the w -> z block (u, y unscaled parts)
+    # norm-preserving: the w -> z block is unchanged, G_s,zw(j w / omega0) = G_zw(j w)
     P0, P1 = gs_plant(0.3, kind="GS2"), lpv.evaluate(x_H=0.3)
 
     def Gzw(P, s):

@@ -325,32 +325,31 @@ def gs_plant(x_H: float, *, kind: str = "GS2", weights: GSWeights | None = None,
     return _build(_blocks(weights, params, N, actuator), x_H)
 
 
+def _loop_blocks(tip: bool, params: GantryParameters, N: int, actuator: str) -> _Blocks:
+    """Blocks of the unweighted loop of :func:`physical_plant` (y = [r, e_J] or, with ``tip``, [r, e_J, e_T])."""
+    return _blocks(gs_weights("GS3" if tip else "GS2"), params, N, actuator)
+
+
 def physical_plant(x_H: float, *, tip: bool = False, params: GantryParameters = PROTOTYPE, N: int = 5,
                    actuator: str = "compensated", _blocks_cache: _Blocks | None = None) -> GeneralizedPlant:
     """Loop for stability checks: w = [r, d1], u = u_K, y = [r, e_J] (or [r, e_J, e_T]), no weights."""
-    b = _blocks_cache or _blocks(gs_weights("GS3" if tip else "GS2"), params, N, actuator)
+    b = _blocks_cache or _loop_blocks(tip, params, N, actuator)
     return _build(b, x_H, performance=False)
 
 
 def gs_lpv_plant(kind: str = "GS2", *, weights: GSWeights | None = None, params: GantryParameters = PROTOTYPE,
                  grid: Sequence[float] = DESIGN_GRID, rate_bounds: tuple[float, float] = RATE_BOUNDS,
                  bounds: tuple[float, float] = (0.18, 0.65), N: int = 1,
-                 actuator: str = "ideal", scaling: PlantScaling | None = None) -> GriddedLPVPlant:
-    """The GS design plant G(x_H) on the design grid (4.30), scheduled by ``x_H``.
+                 actuator: str = "ideal") -> GriddedLPVPlant:
+    """The GS design plant G(x_H) on the design grid (4.30), scheduled by ``x_H``, in SI units.
 
-    With ``scaling`` (a :class:`PlantScaling`, see :func:`design_scaling`) every
-    grid plant is expressed in the same scaled coordinates and the rate bounds
-    are given per scaled time unit (theta_dot / omega0).
+    :func:`design_gs` hands it to :func:`hinf_lpv` together with the common
+    transform of :func:`design_scaling` (``coordinates``).
     """
     weights = weights or gs_weights(kind)
     b = _blocks(weights, params, N, actuator)
-    w0 = 1.0 if scaling is None else float(scaling.omega0)
-    par = SchedulingParameter("x_H", bounds=tuple(bounds), rate_bounds=tuple(float(r) / w0 for r in rate_bounds),
-                              unit="m")
-    if scaling is None:
-        return GriddedLPVPlant.from_function(lambda th: _build(b, th["x_H"]), [par], {"x_H": list(grid)})
-    return GriddedLPVPlant.from_function(lambda th: scaling.apply(_build(b, th["x_H"])), [par],
-                                         {"x_H": list(grid)})
+    par = SchedulingParameter("x_H", bounds=tuple(bounds), rate_bounds=tuple(rate_bounds), unit="m")
+    return GriddedLPVPlant.from_function(lambda th: _build(b, th["x_H"]), [par], {"x_H": list(grid)})
 
 
 def design_scaling(weights: GSWeights, params: GantryParameters = PROTOTYPE, *,
@@ -395,26 +394,11 @@ class FrozenCheck:
                 "worst_max_real_pole": float(self.max_real_pole[k]), "points": int(self.x_H.size)}
 
 
-def _synthesized_controller(synth: LPVSynthesisResult, x_H: float, x_H_dot: float, factorization: str,
-                            scaling: PlantScaling | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """K(x_H, x_H_dot) of (4.18)-(4.21) for the design plant, in SI units (GS1: inputs [r, eps]).
-
-    With ``scaling`` the synthesis ran in scaled coordinates: the rate is passed
-    per scaled time unit and the controller mapped back to SI units
-    (:meth:`PlantScaling.unscale_controller`).
-    """
-    w0 = 1.0 if scaling is None else float(scaling.omega0)
-    K = synth.controller({"x_H": x_H}, {"x_H": x_H_dot / w0}, factorization=factorization)
-    if scaling is None:
-        return K.A, K.B, K.C, K.D
-    return scaling.unscale_controller(K.A, K.B, K.C, K.D)
-
-
 def _final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float,
-                      factorization: str, scaling: PlantScaling | None = None,
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Controller with inputs [r, e_J(, e_T)]: for GS1 the eps input is filtered by G_I (4.8)."""
-    AK, BK, CK, DK = _synthesized_controller(synth, x_H, x_H_dot, factorization, scaling)
+                      factorization: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Controller with inputs [r, e_J(, e_T)] in SI units: for GS1 the eps input is filtered by G_I (4.8)."""
+    K = synth.controller({"x_H": x_H}, {"x_H": x_H_dot}, factorization=factorization)
+    AK, BK, CK, DK = K.A, K.B, K.C, K.D
     if weights.kind != "GS1":
         return AK, BK, CK, DK
     # K diag(1, G_I): G_I = 1 + c_I / s on input 2, state x_F: dx_F = e_J, eps = c_I x_F + e_J
@@ -428,21 +412,18 @@ def _final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float,
 
 
 def final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float = 0.0,
-                     factorization: str = "N=I-XY,M=I", scaling: PlantScaling | None = None,
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                     factorization: str = "N=I-XY,M=I") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Final continuous controller (A, B, C, D) at (x_H, x_H_dot), inputs [r, e_J(, e_T)], output u_K.
 
     (4.18)-(4.21); for GS1 with the integrator filter G_I (4.8) on the eps input
     (K diag(1, G_I), order n + 1), as the LTI design (Section 4.1.2).
-    ``scaling``: the transform the synthesis ran in (:func:`design_scaling`).
     """
-    return _final_controller(synth, weights, x_H, x_H_dot, factorization, scaling)
+    return _final_controller(synth, weights, x_H, x_H_dot, factorization)
 
 
 def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = VERIFY_GRID,
                      params: GantryParameters = PROTOTYPE, N: int = 1, actuator: str = "ideal",
-                     factorization: str = "N=I-XY,M=I", label: str | None = None,
-                     scaling: PlantScaling | None = None) -> FrozenCheck:
+                     factorization: str = "N=I-XY,M=I", label: str | None = None) -> FrozenCheck:
     """Closed-loop poles of the frozen controller K(x_H, 0) with a plant model, over x_H.
 
     ``N = 1, actuator = "ideal"`` is the design model (Section 3.3);
@@ -451,12 +432,12 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
     """
     from gantry.synthesis.verify import closed_loop_matrices
 
-    b = _blocks(gs_weights("GS3" if weights.kind == "GS3" else "GS2"), params, N, actuator)
+    b = _loop_blocks(weights.kind == "GS3", params, N, actuator)
     xs = np.asarray(x_H, dtype=float)
     worst = np.empty(xs.size)
     for i, x in enumerate(xs):
         P = _build(b, float(x), performance=False)
-        K = _final_controller(synth, weights, float(x), 0.0, factorization, scaling)
+        K = _final_controller(synth, weights, float(x), 0.0, factorization)
         Acl = closed_loop_matrices(P, K)[0]
         worst[i] = float(np.max(np.linalg.eigvals(Acl).real))
     lab = label or f"N={N}, {actuator} actuator"
@@ -502,22 +483,24 @@ def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERI
     ``controller`` is an :class:`~gantry.controllers.interpolation.InterpolatedController`
     of a discrete method ("zoh" or "tustin"); its sampling time T is used for the plant.
     """
+    from dataclasses import replace
+
     from gantry.controllers.discretize import zoh_matrices
+    from gantry.synthesis.verify import closed_loop_matrices
 
     if controller.method == "continuous":
         raise ParameterError("sampled_stability needs a discrete controller (method 'zoh' or 'tustin').")
     T = float(controller.T)
-    b = _blocks(gs_weights("GS3" if kind == "GS3" else "GS2"), params, N, actuator)
+    b = _loop_blocks(kind == "GS3", params, N, actuator)
     xs = np.asarray(x_H, dtype=float)
     rho = np.empty(xs.size)
     for i, x in enumerate(xs):
         P = _build(b, float(x), performance=False)
-        if np.any(P.D22):
-            raise ParameterError("sampled_stability assumes a strictly proper plant (D22 = 0).")
-        Ad, Bd = zoh_matrices(P.A, P.B2, T)
-        Ak, Bk, Ck, Dk = (np.asarray(m) for m in controller.matrices(float(x), 0.0))
-        # x+ = Ad x + Bd u, u = Ck xi + Dk y, xi+ = Ak xi + Bk y, y = C2 x (w = 0)
-        Acl = np.block([[Ad + Bd @ Dk @ P.C2, Bd @ Ck], [Bk @ P.C2, Ak]])
+        # ZOH plant (w and u held over T); the lower LFT with the discrete controller gives the
+        # transition matrix of the sampled loop by the same algebra as (4.3)
+        Ad, Bd = zoh_matrices(P.A, np.hstack([P.B1, P.B2]), T)
+        Pd = replace(P, A=Ad, B1=Bd[:, :P.nw], B2=Bd[:, P.nw:])
+        Acl = closed_loop_matrices(Pd, controller.matrices(float(x), 0.0))[0]
         rho[i] = float(np.max(np.abs(np.linalg.eigvals(Acl))))
     lab = label or f"N={N}, {actuator} actuator, T={T:g} s"
     return SampledCheck(label=lab, x_H=xs, spectral_radius=rho, stable=bool(np.all(rho < 1.0)))
@@ -560,7 +543,7 @@ class FrozenNormCheck:
 
 def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = CONTROLLER_GRID,
                  params: GantryParameters = PROTOTYPE, factorization: str = "N=I-XY,M=I",
-                 scaling: PlantScaling | None = None, tol: float = 0.01) -> FrozenNormCheck:
+                 tol: float = 0.01) -> FrozenNormCheck:
     """Closed-loop H-inf norm of the design plant with K(x_H, 0) at each x_H (:class:`FrozenNormCheck`)."""
     from gantry.analysis.norms import hinf_norm
     from gantry.synthesis.verify import closed_loop_matrices
@@ -570,7 +553,7 @@ def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence
     norms = np.empty(xs.size)
     for i, x in enumerate(xs):
         P = _build(b, float(x))
-        K = _synthesized_controller(synth, float(x), 0.0, factorization, scaling)
+        K = synth.controller({"x_H": float(x)}, {"x_H": 0.0}, factorization=factorization)   # GS1: before G_I
         norms[i] = hinf_norm(closed_loop_matrices(P, K))[0]
     g = float(synth.gamma)
     return FrozenNormCheck(x_H=xs, norm=norms, gamma=g, passed=bool(np.max(norms) <= g * (1.0 + tol)), tol=tol)
@@ -607,7 +590,7 @@ class GSDesign:
     weights : GSWeights
     synthesis : LPVSynthesisResult
         gamma, solver reports, dense-grid verification (4.15), all in the
-        scaled coordinates of ``scaling``.
+        design coordinates ``synthesis.coordinates`` (:func:`design_scaling`).
     controller : InterpolatedController or None
         The 2q discretized controllers (4.23) for online interpolation (4.28).
     frozen_checks : tuple of FrozenCheck
@@ -615,9 +598,6 @@ class GSDesign:
     thesis_gamma : float or None
     elapsed : float
     factorization : str
-    scaling : PlantScaling or None
-        The common design-coordinate transform (:func:`design_scaling`); None =
-        the synthesis ran on the SI plants (with the engine's own scaling).
     sampled_checks : tuple of SampledCheck
         Stability of the sampled-data loop with the discrete controller.
     frozen_norm : FrozenNormCheck or None
@@ -632,7 +612,6 @@ class GSDesign:
     thesis_gamma: float | None
     elapsed: float
     factorization: str = "N=I-XY,M=I"
-    scaling: PlantScaling | None = None
     sampled_checks: tuple[SampledCheck, ...] = ()
     frozen_norm: FrozenNormCheck | None = None
 
@@ -643,7 +622,7 @@ class GSDesign:
 
     def continuous_controller(self, x_H: float, x_H_dot: float = 0.0):
         """Final continuous controller (A, B, C, D) at (x_H, x_H_dot) in SI units, inputs [r, e_J(, e_T)]."""
-        return _final_controller(self.synthesis, self.weights, x_H, x_H_dot, self.factorization, self.scaling)
+        return _final_controller(self.synthesis, self.weights, x_H, x_H_dot, self.factorization)
 
     def record(self) -> dict[str, Any]:
         """JSON-able record: gamma (computed) beside the thesis value, solver status, checks."""
@@ -655,7 +634,6 @@ class GSDesign:
             "frozen_checks": [c.to_record() for c in self.frozen_checks],
             "sampled_checks": [c.to_record() for c in self.sampled_checks],
             "frozen_norm": None if self.frozen_norm is None else self.frozen_norm.to_record(),
-            "design_coordinates": None if self.scaling is None else self.scaling.to_record(),
             "design_elapsed_seconds": self.elapsed,
             "factorization": self.factorization,
             "controller_grid_q": None if self.controller is None else int(self.controller.theta_grid.size),
@@ -711,11 +689,11 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
     t0 = time.perf_counter()
     wt = gs_weights(kind, **weights)
     sc = None if coordinates is None else design_scaling(wt, params, coordinates=coordinates)
-    lpv = gs_lpv_plant(kind, weights=wt, params=params, grid=design_grid, rate_bounds=rate_bounds, scaling=sc)
+    lpv = gs_lpv_plant(kind, weights=wt, params=params, grid=design_grid, rate_bounds=rate_bounds)
     if options is None:
         options = default_gs_options() if sc is not None else default_gs_options(frequency_scale=None,
                                                                                   state_scaling=True)
-    synth = hinf_lpv(lpv, options=options, verify_grid={"x_H": VERIFY_GRID} if verify else None)
+    synth = hinf_lpv(lpv, options=options, verify_grid={"x_H": VERIFY_GRID} if verify else None, coordinates=sc)
     ctrl = None
     if controllers:
         from gantry.controllers.interpolation import build_interpolated_controller
@@ -723,7 +701,7 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         grid = np.linspace(min(VERIFY_GRID), max(VERIFY_GRID), require_int_at_least("q", q, 2))
         y_names = ("r", "e_J", "e_T") if kind == "GS3" else ("r", "e_J")
         ctrl = build_interpolated_controller(
-            lambda th, thd: _final_controller(synth, wt, th, thd, factorization, sc),
+            lambda th, thd: _final_controller(synth, wt, th, thd, factorization),
             theta_grid=grid, rate_bounds=rate_bounds, T=T, method=method,
             input_names=y_names, output_names=("u_K",))
     frozen: list[FrozenCheck] = []
@@ -734,12 +712,12 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
                   (5, "compensated", "12th-order beam (N=5), compensated transmission"))
         for N, act, lab in models:
             frozen.append(frozen_stability(synth, wt, params=params, N=N, actuator=act,
-                                           factorization=factorization, label=lab, scaling=sc))
+                                           factorization=factorization, label=lab))
         if ctrl is not None and ctrl.method != "continuous":
             for N, act, lab in models:
                 sampled.append(sampled_stability(ctrl, kind=kind, params=params, N=N, actuator=act,
                                                  label=f"{lab}, {method.upper()} T = {T:g} s"))
-        fnorm = frozen_norms(synth, wt, params=params, factorization=factorization, scaling=sc)
+        fnorm = frozen_norms(synth, wt, params=params, factorization=factorization)
         failed = ([c.label for c in frozen if not c.stable] + [c.label for c in sampled if not c.stable]
                   + ([] if fnorm.passed else [f"frozen H-inf norm {np.max(fnorm.norm):.4g} > gamma {fnorm.gamma:.4g}"]))
         if failed:
@@ -750,4 +728,4 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         g_th = None
     return GSDesign(kind=kind, weights=wt, synthesis=synth, controller=ctrl, frozen_checks=tuple(frozen),
                     thesis_gamma=g_th, elapsed=time.perf_counter() - t0, factorization=factorization,
-                    scaling=sc, sampled_checks=tuple(sampled), frozen_norm=fnorm)
+                    sampled_checks=tuple(sampled), frozen_norm=fnorm)

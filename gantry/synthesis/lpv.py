@@ -39,7 +39,7 @@ from __future__ import annotations
 import logging
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -342,7 +342,8 @@ class LPVSynthesisResult:
         Minimum gamma on the (final) design grid.
     solution : LPVSolution
     plant : GriddedLPVPlant
-        Final design grid (after refinement), unscaled.
+        Final design grid (after refinement), in the coordinates the LMIs were
+        posed in (``coordinates`` applied).
     solves : tuple of SolveReport
         Every conic solve, in order.
     verification : LMIVerification or None
@@ -350,6 +351,8 @@ class LPVSynthesisResult:
     design_points : (G, n_parameters) array
     refinement_rounds : int
     options : LPVSynthesisOptions
+    coordinates : PlantScaling or None
+        The common transform of :func:`hinf_lpv` (None: the plant's own coordinates).
     """
 
     gamma: float
@@ -362,11 +365,16 @@ class LPVSynthesisResult:
     refinement_rounds: int
     options: LPVSynthesisOptions
     elapsed: float = 0.0
+    coordinates: Any = None
 
     def controller(self, theta: Mapping[str, float] | float, theta_dot: Mapping[str, float] | float = 0.0, *,
                    factorization: str = "N=I-XY,M=I",
                    plant: GeneralizedPlant | None = None) -> ControllerMatrices:
-        """Controller matrices (4.17)-(4.21) at (theta, theta_dot), physical units.
+        """Controller matrices (4.17)-(4.21) at (theta, theta_dot) for the plant given to :func:`hinf_lpv`.
+
+        With ``coordinates`` the rate is converted to scaled time and the
+        controller mapped back (:meth:`PlantScaling.unscale_controller`), so
+        the matrices are in the units of the original plant.
 
         Parameters
         ----------
@@ -374,10 +382,17 @@ class LPVSynthesisResult:
         factorization : str
             One of :data:`FACTORIZATIONS` for I - XY = N M (4.17).
         plant : GeneralizedPlant, optional
-            The plant at theta (default: ``self.plant.evaluate(**theta)``).
+            The (original-coordinate) plant at theta (default: evaluated).
         """
-        return construct_controller(self.solution, self.plant, theta, theta_dot,
-                                    factorization=factorization, plant=plant)
+        sc = self.coordinates
+        if sc is None:
+            return construct_controller(self.solution, self.plant, theta, theta_dot,
+                                        factorization=factorization, plant=plant)
+        thd = _theta_dict(self.plant.names, theta_dot, "theta_dot")
+        K = construct_controller(self.solution, self.plant, theta, {k: v / sc.omega0 for k, v in thd.items()},
+                                 factorization=factorization, plant=None if plant is None else sc.apply(plant))
+        A, B, C, D = sc.unscale_controller(K.A, K.B, K.C, K.D)
+        return replace(K, A=A, B=B, C=C, D=D, theta_dot=thd)
 
     def record(self) -> dict[str, Any]:
         """JSON-able summary: gamma, solves (status, residuals), verification."""
@@ -399,6 +414,7 @@ class LPVSynthesisResult:
             "dense_verification_seconds": None if v is None else v.elapsed,
             "verified": None if v is None else v.passed,
             "frequency_scale": self.solution.w0,
+            "coordinates": None if self.coordinates is None else self.coordinates.to_record(),
             "options": self.options.to_record(),
             "elapsed_seconds": self.elapsed,
         }
@@ -810,7 +826,7 @@ def _minimize_gamma(design: GriddedLPVPlant, options: LPVSynthesisOptions, w0: f
 
 def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = None,
              verify_grid: Mapping[str, Sequence[float]] | None = None,
-             on_failure: str = "refine") -> LPVSynthesisResult:
+             on_failure: str = "refine", coordinates: Any = None) -> LPVSynthesisResult:
     """Minimize gamma subject to Theorem 4.3's LMIs (4.15) on the grid of ``plant`` (4.30).
 
     Parameters
@@ -824,6 +840,12 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
     on_failure : {"refine", "raise"}
         On a failed dense-grid check: add the worst points to the design grid
         and solve again (up to ``options.refine_rounds``), or raise.
+    coordinates : PlantScaling, optional
+        One common norm-preserving transform applied to every grid plant
+        (:meth:`GriddedLPVPlant.transformed`) before the LMIs are posed; the
+        variable bound, residuals and dense-grid eigenvalues are then in these
+        coordinates, and :meth:`LPVSynthesisResult.controller` maps the
+        controller back to the plant's own units.
 
     Returns
     -------
@@ -839,6 +861,8 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
     t_start = time.perf_counter()
     options = options or LPVSynthesisOptions()
     require_one_of("on_failure", on_failure, ["refine", "raise"])
+    if coordinates is not None:
+        plant = plant.transformed(coordinates)
     bases = _resolve_bases(options, plant)
     S = plant.stacked()
     w0 = options.frequency_scale or _auto_frequency(S)
@@ -884,7 +908,7 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
     return LPVSynthesisResult(gamma=sol.gamma, gamma_opt=gamma_opt, solution=sol, plant=design,
                               solves=tuple(solves), verification=ver, design_points=design.points,
                               refinement_rounds=rounds, options=options,
-                              elapsed=time.perf_counter() - t_start)
+                              elapsed=time.perf_counter() - t_start, coordinates=coordinates)
 
 
 # --------------------------------------------------------- construction

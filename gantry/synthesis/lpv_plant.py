@@ -13,7 +13,7 @@ verification, Section 4.2.1).
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
@@ -168,6 +168,20 @@ class GriddedLPVPlant:
         """The same samples with other bounds / rate bounds (names must match)."""
         return GriddedLPVPlant(parameters=tuple(parameters), grid=self.grid, plants=self.plants,
                                evaluator=self.evaluator)
+
+    def transformed(self, scaling) -> "GriddedLPVPlant":
+        """The same LPV plant in the coordinates of a :class:`~gantry.synthesis.scaling.PlantScaling`.
+
+        Every sample (and the evaluator) is mapped by ``scaling.apply``; the
+        rate bounds become per scaled time unit (``theta_dot / omega0``, since
+        ``s = omega0 s_s``). One transform for all grid points keeps X(theta),
+        Y(theta) and their derivatives in common coordinates.
+        """
+        w0 = float(scaling.omega0)
+        params = tuple(replace(p, rate_bounds=tuple(float(r) / w0 for r in p.rate_bounds)) for p in self.parameters)
+        ev = self.evaluator
+        return GriddedLPVPlant(parameters=params, grid=self.grid, plants=tuple(scaling.apply(P) for P in self.plants),
+                               evaluator=None if ev is None else (lambda th: scaling.apply(ev(th))))
 
     # ------------------------------------------------------------- properties
     @property
