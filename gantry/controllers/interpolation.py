@@ -40,7 +40,7 @@ import numpy as np
 from gantry._validate import require_finite, require_int_at_least, require_one_of, require_positive
 from gantry.errors import DimensionError, GantryWarning, ParameterError
 
-__all__ = ["InterpolatedController", "build_interpolated_controller", "interpolation_error",
+__all__ = ["InterpolatedController", "build_interpolated_controller", "interpolation_error", "grid_array_shapes",
            "InterpolationErrorRecord"]
 
 MatrixFn = Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
@@ -50,6 +50,29 @@ def _c(a: np.ndarray) -> np.ndarray:
     out = np.ascontiguousarray(np.asarray(a, dtype=np.float64))
     out.setflags(write=False)
     return out
+
+
+def grid_array_shapes(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, q: int, *,
+                      nu: int | None = None, owner: str = "") -> tuple[int, int, int]:
+    """Check the shapes of the 2q controller matrices (4.23), stacked as (q, 2, ...); return (n_K, n_y, n_u).
+
+    ``A`` (q, 2, n_K, n_K), ``B`` (q, 2, n_K, n_y), ``C`` (q, 2, n_u, n_K),
+    ``D`` (q, 2, n_u, n_y); ``nu`` fixes n_u. Raises DimensionError naming
+    ``owner`` and the offending array.
+    """
+    pre = f"{owner}: " if owner else ""
+    if A.ndim != 4 or A.shape[:2] != (q, 2) or A.shape[2] != A.shape[3]:
+        raise DimensionError(f"{pre}A must have shape (q, 2, nk, nk) = ({q}, 2, nk, nk); got {A.shape}.")
+    nk = A.shape[2]
+    if B.ndim != 4 or B.shape[:3] != (q, 2, nk):
+        raise DimensionError(f"{pre}B must have shape ({q}, 2, {nk}, ny); got {B.shape}.")
+    ny = B.shape[3]
+    if C.ndim != 4 or C.shape[:2] != (q, 2) or C.shape[3] != nk or (nu is not None and C.shape[2] != nu):
+        raise DimensionError(f"{pre}C must have shape ({q}, 2, {'nu' if nu is None else nu}, {nk}); got {C.shape}.")
+    nu = C.shape[2]
+    if D.shape != (q, 2, nu, ny):
+        raise DimensionError(f"{pre}D must have shape ({q}, 2, {nu}, {ny}); got {D.shape}.")
+    return nk, ny, nu
 
 
 def grid_weights(theta_grid: np.ndarray, rate_bounds: Sequence[float], theta: float,
@@ -132,17 +155,7 @@ class InterpolatedController:
         if not lo < hi:
             raise ParameterError(f"The 'rate_bounds' parameter must satisfy nu_lo < nu_hi. Got {self.rate_bounds!r} instead.")
         A, B, C, D = (np.asarray(M, dtype=float) for M in (self.A, self.B, self.C, self.D))
-        if A.ndim != 4 or A.shape[:2] != (q, 2) or A.shape[2] != A.shape[3]:
-            raise DimensionError(f"A must have shape (q, 2, nk, nk) = ({q}, 2, nk, nk); got {A.shape}.")
-        nk = A.shape[2]
-        if B.ndim != 4 or B.shape[:3] != (q, 2, nk):
-            raise DimensionError(f"B must have shape ({q}, 2, {nk}, ny); got {B.shape}.")
-        ny = B.shape[3]
-        if C.ndim != 4 or C.shape[:2] != (q, 2) or C.shape[3] != nk:
-            raise DimensionError(f"C must have shape ({q}, 2, nu, {nk}); got {C.shape}.")
-        nu = C.shape[2]
-        if D.shape != (q, 2, nu, ny):
-            raise DimensionError(f"D must have shape ({q}, 2, {nu}, {ny}); got {D.shape}.")
+        nk, ny, nu = grid_array_shapes(A, B, C, D, q)
         for name, M in (("A", A), ("B", B), ("C", C), ("D", D)):
             if not np.all(np.isfinite(M)):
                 raise DimensionError(f"{name} contains non-finite entries.")

@@ -84,6 +84,7 @@ def _check_inputs(inputs: tuple[str, ...], ny: int) -> tuple[str, ...]:
 # One implementation each, shared with the controller package: the initial state of
 # Section 4.1.2 and the ZOH discretization (3.14).
 from gantry.controllers.discretize import zoh_matrices as zoh  # noqa: E402
+from gantry.controllers.interpolation import blend, grid_array_shapes, grid_weights  # noqa: E402
 from gantry.controllers.lti import steady_initial_state  # noqa: E402
 
 
@@ -228,15 +229,7 @@ class ScheduledGrid:
             raise ConfigError("ScheduledGrid: theta_grid must be uniform and increasing ((4.22)).")
         if rt.shape != (2,) or not rt[1] > rt[0]:
             raise ConfigError(f"ScheduledGrid: rate_pair must be (theta_d1, theta_d2) with theta_d2 > theta_d1; got {rt}.")
-        if A.ndim != 4 or A.shape[:2] != (q, 2) or A.shape[2] != A.shape[3]:
-            raise DimensionError(f"ScheduledGrid: A must have shape (q, 2, n, n) with q = {q}; got {A.shape}.")
-        n = A.shape[2]
-        if B.ndim != 4 or B.shape[:3] != (q, 2, n):
-            raise DimensionError(f"ScheduledGrid: B must have shape ({q}, 2, {n}, ny); got {B.shape}.")
-        ny = B.shape[3]
-        if C.shape != (q, 2, 1, n) or D.shape != (q, 2, 1, ny):
-            raise DimensionError(
-                f"ScheduledGrid: C, D must have shapes ({q}, 2, 1, {n}), ({q}, 2, 1, {ny}); got {C.shape}, {D.shape}.")
+        _, ny, _ = grid_array_shapes(A, B, C, D, q, nu=1, owner="ScheduledGrid")
         require_positive("T", self.T)
         for k, v in (("theta_grid", th), ("rate_pair", rt), ("A", A), ("B", B), ("C", C), ("D", D)):
             object.__setattr__(self, k, v)
@@ -289,8 +282,6 @@ class ScheduledGrid:
 
     def matrices(self, theta: float, rate: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Interpolated (A, B, C, D) at (theta, rate) by (4.24)-(4.28) (clamped to the grid)."""
-        from gantry.controllers.interpolation import blend, grid_weights
-
         i, eta, eta_d = grid_weights(self.theta_grid, self.rate_pair, theta, rate)
         return tuple(blend(M, i, eta, eta_d) for M in (self.A, self.B, self.C, self.D))  # type: ignore[return-value]
 
