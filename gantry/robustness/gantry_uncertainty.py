@@ -610,12 +610,16 @@ def covering_weight(omega: np.ndarray, target: np.ndarray, *, order: int = 2) ->
     return scale * f.sys
 
 
-def _additive_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateSpace) -> control.StateSpace:
-    """System seen by an additive output perturbation y = (G0 + W Delta) u: M = -(I + K_e G0)^{-1} K_e W."""
+def _error_loop(G0: control.StateSpace, K: control.StateSpace):
+    """K's error part K_e and G0's (A, B, C, D) restricted to the outputs whose errors K_e uses."""
     Ke, outs = error_controller(K)
     A, B, C, D = ss_abcd(G0)
-    C = C[list(outs)]
-    D = D[list(outs)]
+    return Ke, A, B, C[list(outs)], D[list(outs)]
+
+
+def _additive_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateSpace) -> control.StateSpace:
+    """System seen by an additive output perturbation y = (G0 + W Delta) u: M = -(I + K_e G0)^{-1} K_e W."""
+    Ke, A, B, C, D = _error_loop(G0, K)
     ny = C.shape[0]
     # P: inputs [d (ny); u], outputs [u_out; e], e = -(G0 u + d)
     Pa = control.ss(A, np.hstack([np.zeros((A.shape[0], ny)), B]),
@@ -627,10 +631,7 @@ def _additive_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateS
 
 def _multiplicative_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateSpace) -> control.StateSpace:
     """System seen by an input-multiplicative perturbation G = G0 (1 + W Delta): M = -(1 + K_e G0)^{-1} K_e G0 W."""
-    Ke, outs = error_controller(K)
-    A, B, C, D = ss_abcd(G0)
-    C = C[list(outs)]
-    D = D[list(outs)]
+    Ke, A, B, C, D = _error_loop(G0, K)
     ny = C.shape[0]
     # P: inputs [d; u], outputs [u_out; e], e = -G0 (u + d)
     Pm = control.ss(A, np.hstack([B, B]), np.vstack([np.zeros((1, A.shape[0])), -C]),

@@ -27,6 +27,17 @@ def _split(M: np.ndarray, rows: int, cols: int) -> tuple[np.ndarray, np.ndarray,
     return M[:rows, :cols], M[:rows, cols:], M[rows:, :cols], M[rows:, cols:]
 
 
+def _operands(M: np.ndarray, Delta: np.ndarray):
+    """M and Delta as 2-D arrays with their shapes (a, b) = Delta.shape, (p, q) = M.shape, checked to fit."""
+    M = np.atleast_2d(np.asarray(M))
+    Delta = np.atleast_2d(np.asarray(Delta))
+    a, b = Delta.shape
+    p, q = M.shape
+    if a > q or b > p:
+        raise DimensionError(f"Delta of shape {Delta.shape} does not fit M of shape {M.shape}.")
+    return M, Delta, a, b, p, q
+
+
 def lft_lower(M: np.ndarray, Delta: np.ndarray) -> np.ndarray:
     """Lower LFT :math:`\\mathcal{F}_l(M,\\Delta)` (2.8), (2.45), (2.47).
 
@@ -47,12 +58,7 @@ def lft_lower(M: np.ndarray, Delta: np.ndarray) -> np.ndarray:
     DimensionError
         If the shapes do not fit or the LFT is ill posed (``I - M22 Delta`` singular).
     """
-    M = np.atleast_2d(np.asarray(M))
-    Delta = np.atleast_2d(np.asarray(Delta))
-    a, b = Delta.shape
-    p, q = M.shape
-    if a > q or b > p:
-        raise DimensionError(f"Delta of shape {Delta.shape} does not fit M of shape {M.shape}.")
+    M, Delta, a, b, p, q = _operands(M, Delta)
     M11, M12, M21, M22 = _split(M, p - b, q - a)
     X = np.eye(b) - M22 @ Delta
     if np.linalg.cond(X) > 1e14:
@@ -66,12 +72,7 @@ def lft_upper(M: np.ndarray, Delta: np.ndarray) -> np.ndarray:
     ``Delta`` (a x b) closes the upper loop: ``w = Delta z`` with ``z = M11 w + M12 d``,
     so ``M11`` is b x a.
     """
-    M = np.atleast_2d(np.asarray(M))
-    Delta = np.atleast_2d(np.asarray(Delta))
-    a, b = Delta.shape
-    p, q = M.shape
-    if a > q or b > p:
-        raise DimensionError(f"Delta of shape {Delta.shape} does not fit M of shape {M.shape}.")
+    M, Delta, a, b, p, q = _operands(M, Delta)
     M11, M12, M21, M22 = _split(M, b, a)
     X = np.eye(b) - M11 @ Delta
     if np.linalg.cond(X) > 1e14:

@@ -402,6 +402,16 @@ def _delta_from_vectors(st: BlockStructure, a: np.ndarray, w: np.ndarray) -> lis
     return parts
 
 
+def _align(own: np.ndarray, other: np.ndarray, scalar: bool):
+    """One block of the power-iteration update: a scalar block takes ``other`` with the phase of
+    ``other^H own``; a full block takes ``own`` scaled to the length of ``other``."""
+    if scalar:
+        c = np.vdot(other, own)
+        return (c / abs(c) if abs(c) > 1e-300 else 1.0) * other
+    n = np.linalg.norm(own)
+    return (np.linalg.norm(other) / n) * own if n > 1e-300 else 0.0
+
+
 def _power_iteration(M: np.ndarray, st: BlockStructure, b: np.ndarray, w: np.ndarray,
                      iters: int = 300, tol: float = 1e-10) -> tuple[list, np.ndarray, np.ndarray]:
     beta_old = -1.0
@@ -414,13 +424,7 @@ def _power_iteration(M: np.ndarray, st: BlockStructure, b: np.ndarray, w: np.nda
         a = a / beta
         z = np.zeros(st.n_z, dtype=complex)
         for i, blk in enumerate(st.blocks):
-            ai, wi = a[st.z_slice(i)], w[st.w_slice(i)]
-            if blk.is_scalar:
-                c = np.vdot(wi, ai)
-                z[st.z_slice(i)] = (c / abs(c) if abs(c) > 1e-300 else 1.0) * wi
-            else:
-                na = np.linalg.norm(ai)
-                z[st.z_slice(i)] = (np.linalg.norm(wi) / na) * ai if na > 1e-300 else 0.0
+            z[st.z_slice(i)] = _align(a[st.z_slice(i)], w[st.w_slice(i)], blk.is_scalar)
         w = M.conj().T @ z
         alpha = np.linalg.norm(w)
         if alpha == 0:
@@ -428,13 +432,7 @@ def _power_iteration(M: np.ndarray, st: BlockStructure, b: np.ndarray, w: np.nda
         w = w / alpha
         b = np.zeros(st.n_w, dtype=complex)
         for i, blk in enumerate(st.blocks):
-            ai, wi = a[st.z_slice(i)], w[st.w_slice(i)]
-            if blk.is_scalar:
-                c = np.vdot(ai, wi)
-                b[st.w_slice(i)] = (c / abs(c) if abs(c) > 1e-300 else 1.0) * ai
-            else:
-                nw_ = np.linalg.norm(wi)
-                b[st.w_slice(i)] = (np.linalg.norm(ai) / nw_) * wi if nw_ > 1e-300 else 0.0
+            b[st.w_slice(i)] = _align(w[st.w_slice(i)], a[st.z_slice(i)], blk.is_scalar)
         if abs(beta - beta_old) <= tol * beta:
             break
         beta_old = beta
