@@ -9,6 +9,13 @@ import pytest
 from gantry.runner.tables import TABLES
 
 
+def _write_run(out, designs, scenarios):
+    """A result directory with just the two index files the table builders read."""
+    for name, rows in (("designs", designs), ("scenarios", scenarios)):
+        (out / name).mkdir()
+        (out / name / "index.json").write_text(json.dumps(rows))
+
+
 def _scen(cid, table, settled_ms, **key):
     st = {"settled": True, "time_ms": settled_ms}
     return {"controller": cid, "tables": [table], "settling": {"joint": st, "tip": st}, "metrics": {}, **key}
@@ -16,10 +23,7 @@ def _scen(cid, table, settled_ms, **key):
 
 @pytest.mark.parametrize("dist", [500, 500.0, 10.0])
 def test_distance_tables_carry_thesis_values(tmp_path, thesis, dist):
-    (tmp_path / "designs").mkdir()
-    (tmp_path / "scenarios").mkdir()
-    (tmp_path / "designs" / "index.json").write_text(json.dumps([{"id": "LTI-1.67", "type": "LTI"}]))
-    (tmp_path / "scenarios" / "index.json").write_text(json.dumps([_scen("LTI-1.67", "4.3", 380.0, distance_mm=dist)]))
+    _write_run(tmp_path, [{"id": "LTI-1.67", "type": "LTI"}], [_scen("LTI-1.67", "4.3", 380.0, distance_mm=dist)])
     spec = TABLES["4.3"](None, {"out_dir": tmp_path})
     (row,) = spec.rows
     j, t = thesis["table_4_3"]["LTI"][f"{float(dist):g}"]
@@ -28,9 +32,6 @@ def test_distance_tables_carry_thesis_values(tmp_path, thesis, dist):
 
 
 def test_head_tables_carry_thesis_values(tmp_path, thesis):
-    (tmp_path / "designs").mkdir()
-    (tmp_path / "scenarios").mkdir()
-    (tmp_path / "designs" / "index.json").write_text(json.dumps([{"id": "GS2", "type": "GS2"}]))
-    (tmp_path / "scenarios" / "index.json").write_text(json.dumps([_scen("GS2", "4.1", 400.0, head="moving")]))
+    _write_run(tmp_path, [{"id": "GS2", "type": "GS2"}], [_scen("GS2", "4.1", 400.0, head="moving")])
     (row,) = TABLES["4.1"](None, {"out_dir": tmp_path}).rows
     assert row["joint_ms_thesis"] == thesis["table_4_1"]["GS2"]["moving"][0] == 363
