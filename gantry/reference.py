@@ -15,7 +15,7 @@ from typing import Any
 import yaml
 
 
-class _Loader(yaml.SafeLoader):
+class Yaml12Loader(yaml.SafeLoader):
     """SafeLoader that also reads ``2.1e11`` / ``9.0e4`` as floats.
 
     PyYAML follows YAML 1.1, where a float needs a dot and a signed exponent
@@ -24,7 +24,7 @@ class _Loader(yaml.SafeLoader):
     """
 
 
-_Loader.add_implicit_resolver(
+Yaml12Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?
                 |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
@@ -34,7 +34,7 @@ _Loader.add_implicit_resolver(
 
 def load_yaml(text: str) -> Any:
     """Parse YAML text with YAML-1.2-style floats (``1e4`` is a float)."""
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 - SafeLoader subclass
+    return yaml.load(text, Loader=Yaml12Loader)  # noqa: S506 - SafeLoader subclass
 
 
 @lru_cache(maxsize=1)
