@@ -1,9 +1,18 @@
-"""One executor interface for scenarios and sweeps.
+"""One executor interface for designs, scenarios and sweeps.
 
-``make_executor("local", jobs=N)`` runs work items in local processes (or in
-this process for ``jobs == 1``); ``make_executor("dask", scheduler=ADDRESS)``
-sends them to a Dask distributed cluster, for users who outgrow one machine
-(``scheduler=None`` starts a ``LocalCluster``).
+``make_executor("local", jobs=N)`` runs work items in local worker processes
+(or in this process for ``jobs == 1``); ``make_executor("dask",
+scheduler=ADDRESS)`` sends them to a Dask distributed cluster, for users who
+outgrow one machine (``scheduler=None`` starts a ``LocalCluster``).
+
+Interrupts: the local worker processes ignore SIGINT, and the calling process
+waits for them in short, interruptible steps. On Ctrl-C (or any error) it
+terminates every worker at once and re-raises, so a long solve in compiled
+code (Clarabel, LAPACK) never delays an interrupt. ``isolate=True`` runs even
+a single item in a worker process for that reason (the design stage uses it).
+Inside a worker process, work runs in that process (workers do not nest). A
+worker that dies without a result (killed, out of memory) is an error naming
+its exit code, never a hang.
 
 Work functions must be importable top-level functions and their arguments
 picklable. Results come back in input order.
@@ -11,11 +20,16 @@ picklable. Results come back in input order.
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol, Sequence
 
 from gantry.errors import ConfigError
+
+#: Seconds between checks for finished work (an interrupt is handled within this time).
+POLL_S = 0.1
+#: Seconds a terminated worker gets before it is killed.
+TERMINATE_GRACE_S = 1.0
 
 
 class Executor(Protocol):
@@ -31,36 +45,144 @@ class Executor(Protocol):
         ...
 
 
+class WorkerDiedError(RuntimeError):
+    """A worker process ended without returning its result (killed, crashed, out of memory)."""
+
+
+class _RemoteTraceback(Exception):
+    """The traceback of an error raised in a worker process (shown as the error's cause)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def _worker_main(conn) -> None:
+    """A worker process: ignore SIGINT (the parent decides), run (index, fn, item) messages until None."""
+    import signal
+    import traceback
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            return
+        if msg is None:
+            return
+        i, fn, item = msg
+        try:
+            reply = (i, True, fn(item), None)
+        except BaseException as exc:  # noqa: BLE001 - every failure goes back to the parent
+            reply = (i, False, exc, traceback.format_exc())
+        try:
+            conn.send(reply)
+        except (BrokenPipeError, EOFError, OSError):
+            return
+        except Exception as exc:  # the result or the error does not pickle
+            conn.send((i, False, RuntimeError(f"work item {i}: result could not be sent back ({exc!r})"), None))
+
+
+def in_worker_process() -> bool:
+    """True inside a worker process of an executor (multiprocessing child or Dask worker)."""
+    import multiprocessing as mp
+
+    return mp.parent_process() is not None
+
+
+def map_in_processes(fn: Callable[[Any], Any], items: Sequence[Any], *, processes: int,
+                     on_done: Callable[[int], None] | None = None) -> list[Any]:
+    """Run ``fn`` over ``items`` in ``processes`` spawned workers (module docstring); results in input order."""
+    import multiprocessing as mp
+    from multiprocessing.connection import wait
+
+    items = list(items)
+    ctx = mp.get_context("spawn")
+    todo = deque(range(len(items)))
+    results: list[Any] = [None] * len(items)
+    workers: list[tuple[Any, Any]] = []
+    busy: dict[int, int] = {}          # worker index -> item index
+    finished = False
+    try:
+        for _ in range(max(1, min(processes, len(items)))):
+            here, there = ctx.Pipe()
+            proc = ctx.Process(target=_worker_main, args=(there,), daemon=True)
+            proc.start()
+            there.close()
+            workers.append((proc, here))
+
+        def feed(w: int) -> None:
+            if todo:
+                i = todo.popleft()
+                busy[w] = i
+                workers[w][1].send((i, fn, items[i]))
+
+        for w in range(len(workers)):
+            feed(w)
+        while busy:
+            waiting = [workers[w][1] for w in busy] + [workers[w][0].sentinel for w in busy]
+            wait(waiting, timeout=POLL_S)
+            for w in list(busy):
+                proc, conn = workers[w]
+                reply = None
+                if conn.poll():
+                    try:
+                        reply = conn.recv()
+                    except (EOFError, OSError):   # the worker died: its end of the pipe closed
+                        proc.join(TERMINATE_GRACE_S)
+                if reply is not None:
+                    i, ok, value, tb = reply
+                    del busy[w]
+                    if not ok:
+                        from gantry.errors import GantryError
+
+                        if tb and not isinstance(value, GantryError):
+                            raise value from _RemoteTraceback(tb)
+                        raise value
+                    results[i] = value
+                    if on_done:
+                        on_done(i)
+                    feed(w)
+                elif not proc.is_alive() or conn.closed:
+                    raise WorkerDiedError(f"a worker process ended (exit code {proc.exitcode}) while running work "
+                                          f"item {busy[w]}; nothing of that item was kept.")
+        finished = True
+        return results
+    finally:
+        for proc, conn in workers:
+            if finished:
+                try:
+                    conn.send(None)
+                except OSError:
+                    pass
+            else:
+                proc.terminate()
+        for proc, conn in workers:
+            proc.join(TERMINATE_GRACE_S if not finished else 5.0)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+            conn.close()
+
+
 @dataclass
 class LocalExecutor:
-    """Local processes (``jobs > 1``) or the calling process (``jobs == 1``)."""
+    """Local worker processes (``jobs > 1`` or ``isolate``) or the calling process (``jobs == 1``)."""
 
     jobs: int = 1
+    isolate: bool = False
     name: str = "local"
 
     def map(self, fn, items, *, on_done=None):
         items = list(items)
-        if self.jobs <= 1 or len(items) <= 1:
+        parallel = self.jobs > 1 and len(items) > 1
+        if not items or not (parallel or self.isolate) or in_worker_process():
             out = []
             for i, it in enumerate(items):
                 out.append(fn(it))
                 if on_done:
                     on_done(i)
             return out
-        import multiprocessing as mp
-
-        ctx = mp.get_context("spawn")
-        results: list[Any] = [None] * len(items)
-        with ProcessPoolExecutor(max_workers=min(self.jobs, len(items)), mp_context=ctx) as pool:
-            futs = {pool.submit(fn, it): i for i, it in enumerate(items)}
-            from concurrent.futures import as_completed
-
-            for fut in as_completed(futs):
-                i = futs[fut]
-                results[i] = fut.result()
-                if on_done:
-                    on_done(i)
-        return results
+        return map_in_processes(fn, items, processes=self.jobs, on_done=on_done)
 
     def close(self) -> None:
         pass
@@ -111,12 +233,16 @@ class DaskExecutor:
         self._client = self._cluster = None
 
 
-def make_executor(kind: str = "local", *, jobs: int = 1, scheduler: str | None = None) -> Executor:
-    """Return an executor by name ("local" or "dask")."""
+EXECUTORS = ("local", "dask")
+
+
+def make_executor(kind: str = "local", *, jobs: int = 1, scheduler: str | None = None,
+                  isolate: bool = False) -> Executor:
+    """Return an executor by name ("local" or "dask"); ``isolate``: local work always in worker processes."""
     if kind == "local":
         if scheduler:
             raise ConfigError("--scheduler is only valid with --executor dask.")
-        return LocalExecutor(jobs=max(1, int(jobs)))
+        return LocalExecutor(jobs=max(1, int(jobs)), isolate=isolate)
     if kind == "dask":
         return DaskExecutor(scheduler=scheduler, n_workers=max(1, int(jobs)))
     raise ConfigError(f"Unknown executor {kind!r}; allowed: 'local', 'dask'.")
