@@ -20,6 +20,21 @@ class ConfigError(GantryError, ValueError):
     """
 
 
+class CorruptDesignError(ConfigError):
+    """A stored design is unreadable, incomplete or fails its content hash.
+
+    The design stage reports it and redesigns; anywhere else it is bad input.
+    ``path`` is the design folder, ``reason`` what is wrong.
+    """
+
+    def __init__(self, path: object, reason: str) -> None:
+        super().__init__(path, reason)
+        self.path, self.reason = path, reason
+
+    def __str__(self) -> str:
+        return f"{self.path}: stored design is corrupt: {self.reason}"
+
+
 class ParameterError(ConfigError):
     """A physical or numerical parameter lies outside its allowed range."""
 

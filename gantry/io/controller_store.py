@@ -1,13 +1,17 @@
-"""Stored controllers: a documented on-disk format that loads back.
+"""Stored controllers: a documented on-disk format that loads back, with a content hash.
 
-A design directory holds two files, both written atomically (the directory is
-assembled under a temporary name and renamed into place):
+A design folder holds three files, assembled in a temporary folder and renamed
+into place (a reader sees the old folder, no folder, or the new one, never a
+mix):
 
 ``record.json``
     The verification record (gamma, verified norm, closed-loop poles, solver
     status and residuals, reconstruction conditioning, versions ...), plus
     ``kind`` ("LTI" or "GS"), ``inputs`` (controller input names, e.g.
-    ``["r", "e_J"]``), ``outputs`` (``["u_K"]``) and ``T`` (sampling time).
+    ``["r", "e_J"]``), ``outputs`` (``["u_K"]``), ``T`` (sampling time),
+    ``format`` (:data:`FORMAT`) and ``content_sha256``:
+    ``{"record": <hex>, "arrays": <hex>}`` (:func:`record_digest`,
+    :func:`arrays_digest`).
 
 ``controller.npz``
     Controller matrices. LTI: ``cont_A, cont_B, cont_C, cont_D`` (continuous,
@@ -17,26 +21,40 @@ assembled under a temporary name and renamed into place):
     (controllers K_{i,j} of (4.23)), plus ``theta_grid`` (q,) and
     ``rate_pair`` (2,).
 
-Load with :func:`load_design`; :func:`position_controller` turns a stored
-design into the simulator's controller object.
+``.gantry-design``
+    A marker: the folder was made by gantry, so gantry may replace it.
+
+Load with :func:`load_design`: it checks both hashes and the keys, and raises
+:class:`~gantry.errors.CorruptDesignError` with the reason if anything does not
+match (an edited gamma, scaled matrices, a truncated or empty file, a missing
+file); :func:`position_controller` turns a stored design into the simulator's
+controller object.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
-import tempfile
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from gantry.errors import ConfigError
-from gantry.io.results import to_json
+from gantry.errors import ConfigError, CorruptDesignError
+from gantry.io.results import file_mode, make_temp_dir, to_json
 
 METHODS = ("zoh", "tustin")
+#: Version of the stored format (2: content hash and marker file).
+FORMAT = 2
+#: The marker file of a design folder made by gantry.
+MARKER = ".gantry-design"
+HASH_KEY = "content_sha256"
+_REQUIRED = {"LTI": tuple(f"{p}_{m}" for p in ("cont",) + METHODS for m in "ABCD")}
+_REQUIRED["GS"] = _REQUIRED["LTI"] + ("theta_grid", "rate_pair")
 
 
 @dataclass(frozen=True)
@@ -58,26 +76,93 @@ class StoredDesign:
         return tuple(self.arrays[f"{method}_{m}"] for m in "ABCD")  # type: ignore[return-value]
 
 
+def arrays_digest(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 over the arrays' names, dtypes, shapes and bytes, in name order."""
+    h = hashlib.sha256()
+    for k in sorted(arrays):
+        a = np.ascontiguousarray(arrays[k])
+        h.update(f"{k}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def record_digest(record: dict[str, Any]) -> str:
+    """SHA-256 of the record as stored (JSON, keys sorted), without its ``content_sha256`` entry."""
+    plain = json.loads(to_json({k: v for k, v in record.items() if k != HASH_KEY}))
+    return hashlib.sha256(json.dumps(plain, sort_keys=True, allow_nan=True).encode()).hexdigest()
+
+
+def _write(path: Path, data: bytes) -> None:
+    with open(path, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.chmod(path, file_mode())
+
+
+def is_design_folder(directory: str | os.PathLike[str]) -> bool:
+    """True if ``directory`` is a real folder (not a link) with gantry's marker file."""
+    d = Path(directory)
+    return d.is_dir() and not d.is_symlink() and (d / MARKER).is_file()
+
+
+def replace_folder(tmp: Path, directory: Path) -> None:
+    """Rename the finished folder ``tmp`` to ``directory``, replacing an earlier gantry design folder there.
+
+    Raises
+    ------
+    ConfigError
+        If ``directory`` exists and is not a design folder made by gantry (it is never removed then).
+    """
+    if directory.is_symlink() or directory.exists():
+        if not is_design_folder(directory):
+            raise ConfigError(f"{directory} exists and was not made by gantry (no {MARKER} marker); "
+                              "gantry does not remove it. Move it away or choose another --results folder.")
+        old = make_temp_dir(directory.parent, directory.name + ".old")
+        old.rmdir()
+        directory.rename(old)
+        tmp.rename(directory)
+        shutil.rmtree(old)
+    else:
+        tmp.rename(directory)
+
+
 def save_design(directory: str | os.PathLike[str], record: dict[str, Any], arrays: dict[str, np.ndarray]) -> Path:
-    """Write ``record.json`` and ``controller.npz`` into ``directory`` atomically."""
+    """Write ``record.json``, ``controller.npz`` and the marker into ``directory`` atomically, with hashes."""
+    import io
+
     directory = Path(directory)
     for key in ("kind", "inputs", "outputs", "T"):
         if key not in record:
             raise ConfigError(f"design record lacks '{key}'.")
+    arrays = {k: np.asarray(v) for k, v in arrays.items()}
+    record = {**{k: v for k, v in record.items() if k != HASH_KEY}, "format": FORMAT}
+    record[HASH_KEY] = {"record": record_digest(record), "arrays": arrays_digest(arrays)}
     directory.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+    tmp = make_temp_dir(directory.parent, directory.name)
     try:
-        (tmp / "record.json").write_text(to_json(record), encoding="utf-8")
-        np.savez(tmp / "controller.npz", **{k: np.asarray(v) for k, v in arrays.items()})
-        if directory.exists():
-            old = directory.with_name(f".{directory.name}.old")
-            if old.exists():
-                shutil.rmtree(old)
-            directory.rename(old)
-            tmp.rename(directory)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(directory)
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        _write(tmp / "controller.npz", buf.getvalue())
+        _write(tmp / "record.json", to_json(record).encode("utf-8"))
+        _write(tmp / MARKER, b"made by gantry: this folder may be replaced by gantry design\n")
+        replace_folder(tmp, directory)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return directory
+
+
+def copy_design(source: str | os.PathLike[str], directory: str | os.PathLike[str]) -> Path:
+    """Copy a stored design folder to ``directory`` atomically (replacing only a gantry design folder)."""
+    source, directory = Path(source), Path(directory)
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    tmp = make_temp_dir(directory.parent, directory.name)
+    try:
+        for name in ("record.json", "controller.npz", MARKER):
+            shutil.copyfile(source / name, tmp / name)
+            os.chmod(tmp / name, file_mode())
+        replace_folder(tmp, directory)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -85,14 +170,47 @@ def save_design(directory: str | os.PathLike[str], record: dict[str, Any], array
 
 
 def load_design(directory: str | os.PathLike[str]) -> StoredDesign:
-    """Load a stored design (see the module docstring for the format)."""
+    """Load a stored design and check it (see the module docstring for the format).
+
+    Raises
+    ------
+    CorruptDesignError
+        If a file is missing, unreadable or malformed, a required entry is
+        missing, or a content hash does not match.
+    """
     directory = Path(directory)
     try:
-        record = json.loads((directory / "record.json").read_text(encoding="utf-8"))
-        with np.load(directory / "controller.npz") as npz:
+        text = (directory / "record.json").read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CorruptDesignError(directory, "record.json is missing") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CorruptDesignError(directory, f"record.json is unreadable ({exc})") from None
+    try:
+        record = json.loads(text)
+    except ValueError as exc:
+        raise CorruptDesignError(directory, f"record.json is not valid JSON ({exc})") from None
+    if not isinstance(record, dict):
+        raise CorruptDesignError(directory, "record.json is not a JSON object")
+    stored = record.get(HASH_KEY)
+    if not (isinstance(stored, dict) and isinstance(stored.get("record"), str) and isinstance(stored.get("arrays"), str)):
+        raise CorruptDesignError(directory, f"record.json has no content hash ('{HASH_KEY}'; written by an older gantry?)")
+    if record_digest(record) != stored["record"]:
+        raise CorruptDesignError(directory, "record.json does not match its content hash (edited?)")
+    kind = record.get("kind")
+    if kind not in _REQUIRED:
+        raise CorruptDesignError(directory, f"record.json names kind {kind!r}; allowed: {sorted(_REQUIRED)}")
+    try:
+        with np.load(directory / "controller.npz", allow_pickle=False) as npz:
             arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"{directory}: not a readable stored design ({exc}).") from None
+    except FileNotFoundError:
+        raise CorruptDesignError(directory, "controller.npz is missing") from None
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise CorruptDesignError(directory, f"controller.npz is unreadable ({type(exc).__name__}: {exc or 'empty'})") from None
+    missing = [k for k in _REQUIRED[kind] if k not in arrays]
+    if missing:
+        raise CorruptDesignError(directory, f"controller.npz lacks {missing}")
+    if arrays_digest(arrays) != stored["arrays"]:
+        raise CorruptDesignError(directory, "controller.npz does not match its content hash (matrices changed?)")
     return StoredDesign(directory, record, arrays)
 
 

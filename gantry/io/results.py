@@ -1,7 +1,15 @@
-"""Result files written atomically (temporary file + rename).
+"""Result files written atomically (temporary file + rename), and the rules of the results tree.
 
 Nothing half-written is ever left behind: each writer writes to a temporary
-file in the destination directory and renames it over the target.
+file in the destination directory and renames it over the target. The
+temporary names carry the writer's process id (``.<name>.gantry-tmp-<pid>-<random>``),
+so files left by a killed run are recognized and removed by
+:func:`clean_stray_temporaries` once that process is gone; no reader ever
+opens them. Files get mode 0666 and folders 0777, less the umask (0644 and
+0755 with the usual umask 022), like files written by ``open``.
+
+:func:`inside` builds every output path: each component must be a safe name
+and the resolved path must stay inside the results root.
 """
 
 from __future__ import annotations
@@ -10,11 +18,112 @@ import csv
 import io
 import json
 import os
+import re
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 import numpy as np
+
+from gantry.errors import ConfigError
+
+#: Infix of temporary file and folder names: ``.<name>.gantry-tmp-<pid>-<random>``.
+TEMP_TAG = ".gantry-tmp-"
+_TEMP = re.compile(r"^\..*\.gantry-tmp-(\d+)-[^/]*$")
+_COMPONENT = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]*")
+
+
+def umask() -> int:
+    """The process's umask (read without changing it where /proc allows)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
+
+
+def file_mode() -> int:
+    """Mode of a new result file: 0666 less the umask."""
+    return 0o666 & ~umask()
+
+
+def dir_mode() -> int:
+    """Mode of a new result folder: 0777 less the umask."""
+    return 0o777 & ~umask()
+
+
+def temp_prefix(name: str) -> str:
+    """Prefix of a temporary sibling of ``name`` written by this process."""
+    return f".{name}{TEMP_TAG}{os.getpid()}-"
+
+
+def make_temp_dir(parent: Path, name: str) -> Path:
+    """A new temporary folder beside ``parent/name`` (mode 0777 less the umask)."""
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(name), dir=parent))
+    os.chmod(tmp, dir_mode())
+    return tmp
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:      # a process of another user has that pid
+        return True
+    return True
+
+
+def clean_stray_temporaries(folder: str | os.PathLike[str], *, recursive: bool = True) -> list[Path]:
+    """Remove temporary files and folders left in ``folder`` by gantry processes that no longer run.
+
+    Returns the removed paths. Temporaries of running processes (another
+    gantry on the same results) are left alone.
+    """
+    folder = Path(folder)
+    removed: list[Path] = []
+    if not folder.is_dir() or folder.is_symlink():
+        return removed
+    for entry in list(folder.iterdir()):
+        m = _TEMP.match(entry.name)
+        if m and not _pid_alive(int(m.group(1))):
+            if entry.is_dir() and not entry.is_symlink():
+                shutil.rmtree(entry, ignore_errors=True)
+            else:
+                entry.unlink(missing_ok=True)
+            removed.append(entry)
+        elif recursive and entry.is_dir() and not entry.is_symlink():
+            removed += clean_stray_temporaries(entry)
+    return removed
+
+
+def inside(root: str | os.PathLike[str], *parts: str) -> Path:
+    """``root/part/...``, refusing a part that is not a safe name or a result outside the resolved root.
+
+    Raises
+    ------
+    ConfigError
+        If a part is empty, ``.``/``..``, contains a separator or other
+        characters than ``A-Z a-z 0-9 _ . + -``, or if the resolved path
+        (symbolic links followed) leaves the resolved root.
+    """
+    root = Path(root)
+    for part in parts:
+        if not isinstance(part, str) or len(part) > 255 or not _COMPONENT.fullmatch(part):
+            raise ConfigError(f"{part!r} is not a safe file or folder name for a result under {root}.")
+    path = root.joinpath(*parts)
+    base = root.resolve()
+    if not path.resolve().is_relative_to(base):
+        raise ConfigError(f"result path {path} resolves to {path.resolve()}, outside the results root {base}.")
+    return path
 
 
 def _json_default(obj: Any) -> Any:
@@ -39,12 +148,13 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically; create parent directories."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path.name), dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, file_mode())
         os.replace(tmp, path)
     except BaseException:
         try:

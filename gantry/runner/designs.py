@@ -2,26 +2,33 @@
 
 Designs are cached under ``results/cache/designs/<id>-<hash>/`` by a hash of
 everything they depend on: the design spec, the resolved model parameters and
-the gantry version. ``--force`` redoes them. Each experiment's result
-directory gets a copy under ``designs/<id>/`` and an index
-``designs/index.json``.
+the gantry version. ``--force`` redoes them. A cached design is used only if
+it loads and matches its content hash (:mod:`gantry.io.controller_store`);
+otherwise the user is told "cached design X is corrupt: <reason>;
+redesigning" and it is redone. Each design runs in a worker process, so that
+Ctrl-C ends a long solve at once (:mod:`gantry.executor`).
+
+Each experiment's result directory gets a copy under ``designs/<id>/`` and an
+index ``designs/index.json``; the index is removed when the stage starts and
+written when it completes, so an interrupted stage leaves no index that a
+later stage would read.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import shutil
 import time
 from pathlib import Path
 from typing import Any
 
 import gantry
-from gantry.io.controller_store import load_design, save_design
+from gantry.errors import CorruptDesignError
+from gantry.io.controller_store import StoredDesign, copy_design, load_design, save_design
 from gantry.io.experiment import DesignSpec, Experiment
-from gantry.io.results import write_json
+from gantry.io.results import inside, write_json
 from gantry.reference import thesis_tables
 from gantry.runner.options import RunOptions
-from gantry.runner.progress import map_items
+from gantry.runner.progress import map_items, notice
 
 
 def design_key(spec: DesignSpec, params) -> str:
@@ -49,21 +56,33 @@ def _work(item: tuple[DesignSpec, Any, str]) -> str:
     return cache_dir
 
 
-def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool) -> dict[str, Any]:
+def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool, cache_note: str | None = None) -> dict[str, Any]:
     ref = thesis_tables()["designs"].get(spec.type, {})
     return {"id": spec.id, "type": spec.type, "gamma": record.get("gamma"), "gamma_thesis": ref.get("gamma"),
             "verified_norm": record.get("verified_norm"), "dense_max_eig": record.get("dense_max_eig"),
             "closed_loop_stable": record.get("closed_loop_stable"), "solver_status": record.get("solver_status"),
             "variable_bound": record.get("variable_bound"), "cached": cached,
             "wall_time_s": record.get("wall_time_s"), "frozen_norm_max": record.get("frozen_norm_max"),
-            "sampled_max_spectral_radius": record.get("sampled_max_spectral_radius")}
+            "sampled_max_spectral_radius": record.get("sampled_max_spectral_radius"), "cache_note": cache_note}
 
 
 def design_dirs(exp: Experiment, opts: RunOptions, params=None) -> dict[str, Path]:
     """Cache directory of every design of ``exp`` (whether or not it exists yet)."""
     params = params if params is not None else exp.model.parameters()
     root = opts.cache_dir / "designs"
-    return {d.id: root / f"{d.id}-{design_key(d, params)}" for d in exp.designs}
+    return {d.id: inside(root, f"{d.id}-{design_key(d, params)}") for d in exp.designs}
+
+
+def _cached(spec: DesignSpec, directory: Path, opts: RunOptions) -> tuple[StoredDesign | None, str | None]:
+    """The cached design if it exists and is intact; else None and, for a corrupt one, the notice given."""
+    if opts.force or not (directory.exists() or directory.is_symlink()):
+        return None, None
+    try:
+        return load_design(directory), None
+    except CorruptDesignError as exc:
+        note = f"cached design {spec.id} is corrupt: {exc.reason}; redesigning"
+        notice(opts, note)
+        return None, note
 
 
 def run_designs(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
@@ -72,18 +91,17 @@ def run_designs(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
         return []
     params = exp.model.parameters()
     dirs = design_dirs(exp, opts, params)
-    todo = [d for d in exp.designs if opts.force or not (dirs[d.id] / "record.json").exists()]
+    out = opts.out_dir(exp.name) / "designs"
+    (out / "index.json").unlink(missing_ok=True)
+    cached = {d.id: _cached(d, dirs[d.id], opts) for d in exp.designs}
+    todo = [d for d in exp.designs if cached[d.id][0] is None]
     if todo:
         map_items(opts, _work, [(d, params, str(dirs[d.id])) for d in todo],
-                  f"designing {', '.join(d.id for d in todo)}")
-    out = opts.out_dir(exp.name) / "designs"
+                  f"designing {', '.join(d.id for d in todo)}", isolate=True)
     rows = []
     for d in exp.designs:
-        stored = load_design(dirs[d.id])
-        target = out / d.id
-        if target.exists():
-            shutil.rmtree(target)
-        shutil.copytree(dirs[d.id], target)
-        rows.append(summary_row(d, stored.record, cached=d not in todo))
+        stored = cached[d.id][0] or load_design(dirs[d.id])
+        copy_design(dirs[d.id], inside(out, d.id))
+        rows.append(summary_row(d, stored.record, cached=d not in todo, cache_note=cached[d.id][1]))
     write_json(out / "index.json", rows)
     return rows
