@@ -26,9 +26,8 @@ def test_beam_study_sweep_derives_one_experiment_per_beam():
         assert e.sweeps == [] and e.tables == []
 
 
-def test_bad_sweep_path_is_config_error(tmp_path):
+def test_bad_sweep_path_is_config_error_at_load(tmp_path):
     p = tmp_path / "s.yaml"
-    p.write_text("name: s\nsweeps:\n  - {name: x, parameter: model.beam.nonsense, values: [1]}\n")
-    exp = load_experiment(p)
-    with pytest.raises(ConfigError, match="'nonsense' is not a field there"):
-        derived_experiments(exp, exp.sweeps[0])
+    p.write_text("name: s\nsweeps:\n  - name: x\n    parameter: model.beam.nonsense\n    values: [1]\n")
+    with pytest.raises(ConfigError, match=r"s\.yaml:4: sweeps\.0\.parameter: .*'nonsense' is not a field there"):
+        load_experiment(p)

@@ -6,31 +6,80 @@ discretization), the motion scenarios (beam and head profiles, head cases),
 the simulation settings, the tables and figures to produce, parameter sweeps,
 and the regression-check tolerances.
 
-Unknown keys are errors. Every error names the file, the line, the field and
-what is allowed, e.g.::
+Unknown keys are errors, and so are values of the wrong type: the schema is
+strict (``omega: true`` or ``q: "41"`` are not numbers), numbers must be
+finite, names that become folders (experiment name, design ids, sweep names)
+must be safe path components, and sizes are bounded (:mod:`gantry.io.limits`).
+What needs the resolved model (head positions on the beam, profile
+feasibility, sweep paths, ...) is checked right after the schema by
+:func:`gantry.io.experiment_checks.check_experiment`; :func:`load_experiment`
+runs both, before any design runs. Every error names the file, the line, the
+field and what is allowed, e.g.::
 
-    experiments/lti.yaml:12: controllers.0.weights.omega: Input should be greater than 0 (got -400)
+    experiments/lti.yaml:12: designs.0.weights.omega: Input should be greater than 0 (got -400)
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, field_validator,
-                      model_validator)
+from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag,
+                      ValidationError, ValidationInfo, field_validator)
 
 from gantry.errors import ConfigError
-from gantry.io.yaml_lines import line_of, load_yaml_with_lines
+from gantry.io import limits as L
+from gantry.io.locations import Source
+from gantry.io.yaml_lines import load_yaml_with_lines
+
+
+def _as_tuple(v: Any) -> Any:
+    """YAML has no tuples: accept a list where the schema has a fixed-length pair."""
+    return tuple(v) if isinstance(v, list) else v
+
+
+def _within(lo: float, hi: float, why: str, unit: str = ""):
+    """An AfterValidator: the value must lie in [lo, hi] (the error states the bound and why)."""
+    def check(v: float) -> float:
+        if not lo <= v <= hi:
+            raise ValueError(f"must lie in [{lo:g}, {hi:g}]{unit} ({why}); got {v!r}")
+        return v
+    return AfterValidator(check)
+
+
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+#: Folders of the results root that are not experiments (an experiment of that name would mix into them).
+RESERVED_NAMES = frozenset({"cache", "baseline", "bench"})
+
+
+def safe_name_error(v: str, max_len: int = L.NAME_MAX) -> str | None:
+    """Why ``v`` is not a safe path component (None if it is one)."""
+    if not isinstance(v, str) or not (1 <= len(v) <= max_len) or not _NAME.fullmatch(v):
+        return (f"must be 1-{max_len} characters from A-Z a-z 0-9 _ . - starting with a letter or digit "
+                f"(it becomes a folder or file name); got {v!r}")
+    return None
+
+
+def _safe_name(v: str) -> str:
+    msg = safe_name_error(v)
+    if msg:
+        raise ValueError(msg)
+    return v
+
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
+Pair = Annotated[tuple[float, float], BeforeValidator(_as_tuple)]
+SafeName = Annotated[str, AfterValidator(_safe_name)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    """Strict records: unknown keys, wrong types (a bool for a number) and inf/nan are errors."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, strict=True,
+                              allow_inf_nan=False)
 
 
 # --------------------------------------------------------------------------- model
@@ -118,7 +167,20 @@ class Weights(_Strict):
     W_d2: NonNegFloat | None = None
     W_z2: NonNegFloat | None = None
     W_z3: NonNegFloat | None = None
-    W_z1_mix: tuple[float, float] | None = None
+    W_z1_mix: Pair | None = None
+
+
+#: The weights each design type uses (Sections 4.1.2, 4.2.3): GS2/GS3 have a first-order S_d (4.31)
+#: without zeta and no integrator filter (c_I); W_z1_mix is GS3's (4.34). A weight a type does not use
+#: is an error (it would be ignored).
+WEIGHTS_USED: dict[str, frozenset[str]] = {
+    "LTI": frozenset({"omega", "zeta", "c_I", "W_d1", "W_d2", "W_z2", "W_z3"}),
+    "GS1": frozenset({"omega", "zeta", "c_I", "W_d1", "W_d2", "W_z2", "W_z3"}),
+    "GS2": frozenset({"omega", "W_d1", "W_d2", "W_z2", "W_z3"}),
+    "GS3": frozenset({"omega", "W_d1", "W_d2", "W_z2", "W_z3", "W_z1_mix"}),
+}
+#: Readings of the lost synthesis diagrams a GS design supports, and the q_flex they select.
+GS_READINGS = {"literal": "q1", "q1_k_normalized": "q1_k_normalized"}
 
 
 class SynthesisSpec(_Strict):
@@ -129,32 +191,43 @@ class SynthesisSpec(_Strict):
 
 
 class DiscretizationSpec(_Strict):
-    T: PositiveFloat = 1e-4
+    T: Annotated[float, _within(L.T_MIN, L.T_MAX, "controller sampling time", " s")] = 1e-4
     method: Literal["zoh", "tustin"] = "zoh"
 
 
 class GridSpec(_Strict):
     start: float
     stop: float
-    q: Annotated[int, Field(ge=2)]
+    q: Annotated[int, Field(ge=2), _within(2, L.Q_MAX, "controllers on the interpolation grid (4.23); "
+                                                        "the thesis uses 41")]
 
-    @model_validator(mode="after")
-    def _order(self) -> "GridSpec":
-        if not self.stop > self.start:
-            raise ValueError(f"stop ({self.stop}) must be > start ({self.start})")
-        return self
+    @field_validator("stop")
+    @classmethod
+    def _order(cls, v: float, info: ValidationInfo) -> float:
+        start = info.data.get("start")
+        if start is not None and not v > start:
+            raise ValueError(f"must be > start ({start}); got {v}")
+        return v
+
+
+def _increasing(v: list[float] | None) -> list[float] | None:
+    if v is not None and any(b <= a for a, b in zip(v, v[1:])):
+        raise ValueError(f"must be strictly increasing; got {v}")
+    return v
 
 
 class DesignSpec(_Strict):
     """One controller design."""
 
-    id: str = Field(..., min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")
+    id: SafeName
     type: Literal["LTI", "GS1", "GS2", "GS3"]
     weights: Weights = Weights()
     x_H: Annotated[float, Field(ge=0)] = Field(0.5, description="LTI design head position [m].")
-    design_grid: list[float] | None = Field(None, description="GS design grid (4.30) [m].")
-    rate_bounds: tuple[float, float] = (-3.5, 3.5)
-    verify_step: PositiveFloat = 0.001
+    design_grid: Annotated[list[float] | None, Field(min_length=2, max_length=L.DESIGN_GRID_MAX),
+                           AfterValidator(_increasing)] = Field(None, description="GS design grid (4.30) [m].")
+    rate_bounds: Pair = (-3.5, 3.5)
+    verify_step: Annotated[float, _within(L.VERIFY_STEP_MIN, L.VERIFY_STEP_MAX, "verification grid step",
+                                          " m")] = 0.001
     controller_grid: GridSpec = GridSpec(start=0.2, stop=0.6, q=41)
     synthesis: SynthesisSpec = SynthesisSpec()
     discretization: DiscretizationSpec = DiscretizationSpec()
@@ -171,12 +244,16 @@ class DesignSpec(_Strict):
             raise ValueError(f"unknown reading {v!r}; allowed: {sorted(READINGS)}")
         return v
 
-    @model_validator(mode="after")
-    def _rates(self) -> "DesignSpec":
-        lo, hi = self.rate_bounds
+    @field_validator("rate_bounds")
+    @classmethod
+    def _rates(cls, v: tuple[float, float]) -> tuple[float, float]:
+        lo, hi = v
         if not hi > lo:
-            raise ValueError(f"rate_bounds must be [low, high] with high > low; got {list(self.rate_bounds)}")
-        return self
+            raise ValueError(f"must be [low, high] with high > low; got {list(v)}")
+        if max(abs(lo), abs(hi)) > L.RATE_BOUND_MAX:
+            raise ValueError(f"must lie in [-{L.RATE_BOUND_MAX:g}, {L.RATE_BOUND_MAX:g}] m/s (head velocity; the "
+                             f"thesis uses +-3.5); got {list(v)}")
+        return v
 
 
 # --------------------------------------------------------------------------- scenarios
@@ -184,16 +261,24 @@ class ExplicitProfile(_Strict):
     """A jerk-limited profile given by its parameters (Figure 3.2)."""
 
     distance: float = Field(..., description="Move length [m]; sign = direction; != 0.")
-    v_max: PositiveFloat
-    a_max: PositiveFloat
-    t_r: PositiveFloat
+    v_max: Annotated[float, Field(gt=0), _within(0, L.PROFILE_V_MAX, "velocity limit", " m/s")]
+    a_max: Annotated[float, Field(gt=0), _within(0, L.PROFILE_A_MAX, "acceleration limit", " m/s^2")]
+    t_r: Annotated[float, _within(L.T_R_MIN, L.T_R_MAX, "acceleration rise time; bang-bang profiles use 1e-7",
+                                  " s")]
 
     @field_validator("distance")
     @classmethod
     def _nonzero(cls, v: float) -> float:
-        if v == 0:
-            raise ValueError("distance must be != 0")
-        return v
+        return _move_length(v)
+
+
+def _move_length(v: float) -> float:
+    if v == 0:
+        raise ValueError("distance must be != 0")
+    if abs(v) > L.DISTANCE_MAX:
+        raise ValueError(f"must lie in [-{L.DISTANCE_MAX:g}, {L.DISTANCE_MAX:g}] m (the y-axis travels about 1 m); "
+                         f"got {v!r}")
+    return v
 
 
 class NamedProfile(_Strict):
@@ -206,8 +291,8 @@ class NamedProfile(_Strict):
 class OptimalProfile(_Strict):
     """The time-optimal jerk-limited profile for the experiment's beam (Section 5.1, Table 5.1)."""
 
-    optimal_distance: float = Field(0.5, description="Move length [m].")
-    t_r: PositiveFloat = 0.01
+    optimal_distance: Annotated[float, AfterValidator(_move_length)] = Field(0.5, description="Move length [m].")
+    t_r: Annotated[float, _within(L.T_R_MIN, L.T_R_MAX, "acceleration rise time", " s")] = 0.01
     F_max: PositiveFloat = 890.0
 
 
@@ -224,18 +309,24 @@ ProfileSpec = Annotated[Union[Annotated[NamedProfile, Tag("named")], Annotated[E
                         Discriminator(_profile_kind)]
 
 
+ScenarioTable = Literal["4.1", "4.2", "4.3", "4.4", "5.3"]
+
+
 class ScenarioSpec(_Strict):
     """A set of simulated scenarios: every beam profile x every head case x every controller."""
 
-    controllers: list[str] | Literal["all"] = "all"
-    profiles: list[ProfileSpec] = Field(
+    controllers: Annotated[list[SafeName], Field(min_length=1)] | Literal["all"] = "all"
+    profiles: Annotated[list[ProfileSpec], Field(min_length=1, max_length=100)] = Field(
         default_factory=lambda: [NamedProfile(distance_mm=500, type="smooth")])
-    heads: list[Literal["0.2", "0.4", "0.6", "moving"] | float] = Field(default_factory=lambda: ["moving"])
+    heads: Annotated[list[Literal["0.2", "0.4", "0.6", "moving"] | float], Field(min_length=1, max_length=100)] = \
+        Field(default_factory=lambda: ["moving"])
     head_profile: ExplicitProfile | None = Field(
         None, description="Head x-axis profile for 'moving'; default: Section 3.6 for 0.5 m, else the beam distance.")
     head_start: float = 0.2
-    horizon: PositiveFloat = Field(0.8, description="Simulated time after the start of the motion [s].")
-    table: Literal["4.1", "4.2", "4.3", "4.4", "5.3"] | None = None
+    horizon: Annotated[float, Field(gt=0), _within(0, L.HORIZON_MAX, "simulated samples at 10 kHz are kept in "
+                                                                     "memory; the thesis uses 1.5 s", " s")] = \
+        Field(0.8, description="Simulated time after the start of the motion [s].")
+    table: ScenarioTable | None = None
 
 
 class SimulationSpec(_Strict):
@@ -258,7 +349,8 @@ class SimulationSpec(_Strict):
     friction_joint_fraction: Annotated[float, Field(ge=0, le=1)] = 0.5
     friction_model: Literal["stiction", "thesis"] = "stiction"
     quantize: bool = True
-    log_rate_hz: PositiveFloat = 1000.0
+    log_rate_hz: Annotated[float, _within(L.LOG_RATE_MIN, L.LOG_RATE_MAX, "at most the 10 kHz control rate",
+                                          " Hz")] = 1000.0
     mcap: bool = True
 
 
@@ -269,23 +361,27 @@ class SweepSpec(_Strict):
     (they vary together, e.g. the beam study's (beam_mass_pct, I_z_pct) pairs).
     """
 
-    name: str = Field(..., pattern=r"^[A-Za-z0-9_.-]+$")
-    parameter: str | list[str] = Field(..., description="Dotted path(s) into the experiment, e.g. 'designs.0.weights.W_z3' or 'model.beam.beam_mass_pct'.")
-    values: list[Any] = Field(..., min_length=1)
+    name: SafeName
+    parameter: str | Annotated[list[str], Field(min_length=1, max_length=20)] = Field(
+        ..., description="Dotted path(s) into the experiment, e.g. 'designs.0.weights.W_z3' or "
+                         "'model.beam.beam_mass_pct'.")
+    values: list[Any] = Field(..., min_length=1, max_length=L.SWEEP_VALUES_MAX)
     outputs: list[Literal["gamma", "verified_norm", "settling", "joint_ms", "tip_ms", "head_y_ms"]] = Field(
         default_factory=lambda: ["gamma"])
-    designs: list[str] | None = Field(None, description="Design ids the sweep re-runs (default: all).")
-    scenario_tables: list[str] | None = Field(
+    designs: list[SafeName] | None = Field(None, description="Design ids the sweep re-runs (default: all).")
+    scenario_tables: list[ScenarioTable] | None = Field(
         None, description="Only the scenario specs with these 'table' values are re-run (default: all).")
 
-    @model_validator(mode="after")
-    def _shape(self) -> "SweepSpec":
-        if isinstance(self.parameter, list):
-            for i, v in enumerate(self.values):
-                if not isinstance(v, list) or len(v) != len(self.parameter):
-                    raise ValueError(f"values[{i}] must be a list of {len(self.parameter)} entries "
-                                     f"(one per parameter {self.parameter}); got {v!r}")
-        return self
+    @field_validator("values")
+    @classmethod
+    def _shape(cls, values: list[Any], info: ValidationInfo) -> list[Any]:
+        parameter = info.data.get("parameter")
+        if isinstance(parameter, list):
+            for i, v in enumerate(values):
+                if not isinstance(v, list) or len(v) != len(parameter):
+                    raise ValueError(f"values[{i}] must be a list of {len(parameter)} entries "
+                                     f"(one per parameter {parameter}); got {v!r}")
+        return values
 
 
 class CheckSpec(_Strict):
@@ -295,41 +391,46 @@ class CheckSpec(_Strict):
 
 
 TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head"]
+#: Figure names (gantry.reports.figures.make_figure; "settling_0_5m" and "settling_distance" are the
+#: long names of "4.19" and "4.20").
+FigureId = Literal["4.19", "settling_0_5m", "4.20", "settling_distance", "5.2", "sensitivity", "responses"]
 
 
 class Experiment(_Strict):
-    """A gantry experiment file."""
+    """A gantry experiment file.
 
-    name: str = Field(..., pattern=r"^[A-Za-z0-9_.-]+$")
-    description: str = ""
+    Cross-field rules (unique design ids, known controllers, head positions,
+    profiles, sweeps) are checked by
+    :func:`gantry.io.experiment_checks.check_experiment`, which
+    :func:`load_experiment` runs after the schema.
+    """
+
+    name: str
+    description: Annotated[str, Field(max_length=10_000)] = ""
     model: ModelSpec = ModelSpec()
-    designs: list[DesignSpec] = Field(default_factory=list)
-    scenarios: list[ScenarioSpec] = Field(default_factory=list)
+    designs: Annotated[list[DesignSpec], Field(max_length=100)] = Field(default_factory=list)
+    scenarios: Annotated[list[ScenarioSpec], Field(max_length=100)] = Field(default_factory=list)
     simulation: SimulationSpec = SimulationSpec()
     tables: list[TableId] = Field(default_factory=list)
-    figures: list[str] = Field(default_factory=list)
-    sweeps: list[SweepSpec] = Field(default_factory=list)
+    figures: list[FigureId] = Field(default_factory=list)
+    sweeps: Annotated[list[SweepSpec], Field(max_length=20)] = Field(default_factory=list)
     check: CheckSpec = CheckSpec()
-    include: list[str] = Field(default_factory=list, description="Other experiment files (relative paths) whose designs are merged in.")
+    include: Annotated[list[str], Field(max_length=20)] = Field(
+        default_factory=list, description="Other experiment files (relative paths) whose designs are merged in.")
 
-    @model_validator(mode="after")
-    def _references(self) -> "Experiment":
-        ids = [d.id for d in self.designs]
-        if len(set(ids)) != len(ids):
-            raise ValueError(f"design ids must be unique; got {ids}")
-        for i, sc in enumerate(self.scenarios):
-            if self.include:
-                break  # checked again after the includes are merged
-            if sc.controllers != "all":
-                unknown = [c for c in sc.controllers if c not in ids]
-                if unknown:
-                    raise ValueError(f"scenarios.{i}.controllers: unknown design ids {unknown}; defined: {ids}")
-        return self
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v: str, info: ValidationInfo) -> str:
+        # a sweep's derived experiments are named "<experiment>.<sweep>.<index>" (gantry.io.sweep_values)
+        derived = bool(info.context and info.context.get("derived"))
+        msg = safe_name_error(v, 2 * L.NAME_MAX + 12 if derived else L.NAME_MAX)
+        if msg:
+            raise ValueError(msg)
+        if v in RESERVED_NAMES:
+            raise ValueError(f"{v!r} is a folder of the results root that is not an experiment; "
+                             f"reserved: {sorted(RESERVED_NAMES)}")
+        return v
 
-    def content_hash(self, *parts: Any) -> str:
-        """A stable hash of ``parts`` (JSON-serializable) for caching."""
-        blob = json.dumps(parts, sort_keys=True, default=str).encode()
-        return hashlib.sha256(blob).hexdigest()[:16]
 
 
 def _data_path(data: Any, loc: tuple) -> tuple:
@@ -351,63 +452,109 @@ def _data_path(data: Any, loc: tuple) -> tuple:
     return tuple(out)
 
 
-def _format_errors(path: Path, exc: ValidationError, lines: dict, data: Any) -> str:
-    msgs = []
+def _short(v: Any, n: int = 80) -> str:
+    r = repr(v)
+    return r if len(r) <= n else r[:n - 3] + "..."
+
+
+def validation_problems(exc: ValidationError, data: Any) -> list[tuple[tuple[Any, ...], str]]:
+    """(field path in ``data``, message) for every pydantic error, without type tags, with the value received."""
+    out = []
     for err in exc.errors():
-        loc = tuple(err.get("loc", ()))
-        data_loc = _data_path(data, loc)
-        line = line_of(lines, data_loc)
-        where = f"{path}:{line}" if line else f"{path}"
-        field = ".".join(str(p) for p in data_loc) or "(top level)"
         msg = err.get("msg", "invalid")
-        if err.get("type") == "extra_forbidden":
+        kind = err.get("type")
+        if kind == "extra_forbidden":
             msg = "unknown key (not allowed here)"
+        elif kind == "value_error":
+            msg = msg.removeprefix("Value error, ")
         got = err.get("input")
-        got_s = "" if err.get("type") in ("missing", "extra_forbidden") or isinstance(got, (dict, list)) else f" (got {got!r})"
-        msgs.append(f"{where}: {field}: {msg}{got_s}")
-    # de-duplicate, keep order
+        quiet = kind in ("missing", "extra_forbidden", "value_error") or isinstance(got, (dict, list))
+        out.append((_data_path(data, tuple(err.get("loc", ()))), msg + ("" if quiet else f" (got {_short(got)})")))
+    return out
+
+
+def format_validation_error(source: Source, exc: ValidationError, data: Any) -> str:
+    """One ``file:line: field: message (got ...)`` line per pydantic error (lines from ``source``)."""
+    msgs = [source.message(loc, msg) for loc, msg in validation_problems(exc, data)]
     seen: set[str] = set()
-    out = [m for m in msgs if not (m in seen or seen.add(m))]
-    return "\n".join(out)
+    return "\n".join(m for m in msgs if not (m in seen or seen.add(m)))
 
 
 def load_experiment(path: str | Path) -> Experiment:
-    """Load and validate an experiment file (YAML). Includes are merged.
+    """Load and validate an experiment file (YAML); includes are merged; nothing is run or written.
+
+    The schema is checked first, then everything that can be checked without
+    designing (:func:`gantry.io.experiment_checks.check_experiment`).
 
     Raises
     ------
     ConfigError
         With a message naming the file, the line, the field and what is allowed.
     """
-    path = Path(path)
+    return load_experiment_with_source(path)[0]
+
+
+def load_experiment_with_source(path: str | Path) -> tuple[Experiment, Source]:
+    """:func:`load_experiment`, and the :class:`~gantry.io.locations.Source` that locates its fields."""
+    from gantry.io.experiment_checks import check_experiment
+
+    exp, source = _load(Path(path), ())
+    check_experiment(exp, source)
+    return exp, source
+
+
+def _load(path: Path, chain: tuple[Path, ...]) -> tuple[Experiment, Source]:
+    """Schema-validate one file and merge its includes (``chain``: the files that include it)."""
     data, lines = load_yaml_with_lines(path)
+    source = Source(path, lines)
     if not isinstance(data, dict):
-        raise ConfigError(f"{path}: an experiment file must be a YAML mapping (got {type(data).__name__}).")
+        what = "an empty file" if data is None else type(data).__name__
+        raise ConfigError(f"{path}:{lines.get((), 1)}: (top level): an experiment file must be a YAML mapping of "
+                          f"fields (name: ..., designs: ...); got {what}.")
     try:
         exp = Experiment.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(_format_errors(path, exc, lines, data)) from None
+        raise ConfigError(format_validation_error(source, exc, data)) from None
+    source.designs = [(source, i) for i in range(len(exp.designs))]
     if exp.include:
-        exp = _merge_includes(path, exp)
-    return exp
+        exp = _merge_includes(path, exp, source, chain + (path.resolve(),))
+    return exp, source
 
 
-def _merge_includes(path: Path, exp: Experiment) -> Experiment:
-    """Merge the designs of the included experiment files (by id; a clash with different settings is an error)."""
+def _merge_includes(path: Path, exp: Experiment, source: Source, chain: tuple[Path, ...]) -> Experiment:
+    """Merge the designs of the included files (by id; a clash with different settings is an error)."""
+    from gantry.io.limits import MAX_INCLUDE_DEPTH
+
     designs = list(exp.designs)
-    for inc in exp.include:
-        sub = load_experiment((path.parent / inc).resolve())
-        known = {d.id: d for d in designs}
-        for d in sub.designs:
-            if d.id in known and known[d.id] != d:
-                raise ConfigError(f"{path}: include {inc}: design id {d.id!r} defined twice with different settings.")
-            if d.id not in known:
+    for i, inc in enumerate(exp.include):
+        loc = ("include", i)
+        target = path.parent / inc
+        try:
+            resolved = target.resolve()
+        except (OSError, RuntimeError) as exc:
+            raise ConfigError(source.message(loc, f"cannot resolve included file {str(target)!r} ({exc})")) from None
+        if resolved in chain:
+            cycle = " -> ".join(str(p) for p in chain[chain.index(resolved):] + (resolved,))
+            raise ConfigError(source.message(loc, f"include cycle: {cycle}"))
+        if len(chain) >= MAX_INCLUDE_DEPTH:
+            raise ConfigError(source.message(loc, f"includes nested deeper than {MAX_INCLUDE_DEPTH} files "
+                                                  f"(gantry.io.limits.MAX_INCLUDE_DEPTH): "
+                                                  + " -> ".join(str(p) for p in chain + (resolved,))))
+        if not resolved.is_file():
+            raise ConfigError(source.message(loc, f"included file {str(target)!r} does not exist or is not a file"))
+        sub, sub_source = _load(resolved, chain)
+        known = {d.id: k for k, d in enumerate(designs)}
+        for j, d in enumerate(sub.designs):
+            k = known.get(d.id)
+            if k is None:
                 designs.append(d)
-    merged = exp.model_copy(update={"designs": designs, "include": []})
-    try:
-        return Experiment.model_validate(merged.model_dump())
-    except ValidationError as exc:
-        raise ConfigError(f"{path}: after merging includes: {exc}") from None
+                source.designs.append(sub_source.designs[j])
+            elif designs[k] != d:
+                first = source.message(("designs", k, "id"), "first definition")
+                raise ConfigError(sub_source.message(("designs", j, "id"),
+                                                     f"design id {d.id!r} defined twice with different settings "
+                                                     f"(included by {path}; {first})"))
+    return exp.model_copy(update={"designs": designs, "include": []})
 
 
 def resolved_dict(exp: Experiment) -> dict[str, Any]:

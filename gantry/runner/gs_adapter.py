@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from gantry.io.experiment import DesignSpec
+from gantry.io.experiment import GS_READINGS, DesignSpec
 
 
 def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -19,10 +19,10 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
     from gantry.errors import ConfigError
 
     w = {k: v for k, v in spec.weights.model_dump().items() if v is not None}
-    q_flex = {"literal": "q1", "q1_k_normalized": "q1_k_normalized"}.get(spec.reading)
-    if q_flex is None:
+    q_flex = GS_READINGS.get(spec.reading)
+    if q_flex is None:  # pragma: no cover - checked when the experiment loads
         raise ConfigError(f"design {spec.id}: reading {spec.reading!r} is not available for GS designs; "
-                          "allowed: 'literal', 'q1_k_normalized'.")
+                          f"allowed: {sorted(GS_READINGS)}.")
     w["q_flex"] = q_flex
     if "W_z1_mix" in w:
         w["W_z1_mix"] = tuple(w["W_z1_mix"])

@@ -2,16 +2,9 @@
 
 Each scenario spec expands to (controller x beam profile x head case) runs.
 Scenario ids read ``<controller>-<distance>mm-<type>-<head>``, e.g.
-``LTI-500mm-smooth-moving`` or ``GS2-500mm-bang-bang-0.4``.
-
-Head cases: a fixed position ("0.2", "0.4", "0.6" or a number), or
-"moving". The moving head follows the Section 3.6 head profile (v_max 2.5
-m/s, a_max 25 m/s^2, t_r 0.02 s) from ``head_start`` (0.2 m) over 0.4 m for
-the 0.5 m beam move, and over the beam's own distance for the shorter moves
-(Tables 4.3/4.4: "a simultaneous motion along the x-axis of equal length as
-the beam motion") -- the thesis does not give the head profile parameters for
-those, so gantry uses the same Section 3.6 parameters. An explicit
-``head_profile`` in the experiment overrides this.
+``LTI-500mm-smooth-moving`` or ``GS2-500mm-bang-bang-0.4``. The profiles and
+head cases are those of :mod:`gantry.io.motion_specs` (checked when the
+experiment loads).
 """
 
 from __future__ import annotations
@@ -21,8 +14,9 @@ from typing import Any
 
 from gantry.errors import ConfigError
 from gantry.io.controller_store import load_design, position_controller
-from gantry.io.experiment import ExplicitProfile, Experiment, NamedProfile, OptimalProfile, ScenarioSpec
-from gantry.io.results import write_json
+from gantry.io.experiment import Experiment
+from gantry.io.motion_specs import beam_profile, head_case, scenario_id
+from gantry.io.results import inside, write_json
 from gantry.runner.options import RunOptions
 from gantry.runner.progress import map_items
 
@@ -42,39 +36,6 @@ class ScenarioJob:
     out_dir: str
     mcap: bool
     metadata: dict[str, Any]
-
-
-def _beam_profile(p, params):
-    from gantry.motion.profile import jerk_limited_profile, thesis_profile
-
-    if isinstance(p, NamedProfile):
-        return thesis_profile(p.distance_mm, p.type), float(p.distance_mm), p.type
-    if isinstance(p, ExplicitProfile):
-        kind = "smooth" if p.a_max / p.t_r <= 850.0 else "bang-bang"
-        return (jerk_limited_profile(p.distance, v_max=p.v_max, a_max=p.a_max, t_r=p.t_r),
-                round(abs(p.distance) * 1e3, 6), kind)
-    if isinstance(p, OptimalProfile):
-        from gantry.motion.optimize import optimize_positioning
-
-        opt = optimize_positioning(p.optimal_distance, M=params.total_mass, t_r=p.t_r, F_max=p.F_max,
-                                   F_v=params.friction.F_v, F_c=params.friction.F_c)
-        return opt.profile, round(abs(p.optimal_distance) * 1e3, 6), "optimal"
-    raise ConfigError(f"unknown profile spec {p!r}")  # pragma: no cover - schema prevents it
-
-
-def _head(spec: ScenarioSpec, case, distance_mm: float):
-    """(head_profile, head_fixed, label) for one head case."""
-    from gantry.motion.profile import head_profile, jerk_limited_profile
-
-    if case == "moving":
-        if spec.head_profile is not None:
-            hp = spec.head_profile
-            return jerk_limited_profile(hp.distance, v_max=hp.v_max, a_max=hp.a_max, t_r=hp.t_r,
-                                        start=spec.head_start), None, "moving"
-        d = 0.4 if distance_mm >= 500 else distance_mm * 1e-3
-        return head_profile(x_start=spec.head_start, x_end=spec.head_start + d), None, "moving"
-    x = float(case)
-    return None, x, (case if isinstance(case, str) else f"{x:g}")
 
 
 #: Slope of the saturated sign function of (2.16) for ``friction_model: stiction`` [s/m]: with the
@@ -109,10 +70,11 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
             stored = load_design(dirs[cid])
             ctrl = position_controller(stored, method=specs[cid].discretization.method, name=cid)
             for p in spec.profiles:
-                prof, dist_mm, kind = _beam_profile(p, params)
+                prof, dist_mm, kind = beam_profile(p, params)
                 for case in spec.heads:
-                    hp, hx, label = _head(spec, case, dist_mm)
-                    sid = f"{cid}-{dist_mm:g}mm-{kind}-{label}"
+                    hp, hx, label = head_case(spec, case, dist_mm)
+                    sid = scenario_id(cid, dist_mm, kind, label)
+                    inside(out, f"{sid}.json")  # a safe file name inside the results root (checked at load)
                     scen = Scenario(name=sid, beam_profile=prof, horizon=spec.horizon, controller=ctrl,
                                     head_profile=hp, head_fixed=hx, actuator=sim.actuator,
                                     friction=FrictionSplit(joint_fraction=sim.friction_joint_fraction),
@@ -145,10 +107,16 @@ def _run_job(job: ScenarioJob) -> dict[str, Any]:
 
 
 def run_scenarios(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
-    """Run every scenario of ``exp`` (in parallel with ``opts.jobs``); write ``scenarios/index.json``."""
+    """Run every scenario of ``exp`` (in parallel with ``opts.jobs``); write ``scenarios/index.json``.
+
+    The index is removed first and written last: after an interruption there is no index, and a
+    rerun simulates every scenario again (their files are each written atomically).
+    """
+    index = opts.out_dir(exp.name) / "scenarios" / "index.json"
+    index.unlink(missing_ok=True)   # written again only when every scenario has run
     jobs = build_jobs(exp, opts)
     if not jobs:
         return []
     rows = map_items(opts, _run_job, jobs, f"simulating {len(jobs)} scenarios")
-    write_json(opts.out_dir(exp.name) / "scenarios" / "index.json", rows)
+    write_json(index, rows)
     return rows

@@ -1,0 +1,287 @@
+"""Checks of an experiment beyond its schema, run when it loads, before any design runs.
+
+:func:`check_experiment` finds everything that can be known without
+designing, and reports it with the file, line and field
+(docs/reliability.md, "What is validated where"):
+
+* design ids are unique; scenarios and sweeps name designs that exist;
+* the model overrides resolve to valid parameters (Table 2.1 records);
+* designs: the weights the design type uses (:data:`~gantry.io.experiment.WEIGHTS_USED`),
+  GS weights > 0, an LTI x_H on the beam, GS grids on the beam, a
+  reading the GS designs support, a sampling time equal to the simulation's
+  when a scenario uses the design;
+* scenarios: every beam profile can be built, asks the drive for at most
+  :data:`~gantry.io.limits.PROFILE_FORCE_FACTOR` F_max (rigid-body force
+  (3.15)) and fits the horizon; every head position and moving-head profile
+  stays on the beam, inside a GS controller's scheduling range and under its
+  rate bound; scenario ids are safe file names; at most
+  :data:`~gantry.io.limits.SCENARIO_RUNS_MAX` runs;
+* sweeps: the parameter paths exist and every value gives an experiment that
+  passes all of the above.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Any, Callable
+
+from pydantic import ValidationError
+
+from gantry.errors import GantryError
+from gantry.io import limits as L
+from gantry.io.experiment import (GS_READINGS, WEIGHTS_USED, DesignSpec, Experiment, OptimalProfile, ScenarioSpec,
+                                  SweepSpec, safe_name_error, validation_problems)
+from gantry.io.locations import Issues, Source
+from gantry.io.motion_specs import beam_profile, head_case, scenario_id
+from gantry.io.sweep_values import derived_data, sweep_base, validate_derived
+
+Add = Callable[[tuple[Any, ...], str], None]
+
+
+def _default(name: str) -> Any:
+    """The schema default of a DesignSpec field."""
+    return DesignSpec.model_fields[name].get_default(call_default_factory=True)
+
+
+def check_experiment(exp: Experiment, source: Source) -> None:
+    """Raise one ConfigError listing every problem of ``exp`` (module docstring); return None if there is none."""
+    issues = Issues(source)
+    _check(exp, issues.add)
+    for s, sweep in enumerate(exp.sweeps):
+        _check_sweep(exp, s, sweep, issues.add)
+    issues.raise_if_any()
+
+
+def _fmt_loc(loc: tuple[Any, ...]) -> str:
+    return ".".join(str(p) for p in loc)
+
+
+def _check(exp: Experiment, add: Add) -> None:
+    specs: dict[str, int] = {}
+    for k, d in enumerate(exp.designs):
+        if d.id in specs:
+            add(("designs", k, "id"), f"design id {d.id!r} is used twice (also designs.{specs[d.id]}); ids must be "
+                                      "unique")
+        specs.setdefault(d.id, k)
+    params = _parameters(exp, add)
+    if params is None:
+        return
+    simulated = {c for sc in exp.scenarios for c in (specs if sc.controllers == "all" else sc.controllers)}
+    for k, d in enumerate(exp.designs):
+        _check_design(("designs", k), d, params, add, simulated=d.id in simulated)
+    _check_scenarios(exp, params, add)
+
+
+def _parameters(exp: Experiment, add: Add):
+    """The resolved model parameters, or None after reporting why they do not resolve."""
+    beam = exp.model.beam
+    for pct, absolute in (("beam_mass_pct", "rho_A"), ("I_z_pct", "I_z")):
+        if getattr(beam, pct) is not None and getattr(beam, absolute) is not None:
+            add(("model", "beam", pct), f"give either {pct} or {absolute}, not both ({absolute} would win silently)")
+    try:
+        return exp.model.parameters()
+    except GantryError as exc:
+        m = re.search(r"The '(\w+)' parameter", str(exc))
+        loc: tuple[Any, ...] = ("model",)
+        for section in ("beam", "head", "transmission", "friction", "inner_loop"):
+            if m and m.group(1) in getattr(exp.model, section).model_fields_set:
+                loc = ("model", section, m.group(1))
+        add(loc, str(exc))
+        return None
+
+
+def _on_beam(x: float, l: float) -> bool:
+    return 0.0 <= x <= l
+
+
+def _check_design(loc: tuple[Any, ...], d: DesignSpec, params, add: Add, *, simulated: bool) -> None:
+    l = params.beam.l
+    used = WEIGHTS_USED[d.type]
+    given = {k for k, v in d.weights.model_dump().items() if v is not None}
+    for name in sorted(given - used):
+        add(loc + ("weights", name), f"not used by {d.type} designs; allowed for {d.type}: {sorted(used)}")
+    if d.type == "LTI":
+        if not _on_beam(d.x_H, l):
+            add(loc + ("x_H",), f"must lie on the beam [0, {l:g}] m (model.beam.l); got {d.x_H!r}")
+        for name in ("design_grid", "rate_bounds", "controller_grid", "parameter_dependence"):
+            if getattr(d, name) != _default(name):
+                add(loc + (name,), "only used by GS designs (this design is LTI)")
+    else:
+        for name in ("W_d1", "W_d2", "W_z3"):
+            if getattr(d.weights, name) == 0:
+                add(loc + ("weights", name), f"must be > 0 for {d.type} designs; got 0")
+        if d.reading not in GS_READINGS:
+            add(loc + ("reading",), f"reading {d.reading!r} is not available for GS designs; allowed: "
+                                    f"{sorted(GS_READINGS)}")
+        if d.x_H != _default("x_H"):
+            add(loc + ("x_H",), "only used by LTI designs (GS designs are scheduled on x_H)")
+        for i, x in enumerate(d.design_grid or ()):
+            if not _on_beam(x, l):
+                add(loc + ("design_grid", i), f"must lie on the beam [0, {l:g}] m; got {x!r}")
+        g = d.controller_grid
+        for name in ("start", "stop"):
+            if not _on_beam(getattr(g, name), l):
+                add(loc + ("controller_grid", name), f"must lie on the beam [0, {l:g}] m; got {getattr(g, name)!r}")
+        if d.design_grid and (g.start < d.design_grid[0] or g.stop > d.design_grid[-1]):
+            add(loc + ("controller_grid",), f"[{g.start:g}, {g.stop:g}] m must lie within the design grid "
+                                            f"[{d.design_grid[0]:g}, {d.design_grid[-1]:g}] m (no extrapolation)")
+    T = params.sensors.T
+    if simulated and not math.isclose(d.discretization.T, T, rel_tol=1e-9):
+        add(loc + ("discretization", "T"), f"must equal the simulation's sampling time {T:g} s (params.sensors.T), "
+                                           f"since a scenario uses this design; got {d.discretization.T!r}")
+
+
+def _scheduling(d: DesignSpec) -> tuple[float, float] | None:
+    """The x_H range a design's controller is defined on (None: LTI, anywhere)."""
+    return None if d.type == "LTI" else (d.controller_grid.start, d.controller_grid.stop)
+
+
+def _check_drive(loc: tuple[Any, ...], p: Any, prof: Any, params, add: Add) -> None:
+    """The rigid-body force (3.15) the beam profile asks for, against the drive limit."""
+    F_max = params.transmission.F_max
+    M, F_v, F_c = params.total_mass, params.friction.F_v, params.friction.F_c
+    if isinstance(p, OptimalProfile):
+        if p.F_max > F_max:
+            add(loc + ("F_max",), f"must be <= the drive's F_max = {F_max:g} N (model.transmission.F_max); "
+                                  f"got {p.F_max!r}")
+        return
+    force = M * prof.peak_acceleration + F_v * prof.peak_velocity + F_c
+    if force > L.PROFILE_FORCE_FACTOR * F_max:
+        add(loc, f"the profile asks the drive for {force:.0f} N (rigid-body force (3.15) M a + F_v v + F_c), more "
+                 f"than {L.PROFILE_FORCE_FACTOR:g} x F_max = {L.PROFILE_FORCE_FACTOR * F_max:.0f} N: the beam "
+                 "cannot follow it; lower a_max or v_max")
+
+
+def _profiles(loc: tuple[Any, ...], sc: ScenarioSpec, params, add: Add) -> list[tuple[float, str]]:
+    """(distance in mm, kind) of the scenario's feasible beam profiles; the others are reported."""
+    out = []
+    for i, p in enumerate(sc.profiles):
+        ploc = loc + ("profiles", i)
+        if isinstance(p, OptimalProfile) and p.F_max <= params.friction.F_c:
+            add(ploc + ("F_max",), f"must exceed the Coulomb friction F_c = {params.friction.F_c:g} N, or no motion "
+                                   f"is possible; got {p.F_max!r}")
+            continue
+        try:
+            prof, dist_mm, kind = beam_profile(p, params)
+            duration = float(prof.duration)
+        except (GantryError, ArithmeticError, ValueError) as exc:
+            add(ploc, f"no such profile: {exc}")
+            continue
+        if not math.isfinite(duration):
+            add(ploc, "the profile's duration is not finite")
+            continue
+        _check_drive(ploc, p, prof, params, add)
+        if duration > sc.horizon:
+            add(loc + ("horizon",), f"must cover the motion: profiles.{i} lasts {duration:.4f} s; got {sc.horizon!r}")
+        out.append((dist_mm, kind))
+    return out
+
+
+def _check_head(loc: tuple[Any, ...], hloc: tuple[Any, ...], sc: ScenarioSpec, hp: Any, hx: float | None,
+                designs: list[DesignSpec], l: float, add: Add) -> None:
+    """Head positions on the beam and inside every GS controller's scheduling range and rate bound."""
+    if hx is not None:
+        lo = hi = hx
+        where, what = hloc, f"head position {hx:g} m"
+    else:
+        lo, hi = sorted((float(hp.start), float(hp.start + hp.distance)))
+        where = loc + ("head_profile",) if sc.head_profile is not None else loc + ("head_start",)
+        what = f"the moving head (from {hp.start:g} m to {hp.start + hp.distance:g} m)"
+        if float(hp.duration) > sc.horizon:
+            add(loc + ("horizon",), f"must cover the head motion, which lasts {float(hp.duration):.4f} s; "
+                                    f"got {sc.horizon!r}")
+    if not (_on_beam(lo, l) and _on_beam(hi, l)):
+        add(where, f"{what} must stay on the beam [0, {l:g}] m")
+        return
+    for d in designs:
+        rng = _scheduling(d)
+        if rng is None:
+            continue
+        if lo < rng[0] - 1e-9 or hi > rng[1] + 1e-9:
+            add(where, f"{what} must stay within the scheduling range [{rng[0]:g}, {rng[1]:g}] m of {d.type} design "
+                       f"{d.id!r} (its controller_grid; no extrapolation)")
+        if hp is not None:
+            rb = max(abs(r) for r in d.rate_bounds)
+            if hp.peak_velocity > rb * (1 + 1e-9):
+                add(where, f"the head velocity {hp.peak_velocity:.4g} m/s exceeds the rate bound {rb:g} m/s of "
+                           f"design {d.id!r} ((4.30), rate_bounds)")
+
+
+def _check_scenarios(exp: Experiment, params, add: Add) -> None:
+    specs = {d.id: d for d in exp.designs}
+    l = params.beam.l
+    horizons: dict[str, tuple[float, int]] = {}
+    n_runs = 0
+    for i, sc in enumerate(exp.scenarios):
+        loc = ("scenarios", i)
+        if sc.controllers == "all":
+            ctrl = list(specs)
+            if not ctrl:
+                add(loc + ("controllers",), "'all', but the experiment defines no designs")
+        else:
+            ctrl = []
+            for j, c in enumerate(sc.controllers):
+                if c in specs:
+                    ctrl.append(c)
+                else:
+                    add(loc + ("controllers", j), f"unknown design id {c!r}; defined: {list(specs)}")
+        if not _on_beam(sc.head_start, l):
+            add(loc + ("head_start",), f"must lie on the beam [0, {l:g}] m; got {sc.head_start!r}")
+            continue
+        if sc.head_profile is not None and "moving" not in sc.heads:
+            add(loc + ("head_profile",), "only used by the 'moving' head case, which 'heads' does not list")
+        designs = [specs[c] for c in ctrl]
+        for dist_mm, kind in _profiles(loc, sc, params, add):
+            for h, case in enumerate(sc.heads):
+                hloc = loc + ("heads", h)
+                try:
+                    hp, hx, label = head_case(sc, case, dist_mm)
+                except (GantryError, ArithmeticError, ValueError) as exc:
+                    add(loc + ("head_profile",) if sc.head_profile is not None else hloc, f"no such head motion: {exc}")
+                    continue
+                _check_head(loc, hloc, sc, hp, hx, designs, l, add)
+                for c in ctrl:
+                    sid = scenario_id(c, dist_mm, kind, label)
+                    n_runs += 1
+                    bad = safe_name_error(sid, 4 * L.NAME_MAX)
+                    if bad:
+                        add(hloc, f"scenario id {bad}")
+                    prev = horizons.setdefault(sid, (sc.horizon, i))
+                    if prev[0] != sc.horizon:
+                        add(loc + ("horizon",), f"scenario {sid} is also run by scenarios.{prev[1]} with horizon "
+                                                f"{prev[0]} s; one run cannot have two horizons (got {sc.horizon})")
+    if n_runs > L.SCENARIO_RUNS_MAX:
+        add(("scenarios",), f"expand to {n_runs} simulated runs; at most {L.SCENARIO_RUNS_MAX} "
+                            "(gantry.io.limits.SCENARIO_RUNS_MAX)")
+
+
+def _check_sweep(exp: Experiment, s: int, sweep: SweepSpec, add: Add) -> None:
+    loc = ("sweeps", s)
+    ids = [d.id for d in exp.designs]
+    for j, d in enumerate(sweep.designs or ()):
+        if d not in ids:
+            add(loc + ("designs", j), f"unknown design id {d!r}; defined: {ids}")
+    tables = {sc.table for sc in exp.scenarios}
+    for j, t in enumerate(sweep.scenario_tables or ()):
+        if t not in tables:
+            add(loc + ("scenario_tables", j), f"no scenario has table {t!r}; scenario tables: "
+                                              f"{sorted(x for x in tables if x)}")
+    base = sweep_base(exp, sweep)
+    settling = {"settling", "joint_ms", "tip_ms", "head_y_ms"} & set(sweep.outputs)
+    if settling and not base["scenarios"]:
+        add(loc + ("outputs",), f"{sorted(settling)} need scenarios, and the sweep re-runs none")
+    for i, value in enumerate(sweep.values):
+        vloc = loc + ("values", i)
+        try:
+            data = derived_data(base, exp.name, sweep, i)
+        except GantryError as exc:
+            add(loc + ("parameter",), str(exc))
+            return
+        try:
+            derived = validate_derived(data)
+        except ValidationError as exc:
+            for where, msg in validation_problems(exc, data):
+                add(vloc, f"with this value, {_fmt_loc(where)}: {msg}")
+            continue
+        _check(derived, lambda where, msg, vloc=vloc: add(vloc, f"with this value, {_fmt_loc(where)}: {msg}"))
