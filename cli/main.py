@@ -2,6 +2,7 @@
 
 Each command parses arguments, loads and validates the experiment, calls one
 library function and prints its summary. Only this module prints or exits.
+Messages print literally (text in brackets is never read as console markup).
 
 Exit codes (stable, for scripts):
 
@@ -12,6 +13,7 @@ Exit codes (stable, for scripts):
 3    synthesis failed: infeasible, solver failure, or a failed verification
 4    simulation failed
 70   internal error (a bug: please report it with the traceback)
+130  interrupted (Ctrl-C); nothing half-written is left, a rerun redoes the rest
 ==== =====================================================================
 """
 
@@ -23,6 +25,7 @@ from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.text import Text
 
 from gantry import errors
 
@@ -32,11 +35,12 @@ bench_app = typer.Typer(add_completion=False, help="Benchmarks against other pub
 app.add_typer(bench_app, name="bench")
 
 console = Console(width=None if sys.stdout.isatty() else 160)
-err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160)
+err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160, markup=False, highlight=False)
 
 DEFAULT_EXPERIMENT = Path("experiments/default.yaml")
 
 EXIT_OK, EXIT_CHECK, EXIT_INPUT, EXIT_SYNTHESIS, EXIT_SIMULATION, EXIT_INTERNAL = 0, 1, 2, 3, 4, 70
+EXIT_INTERRUPTED = 130
 
 
 def _exit_code(exc: BaseException) -> int:
@@ -50,15 +54,17 @@ def _exit_code(exc: BaseException) -> int:
 
 
 def _run(fn, *args, **kwargs):
-    """Call a library function; map gantry errors to messages and exit codes."""
+    """Call a library function; map gantry errors to messages and exit codes (the message prints literally)."""
     try:
         return fn(*args, **kwargs)
     except errors.GantryError as exc:
-        err_console.print(f"[bold red]error:[/bold red] {exc}", highlight=False, markup=True)
+        err_console.print(Text.assemble(("error:", "bold red"), " ", str(exc)))
         raise typer.Exit(_exit_code(exc)) from None
     except KeyboardInterrupt:
         err_console.print("interrupted")
-        raise typer.Exit(130) from None
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except EOFError as exc:  # click would report it as "Aborted!" (exit 1); it is a bug
+        raise RuntimeError(f"unexpected end of input: {exc}") from exc
 
 
 def _experiment_path(path: Optional[Path]) -> Path:
@@ -88,15 +94,21 @@ def _runner():
 
 def _options(jobs: int, executor: str, scheduler: Optional[str], results: Path, force: bool = False):
     r = _runner()
-    return r.RunOptions(jobs=jobs, executor=executor, scheduler=scheduler, results_root=results, force=force,
-                        console=console)
+    return _run(r.RunOptions, jobs=jobs, executor=executor, scheduler=scheduler, results_root=results, force=force,
+                console=console)
 
 
 def _stage(name: str, experiment: Optional[Path], opts) -> None:
     """Run one runner stage on the experiment and print its summary."""
     r = _runner()
     summary = _run(getattr(r, name), _experiment_path(experiment), opts)
-    r.print_summary(summary, console)
+    _run(r.print_summary, summary, console)
+
+
+@app.command()
+def validate(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt) -> None:
+    """Check the experiment file (schema, limits, feasibility) without running or writing anything."""
+    _stage("validate", experiment, _options(1, "local", None, results))
 
 
 @app.command()
@@ -143,7 +155,7 @@ def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] =
     r = _runner()
     outcome = _run(r.check, _experiment_path(experiment), _options(jobs, "local", None, results),
                    baseline=baseline, update=update)
-    r.print_summary(outcome, console)
+    _run(r.print_summary, outcome, console)
     if not outcome.get("passed", False):
         raise typer.Exit(EXIT_CHECK)
 
@@ -159,7 +171,7 @@ def bench_namerikawa(results: Path = ResultsOpt) -> None:
     """Namerikawa (1996) benchmark plants: computed vs printed values."""
     r = _runner()
     summary = _run(r.bench_namerikawa, _options(1, "local", None, results))
-    r.print_summary(summary, console)
+    _run(r.print_summary, summary, console)
 
 
 def main() -> None:  # pragma: no cover - console entry
@@ -167,6 +179,8 @@ def main() -> None:  # pragma: no cover - console entry
         app()
     except SystemExit:
         raise
+    except KeyboardInterrupt:  # a second Ctrl-C while the first is handled
+        sys.exit(EXIT_INTERRUPTED)
     except Exception:  # internal error: show the traceback, exit 70
         import traceback
 

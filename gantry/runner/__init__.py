@@ -5,35 +5,43 @@ through the library, writes results under ``results/<experiment name>/`` and
 returns a summary dict (the CLI prints it). Every result directory records the
 resolved experiment, versions, solver versions, git commit and wall times in
 ``run.json``.
+
+Before any work, the experiment is loaded and fully validated
+(:func:`gantry.io.experiment.load_experiment`), the results folder is checked
+(:meth:`RunOptions.prepare`) and temporary files left by killed runs are
+removed (:func:`gantry.io.results.clean_stray_temporaries`); a bad input
+therefore writes nothing. docs/reliability.md describes what a user sees in
+each failure.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
 from gantry.io.experiment import Experiment, load_experiment, resolved_dict
-from gantry.io.results import write_json
+from gantry.io.results import clean_stray_temporaries, inside, write_json
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
 
 __all__ = ["RunOptions", "design", "simulate", "sweep", "report", "run", "check", "robustness", "bench_namerikawa",
-           "print_summary"]
+           "validate", "print_summary"]
 
 
 def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall: float,
                 extra: dict[str, Any] | None = None) -> None:
     out = opts.out_dir(exp.name)
     run_file = out / "run.json"
-    import json
-
     rec: dict[str, Any] = {}
     if run_file.exists():
         try:
-            rec = json.loads(run_file.read_text())
-        except ValueError:
+            rec = json.loads(run_file.read_text(encoding="utf-8"))
+        except (OSError, ValueError):   # unreadable: start a new record
+            rec = {}
+        if not isinstance(rec, dict):
             rec = {}
     rec["experiment_file"] = str(path)
     rec["experiment"] = resolved_dict(exp)
@@ -44,12 +52,20 @@ def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall:
     write_json(run_file, rec)
 
 
+def prepare(exp: Experiment, opts: RunOptions) -> None:
+    """Check the results folder and remove stray temporaries of killed runs (before a stage's work)."""
+    opts.prepare(exp.name)
+    for folder in (opts.out_dir(exp.name), opts.cache_dir):
+        clean_stray_temporaries(folder)
+
+
 def _stage(stage: str, path: str | Path, opts: RunOptions | None,
-           work: Callable[[Experiment, RunOptions], dict[str, Any]]) -> dict[str, Any]:
-    """Load the experiment, run one stage's ``work``, record its wall time in run.json; return the summary."""
+           work: Callable[[Experiment, RunOptions], dict[str, Any]], exp: Experiment | None = None) -> dict[str, Any]:
+    """Load the experiment (unless given), run one stage's ``work``, record its wall time in run.json."""
     opts = opts or RunOptions()
     path = Path(path)
-    exp = load_experiment(path)
+    exp = exp if exp is not None else load_experiment(path)
+    prepare(exp, opts)
     t0 = time.perf_counter()
     summary = work(exp, opts)
     wall = time.perf_counter() - t0
@@ -58,14 +74,14 @@ def _stage(stage: str, path: str | Path, opts: RunOptions | None,
             "wall_time_s": wall}
 
 
-def design(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+def design(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
     """Synthesize, verify and store every design of the experiment (cached)."""
     from gantry.runner.designs import run_designs
 
-    return _stage("design", path, opts, lambda exp, o: {"designs": run_designs(exp, o)})
+    return _stage("design", path, opts, lambda exp, o: {"designs": run_designs(exp, o)}, exp)
 
 
-def simulate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+def simulate(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
     """Run every scenario of the experiment; write MCAP logs and settling times."""
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
@@ -74,35 +90,46 @@ def simulate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]
         run_designs(exp, o)  # cached: loads stored designs
         return {"scenarios": run_scenarios(exp, o)}
 
-    return _stage("simulate", path, opts, work)
+    return _stage("simulate", path, opts, work, exp)
 
 
-def report(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+def report(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
     """Write report.md, tables.json, CSV tables and figures for the experiment."""
     from gantry.runner.reporting import write_experiment_report
 
-    return _stage("report", path, opts, write_experiment_report)
+    return _stage("report", path, opts, write_experiment_report, exp)
 
 
-def sweep(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+def sweep(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
     """Run the experiment's parameter sweeps (through the executor: local processes or Dask)."""
     from gantry.runner.sweeps import run_sweeps
 
     return _stage("sweep", path, opts,
-                  lambda exp, o: {"sweeps": {k: len(v) for k, v in run_sweeps(exp, o).items()}})
+                  lambda exp, o: {"sweeps": {k: len(v) for k, v in run_sweeps(exp, o).items()}}, exp)
+
+
+def validate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Load and check the experiment (and the results folder) without running or writing anything."""
+    opts = opts or RunOptions()
+    exp = load_experiment(path)
+    runs = sum(len(sc.profiles) * len(sc.heads) * (len(exp.designs) if sc.controllers == "all" else
+                                                   len(sc.controllers)) for sc in exp.scenarios)
+    return {"stage": "validate", "experiment": exp.name, "valid": True, "n_designs": len(exp.designs),
+            "n_scenario_runs": runs, "n_sweep_values": sum(len(s.values) for s in exp.sweeps),
+            "would_write": str(opts.out_dir(exp.name))}
 
 
 def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
-    """design + simulate + sweeps + report."""
+    """design + simulate + sweeps + report (the experiment is loaded and validated once, before any of them)."""
     opts = opts or RunOptions()
     t0 = time.perf_counter()
     exp = load_experiment(path)
-    d = design(path, opts)
+    d = design(path, opts, exp=exp)
     again = replace(opts, force=False)  # the designs were just (re)done: later stages load them
-    s = simulate(path, again) if exp.scenarios else {"scenarios": []}
+    s = simulate(path, again, exp=exp) if exp.scenarios else {"scenarios": []}
     if exp.sweeps:
-        sweep(path, opts)
-    r = report(path, opts)
+        sweep(path, opts, exp=exp)
+    r = report(path, opts, exp=exp)
     return {"stage": "run", "experiment": r["experiment"], "designs": d["designs"], "scenarios": s["scenarios"],
             "tables": r.get("tables"), "report": r.get("report"), "out_dir": r.get("out_dir"),
             "wall_time_s": time.perf_counter() - t0, "_tables": r.get("_tables")}
@@ -128,8 +155,9 @@ def bench_namerikawa(opts: RunOptions | None = None) -> dict[str, Any]:
     from gantry.bench.namerikawa import run_namerikawa_bench
 
     opts = opts or RunOptions()
+    opts.prepare()
     rows = run_namerikawa_bench()
-    out = Path(opts.results_root) / "bench" / "namerikawa.json"
+    out = inside(opts.results_root, "bench", "namerikawa.json")
     write_json(out, rows)
     from gantry.reports.writer import TableSpec
 
@@ -139,8 +167,13 @@ def bench_namerikawa(opts: RunOptions | None = None) -> dict[str, Any]:
 
 
 def print_summary(summary: dict[str, Any], console) -> None:
-    """Print a stage summary (and its tables) to a rich console."""
+    """Print a stage summary (and its tables) to a rich console; names and messages print literally."""
+    from rich.text import Text
+
     from gantry.reports.writer import fmt, print_tables
+
+    def say(*parts: str | tuple[str, str]) -> None:
+        console.print(Text.assemble(*parts), highlight=False)
 
     if summary.get("_tables"):
         print_tables(summary["_tables"], console)
@@ -150,19 +183,27 @@ def print_summary(summary: dict[str, Any], console) -> None:
         else:
             check = (f"dense max eig = {fmt(d.get('dense_max_eig'))}, frozen max norm = "
                      f"{fmt(d.get('frozen_norm_max'))}, 10 kHz rho = {fmt(d.get('sampled_max_spectral_radius'))}")
-        console.print(f"design {d['id']:<8} {d['type']:<4} gamma = {fmt(d.get('gamma'))}"
-                      f" (thesis {fmt(d.get('gamma_thesis'))}), {check}{' [cached]' if d.get('cached') else ''}")
+        say(f"design {d['id']:<8} {d['type']:<4} gamma = {fmt(d.get('gamma'))}"
+            f" (thesis {fmt(d.get('gamma_thesis'))}), {check}{' [cached]' if d.get('cached') else ''}")
     for s in summary.get("scenarios", []) or []:
         st = s.get("settling", {})
         def cell(k):
             v = st.get(k, {})
             return fmt(v.get("time_ms")) if v.get("settled") else "not settled"
-        console.print(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
+        say(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
+    if summary.get("stage") == "validate":
+        say(("valid: ", "green"), f"experiment {summary['experiment']}: {summary['n_designs']} designs, "
+            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values; results would go "
+            f"to {summary['would_write']}")
     if "passed" in summary:
-        console.print(("[green]check passed[/green]" if summary["passed"] else "[red]check FAILED[/red]")
-                      + f" ({summary.get('n_compared', 0)} values compared)")
+        if summary.get("updated"):
+            say(("baseline written", "green"), f": {summary['updated']} ({summary.get('n_produced', 0)} values)")
+        else:
+            say(("check passed", "green") if summary["passed"] else ("check FAILED", "red"),
+                f" ({summary.get('n_compared', 0)} of {summary.get('n_produced', 0)} values compared"
+                f" with {summary.get('baseline')})")
         for f in summary.get("failures", []):
-            console.print(f"  {f}")
+            say(f"  {f}")
     if summary.get("out_dir"):
-        console.print(f"results in {summary['out_dir']}" +
-                      (f" ({summary['wall_time_s']:.1f} s)" if "wall_time_s" in summary else ""))
+        say(f"results in {summary['out_dir']}" +
+            (f" ({summary['wall_time_s']:.1f} s)" if "wall_time_s" in summary else ""))

@@ -1,10 +1,17 @@
-"""Run options shared by the runner commands."""
+"""Run options shared by the runner commands, and the results tree they write to."""
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from gantry.errors import ConfigError
+from gantry.io.results import inside
+
+#: Most worker processes (``--jobs``); more than the machine's cores only costs memory.
+JOBS_MAX = 256
 
 
 @dataclass
@@ -14,17 +21,23 @@ class RunOptions:
     Attributes
     ----------
     jobs : int
-        Parallel worker processes for scenarios and sweeps.
+        Parallel worker processes for designs, scenarios and sweeps (1 to :data:`JOBS_MAX`).
     executor : str
         "local" (processes on this machine) or "dask".
     scheduler : str or None
         Dask scheduler address (``--executor dask``); None starts a LocalCluster.
     results_root : Path
-        Root of the results tree; an experiment writes to ``results_root/<name>/``.
+        Root of the results tree; an experiment writes to ``results_root/<name>/``, designs are
+        cached in ``results_root/cache/``. Every output path stays inside it (:func:`gantry.io.results.inside`).
     force : bool
         Redo cached designs.
     console : rich.console.Console or None
         Where progress bars go; None disables progress output.
+
+    Raises
+    ------
+    ConfigError
+        An unknown executor, a scheduler without Dask, or a number of jobs out of range.
     """
 
     jobs: int = 1
@@ -34,9 +47,42 @@ class RunOptions:
     force: bool = False
     console: Any = None
 
+    def __post_init__(self) -> None:
+        from gantry.executor import EXECUTORS
+
+        if self.executor not in EXECUTORS:
+            raise ConfigError(f"--executor {self.executor!r}: unknown executor; allowed: "
+                              f"{', '.join(repr(e) for e in EXECUTORS)}.")
+        if self.scheduler and self.executor != "dask":
+            raise ConfigError("--scheduler is only valid with --executor dask.")
+        if isinstance(self.jobs, bool) or not isinstance(self.jobs, int) or not 1 <= self.jobs <= JOBS_MAX:
+            raise ConfigError(f"--jobs must be an integer in [1, {JOBS_MAX}]; got {self.jobs!r}.")
+        self.results_root = Path(self.results_root)
+
     def out_dir(self, name: str) -> Path:
-        return Path(self.results_root) / name
+        """``results_root/<name>`` (a safe name that stays inside the results root)."""
+        return inside(self.results_root, name)
 
     @property
     def cache_dir(self) -> Path:
-        return Path(self.results_root) / "cache"
+        return inside(self.results_root, "cache")
+
+    def prepare(self, *names: str) -> None:
+        """Create the results root (and check it and ``results_root/<name>`` are writable folders), before any work.
+
+        Raises
+        ------
+        ConfigError
+            If the root or an experiment folder is a file, cannot be created or is not writable.
+        """
+        root = self.results_root
+        for path in (root, *(self.out_dir(n) for n in names)):
+            if path.exists() and not path.is_dir():
+                raise ConfigError(f"results path {path} exists and is not a folder (--results {root}).")
+        try:
+            root.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ConfigError(f"cannot create the results folder {root} ({exc.strerror or exc}); choose another "
+                              "with --results.") from None
+        if not os.access(root, os.W_OK | os.X_OK):
+            raise ConfigError(f"the results folder {root} is not writable; choose another with --results.")

@@ -7,15 +7,25 @@ experiment or ``--baseline`` names another file) holds::
      "scenarios": {"LTI-500mm-smooth-moving": {"joint_ms": 380.1, "tip_ms": 380.3, ...}, ...},
      "provenance": {...}}
 
-A settling time that moves by more than ``check.settling_tol_ms`` (default
-1 ms), a gamma that moves by more than ``check.gamma_rtol`` (default 1 %), a
-value that settled before and not now (or the reverse), or a baseline entry
-that is missing now, fails the check.
+The check fails (exit 1) when
+
+* a settling time moves by more than ``check.settling_tol_ms`` (default 1 ms)
+  or a gamma by more than ``check.gamma_rtol`` (default 1 %);
+* a value settled before and not now, or the reverse (``null`` = not settled);
+* a design, scenario or value is in the baseline but not produced now, or
+  produced now but not in the baseline -- so the check compares every value
+  the experiment produces, and a baseline of ``{}`` fails instead of passing
+  on nothing.
+
+``--update`` writes the current values as the new baseline (explicitly; a
+check never rewrites it on its own). A baseline that is not valid JSON of
+that shape is bad input (exit 2).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -43,57 +53,138 @@ def current_values(designs: list[dict[str, Any]], scenarios: list[dict[str, Any]
     return out
 
 
+def count_values(values: dict[str, Any]) -> int:
+    """Number of values (gammas and settling times) in a current-values or baseline record."""
+    return len(values.get("designs", {})) + sum(
+        len([k for k in v if k in SETTLING_KEYS]) for v in values.get("scenarios", {}).values())
+
+
+def _number_or_null(v: Any) -> bool:
+    return v is None or (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v))
+
+
+def read_baseline(path: Path) -> dict[str, Any]:
+    """Read and check a baseline file.
+
+    Raises
+    ------
+    ConfigError
+        Unreadable, not JSON, or not ``{"designs": {id: {"gamma": x}}, "scenarios": {id: {key: x}}}``
+        with numbers or null.
+    """
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"baseline file {path} does not exist (create it with `gantry check --update`).") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"baseline file {path}: cannot read it ({exc}).") from None
+    except ValueError as exc:
+        raise ConfigError(f"baseline file {path}: not valid JSON ({exc}).") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"baseline file {path}: must be a JSON object with 'designs' and 'scenarios'; "
+                          f"got {type(data).__name__}.")
+    for group, keys in (("designs", ("gamma",)), ("scenarios", SETTLING_KEYS)):
+        entries = data.get(group, {})
+        if not isinstance(entries, dict):
+            raise ConfigError(f"baseline file {path}: '{group}' must be an object; got {type(entries).__name__}.")
+        for name, vals in entries.items():
+            if not isinstance(vals, dict):
+                raise ConfigError(f"baseline file {path}: {group}.{name} must be an object of values.")
+            for k, v in vals.items():
+                if k not in keys or not _number_or_null(v):
+                    raise ConfigError(f"baseline file {path}: {group}.{name}.{k} = {v!r}; allowed keys {list(keys)} "
+                                      "with a finite number or null.")
+    return data
+
+
+def _fmt(v: float | None) -> str:
+    return "not settled" if v is None else f"{v:.2f} ms"
+
+
 def compare(baseline: dict[str, Any], now: dict[str, Any], *, settling_tol_ms: float,
             gamma_rtol: float) -> tuple[list[str], int]:
-    """Return (failure messages, number of values compared)."""
+    """Return (failure messages, number of values compared); see the module docstring for what fails."""
     failures: list[str] = []
     n = 0
-    for did, ref in baseline.get("designs", {}).items():
-        cur = now["designs"].get(did)
+    base_d, now_d = baseline.get("designs", {}), now["designs"]
+    for did in list(base_d) + [d for d in now_d if d not in base_d]:
+        ref, cur = base_d.get(did), now_d.get(did)
         if cur is None:
             failures.append(f"design {did}: in the baseline but not computed now")
+            continue
+        if ref is None:
+            failures.append(f"design {did}: computed now (gamma {cur.get('gamma')}) but not in the baseline")
             continue
         g0, g1 = ref.get("gamma"), cur.get("gamma")
         n += 1
         if g0 is None or g1 is None or abs(g1 - g0) > gamma_rtol * abs(g0):
             failures.append(f"design {did}: gamma {g1} vs baseline {g0} (tolerance {gamma_rtol:.1%})")
-    for sid, ref in baseline.get("scenarios", {}).items():
-        cur = now["scenarios"].get(sid)
+    base_s, now_s = baseline.get("scenarios", {}), now["scenarios"]
+    for sid in list(base_s) + [s for s in now_s if s not in base_s]:
+        ref, cur = base_s.get(sid), now_s.get(sid)
         if cur is None:
             failures.append(f"scenario {sid}: in the baseline but not simulated now")
             continue
+        if ref is None:
+            failures.append(f"scenario {sid}: simulated now but not in the baseline")
+            continue
         for key in SETTLING_KEYS:
+            if key not in ref and key not in cur:
+                continue
+            if key not in cur:
+                failures.append(f"scenario {sid}: {key} in the baseline but not produced now")
+                continue
+            v0, v1 = ref.get(key), cur[key]
             if key not in ref:
+                failures.append(f"scenario {sid}: {key} produced now ({_fmt(v1)}) but not in the baseline")
                 continue
             n += 1
-            v0, v1 = ref[key], cur.get(key)
             if (v0 is None) != (v1 is None):
-                failures.append(f"scenario {sid}: {key} {'not settled' if v1 is None else v1} vs baseline "
-                                f"{'not settled' if v0 is None else v0}")
+                failures.append(f"scenario {sid}: {key} {_fmt(v1)} vs baseline {_fmt(v0)}")
             elif v0 is not None and abs(v1 - v0) > settling_tol_ms:
                 failures.append(f"scenario {sid}: {key} {v1:.2f} ms vs baseline {v0:.2f} ms "
                                 f"(tolerance {settling_tol_ms} ms)")
+    produced = count_values(now)
+    if n < produced:
+        failures.append(f"the baseline covers {n} of the {produced} values this experiment produces")
     return failures, n
+
+
+def baseline_path(path: Path, exp, opts: RunOptions, baseline: str | Path | None) -> Path:
+    """The baseline file: ``--baseline``, else the experiment's ``check.baseline``, else results/baseline/<name>.json."""
+    if baseline is not None:
+        return Path(baseline)
+    if exp.check.baseline:
+        return Path(exp.check.baseline)
+    return Path(opts.results_root) / "baseline" / f"{exp.name}.json"
 
 
 def run_check(path: Path, opts: RunOptions, *, baseline: str | Path | None = None,
               update: bool = False) -> dict[str, Any]:
-    """Rerun the experiment's designs and scenarios and compare with the baseline."""
+    """Rerun the experiment's designs and scenarios and compare with the baseline (``update``: rewrite it)."""
+    from gantry.runner import prepare
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 
     exp = load_experiment(path)
-    base_path = Path(baseline or exp.check.baseline or (Path(opts.results_root) / "baseline" / f"{exp.name}.json"))
+    if not exp.designs and not exp.scenarios:
+        raise ConfigError(f"{path}: nothing to check: the experiment has no designs and no scenarios.")
+    base_path = baseline_path(path, exp, opts, baseline)
+    if update and baseline is None and not base_path.resolve().is_relative_to(Path(opts.results_root).resolve()):
+        raise ConfigError(f"{path}: check.baseline {base_path} lies outside the results root "
+                          f"{opts.results_root}; name it with --baseline to update it there.")
+    if base_path.is_dir():
+        raise ConfigError(f"baseline file {base_path} is a folder.")
+    ref = None if update else read_baseline(base_path)   # a bad baseline is reported before any work
+    prepare(exp, opts)
     designs = run_designs(exp, opts)
     scenarios = run_scenarios(exp, opts) if exp.scenarios else []
     now = current_values(designs, scenarios)
+    produced = count_values(now)
     if update:
         write_json(base_path, {**now, "provenance": provenance(experiment=str(path))})
-        return {"passed": True, "updated": str(base_path), "n_compared": 0, "failures": [],
-                "designs": designs, "scenarios": scenarios}
-    if not base_path.exists():
-        raise ConfigError(f"{path}: baseline file {base_path} does not exist (create it with `gantry check --update`).")
-    ref = json.loads(base_path.read_text())
+        return {"passed": True, "updated": str(base_path), "n_compared": 0, "n_produced": produced,
+                "failures": [], "designs": designs, "scenarios": scenarios}
     failures, n = compare(ref, now, settling_tol_ms=exp.check.settling_tol_ms, gamma_rtol=exp.check.gamma_rtol)
-    return {"passed": not failures, "failures": failures, "n_compared": n, "baseline": str(base_path),
-            "designs": designs, "scenarios": scenarios}
+    return {"passed": not failures, "failures": failures, "n_compared": n, "n_produced": produced,
+            "baseline": str(base_path), "designs": designs, "scenarios": scenarios}

@@ -24,9 +24,11 @@ from gantry.runner.options import RunOptions
 def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
     """Run the robustness analysis for every design of the experiment at ``path``."""
     from gantry.robustness.gantry_uncertainty import gantry_robustness, stored_controller
+    from gantry.runner import prepare
     from gantry.runner.designs import design_dirs, run_designs
 
     exp = load_experiment(path)
+    prepare(exp, opts)
     params = exp.model.parameters()
     run_designs(exp, opts)
     dirs = design_dirs(exp, opts, params)
