@@ -58,7 +58,7 @@ def _run(fn, *args, **kwargs):
     try:
         return fn(*args, **kwargs)
     except errors.GantryError as exc:
-        err_console.print(Text.assemble(("error:", "bold red"), " ", str(exc)))
+        err_console.print(Text.assemble(("error:", "bold red"), " ", str(exc)), soft_wrap=True)
         raise typer.Exit(_exit_code(exc)) from None
     except KeyboardInterrupt:
         err_console.print("interrupted")

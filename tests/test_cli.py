@@ -76,3 +76,11 @@ def test_bad_experiment_exit_code_no_traceback(tmp_path, body, code, text):
 def test_missing_file_exit_code(tmp_path):
     res = runner.invoke(app, ["design", str(tmp_path / "missing.yaml")])
     assert res.exit_code == 2 and "cannot read experiment file" in res.output
+
+
+def test_validate_counts_without_writing(tmp_path):
+    res = runner.invoke(app, ["validate", str(ROOT / "experiments" / "thesis.yaml"), "--results", str(tmp_path / "r")])
+    assert res.exit_code == 0, res.output
+    # the whole thesis: 5 designs, 71 distinct simulated runs (README), the 7-beam sweep
+    assert "valid: experiment thesis: 5 designs, 71 scenario runs, 7 sweep values" in " ".join(res.output.split())
+    assert not (tmp_path / "r").exists()

@@ -1,6 +1,12 @@
-"""Regression comparison logic of ``gantry check`` (no simulation needed)."""
+"""``gantry check``: the comparison logic (no simulation needed), and a check that can fail (CLI)."""
 
-from gantry.runner.regression import compare, current_values
+import json
+
+import pytest
+from small_experiments import small_lti
+
+from gantry.errors import ConfigError
+from gantry.runner.regression import compare, current_values, read_baseline
 
 BASE = {"designs": {"LTI": {"gamma": 2.0}},
         "scenarios": {"s1": {"joint_ms": 370.0, "tip_ms": 371.0}, "s2": {"joint_ms": None}}}
@@ -43,3 +49,100 @@ def test_current_values_shape():
                          [{"id": "s", "settling": {"joint": {"settled": True, "time_ms": 3.0},
                                                     "tip": {"settled": False, "time_ms": None}}}])
     assert now == {"designs": {"LTI": {"gamma": 1.5}}, "scenarios": {"s": {"joint_ms": 3.0, "tip_ms": None}}}
+
+
+# --------------------------------------------------------------------------- a check that can fail (issue 12)
+def test_empty_baseline_fails():
+    failures, n = compare({}, _now(), settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert n == 0 and len(failures) == 4           # 1 design + 2 scenarios + "0 of 4 values" summary
+    assert failures[-1] == "the baseline covers 0 of the 4 values this experiment produces"
+
+
+def test_scenario_missing_on_either_side_fails():
+    now = _now()
+    now["scenarios"]["s3"] = {"joint_ms": 100.0}
+    failures, n = compare(BASE, now, settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert "scenario s3: simulated now but not in the baseline" in failures and n == 4
+    del now["scenarios"]["s1"]
+    failures, _ = compare(BASE, now, settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert "scenario s1: in the baseline but not simulated now" in failures
+
+
+def test_value_missing_on_either_side_fails():
+    now = _now()
+    now["scenarios"]["s1"]["head_x_ms"] = 270.0
+    failures, n = compare(BASE, now, settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert failures == ["scenario s1: head_x_ms produced now (270.00 ms) but not in the baseline",
+                        "the baseline covers 4 of the 5 values this experiment produces"] and n == 4
+    del now["scenarios"]["s1"]["tip_ms"]
+    failures, _ = compare(BASE, now, settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert "scenario s1: tip_ms in the baseline but not produced now" in failures
+
+
+def test_settled_to_not_settled_fails():
+    failures, _ = compare(BASE, _now(joint=None), settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert failures == ["scenario s1: joint_ms not settled vs baseline 370.00 ms"]
+
+
+def test_design_computed_now_but_not_in_baseline_fails():
+    now = _now()
+    now["designs"]["GS2"] = {"gamma": 10.9}
+    failures, _ = compare(BASE, now, settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert failures[0] == "design GS2: computed now (gamma 10.9) but not in the baseline"
+
+
+@pytest.mark.parametrize("text, match", [
+    ("{", "not valid JSON"),
+    ("[]", "must be a JSON object"),
+    ('{"designs": []}', "'designs' must be an object"),
+    ('{"scenarios": {"s": {"joint_ms": "fast"}}}', r"scenarios\.s\.joint_ms = 'fast'; allowed keys"),
+    ('{"designs": {"LTI": {"gamma": true}}}', r"designs\.LTI\.gamma = True"),
+])
+def test_bad_baseline_is_config_error(tmp_path, text, match):
+    p = tmp_path / "b.json"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=match):
+        read_baseline(p)
+
+
+SMALL = small_lti("small", (10,), horizon=0.4)
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    from typer.testing import CliRunner
+
+    from cli.main import app
+
+    root = tmp_path_factory.mktemp("check")
+    (root / "small.yaml").write_text(SMALL)
+    cli = CliRunner()
+
+    def check(*extra):
+        res = cli.invoke(app, ["check", str(root / "small.yaml"), "--results", str(root / "results"),
+                               "--baseline", str(root / "base.json"), *extra])
+        return res.exit_code, " ".join(res.output.split())
+    return root, check
+
+
+def test_check_cli_fails_on_nothing_and_passes_after_update(small):
+    root, check = small
+    (root / "base.json").write_text("{}")
+    code, out = check()
+    assert code == 1 and "check FAILED (0 of 5 values compared" in out
+    assert "the baseline covers 0 of the 5 values this experiment produces" in out
+    code, out = check("--update")
+    assert code == 0 and "baseline written" in out
+    written = json.loads((root / "base.json").read_text())
+    assert set(written["scenarios"]) == {"LTI-10mm-smooth-moving"} and set(written["designs"]) == {"LTI"}
+    code, out = check()
+    assert code == 0 and "check passed (5 of 5 values compared" in out
+    # a settled value turned into "not settled" in the baseline: fails
+    edited = json.loads((root / "base.json").read_text())
+    edited["scenarios"]["LTI-10mm-smooth-moving"]["joint_ms"] = None
+    (root / "base.json").write_text(json.dumps(edited))
+    code, out = check()
+    assert code == 1 and "joint_ms" in out and "vs baseline not settled" in out
+    (root / "base.json").write_text("[1, 2]")
+    code, out = check()
+    assert code == 2 and "must be a JSON object" in out

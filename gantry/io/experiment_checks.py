@@ -204,7 +204,7 @@ def _check_head(loc: tuple[Any, ...], hloc: tuple[Any, ...], sc: ScenarioSpec, h
         if hp is not None:
             rb = max(abs(r) for r in d.rate_bounds)
             if hp.peak_velocity > rb * (1 + 1e-9):
-                add(where, f"the head velocity {hp.peak_velocity:.4g} m/s exceeds the rate bound {rb:g} m/s of "
+                add(loc + ("head_profile",) if sc.head_profile is not None else hloc, f"the head velocity {hp.peak_velocity:.4g} m/s exceeds the rate bound {rb:g} m/s of "
                            f"design {d.id!r} ((4.30), rate_bounds)")
 
 

@@ -110,10 +110,20 @@ def sweep(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment |
 
 def validate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
     """Load and check the experiment (and the results folder) without running or writing anything."""
+    from gantry.io.motion_specs import beam_profile, head_case, scenario_id
+
     opts = opts or RunOptions()
     exp = load_experiment(path)
-    runs = sum(len(sc.profiles) * len(sc.heads) * (len(exp.designs) if sc.controllers == "all" else
-                                                   len(sc.controllers)) for sc in exp.scenarios)
+    params = exp.model.parameters()
+    ids = set()
+    for sc in exp.scenarios:
+        for p in sc.profiles:
+            _, dist_mm, kind = beam_profile(p, params)
+            for case in sc.heads:
+                label = head_case(sc, case, dist_mm)[2]
+                ids.update(scenario_id(c, dist_mm, kind, label)
+                           for c in ([d.id for d in exp.designs] if sc.controllers == "all" else sc.controllers))
+    runs = len(ids)
     return {"stage": "validate", "experiment": exp.name, "valid": True, "n_designs": len(exp.designs),
             "n_scenario_runs": runs, "n_sweep_values": sum(len(s.values) for s in exp.sweeps),
             "would_write": str(opts.out_dir(exp.name))}

@@ -1,0 +1,453 @@
+"""Hostile input and corrupted caches (issue 12): nothing lost, nothing silently wrong.
+
+Each hostile case runs the CLI (``gantry run`` unless stated) in a sandbox
+folder and asserts the exit code, that the message names the file, line and
+field (a regex on the whole message, brackets included, so console markup
+cannot eat them), that no traceback is printed, and that nothing was written
+anywhere in the sandbox (a bad input is refused before any work). The
+experiments are refused in milliseconds; the limits are those of
+gantry.io.limits (docs/reliability.md).
+
+Then: property-based fuzzing of the bundled experiments (Hypothesis), and
+each kind of cache corruption, detected and redesigned.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import resource
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+from small_experiments import small_lti
+from typer.testing import CliRunner
+
+from cli.main import app
+
+ROOT = Path(__file__).resolve().parent.parent
+EXPERIMENTS = ROOT / "experiments"
+runner = CliRunner()
+
+LTI = "designs:\n  - {id: A, type: LTI}\n"
+GS = "designs:\n  - {id: A, type: GS2}\n"
+
+
+def snapshot(folder: Path) -> dict[str, tuple[int, int]]:
+    """Every file, folder and link under ``folder`` with its size and modification time."""
+    out = {}
+    for p in sorted(folder.rglob("*")):
+        st_ = p.lstat()
+        out[str(p.relative_to(folder))] = (st_.st_size, st_.st_mtime_ns)
+    return out
+
+
+def flat(text: str) -> str:
+    return " ".join(text.split())
+
+
+@dataclass
+class Case:
+    """A hostile input: files to write, CLI arguments, expected exit code and message (regex)."""
+
+    id: str
+    files: dict[str, str | bytes]
+    message: str
+    args: tuple[str, ...] = ("run", "exp.yaml", "--results", "results")
+    code: int = 2
+    setup: Callable[[Path], None] | None = field(default=None, repr=False)
+
+
+def _deep(n: int) -> str:
+    return "name: x\ndescription: " + "[" * n + "]" * n + "\n"
+
+
+def _bomb() -> str:
+    lines = ['name: x', 'a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
+    for k in range(1, 9):
+        lines.append(f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 9) + "]")
+    return "\n".join(lines) + "\n"
+
+
+def _chain(n: int) -> dict[str, str]:
+    files = {"exp.yaml": "name: x\ninclude: [c1.yaml]\n"}
+    for k in range(1, n):
+        files[f"c{k}.yaml"] = f"name: c{k}\ninclude: [c{k + 1}.yaml]\n"
+    files[f"c{n}.yaml"] = f"name: c{n}\n"
+    return files
+
+
+def _symlink_out(work: Path) -> None:
+    (work.parent / "outside").mkdir()
+    (work / "results").mkdir()
+    (work / "results" / "x").symlink_to(work.parent / "outside")
+
+
+CASES = [
+    # ---- names that become paths (the data-loss reports of the issue)
+    Case("name-dot", {"exp.yaml": 'name: "."\n'}, r"exp\.yaml:1: name: must be 1-64 characters .* got '\.'"),
+    Case("name-dotdot", {"exp.yaml": 'name: ".."\n' + LTI}, r"exp\.yaml:1: name: must be 1-64 characters .* got '\.\.'"),
+    Case("name-separator", {"exp.yaml": 'name: "a/b"\n'}, r"exp\.yaml:1: name: .* got 'a/b'"),
+    Case("name-escape", {"exp.yaml": 'name: "../../etc"\n'}, r"exp\.yaml:1: name: .* got '\.\./\.\./etc'"),
+    Case("name-too-long", {"exp.yaml": f"name: {'x' * 65}\n"}, r"exp\.yaml:1: name: must be 1-64 characters"),
+    Case("name-reserved", {"exp.yaml": "name: cache\n"}, r"exp\.yaml:1: name: 'cache' is a folder of the results root"),
+    Case("design-id-dotdot", {"exp.yaml": 'name: "."\ndesigns:\n  - {id: "..", type: LTI}\n'},
+         r"exp\.yaml:3: designs\.0\.id: must be 1-64 characters .* got '\.\.'"),
+    Case("design-id-space", {"exp.yaml": 'name: x\ndesigns:\n  - {id: "a b", type: LTI}\n'},
+         r"exp\.yaml:3: designs\.0\.id: .* got 'a b'"),
+    Case("sweep-name-separator", {"exp.yaml": 'name: x\n' + LTI + 'sweeps:\n  - name: "../s"\n'
+                                                                    '    parameter: designs.0.x_H\n    values: [0.4]\n'},
+         r"exp\.yaml:5: sweeps\.0\.name: .* got '\.\./s'"),
+    Case("controller-ref-escape", {"exp.yaml": 'name: x\n' + LTI + 'scenarios:\n  - controllers: ["../A"]\n'},
+         r"exp\.yaml:5: scenarios\.0\.controllers\.0: .* got '\.\./A'"),
+    Case("results-link-outside", {"exp.yaml": "name: x\n"}, r"results/x resolves to .*outside the results root",
+         setup=_symlink_out),
+    # ---- parsing limits
+    Case("alias-bomb", {"exp.yaml": _bomb()}, r"exp\.yaml:\d+: more than 64 alias uses"),
+    Case("alias-expansion", {"exp.yaml": "name: x\na: &a [" + ", ".join(["1"] * 3000) + "]\nb: [*a, *a, *a, *a, *a, "
+                                         "*a, *a, *a]\n"}, r"exp\.yaml:3: more than 20000 YAML nodes once aliases"),
+    Case("recursive-alias", {"exp.yaml": "name: x\na: &a [1, *a]\n"}, r"exp\.yaml:2: recursive alias"),
+    Case("nesting-3000", {"exp.yaml": _deep(3000)}, r"exp\.yaml:2: nesting deeper than 32 levels"),
+    Case("file-too-large", {"exp.yaml": "name: x\n" + "#" * (1 << 20) + "\n"},
+         r"exp\.yaml: experiment file larger than 1048576 bytes"),
+    Case("not-utf8", {"exp.yaml": b"name: x\ndescription: caf\xe9\n"}, r"exp\.yaml:2: not UTF-8 text \(byte 0xe9"),
+    Case("binary", {"exp.yaml": b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR"}, r"exp\.yaml:3: binary data \(a NUL byte\)"),
+    Case("empty-file", {"exp.yaml": ""}, r"exp\.yaml:1: \(top level\): an experiment file must be a YAML mapping"),
+    Case("not-a-mapping", {"exp.yaml": "- 1\n- 2\n"}, r"exp\.yaml:1: \(top level\): .* got list"),
+    Case("two-documents", {"exp.yaml": "name: x\n---\nname: y\n"}, r"exp\.yaml:2: invalid YAML"),
+    Case("python-tag", {"exp.yaml": "name: !!python/object:os.system x\n"}, r"exp\.yaml:1: invalid YAML"),
+    Case("duplicate-key", {"exp.yaml": "name: x\ndescription: a\nname: y\n"},
+         r"exp\.yaml:3: duplicate key 'name' \(first given on line 1\)"),
+    Case("duplicate-weight", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: LTI\n    weights:\n      omega: 400\n"
+                                          "      omega: 500\n"}, r"exp\.yaml:7: duplicate key 'omega' \(first given on line 6\)"),
+    Case("include-cycle", {"exp.yaml": "name: x\ninclude: [b.yaml]\n", "b.yaml": "name: b\ninclude: [exp.yaml]\n"},
+         r"b\.yaml:2: include\.0: include cycle: \S*exp\.yaml -> \S*b\.yaml -> \S*exp\.yaml"),
+    Case("include-self", {"exp.yaml": "name: x\ninclude: [exp.yaml]\n"}, r"exp\.yaml:2: include\.0: include cycle"),
+    Case("include-too-deep", _chain(10), r"c7\.yaml:2: include\.0: includes nested deeper than 8 files"),
+    Case("include-missing", {"exp.yaml": "name: x\ninclude: [nope.yaml]\n"},
+         r"exp\.yaml:2: include\.0: included file 'nope\.yaml' does not exist"),
+    Case("include-conflict", {"exp.yaml": "name: x\n" + LTI + "include: [b.yaml]\n",
+                              "b.yaml": "name: b\ndesigns:\n  - {id: A, type: GS2}\n"},
+         r"b\.yaml:3: designs\.0\.id: design id 'A' defined twice with different settings"),
+    Case("bool-is-not-a-number", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: LTI\n    weights: {omega: true}\n"},
+         r"exp\.yaml:5: designs\.0\.weights\.omega: Input should be a valid number \(got True\)"),
+    Case("string-is-not-a-number", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: LTI\n    x_H: '0.5'\n"},
+         r"exp\.yaml:5: designs\.0\.x_H: Input should be a valid number \(got '0\.5'\)"),
+    Case("float-is-not-an-int", {"exp.yaml": "name: x\nmodel: {n_modes: 5.5}\n"},
+         r"exp\.yaml:2: model\.n_modes: Input should be a valid integer"),
+    # ---- resource bounds
+    Case("grid-q-1e8", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: GS2\n    controller_grid: "
+                                    "{start: 0.2, stop: 0.6, q: 100000000}\n"},
+         r"exp\.yaml:5: designs\.0\.controller_grid\.q: must lie in \[2, 401\] .* got 100000000"),
+    Case("verify-step-1e-12", {"exp.yaml": "name: x\ndesigns:\n  - {id: A, type: GS2, verify_step: 1.0e-12}\n"},
+         r"exp\.yaml:3: designs\.0\.verify_step: must lie in \[0\.0001, 0\.1\] m"),
+    Case("log-rate-1e12", {"exp.yaml": "name: x\nsimulation:\n  log_rate_hz: 1.0e12\n"},
+         r"exp\.yaml:3: simulation\.log_rate_hz: must lie in \[1, 10000\] Hz"),
+    Case("horizon-1e9", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - {controllers: [A], horizon: 1.0e9}\n"},
+         r"exp\.yaml:5: scenarios\.0\.horizon: must lie in \[0, 20\] s"),
+    Case("horizon-inf", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - {controllers: [A], horizon: .inf}\n"},
+         r"exp\.yaml:5: scenarios\.0\.horizon: Input should be a finite number"),
+    Case("horizon-nan", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - {controllers: [A], horizon: .nan}\n"},
+         r"exp\.yaml:5: scenarios\.0\.horizon: Input should be a finite number"),
+    Case("design-grid-huge", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: GS2\n    design_grid: ["
+                                          + ", ".join(f"{0.18 + k * 0.001:.3f}" for k in range(100)) + "]\n"},
+         r"exp\.yaml:5: designs\.0\.design_grid: List should have at most 41 items"),
+    # ---- found before any design runs (were found after the designs, or with the wrong field)
+    Case("lti-x_H-off-beam", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: LTI\n    x_H: 0.9\n"},
+         r"exp\.yaml:5: designs\.0\.x_H: must lie on the beam \[0, 0\.8\] m \(model\.beam\.l\); got 0\.9"),
+    Case("head-fixed-off-beam", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [A]\n"
+                                             "    heads: ['0.2', 0.95]\n"},
+         r"exp\.yaml:6: scenarios\.0\.heads\.1: head position 0\.95 m must stay on the beam \[0, 0\.8\] m"),
+    Case("head-start-off-beam", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [A]\n"
+                                             "    head_start: 0.6\n"},
+         r"exp\.yaml:6: scenarios\.0\.head_start: the moving head \(from 0\.6 m to 1 m\) must stay on the beam"),
+    Case("head-profile-off-beam", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [A]\n    head_profile: "
+                                               "{distance: -0.5, v_max: 2, a_max: 20, t_r: 0.02}\n"},
+         r"exp\.yaml:6: scenarios\.0\.head_profile: the moving head \(from 0\.2 m to -0\.3 m\) must stay on the beam"),
+    Case("gs-head-outside-scheduling", {"exp.yaml": "name: x\n" + GS + "scenarios:\n  - controllers: [A]\n"
+                                                    "    heads: [0.7]\n"},
+         r"exp\.yaml:6: scenarios\.0\.heads\.0: head position 0\.7 m must stay within the scheduling range "
+         r"\[0\.2, 0\.6\] m of GS2 design 'A'"),
+    Case("gs-head-too-fast", {"exp.yaml": "name: x\ndesigns:\n  - {id: A, type: GS2, rate_bounds: [-1, 1]}\n"
+                                          "scenarios:\n  - controllers: [A]\n"},
+         r"exp\.yaml:5: scenarios\.0\.heads\.0: the head velocity 2\.5 m/s exceeds the rate bound 1 m/s of design 'A'"),
+    Case("horizon-shorter-than-move", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [A]\n"
+                                                   "    horizon: 0.2\n"},
+         r"exp\.yaml:6: scenarios\.0\.horizon: must cover the motion: profiles\.0 lasts 0\.3233 s; got 0\.2"),
+    Case("impossible-optimal-profile", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [A]\n"
+                                                    "    profiles:\n      - {optimal_distance: 0.5, F_max: 40}\n"},
+         r"exp\.yaml:7: scenarios\.0\.profiles\.0\.F_max: must exceed the Coulomb friction F_c = 50 N"),
+    Case("optimal-profile-above-drive", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [A]\n"
+                                                     "    profiles:\n      - {optimal_distance: 0.5, F_max: 5000}\n"},
+         r"exp\.yaml:7: scenarios\.0\.profiles\.0\.F_max: must be <= the drive's F_max = 900 N"),
+    Case("profile-beyond-drive", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [A]\n    profiles:\n"
+                                              "      - {distance: 0.5, v_max: 3, a_max: 200, t_r: 0.01}\n"},
+         r"exp\.yaml:7: scenarios\.0\.profiles\.0: the profile asks the drive for 5090 N .* more than 1\.5 x F_max"),
+    Case("bad-sweep-path", {"exp.yaml": "name: x\nsweeps:\n  - name: s\n    parameter: model.beam.nonsense\n"
+                                        "    values: [1]\n"},
+         r"exp\.yaml:4: sweeps\.0\.parameter: parameter path 'model\.beam\.nonsense': 'nonsense' is not a field"),
+    Case("bad-sweep-index", {"exp.yaml": "name: x\n" + LTI + "sweeps:\n  - name: s\n    parameter: designs.3.x_H\n"
+                                         "    values: [0.4]\n"},
+         r"exp\.yaml:6: sweeps\.0\.parameter: parameter path 'designs\.3\.x_H': 'designs\.3' does not exist"),
+    Case("bad-sweep-value", {"exp.yaml": "name: x\n" + LTI + "sweeps:\n  - name: s\n    parameter: designs.0.x_H\n"
+                                         "    values:\n      - 0.4\n      - 1.5\n"},
+         r"exp\.yaml:9: sweeps\.0\.values\.1: with this value, designs\.0\.x_H: must lie on the beam \[0, 0\.8\] m"),
+    Case("unknown-figure", {"exp.yaml": "name: x\nfigures: [sensitivity, fig9]\n"},
+         r"exp\.yaml:2: figures\.1: Input should be '4\.19', .* or 'responses' \(got 'fig9'\)"),
+    Case("unknown-table", {"exp.yaml": "name: x\ntables:\n  - '2.2'\n  - '9.9'\n"},
+         r"exp\.yaml:4: tables\.1: Input should be '2\.2'"),
+    Case("unknown-controller", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [B]\n"},
+         r"exp\.yaml:5: scenarios\.0\.controllers\.0: unknown design id 'B'; defined: \['A'\]"),
+    Case("duplicate-design-id", {"exp.yaml": "name: x\ndesigns:\n  - {id: A, type: LTI}\n  - {id: A, type: GS2}\n"},
+         r"exp\.yaml:4: designs\.1\.id: design id 'A' is used twice"),
+    Case("rate-bounds-brackets", {"exp.yaml": "name: x\ndesigns:\n  - {id: A, type: GS2, rate_bounds: [3, 1]}\n"},
+         r"exp\.yaml:3: designs\.0\.rate_bounds: must be \[low, high\] with high > low; got \[3\.0, 1\.0\]"),
+    Case("grid-reversed", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: GS2\n    controller_grid:\n"
+                                       "      start: 0.6\n      stop: 0.2\n      q: 3\n"},
+         r"exp\.yaml:7: designs\.0\.controller_grid\.stop: must be > start \(0\.6\); got 0\.2"),
+    Case("weight-unused-by-type", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: GS2\n    weights: {zeta: 0.9}\n"},
+         r"exp\.yaml:5: designs\.0\.weights\.zeta: not used by GS2 designs; allowed for GS2: \["),
+    Case("gs-weight-zero", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: GS2\n    weights:\n      W_d2: 0\n"},
+         r"exp\.yaml:6: designs\.0\.weights\.W_d2: must be > 0 for GS2 designs"),
+    Case("sampling-time-mismatch", {"exp.yaml": "name: x\ndesigns:\n  - id: A\n    type: LTI\n    discretization: "
+                                                "{T: 1.0e-3}\nscenarios:\n  - controllers: [A]\n"},
+         r"exp\.yaml:5: designs\.0\.discretization\.T: must equal the simulation's sampling time 0\.0001 s"),
+    Case("model-head-range", {"exp.yaml": "name: x\nmodel:\n  head:\n    x_H_min: 0.5\n    x_H_max: 0.3\n"},
+         r"exp\.yaml:5: model\.head\.x_H_max: The 'x_H_max' parameter must be > x_H_min = 0\.5"),
+    Case("pct-and-absolute", {"exp.yaml": "name: x\nmodel:\n  beam: {beam_mass_pct: 50, rho_A: 5}\n"},
+         r"exp\.yaml:3: model\.beam\.beam_mass_pct: give either beam_mass_pct or rho_A, not both"),
+    # ---- options and the results folder
+    Case("unknown-executor", {"exp.yaml": "name: x\n"}, r"--executor 'slurm': unknown executor; allowed: 'local', 'dask'",
+         args=("run", "exp.yaml", "--results", "results", "--executor", "slurm")),
+    Case("scheduler-without-dask", {"exp.yaml": "name: x\n"}, r"--scheduler is only valid with --executor dask",
+         args=("run", "exp.yaml", "--results", "results", "--scheduler", "tcp://x:1")),
+    Case("results-is-a-file", {"exp.yaml": "name: x\n", "results": "not a folder"},
+         r"results path results exists and is not a folder"),
+    Case("results-cannot-be-created", {"exp.yaml": "name: x\n", "blocker": "a file"},
+         r"cannot create the results folder blocker/sub \(Not a directory\)",
+         args=("run", "exp.yaml", "--results", "blocker/sub")),
+    Case("experiment-folder-is-a-file", {"exp.yaml": "name: x\n", "results/x": "a file"},
+         r"results path results/x exists and is not a folder"),
+    Case("missing-experiment", {}, r"nope\.yaml: cannot read experiment file", args=("design", "nope.yaml")),
+    Case("experiment-is-a-folder", {"exp.yaml/inner": "x"}, r"exp\.yaml: cannot read experiment file"),
+]
+
+
+def test_at_least_40_hostile_cases():
+    assert len(CASES) >= 40 and len({c.id for c in CASES}) == len(CASES)
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_hostile_input(case, tmp_path, monkeypatch):
+    sandbox = tmp_path / "sandbox"
+    work = sandbox / "work"
+    work.mkdir(parents=True)
+    for name, body in case.files.items():
+        (work / name).parent.mkdir(parents=True, exist_ok=True)
+        (work / name).write_bytes(body if isinstance(body, bytes) else body.encode())
+    if case.setup:
+        case.setup(work)
+    monkeypatch.chdir(work)
+    before = snapshot(sandbox)
+    t0 = time.perf_counter()
+    res = runner.invoke(app, list(case.args))
+    wall = time.perf_counter() - t0
+    out = flat(res.output)
+    assert res.exit_code == case.code, res.output
+    assert re.search(case.message, out), out
+    assert "Traceback" not in res.output
+    assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
+    assert snapshot(sandbox) == before, "a refused input wrote something"
+    assert wall < 10.0, f"refusing the input took {wall:.1f} s"
+
+
+# --------------------------------------------------------------------------- fuzzing
+BUNDLED = sorted(EXPERIMENTS.glob("*.yaml"))
+HOSTILE_VALUES = st.one_of(
+    st.none(), st.booleans(), st.integers(min_value=-10**12, max_value=10**12),
+    st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0, -1, 1e300, -1e-300, 1e-12, 1e9]),
+    st.text(max_size=30), st.sampled_from([".", "..", "../x", "a/b", "x" * 100, "cache", "[low, high]", "all", "moving"]),
+    st.lists(st.floats(allow_nan=False, min_value=-10, max_value=10), max_size=5),
+    st.dictionaries(st.sampled_from(["start", "stop", "q", "bogus"]), st.integers(-5, 500), max_size=3),
+)
+
+
+def _paths(data, prefix=()):
+    yield prefix
+    if isinstance(data, dict):
+        for k, v in data.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            yield from _paths(v, prefix + (i,))
+
+
+def _mutate(data, path, op, value):
+    if not path:
+        return value if op == "replace" else data
+    parent = data
+    for p in path[:-1]:
+        parent = parent[p]
+    key = path[-1]
+    if op == "replace":
+        parent[key] = value
+    elif op == "delete":
+        del parent[key]
+    elif op == "duplicate" and isinstance(parent, list):
+        parent.insert(key, parent[key])
+    elif op == "add" and isinstance(parent, dict):
+        parent[f"extra_{key}"] = value
+    return data
+
+
+@pytest.fixture(scope="module")
+def experiment_copies(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("fuzz") / "experiments"
+    shutil.copytree(EXPERIMENTS, folder)
+    return folder
+
+
+@settings(max_examples=250, deadline=5000, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(which=st.sampled_from([p.name for p in BUNDLED]), pick=st.integers(min_value=0),
+       op=st.sampled_from(["replace", "replace", "delete", "duplicate", "add"]), value=HOSTILE_VALUES)
+def test_fuzzed_bundled_experiments_succeed_or_exit_2(experiment_copies, which, pick, op, value):
+    # a random mutation of a bundled experiment: `gantry validate` accepts it or refuses it with
+    # exit 2 and a file:line: message; never a traceback, within 5 s (deadline) and bounded memory
+    data = yaml.safe_load((EXPERIMENTS / which).read_text())
+    paths = list(_paths(data))
+    data = _mutate(data, paths[pick % len(paths)], op, value)
+    target = experiment_copies / f"fuzz_{which}"
+    target.write_text(yaml.safe_dump(data, sort_keys=False))
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    res = runner.invoke(app, ["validate", str(target), "--results", str(experiment_copies / "results")])
+    assert res.exit_code in (0, 2), res.output
+    assert "Traceback" not in res.output
+    assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
+    event(f"exit {res.exit_code}")
+    if res.exit_code == 2:
+        lines = [ln for ln in res.output.splitlines() if ln.strip()]
+        assert lines[0].startswith("error: ")
+        for ln in [lines[0][len("error: "):]] + lines[1:]:
+            assert re.match(rf"{re.escape(str(experiment_copies))}/\S+\.yaml:\d+: |\.\.\. and \d+ more", ln), ln
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0 < 200_000, "validation grew memory > 200 MB"
+    assert not (experiment_copies / "results").exists()
+
+
+# --------------------------------------------------------------------------- corrupted caches
+def _scale_matrices(d: Path) -> None:
+    with np.load(d / "controller.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    arrays["zoh_C"] = arrays["zoh_C"] * 10.0
+    np.savez(d / "controller.npz", **arrays)
+
+
+def _edit_gamma(d: Path) -> None:
+    rec = json.loads((d / "record.json").read_text())
+    rec["gamma"] = 1.0
+    (d / "record.json").write_text(json.dumps(rec))
+
+
+def _truncate(d: Path) -> None:
+    data = (d / "controller.npz").read_bytes()
+    (d / "controller.npz").write_bytes(data[: len(data) // 2])
+
+
+def _partial_npz(d: Path) -> None:
+    # a valid npz that lacks matrices (as left by an interrupted writer of another tool)
+    with np.load(d / "controller.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files if not k.startswith("tustin")}
+    np.savez(d / "controller.npz", **arrays)
+
+
+CORRUPTIONS = {
+    "edited-gamma": (_edit_gamma, "record.json does not match its content hash"),
+    "scaled-matrices": (_scale_matrices, "controller.npz does not match its content hash"),
+    "truncated-npz": (_truncate, "controller.npz is unreadable"),
+    "empty-npz": (lambda d: (d / "controller.npz").write_bytes(b""), "controller.npz is unreadable"),
+    "partial-npz": (_partial_npz, r"controller.npz lacks \['tustin_A'"),
+    "missing-npz": (lambda d: (d / "controller.npz").unlink(), "controller.npz is missing"),
+    "missing-record": (lambda d: (d / "record.json").unlink(), "record.json is missing"),
+    "malformed-record": (lambda d: (d / "record.json").write_text('{"gamma": 2.97,'), "record.json is not valid JSON"),
+    "record-without-hash": (lambda d: (d / "record.json").write_text(json.dumps({"kind": "LTI", "gamma": 2.97})),
+                            "record.json has no content hash"),
+}
+LTI_ONE = small_lti("one")
+
+
+@pytest.fixture(scope="module")
+def designed(tmp_path_factory):
+    """One LTI design in a results folder (copied for each corruption)."""
+    root = tmp_path_factory.mktemp("cache")
+    (root / "one.yaml").write_text(LTI_ONE)
+    res = runner.invoke(app, ["design", str(root / "one.yaml"), "--results", str(root / "results")])
+    assert res.exit_code == 0, res.output
+    return root
+
+
+@pytest.mark.parametrize("kind", list(CORRUPTIONS))
+def test_corrupt_cache_is_detected_and_redesigned(designed, tmp_path, kind):
+    corrupt, reason = CORRUPTIONS[kind]
+    shutil.copytree(designed, tmp_path / "r")
+    root = tmp_path / "r" / "results"
+    (cached,) = (root / "cache" / "designs").iterdir()
+    good = json.loads((cached / "record.json").read_text())
+    corrupt(cached)
+    res = runner.invoke(app, ["design", str(tmp_path / "r" / "one.yaml"), "--results", str(root)])
+    assert res.exit_code == 0, res.output
+    assert re.search(rf"cached design LTI is corrupt: {reason}.*; redesigning", flat(res.output)), res.output
+    assert "[cached]" not in res.output
+    # redesigned: the stored design loads, passes its hashes, and has the uninterrupted gamma (same inputs)
+    from gantry.io.controller_store import load_design
+
+    again = load_design(cached)
+    assert again.record["gamma"] == pytest.approx(good["gamma"], rel=1e-9)
+    copy = load_design(root / "one" / "designs" / "LTI")
+    assert copy.record["gamma"] == again.record["gamma"]
+    np.testing.assert_array_equal(copy.arrays["zoh_C"], again.arrays["zoh_C"])
+
+
+def test_folder_not_made_by_gantry_is_never_removed(designed, tmp_path):
+    # a design copy would replace results/one/designs/LTI; a folder there that gantry did not make stays
+    shutil.copytree(designed, tmp_path / "r")
+    root = tmp_path / "r" / "results"
+    shutil.rmtree(root / "one" / "designs" / "LTI")
+    (root / "one" / "designs" / "LTI").mkdir()
+    (root / "one" / "designs" / "LTI" / "thesis_notes.txt").write_text("precious")
+    res = runner.invoke(app, ["design", str(tmp_path / "r" / "one.yaml"), "--results", str(root)])
+    assert res.exit_code == 2
+    assert re.search(r"designs/LTI exists and was not made by gantry \(no \.gantry-design marker\)", flat(res.output))
+    assert (root / "one" / "designs" / "LTI" / "thesis_notes.txt").read_text() == "precious"
+    assert "Traceback" not in res.output
+
+
+def test_stray_temporaries_are_ignored_and_cleaned(designed, tmp_path):
+    # temporaries of a killed run (its pid no longer runs) next to the cache and the results copy
+    shutil.copytree(designed, tmp_path / "r")
+    root = tmp_path / "r" / "results"
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (cached,) = (root / "cache" / "designs").iterdir()
+    stray_dir = cached.parent / f".{cached.name}.gantry-tmp-{dead.pid}-abc"
+    stray_dir.mkdir()
+    (stray_dir / "record.json").write_text("{")
+    stray_file = root / "one" / "designs" / f".index.json.gantry-tmp-{dead.pid}-xyz"
+    stray_file.write_text("[")
+    live = root / "one" / f".run.json.gantry-tmp-{os.getpid()}-live"   # a running writer's: kept
+    live.write_text("")
+    res = runner.invoke(app, ["design", str(tmp_path / "r" / "one.yaml"), "--results", str(root)])
+    assert res.exit_code == 0, res.output
+    assert "[cached]" in res.output          # the stray folder was not read as the design
+    assert not stray_dir.exists() and not stray_file.exists()
+    assert live.exists()
