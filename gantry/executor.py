@@ -62,6 +62,8 @@ def _worker_main(conn) -> None:
     import traceback
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):   # blocked by the parent while this process started
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     while True:
         try:
             msg = conn.recv()
@@ -89,6 +91,20 @@ def in_worker_process() -> bool:
     return mp.parent_process() is not None
 
 
+def _start_without_sigint(proc) -> None:
+    """Start ``proc`` with SIGINT blocked, so a Ctrl-C during its start-up cannot interrupt its imports."""
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):
+        proc.start()
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        proc.start()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def map_in_processes(fn: Callable[[Any], Any], items: Sequence[Any], *, processes: int,
                      on_done: Callable[[int], None] | None = None) -> list[Any]:
     """Run ``fn`` over ``items`` in ``processes`` spawned workers (module docstring); results in input order."""
@@ -106,7 +122,7 @@ def map_in_processes(fn: Callable[[Any], Any], items: Sequence[Any], *, processe
         for _ in range(max(1, min(processes, len(items)))):
             here, there = ctx.Pipe()
             proc = ctx.Process(target=_worker_main, args=(there,), daemon=True)
-            proc.start()
+            _start_without_sigint(proc)
             there.close()
             workers.append((proc, here))
 

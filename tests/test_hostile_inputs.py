@@ -318,7 +318,7 @@ def experiment_copies(tmp_path_factory):
     return folder
 
 
-@settings(max_examples=250, deadline=5000, derandomize=True,
+@settings(max_examples=250, deadline=5000, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(which=st.sampled_from([p.name for p in BUNDLED]), pick=st.integers(min_value=0),
        op=st.sampled_from(["replace", "replace", "delete", "duplicate", "add"]), value=HOSTILE_VALUES)

@@ -491,16 +491,11 @@ def load_experiment(path: str | Path) -> Experiment:
     ConfigError
         With a message naming the file, the line, the field and what is allowed.
     """
-    return load_experiment_with_source(path)[0]
-
-
-def load_experiment_with_source(path: str | Path) -> tuple[Experiment, Source]:
-    """:func:`load_experiment`, and the :class:`~gantry.io.locations.Source` that locates its fields."""
     from gantry.io.experiment_checks import check_experiment
 
     exp, source = _load(Path(path), ())
     check_experiment(exp, source)
-    return exp, source
+    return exp
 
 
 def _load(path: Path, chain: tuple[Path, ...]) -> tuple[Experiment, Source]:

@@ -3,6 +3,7 @@ the design (Figure 4.2/4.9) and response (Figures 4.3-4.18) plots of the other m
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import Any
 
@@ -12,16 +13,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from gantry.io.results import atomic_write_bytes  # noqa: E402
+
 
 def _save(fig, out: Path, stem: str) -> list[str]:
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     paths = []
     for ext in ("png", "svg"):
-        p = figdir / f"{stem}.{ext}"
-        tmp = figdir / f".{stem}.tmp.{ext}"
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
-        tmp.replace(p)
+        buf = io.BytesIO()   # atomic, with gantry's temporary names (cleaned if a run is killed)
+        fig.savefig(buf, format=ext, dpi=120, bbox_inches="tight")
+        atomic_write_bytes(figdir / f"{stem}.{ext}", buf.getvalue())
         paths.append(f"figures/{stem}.{ext}")
     plt.close(fig)
     return paths
