@@ -442,3 +442,75 @@ def test_stiction_holds_the_stopped_beam_the_thesis_slope_lets_it_creep():
         assert held > 1.0    # the controller still pushes against friction after the move
     assert drift["stiction"] < 1e-7        # stuck: < 0.1 um in 0.5 s
     assert drift["thesis"] > 1e-6          # creeps: > 1 um in 0.5 s
+
+
+def _varying_grid(pid, q: int = 9) -> ScheduledGrid:
+    """A GS-like grid (4.23) whose matrices change with theta and rate: the PID plus stable extra
+    states whose poles and couplings depend on both, so the interpolation (4.28) really acts."""
+    nk, extra = pid.n_states, 3
+    th = np.linspace(0.2, 0.6, q)
+    n = nk + extra
+    A = np.zeros((q, 2, n, n)); B = np.zeros((q, 2, n, 2)); C = np.zeros((q, 2, 1, n)); D = np.zeros((q, 2, 1, 2))
+    for i, t in enumerate(th):
+        for j in range(2):
+            A[i, j, :nk, :nk] = pid.A
+            A[i, j, nk:, nk:] = np.diag([0.5, 0.7, 0.9]) * (1.0 + 0.05 * t + 0.01 * j)
+            B[i, j, :nk] = pid.B
+            B[i, j, nk:] = 1e-3 * (1.0 + t)
+            C[i, j, 0, :nk] = pid.C[0]
+            C[i, j, 0, nk:] = 0.1 * (t - 0.4) + 0.02 * j
+            D[i, j] = pid.D
+    return ScheduledGrid(th, np.array([-3.5, 3.5]), A, B, C, D, T=pid.T, name="GS-varying")
+
+
+STICTION = dataclasses.replace(PROTOTYPE, friction=dataclasses.replace(PROTOTYPE.friction, sat_slope=1e8))
+
+
+@pytest.mark.parametrize("case", ["gs-moving-rails-stiction", "lti-fixed-bang-bang", "ideal-moving-impulse"])
+def test_fused_kernel_equals_the_reference_kernel(pid, case):
+    # reference: the previous kernel (gantry.simulation._kernel_reference), which reads W(x_H) and the
+    # Sherman-Morrison data from stage tables built in numpy; the fused kernel evaluates them itself
+    # (round-off differs in the last bits: numpy's pow and BLAS dot products).
+    if case == "gs-moving-rails-stiction":
+        params = STICTION
+        sc = Scenario(name=case, beam_profile=thesis_profile(500, "smooth"), horizon=0.9,
+                      controller=_varying_grid(pid), head_profile=head_profile(), friction=FrictionSplit.rails())
+    elif case == "lti-fixed-bang-bang":
+        params = PROTOTYPE
+        sc = Scenario(name=case, beam_profile=thesis_profile(25, "bang-bang"), horizon=0.6, controller=pid,
+                      head_fixed=0.4)
+    else:
+        params = PROTOTYPE
+        sc = Scenario(name=case, beam_profile=thesis_profile(25, "smooth"), horizon=0.6, controller=pid,
+                      head_profile=head_profile(x_start=0.2, x_end=0.225), actuator="ideal",
+                      initial_tip_impulse=1e-3, friction=FrictionSplit(joint_fraction=0.8))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GantryWarning)
+        fused = simulate(sc, params=params)
+        ref = simulate(sc, params=params, kernel="reference")
+    assert fused.info["kernel"] == "fused" and ref.info["kernel"] == "reference"
+    assert set(fused.signals) == set(ref.signals)
+    for name, b in ref.signals.items():
+        a = fused[name]
+        scale = float(np.max(np.abs(b)))
+        # friction forces: the saturated sign function (slope up to 1e8 s/m) turns velocity round-off
+        # (~1e-17 m/s) into ~1e-7 N, so they are compared at 1e-7 of their peak
+        rtol = 1e-7 if name in ("F_f0", "F_fl") else 1e-9
+        assert np.max(np.abs(a - b)) <= rtol * scale, name
+    for part in ("joint", "tip", "head_y", "head_x", "tip_offset_removed"):
+        sa, sb = getattr(fused.metrics, part), getattr(ref.metrics, part)
+        if sb is None:
+            assert sa is None
+            continue
+        assert sa.settled == sb.settled, part
+        if sb.time_ms is not None:
+            assert abs(sa.time_ms - sb.time_ms) <= 0.01, part
+    assert fused.metrics.limit_samples == ref.metrics.limit_samples
+
+
+def test_unknown_kernel_is_rejected(pid):
+    from gantry.errors import ParameterError
+
+    sc = Scenario(name="k", beam_profile=thesis_profile(10, "smooth"), horizon=0.1, controller=pid, head_fixed=0.4)
+    with pytest.raises(ParameterError, match="kernel"):
+        simulate(sc, kernel="fast")

@@ -18,9 +18,22 @@ actuator input held constant over T (ZOH):
   side -- an independent reference, stable only for h below the friction time
   constant (n_sub >~ 32 with friction at the tip).
 
-Head-trajectory table ``Wtab``: W(x_H) at t_k + (m + c) h for c in
-{0, 1/2, 2/3} and every internal step m (3 rows per step, plus the last end
-point), i.e. at all stage times of both schemes.
+The y-axis kernel :func:`run_y_axis` is *fused*: one loop with every helper
+inlined, no array views or calls in the inner loop, and the mode shapes
+W(x_H) of (2.8) evaluated inside the loop at the head position of every stage
+time, by cubic Hermite interpolation of W and W' tabulated on a fine grid
+(:meth:`gantry.simulation.plant.PlantArrays.W_fast`; error ~1e-15 relative).
+The mass matrix M(x_H) = I + M_H W W^T of (2.17) enters through
+Sherman-Morrison: M^{-1} x = x - M_H (w^T x) w / (1 + M_H w^T w).
+The previous kernel, which read these quantities from stage tables built in
+numpy, is kept as the reference implementation in
+:mod:`gantry.simulation._kernel_reference`; both give the same trajectories
+to ~1e-15 relative (``tests/test_simulation.py``).
+
+Stage times of the head trajectory ``x_st``: t_k + (m + c) h for c in
+{0, 1/2, 2/3} and every internal step m (3 entries per step, plus the last end
+point), i.e. all stage times of both schemes (ARS(4,4,3): c = 0, 1/2, 2/3,
+1/2, 1; RK4: 0, 1/2, 1/2, 1).
 """
 
 from __future__ import annotations
@@ -28,7 +41,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# ---- channel indices of the y-axis output array (one row per control sample)
+# ---- channel indices of the y-axis output array (one row per channel, one column per control sample)
 CH_T, CH_R, CH_YJ, CH_YT, CH_YH, CH_YJM, CH_YTM, CH_VJ, CH_VT, CH_VJE, CH_UK, CH_UT, CH_T1, \
     CH_IQ, CH_FTY, CH_FF0, CH_FFL, CH_TH, CH_RATE, CH_PHI, CH_SAT, CH_SCH, CH_RCL, CH_VH = range(24)
 N_CH = 24
@@ -51,9 +64,20 @@ ARS_AE = np.array([[0.0, 0.0, 0.0, 0.0, 0.0],
 # table offset (in thirds-table rows) of the stage times c = 0, 1/2, 2/3, 1/2, 1
 ARS_ROW = np.array([0, 1, 2, 1, 3])
 ROWS_PER_STEP = 3
+# both schemes in one stage loop: scheme 0 = ARS(4,4,3), scheme 1 = classical RK4 (c = 0, 1/2, 1/2, 1;
+# no implicit part). Stage tableaux, number of stages and head-table row of every stage.
+RK4_A = np.array([[0.0, 0.0, 0.0, 0.0, 0.0],
+                  [0.5, 0.0, 0.0, 0.0, 0.0],
+                  [0.0, 0.5, 0.0, 0.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0, 0.0],
+                  [0.0, 0.0, 0.0, 0.0, 0.0]])
+STAGE_AE = np.stack([ARS_AE, RK4_A])
+STAGE_AI = np.stack([ARS_AI, np.zeros((5, 5))])
+N_STAGES = np.array([5, 4])
+STAGE_ROW = np.array([ARS_ROW, [0, 1, 1, 3, 0]])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sat(z):
     if z > 1.0:
         return 1.0
@@ -62,34 +86,20 @@ def _sat(z):
     return z
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _quant(x, q):
     if q > 0.0:
         return q * np.round(x / q)
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _friction(v, Fc, Fv, ks):
     """(2.16) with sgn replaced by a saturation of slope ks."""
     return Fc * _sat(ks * v) + Fv * v
 
 
-@njit(cache=True)
-def _minv(w, MH, x, out):
-    """out = M^{-1} x with M = I + M_H w w^T (Sherman-Morrison)."""
-    n = w.size
-    ww = 0.0
-    wx = 0.0
-    for i in range(n):
-        ww += w[i] * w[i]
-        wx += w[i] * x[i]
-    s = MH * wx / (1.0 + MH * ww)
-    for i in range(n):
-        out[i] = x[i] - s * w[i]
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _friction_linear(v, Fc, Fv, ks, region):
     """Slope and offset of the friction law in a given region (-1, 0, +1)."""
     if region == 0:
@@ -97,7 +107,7 @@ def _friction_linear(v, Fc, Fv, ks, region):
     return Fv, region * Fc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _region(v, ks):
     z = ks * v
     if z > 1.0:
@@ -107,7 +117,7 @@ def _region(v, ks):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
     """Solve v + dt G f(v) = v0 (2 unknowns, f piecewise linear and monotone).
 
@@ -154,69 +164,18 @@ def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
 
 
 @njit(cache=True)
-def _friction_step(qd, a0, al, G, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, corr):
-    """Implicit friction stage: qd <- qd - dt M^{-1} B f(v(qd_new)) (in place).
-
-    ``a0 = M^{-1} W(0)``, ``al = M^{-1} W(l)`` and ``G = (B^T M^{-1} B)`` entries
-    ``(G00, G01, G11)`` at the stage time are precomputed along the head
-    trajectory. ``corr`` receives M^{-1} B f, i.e. minus the friction
-    contribution to dqd/dt.
-    """
-    n = qd.size
-    v0J = 0.0
-    v0T = 0.0
-    for i in range(n):
-        v0J += W0[i] * qd[i]
-        v0T += Wl[i] * qd[i]
-    fJ, fT = _solve_friction2(v0J, v0T, G[0], G[1], G[1], G[2], dt, FcJ, FvJ, FcT, FvT, ks)
-    for i in range(n):
-        corr[i] = a0[i] * fJ + al[i] * fT
-        qd[i] -= dt * corr[i]
-
-
-@njit(cache=True)
-def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz, tmp, tmp2,
-           Wl, FcJ, FvJ, FcT, FvT, ks, fr_in):
-    """y-axis dynamics; friction included only if ``fr_in`` (explicit scheme)."""
-    n = q.size
-    yJ = 0.0
-    fJ = 0.0
-    fT = 0.0
-    if fr_in:
-        vJ = 0.0
-        vT = 0.0
-        for i in range(n):
-            vJ += W0[i] * qd[i]
-            vT += Wl[i] * qd[i]
-        fJ = _friction(vJ, FcJ, FvJ, ks)
-        fT = _friction(vT, FcT, FvT, ks)
-    for i in range(n):
-        yJ += W0[i] * q[i]
-    if mode == 0:
-        Fty = k * (r1 * z[0] - yJ)
-        dz[0] = z[1]
-        dz[1] = (-r1 * Fty + u) / J1
-    else:
-        Fty = z[0]
-        dz[0] = z[1]
-        dz[1] = wt * wt * (u - z[0]) - 2.0 * zt * wt * z[1]
-    for i in range(n):
-        dq[i] = qd[i]
-        tmp[i] = -cd[i] * qd[i] - om2[i] * q[i] + W0[i] * (Fty - fJ) - Wl[i] * fT
-    _minv(w, MH, tmp, tmp2)
-    for i in range(n):
-        dqd[i] = tmp2[i]
-
-
-@njit(cache=True)
-def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
+def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, grid, l,
                r_ref, xHm, vHe, vH_true,
                mode, k, r1, J1, g, tc, i_max, F_max_ideal,
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
                xi0, q0, qd0, z0, scheme, out):
-    """Closed-loop y-axis simulation; fills ``out`` (n_steps, N_CH).
+    """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps).
+
+    ``x_st`` is the head position at the stage times (module docstring);
+    with ``w_fixed`` non-empty the head is fixed and ``w_fixed = W(x_H)``
+    (evaluated exactly by the caller) is used throughout.
 
     Returns (status, k_fail): status 0 = ok, 1 = diverged at sample k_fail.
     """
@@ -232,27 +191,104 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
     xi_new = np.zeros(nk)
     xt = 0.0
     yv = np.zeros(ny)
-    # RK4 work arrays
-    k1q = np.zeros(n); k1v = np.zeros(n); k1z = np.zeros(2)
-    k2q = np.zeros(n); k2v = np.zeros(n); k2z = np.zeros(2)
-    k3q = np.zeros(n); k3v = np.zeros(n); k3z = np.zeros(2)
-    k4q = np.zeros(n); k4v = np.zeros(n); k4z = np.zeros(2)
-    qs = np.zeros(n); vs = np.zeros(n); zs = np.zeros(2)
-    tmp = np.zeros(n); tmp2 = np.zeros(n); a0 = np.zeros(n); al = np.zeros(n)
-    # ARS(4,4,3) stage values and stage derivatives
+    # interpolated controller matrices (4.28), recomputed only when the weights change
+    Ab = np.zeros((nk, nk)); Bb = np.zeros((nk, ny)); Cb = np.zeros(nk); Db = np.zeros(ny)
+    last_i0 = -1; last_eta = 0.0; last_etad = 0.0
+    # mode shapes and M^{-1} data at the stage times c = 0, 1/2, 2/3, 1 of the current internal step
+    SW = np.zeros((4, n)); SA = np.zeros((4, 2, n)); SG = np.zeros((4, 4))
+    # stage values and stage derivatives (ARS(4,4,3): 5 stages; RK4: 4)
     Yq = np.zeros((5, n)); Yv = np.zeros((5, n)); Yz = np.zeros((5, 2))
     SEq = np.zeros((5, n)); SEv = np.zeros((5, n)); SEz = np.zeros((5, 2)); SIv = np.zeros((5, n))
-    const_w = Wtab.shape[0] == 1
+    tmp = np.zeros(n)
+    fixed = w_fixed.size > 0
+
+    # The helpers below are closures over the work arrays: numba inlines them
+    # without the reference counting that array arguments would cost.
+    def mass_data(r, ww, p0, pl):
+        """Sherman-Morrison data of row r from w = SW[r], w^T w, w^T W(0), w^T W(l):
+        SA[r] = (M^{-1} W(0), M^{-1} W(l)), SG[r] = (w^T w, W(0)^T M^{-1} W(0), W(0)^T M^{-1} W(l),
+        W(l)^T M^{-1} W(l)), M = I + M_H w w^T (2.17)."""
+        sm = MH / (1.0 + MH * ww)
+        c0 = sm * p0
+        cl = sm * pl
+        g00 = 0.0
+        g01 = 0.0
+        g11 = 0.0
+        for j in range(n):
+            a0 = W0[j] - c0 * SW[r, j]
+            al = Wl[j] - cl * SW[r, j]
+            SA[r, 0, j] = a0
+            SA[r, 1, j] = al
+            g00 += a0 * W0[j]
+            g01 += al * W0[j]
+            g11 += al * Wl[j]
+        SG[r, 0] = ww
+        SG[r, 1] = g00
+        SG[r, 2] = g01
+        SG[r, 3] = g11
+
+    def stage_mass(x, r):
+        """Row r of the stage arrays at head position x: w = W(x) (2.8) by cubic Hermite
+        interpolation of Wg = W(grid), dWg = W'(grid) (the formula of PlantArrays.W_fast)."""
+        if x < 0.0:
+            x = 0.0
+        elif x > l:
+            x = l
+        hstep = grid[1] - grid[0]
+        i = int(x / hstep)
+        if i > grid.size - 2:
+            i = grid.size - 2
+        s = (x - grid[i]) / hstep
+        s2 = s * s
+        s3 = s2 * s
+        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+        h10 = s3 - 2.0 * s2 + s
+        h01 = -2.0 * s3 + 3.0 * s2
+        h11 = s3 - s2
+        c10 = h10 * hstep
+        c11 = h11 * hstep
+        ww = 0.0
+        p0 = 0.0
+        pl = 0.0
+        for j in range(n):
+            wj = h00 * Wg[i, j] + c10 * dWg[i, j] + h01 * Wg[i + 1, j] + c11 * dWg[i + 1, j]
+            SW[r, j] = wj
+            ww += wj * wj
+            p0 += wj * W0[j]
+            pl += wj * Wl[j]
+        mass_data(r, ww, p0, pl)
+
+    def copy_row(src, dst):
+        for j in range(n):
+            SW[dst, j] = SW[src, j]
+            SA[dst, 0, j] = SA[src, 0, j]
+            SA[dst, 1, j] = SA[src, 1, j]
+        for j in range(4):
+            SG[dst, j] = SG[src, j]
+
+    if fixed:
+        ww = 0.0
+        p0 = 0.0
+        pl = 0.0
+        for j in range(n):
+            SW[0, j] = w_fixed[j]
+            ww += w_fixed[j] * w_fixed[j]
+            p0 += w_fixed[j] * W0[j]
+            pl += w_fixed[j] * Wl[j]
+        mass_data(0, ww, p0, pl)
+        for rr in range(1, 4):
+            copy_row(0, rr)
+    else:
+        stage_mass(x_st[0], 0)
     has_fr = (FcJ + FvJ + FcT + FvT) > 0.0
     yJm_prev = 0.0
     for kk in range(n_steps):
-        w = Wtab[0] if const_w else Wtab[kk * n_sub * ROWS_PER_STEP]
-        # ---------------- measurements at t_k
+        # ---------------- measurements at t_k (row 0 holds W(x_H(t_k)))
         yJ = 0.0; yT = 0.0; yH = 0.0; vJ = 0.0; vT = 0.0
         for i in range(n):
             yJ += W0[i] * q[i]
             yT += Wl[i] * q[i]
-            yH += w[i] * q[i]
+            yH += SW[0, i] * q[i]
             vJ += W0[i] * qd[i]
             vT += Wl[i] * qd[i]
         if not (abs(yJ) < 1e3 and abs(yT) < 1e3):
@@ -305,24 +341,35 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                 etad = 1.0
             if qgrid == 1:
                 rcl = 0.0
-            i1 = i0 + 1 if qgrid > 1 else 0
-            w00 = (1.0 - etad) * (1.0 - eta)
-            w10 = (1.0 - etad) * eta
-            w01 = etad * (1.0 - eta)
-            w11 = etad * eta
+            if i0 != last_i0 or eta != last_eta or etad != last_etad:
+                i1 = i0 + 1 if qgrid > 1 else 0
+                w00 = (1.0 - etad) * (1.0 - eta)
+                w10 = (1.0 - etad) * eta
+                w01 = etad * (1.0 - eta)
+                w11 = etad * eta
+                for a in range(nk):
+                    for b in range(nk):
+                        Ab[a, b] = (w00 * KA[i0, 0, a, b] + w10 * KA[i1, 0, a, b]
+                                    + w01 * KA[i0, 1, a, b] + w11 * KA[i1, 1, a, b])
+                    for j in range(ny):
+                        Bb[a, j] = (w00 * KB[i0, 0, a, j] + w10 * KB[i1, 0, a, j]
+                                    + w01 * KB[i0, 1, a, j] + w11 * KB[i1, 1, a, j])
+                for b in range(nk):
+                    Cb[b] = w00 * KC[i0, 0, b] + w10 * KC[i1, 0, b] + w01 * KC[i0, 1, b] + w11 * KC[i1, 1, b]
+                for j in range(ny):
+                    Db[j] = w00 * KD[i0, 0, j] + w10 * KD[i1, 0, j] + w01 * KD[i0, 1, j] + w11 * KD[i1, 1, j]
+                last_i0 = i0; last_eta = eta; last_etad = etad
             for a in range(nk):
                 acc = 0.0
                 for b in range(nk):
-                    acc += (w00 * KA[i0, 0, a, b] + w10 * KA[i1, 0, a, b]
-                            + w01 * KA[i0, 1, a, b] + w11 * KA[i1, 1, a, b]) * xi[b]
+                    acc += Ab[a, b] * xi[b]
                 for j in range(ny):
-                    acc += (w00 * KB[i0, 0, a, j] + w10 * KB[i1, 0, a, j]
-                            + w01 * KB[i0, 1, a, j] + w11 * KB[i1, 1, a, j]) * yv[j]
+                    acc += Bb[a, j] * yv[j]
                 xi_new[a] = acc
             for b in range(nk):
-                uK += (w00 * KC[i0, 0, b] + w10 * KC[i1, 0, b] + w01 * KC[i0, 1, b] + w11 * KC[i1, 1, b]) * xi[b]
+                uK += Cb[b] * xi[b]
             for j in range(ny):
-                uK += (w00 * KD[i0, 0, j] + w10 * KD[i1, 0, j] + w01 * KD[i0, 1, j] + w11 * KD[i1, 1, j]) * yv[j]
+                uK += Db[j] * yv[j]
             for a in range(nk):
                 xi[a] = xi_new[a]
         # ---------------- actuator command
@@ -356,96 +403,117 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                 u_in = -F_max_ideal; sat = 1.0
             Fty = z[0]
         # ---------------- log the sample
-        out[kk, CH_T] = kk * T
-        out[kk, CH_R] = r
-        out[kk, CH_YJ] = yJ
-        out[kk, CH_YT] = yT
-        out[kk, CH_YH] = yH
-        out[kk, CH_YJM] = yJm
-        out[kk, CH_YTM] = yTm
-        out[kk, CH_VJ] = vJ
-        out[kk, CH_VT] = vT
-        out[kk, CH_VJE] = (yJm - yJm_prev) / T
-        out[kk, CH_UK] = uK
-        out[kk, CH_UT] = ut
-        out[kk, CH_T1] = T1
-        out[kk, CH_IQ] = iq
-        out[kk, CH_FTY] = Fty
-        out[kk, CH_FF0] = _friction(vJ, FcJ, FvJ, ks)
-        out[kk, CH_FFL] = _friction(vT, FcT, FvT, ks)
-        out[kk, CH_TH] = theta
-        out[kk, CH_RATE] = rate
-        out[kk, CH_PHI] = z[0]
-        out[kk, CH_SAT] = sat
-        out[kk, CH_SCH] = sch
-        out[kk, CH_RCL] = rcl
-        out[kk, CH_VH] = vH_true[kk]
+        out[CH_T, kk] = kk * T
+        out[CH_R, kk] = r
+        out[CH_YJ, kk] = yJ
+        out[CH_YT, kk] = yT
+        out[CH_YH, kk] = yH
+        out[CH_YJM, kk] = yJm
+        out[CH_YTM, kk] = yTm
+        out[CH_VJ, kk] = vJ
+        out[CH_VT, kk] = vT
+        out[CH_VJE, kk] = (yJm - yJm_prev) / T
+        out[CH_UK, kk] = uK
+        out[CH_UT, kk] = ut
+        out[CH_T1, kk] = T1
+        out[CH_IQ, kk] = iq
+        out[CH_FTY, kk] = Fty
+        out[CH_FF0, kk] = _friction(vJ, FcJ, FvJ, ks)
+        out[CH_FFL, kk] = _friction(vT, FcT, FvT, ks)
+        out[CH_TH, kk] = theta
+        out[CH_RATE, kk] = rate
+        out[CH_PHI, kk] = z[0]
+        out[CH_SAT, kk] = sat
+        out[CH_SCH, kk] = sch
+        out[CH_RCL, kk] = rcl
+        out[CH_VH, kk] = vH_true[kk]
         yJm_prev = yJm
         # ---------------- integrate the plant over [t_k, t_k + T) (ZOH input)
         for m in range(n_sub):
-            j0 = (kk * n_sub + m) * ROWS_PER_STEP
-            if scheme == 0:
-                for st in range(5):
-                    row = 0 if const_w else j0 + ARS_ROW[st]
-                    w_st = Wtab[row]
+            if not fixed:
+                j0 = (kk * n_sub + m) * ROWS_PER_STEP
+                for rr in range(1, 4):
+                    stage_mass(x_st[j0 + rr], rr)
+            n_st = N_STAGES[scheme]
+            for st in range(n_st):
+                rr = STAGE_ROW[scheme, st]
+                # stage value: explicit part (AE), implicit friction of the earlier stages (AI)
+                for i in range(n):
+                    aq = 0.0
+                    av = 0.0
+                    for jj in range(st):
+                        aq += STAGE_AE[scheme, st, jj] * SEq[jj, i]
+                        av += STAGE_AE[scheme, st, jj] * SEv[jj, i] - STAGE_AI[scheme, st, jj] * SIv[jj, i]
+                    Yq[st, i] = q[i] + h * aq
+                    Yv[st, i] = qd[i] + h * av
+                for i in range(2):
+                    az = 0.0
+                    for jj in range(st):
+                        az += STAGE_AE[scheme, st, jj] * SEz[jj, i]
+                    Yz[st, i] = z[i] + h * az
+                if scheme == 0 and st > 0 and has_fr:
+                    # implicit friction stage: Yv <- Yv - dt M^{-1} B f(v(Yv_new))
+                    dtf = h * ARS_AI[st, st]
+                    v0J = 0.0
+                    v0T = 0.0
                     for i in range(n):
-                        aq = 0.0
-                        av = 0.0
-                        for jj in range(st):
-                            aq += ARS_AE[st, jj] * SEq[jj, i]
-                            av += ARS_AE[st, jj] * SEv[jj, i] - ARS_AI[st, jj] * SIv[jj, i]
-                        Yq[st, i] = q[i] + h * aq
-                        Yv[st, i] = qd[i] + h * av
-                    for i in range(2):
-                        az = 0.0
-                        for jj in range(st):
-                            az += ARS_AE[st, jj] * SEz[jj, i]
-                        Yz[st, i] = z[i] + h * az
-                    if st > 0:
-                        if has_fr:
-                            _friction_step(Yv[st], A0tab[row], ALtab[row], Gtab[row], W0, Wl, h * ARS_AI[st, st],
-                                           FcJ, FvJ, FcT, FvT, ks, SIv[st])
-                    if st < 4:
-                        _deriv(Yq[st], Yv[st], Yz[st], w_st, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt,
-                               SEq[st], SEv[st], SEz[st], tmp, tmp2, Wl, FcJ, FvJ, FcT, FvT, ks, False)
+                        v0J += W0[i] * Yv[st, i]
+                        v0T += Wl[i] * Yv[st, i]
+                    fJ, fT = _solve_friction2(v0J, v0T, SG[rr, 1], SG[rr, 2], SG[rr, 2], SG[rr, 3], dtf,
+                                              FcJ, FvJ, FcT, FvT, ks)
+                    for i in range(n):
+                        corr = SA[rr, 0, i] * fJ + SA[rr, 1, i] * fT
+                        SIv[st, i] = corr
+                        Yv[st, i] -= dtf * corr
+                if scheme == 1 or st < 4:
+                    # explicit stage derivative: (2.17) with (2.23)-(2.24), or (3.6) for the ideal
+                    # actuator; friction (2.16) in the right-hand side only for RK4
+                    fJ = 0.0
+                    fT = 0.0
+                    if scheme == 1:
+                        vJs = 0.0
+                        vTs = 0.0
+                        for i in range(n):
+                            vJs += W0[i] * Yv[st, i]
+                            vTs += Wl[i] * Yv[st, i]
+                        fJ = _friction(vJs, FcJ, FvJ, ks)
+                        fT = _friction(vTs, FcT, FvT, ks)
+                    yJs = 0.0
+                    for i in range(n):
+                        yJs += W0[i] * Yq[st, i]
+                    if mode == 0:
+                        Ftys = k * (r1 * Yz[st, 0] - yJs)
+                        SEz[st, 0] = Yz[st, 1]
+                        SEz[st, 1] = (-r1 * Ftys + u_in) / J1
+                    else:
+                        Ftys = Yz[st, 0]
+                        SEz[st, 0] = Yz[st, 1]
+                        SEz[st, 1] = wt * wt * (u_in - Yz[st, 0]) - 2.0 * zt * wt * Yz[st, 1]
+                    wx = 0.0
+                    for i in range(n):
+                        SEq[st, i] = Yv[st, i]
+                        ti = -cd[i] * Yv[st, i] - om2[i] * Yq[st, i] + W0[i] * (Ftys - fJ) - Wl[i] * fT
+                        tmp[i] = ti
+                        wx += SW[rr, i] * ti
+                    # M^{-1} by Sherman-Morrison
+                    fm = MH * wx / (1.0 + MH * SG[rr, 0])
+                    for i in range(n):
+                        SEv[st, i] = tmp[i] - fm * SW[rr, i]
+            if scheme == 0:
+                # ARS(4,4,3) is stiffly accurate: the step ends at the last stage value
                 for i in range(n):
                     q[i] = Yq[4, i]
                     qd[i] = Yv[4, i]
                 z[0] = Yz[4, 0]
                 z[1] = Yz[4, 1]
             else:
-                if const_w:
-                    wa = Wtab[0]; wm = Wtab[0]; wb = Wtab[0]
-                else:
-                    wa = Wtab[j0]; wm = Wtab[j0 + 1]; wb = Wtab[j0 + ROWS_PER_STEP]
-                _deriv(q, qd, z, wa, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k1q, k1v, k1z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
                 for i in range(n):
-                    qs[i] = q[i] + 0.5 * h * k1q[i]
-                    vs[i] = qd[i] + 0.5 * h * k1v[i]
-                zs[0] = z[0] + 0.5 * h * k1z[0]
-                zs[1] = z[1] + 0.5 * h * k1z[1]
-                _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k2q, k2v, k2z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
-                for i in range(n):
-                    qs[i] = q[i] + 0.5 * h * k2q[i]
-                    vs[i] = qd[i] + 0.5 * h * k2v[i]
-                zs[0] = z[0] + 0.5 * h * k2z[0]
-                zs[1] = z[1] + 0.5 * h * k2z[1]
-                _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k3q, k3v, k3z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
-                for i in range(n):
-                    qs[i] = q[i] + h * k3q[i]
-                    vs[i] = qd[i] + h * k3v[i]
-                zs[0] = z[0] + h * k3z[0]
-                zs[1] = z[1] + h * k3z[1]
-                _deriv(qs, vs, zs, wb, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k4q, k4v, k4z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
-                for i in range(n):
-                    q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i])
-                    qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
-                z[0] += h / 6.0 * (k1z[0] + 2.0 * k2z[0] + 2.0 * k3z[0] + k4z[0])
-                z[1] += h / 6.0 * (k1z[1] + 2.0 * k2z[1] + 2.0 * k3z[1] + k4z[1])
+                    q[i] += h / 6.0 * (SEq[0, i] + 2.0 * SEq[1, i] + 2.0 * SEq[2, i] + SEq[3, i])
+                    qd[i] += h / 6.0 * (SEv[0, i] + 2.0 * SEv[1, i] + 2.0 * SEv[2, i] + SEv[3, i])
+                for i in range(2):
+                    z[i] += h / 6.0 * (SEz[0, i] + 2.0 * SEz[1, i] + 2.0 * SEz[2, i] + SEz[3, i])
+            if not fixed:
+                copy_row(3, 0)   # c = 1 of this step is c = 0 of the next
         for i in range(n):
             if not np.isfinite(q[i]):
                 return 1, kk
@@ -464,14 +532,17 @@ def _friction1(v0, dt_over_m, Fc, Fv, ks):
 
 @njit(cache=True)
 def run_x_axis(n_steps, T, n_sub, MH, Fc, Fv, ks, qlin, x_ref, v_ref, a_ref, x0,
-               Kp, Ki, Kd, alpha_d, ff_on, Fc_ff, Fv_ff, F_max, h_fir, x_end, v_end, out):
+               Kp, Ki, Kd, alpha_d, ff_on, Fc_ff, Fv_ff, F_max, h_fir, c_st, x_st, out):
     """x-axis head simulation (2.25) with a discrete PID + feedforward controller.
 
-    Integrated with ARS(4,4,3) (friction implicit). Fills ``x_end``, ``v_end``
-    (n_steps*n_sub + 1,) with the head position and velocity at every internal
-    step boundary, and ``out`` (n_steps, N_HX) per control sample. The
-    velocity estimate is the FIR filter ``h_fir`` ((3.12) for p = 2) applied
-    to the quantized position.
+    Integrated with ARS(4,4,3) (friction implicit). Fills ``out`` (N_HX,
+    n_steps) per control sample and ``x_st`` (3 n_steps n_sub + 1,) with the
+    head position at the stage times c = 0, 1/2, 2/3 of every internal step
+    plus the final end point: c = 0 is the step boundary, the others cubic
+    Hermite interpolation of (x, v) between the boundaries, with the weights
+    ``c_st[i] = (h00, h10 h, h01, h11 h)`` of c = 1/2 (i = 0) and 2/3 (i = 1).
+    The velocity estimate is the FIR filter ``h_fir`` ((3.12) for p = 2)
+    applied to the quantized position.
     """
     h = T / n_sub
     p = h_fir.size - 1
@@ -480,8 +551,6 @@ def run_x_axis(n_steps, T, n_sub, MH, Fc, Fv, ks, qlin, x_ref, v_ref, a_ref, x0,
     v = 0.0
     integ = 0.0
     dfilt = 0.0
-    x_end[0] = x
-    v_end[0] = v
     Yx = np.zeros(5); Yv = np.zeros(5); SEx = np.zeros(5); SEv = np.zeros(5); SIv = np.zeros(5)
     for kk in range(n_steps):
         xm = _quant(x, qlin)
@@ -503,14 +572,14 @@ def run_x_axis(n_steps, T, n_sub, MH, Fc, Fv, ks, qlin, x_ref, v_ref, a_ref, x0,
         elif F < -F_max:
             F = -F_max; sat = 1.0
         integ += T * e
-        out[kk, HX_X] = x
-        out[kk, HX_V] = v
-        out[kk, HX_XM] = xm
-        out[kk, HX_VE] = ve
-        out[kk, HX_REF] = x_ref[kk]
-        out[kk, HX_F] = F
-        out[kk, HX_FF] = _friction(v, Fc, Fv, ks)
-        out[kk, HX_SAT] = sat
+        out[HX_X, kk] = x
+        out[HX_V, kk] = v
+        out[HX_XM, kk] = xm
+        out[HX_VE, kk] = ve
+        out[HX_REF, kk] = x_ref[kk]
+        out[HX_F, kk] = F
+        out[HX_FF, kk] = _friction(v, Fc, Fv, ks)
+        out[HX_SAT, kk] = sat
         a = F / MH
         for m in range(n_sub):
             for st in range(5):
@@ -529,8 +598,11 @@ def run_x_axis(n_steps, T, n_sub, MH, Fc, Fv, ks, qlin, x_ref, v_ref, a_ref, x0,
                     Yv[st] = vr
                 SEx[st] = Yv[st]
                 SEv[st] = a
+            j = (kk * n_sub + m) * 3
+            x_st[j] = x
+            for i in range(2):
+                x_st[j + 1 + i] = c_st[i, 0] * x + c_st[i, 1] * v + c_st[i, 2] * Yx[4] + c_st[i, 3] * Yv[4]
             x = Yx[4]
             v = Yv[4]
-            x_end[kk * n_sub + m + 1] = x
-            v_end[kk * n_sub + m + 1] = v
+    x_st[3 * n_steps * n_sub] = x
     return 0

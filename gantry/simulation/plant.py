@@ -83,6 +83,14 @@ class PlantArrays:
         return (h00 * self._Wg[i] + h10 * hstep * self._dWg[i]
                 + h01 * self._Wg[i + 1] + h11 * hstep * self._dWg[i + 1])
 
+    def hermite_tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(grid, W(grid), W'(grid)): the tables of :meth:`W_fast`, for the fused simulation kernel.
+
+        ``grid`` is uniform on [0, l] (8001 points); ``W(grid)`` and ``W'(grid)``
+        have shape (8001, N+1).
+        """
+        return self._grid, self._Wg, self._dWg
+
     @property
     def n_modes(self) -> int:
         """N + 1 (rigid + flexible modes)."""

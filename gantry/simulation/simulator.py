@@ -29,22 +29,27 @@ import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from typing import Iterable, Sequence
+from functools import lru_cache
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 
 from gantry.analysis.settling import SettlingResult, settling_time
+from gantry._validate import require_one_of
 from gantry.errors import ConfigError, GantryWarning, SimulationError
 from gantry.params import GantryParameters, PROTOTYPE
 from gantry.simulation import _kernel as K
-from gantry.simulation.controller import ScheduledGrid, as_position_controller, steady_initial_state, zoh
-from gantry.simulation.plant import plant_arrays
+from gantry.simulation.controller import (PositionController, ScheduledGrid, as_position_controller,
+                                         steady_initial_state, zoh)
+from gantry.simulation.plant import PlantArrays, plant_arrays
 from gantry.simulation.scenario import Scenario
 from gantry.simulation.xaxis import HeadTrajectory, fixed_head, simulate_head
 
 #: settling corridor of the thesis (Section 4.3)
 SETTLING_TOL = 10e-6
 SCHEME = 0
+#: the y-axis kernels (:func:`simulate`'s ``kernel``)
+KERNELS = ("fused", "reference")
 #: stability limit (with margin) of omega h for the explicit part of ARS(4,4,3) (exact: 1.57)
 OMEGA_H_MAX = 1.5
 
@@ -220,7 +225,7 @@ def _check_head(scenario: Scenario, ctrl, params: GantryParameters) -> list[str]
     return notes
 
 
-def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> SimulationResult:
+def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE, kernel: str = "fused") -> SimulationResult:
     """Simulate one scenario of the closed-loop gantry robot.
 
     Parameters
@@ -229,6 +234,12 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         What to simulate (profiles, head, controller, actuator model, integration).
     params : GantryParameters, keyword-only
         Robot parameters (Table 2.1, Section 3.2); default the prototype.
+    kernel : {"fused", "reference"}, keyword-only
+        "fused" (default): the fused numba loop of :mod:`gantry.simulation._kernel`,
+        which evaluates W(x_H) inside the loop. "reference": the previous kernel
+        (:mod:`gantry.simulation._kernel_reference`, stage tables built in numpy),
+        kept to check the fused one against; same trajectories to ~1e-15 relative,
+        several times slower.
 
     Returns
     -------
@@ -245,6 +256,46 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         Controller sampling time different from T, bad controller object.
     """
     wall0 = time.perf_counter()
+    require_one_of("kernel", kernel, KERNELS)
+    setup = _setup(scenario, params)
+    out, t_kernel, c_kernel = _run_kernel(setup, kernel)
+    sig = _signals(out, setup.head, setup.r_dot, setup.args["mode"])
+    metrics = _metrics(sig, setup.t, setup.t_motion, setup.head)
+    notes = setup.notes + _clamp_notes(setup.ctrl, sig, metrics)
+    for msg in notes:
+        warnings.warn(f"scenario '{scenario.name}': {msg}", GantryWarning, stacklevel=2)
+    wall = time.perf_counter() - wall0
+    info = {**setup.info, "wall_time_s": wall, "kernel_time_s": t_kernel, "kernel_cpu_s": c_kernel,
+            "realtime_factor": scenario.horizon / wall if wall > 0 else math.inf, "kernel": kernel,
+            "experiment": scenario.experiment}
+    return SimulationResult(name=scenario.name, controller_id=setup.controller_id, t=setup.t, signals=sig,
+                            units={k: UNITS[k] for k in sig}, metrics=metrics, warnings=tuple(notes),
+                            info=info, scenario=scenario)
+
+
+@dataclass(frozen=True)
+class _Setup:
+    """One scenario prepared for the y-axis kernel (built by :func:`_setup`).
+
+    ``args`` holds the kernel arguments by name: everything but the head
+    trajectory, which each kernel takes in its own form (see :func:`_run_kernel`).
+    """
+
+    scenario: Scenario
+    plant: PlantArrays
+    head: HeadTrajectory
+    ctrl: PositionController | None
+    controller_id: str
+    t: np.ndarray
+    r_dot: np.ndarray
+    t_motion: float
+    notes: list[str]
+    args: dict[str, Any]
+    info: dict[str, Any]
+
+
+def _setup(scenario: Scenario, params: GantryParameters) -> _Setup:
+    """Validate ``scenario``, simulate the head (x-axis) and collect the y-axis kernel's inputs."""
     if not isinstance(scenario, Scenario):
         raise ConfigError(f"simulate: expected a Scenario; got {type(scenario).__name__}.")
     T = float(params.sensors.T)
@@ -282,7 +333,6 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         if head.x_stages.min() < 0.0 or head.x_stages.max() > plant.l:
             raise SimulationError(f"simulated head left the beam: x_H in [{head.x_stages.min():.4g}, "
                                   f"{head.x_stages.max():.4g}] m.")
-    Wtab, A0tab, ALtab, Gtab = _trajectory_tables(plant, head.x_stages)
 
     # ---------------- reference
     t = np.arange(n_steps) * T
@@ -324,20 +374,11 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         controller_id = "open-loop"
 
     # ---------------- inner loop (3.5), ZOH-discretized, and drive limits
-    from gantry.model.transmission import belt_drive, inner_loop_compensator
-
-    drive = belt_drive(params)
-    comp = inner_loop_compensator(params.inner_loop, drive)
-    Ad, Bd = zoh(np.asarray(comp.A), np.asarray(comp.B), T)
-    ad, bd0, bd1 = float(Ad[0, 0]), float(Bd[0, 0]), float(Bd[0, 1])
-    ct = float(np.asarray(comp.C)[0, 0])
-    dt0, dt1 = (float(v) for v in np.asarray(comp.D)[0])
-    g = drive.torque_gain
+    ad, bd0, bd1, ct, dt0, dt1, g = _inner_loop(params)
     tc = params.transmission.torque_constant
     F_max = params.transmission.F_max
     i_max = g * F_max / tc if scenario.force_limit else math.inf
     F_max_ideal = F_max if scenario.force_limit else math.inf
-    wt, zt = params.inner_loop.omega_t, params.inner_loop.zeta_t
     mode = 0 if scenario.actuator == "compensated" else 1
 
     # ---------------- friction split
@@ -350,47 +391,17 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
     n = plant.n_modes
     q0 = np.zeros(n)
     q0[0] = y0 / plant.W0[0]
-    qd0 = np.zeros(n)
-    if scenario.initial_tip_impulse:
-        w = Wtab[0]
-        Mmat = np.eye(n) + plant.M_H * np.outer(w, w)
-        qd0 = np.linalg.solve(Mmat, plant.Wl * scenario.initial_tip_impulse)
     z0 = np.array([y0 / plant.r_1, 0.0]) if mode == 0 else np.zeros(2)
-
-    out = np.zeros((n_steps, K.N_CH))
-    t_kernel, c_kernel = time.perf_counter(), time.process_time()
-    status, k_fail = K.run_y_axis(
-        n_steps, T, n_sub, plant.omega ** 2, 2.0 * plant.zeta * plant.omega, plant.W0, plant.Wl, plant.M_H,
-        Wtab, A0tab, ALtab, Gtab,
-        r, np.ascontiguousarray(head.x_meas), np.ascontiguousarray(head.v_est), np.ascontiguousarray(head.v),
-        mode, plant.k, plant.r_1, plant.J_1, g, tc, i_max, F_max_ideal,
-        ad, bd0, bd1, ct, dt0, dt1, wt, zt,
-        FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
-        KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, ctrl is not None,
-        xi0, q0, qd0, z0, SCHEME, out)
-    t_kernel, c_kernel = time.perf_counter() - t_kernel, time.process_time() - c_kernel
-    if status != 0:
-        raise SimulationError(f"scenario '{scenario.name}' diverged at t = {k_fail * T:.4f} s "
-                              f"(controller '{controller_id}', actuator '{scenario.actuator}', n_sub = {n_sub}).")
-
-    sig = _signals(out, head, rdot, mode)
-    metrics = _metrics(sig, t, t_motion, head)
-    if ctrl is not None and ctrl.scheduled:
-        lo_t, hi_t = float(ga.theta[0]), float(ga.theta[-1])
-        lo_r, hi_r = float(ga.rate[0]), float(ga.rate[1])
-        th_exc = max(0.0, float(np.max(sig["theta"])) - hi_t, lo_t - float(np.min(sig["theta"])))
-        r_exc = max(0.0, float(np.max(sig["theta_rate"])) - hi_r, lo_r - float(np.min(sig["theta_rate"])))
-        for nm, cnt, exc, unit in (
-                (f"measured x_H outside the scheduling grid [{lo_t}, {hi_t}] m", metrics.schedule_clamped_samples,
-                 th_exc * 1e6, "um"),
-                (f"estimated v_H outside the rate bounds [{lo_r}, {hi_r}] m/s", metrics.rate_clamped_samples,
-                 r_exc, "m/s")):
-            if cnt:
-                notes.append(f"{nm} at {cnt} samples (by up to {exc:.3g} {unit}); clamped to the grid border "
-                             "(not extrapolated).")
-    for msg in notes:
-        warnings.warn(f"scenario '{scenario.name}': {msg}", GantryWarning, stacklevel=2)
-    wall = time.perf_counter() - wall0
+    args = dict(n_steps=n_steps, T=T, n_sub=n_sub, om2=plant.omega ** 2, cd=2.0 * plant.zeta * plant.omega,
+                W0=plant.W0, Wl=plant.Wl, MH=plant.M_H,
+                r_ref=r, xHm=np.ascontiguousarray(head.x_meas), vHe=np.ascontiguousarray(head.v_est),
+                vH_true=np.ascontiguousarray(head.v),
+                mode=mode, k=plant.k, r1=plant.r_1, J1=plant.J_1, g=g, tc=tc, i_max=i_max, F_max_ideal=F_max_ideal,
+                ad=ad, bd0=bd0, bd1=bd1, ct=ct, dt0=dt0, dt1=dt1,
+                wt=params.inner_loop.omega_t, zt=params.inner_loop.zeta_t,
+                FcJ=FcJ, FvJ=FvJ, FcT=FcT, FvT=FvT, ks=ks, qlin=qlin, qrot=qrot,
+                KA=KA, KB=KB, KC=KC, KD=KD, th0=th0, dth=dth, rate0=rate0, rate1=rate1, in_idx=in_idx,
+                closed_loop=ctrl is not None, xi0=xi0, q0=q0, qd0=np.zeros(n), z0=z0, scheme=SCHEME)
     info = {
         "T": T, "n_sub": n_sub, "h": T / n_sub, "N": scenario.N, "actuator": scenario.actuator,
         "friction_joint_fraction": fs.joint_fraction, "friction_scale": fs.scale,
@@ -398,40 +409,93 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE) -> Sim
         "quantize": scenario.quantize, "force_limit": scenario.force_limit, "F_max": F_max,
         "i_max": i_max, "head": "fixed" if head.fixed else "moving",
         "head_fixed": scenario.head_fixed, "motion_duration": t_motion, "horizon": scenario.horizon,
-        "wall_time_s": wall, "kernel_time_s": t_kernel, "kernel_cpu_s": c_kernel, "realtime_factor": scenario.horizon / wall if wall > 0 else math.inf,
-        "experiment": scenario.experiment,
     }
-    return SimulationResult(name=scenario.name, controller_id=controller_id, t=t, signals=sig,
-                            units={k: UNITS[k] for k in sig}, metrics=metrics, warnings=tuple(notes),
-                            info=info, scenario=scenario)
+    return _Setup(scenario=scenario, plant=plant, head=head, ctrl=ctrl, controller_id=controller_id, t=t,
+                  r_dot=rdot, t_motion=t_motion, notes=notes, args=args, info=info)
 
 
-def _trajectory_tables(plant, x_stages: np.ndarray) -> tuple[np.ndarray, ...]:
-    """W(x_H), M^{-1} W(0), M^{-1} W(l) and W(.)^T M^{-1} W(.) along the head trajectory.
+def _run_kernel(setup: _Setup, kernel: str) -> tuple[np.ndarray, float, float]:
+    """Run the y-axis kernel on ``setup``; return (out (N_CH, n_steps), wall time, CPU time).
 
-    M^{-1} = I - M_H w w^T / (1 + M_H w^T w) (Sherman-Morrison), w = W(x_H).
-    Mode shapes are evaluated once per distinct head position (by
-    :meth:`PlantArrays.W_fast` when there are many).
+    "fused" takes the head as its stage positions and evaluates W(x_H) itself
+    (fixed head: W(x_H) evaluated exactly here); "reference" takes the
+    trajectory tables of :func:`gantry.simulation._kernel_reference.trajectory_tables`.
     """
-    xu, inv = np.unique(x_stages, return_inverse=True)
-    Wu = plant.W(xu) if xu.size <= 64 else plant.W_fast(xu)
-    Wu = np.asarray(Wu, dtype=float).reshape(-1, plant.n_modes)
-    sm = plant.M_H / (1.0 + plant.M_H * np.sum(Wu * Wu, axis=1))
-    a0 = plant.W0[None, :] - (sm * (Wu @ plant.W0))[:, None] * Wu
-    al = plant.Wl[None, :] - (sm * (Wu @ plant.Wl))[:, None] * Wu
-    G = np.column_stack([a0 @ plant.W0, al @ plant.W0, al @ plant.Wl])
-    take = lambda arr: np.ascontiguousarray(arr[inv])  # noqa: E731
-    return take(Wu), take(a0), take(al), take(G)
+    plant, head, args = setup.plant, setup.head, dict(setup.args)
+    n, n_steps = plant.n_modes, args["n_steps"]
+    if kernel == "reference":
+        from gantry.simulation import _kernel_reference as R
+
+        tables = R.trajectory_tables(plant, head.x_stages)
+        w_start = tables[0][0]
+        args.update(Wtab=tables[0], A0tab=tables[1], ALtab=tables[2], Gtab=tables[3])
+        run, out = R.run_y_axis, np.zeros((n_steps, K.N_CH))
+    else:
+        grid, Wg, dWg = plant.hermite_tables()
+        w_fixed = np.asarray(plant.W(head.x_stages[:1]), dtype=float).reshape(n) if head.fixed else np.zeros(0)
+        w_start = w_fixed if head.fixed else plant.W_fast(head.x_stages[:1])[0]
+        args.update(x_st=np.ascontiguousarray(head.x_stages), w_fixed=w_fixed, Wg=Wg, dWg=dWg, grid=grid, l=plant.l)
+        run, out = K.run_y_axis, np.zeros((K.N_CH, n_steps))
+    impulse = setup.scenario.initial_tip_impulse
+    if impulse:
+        Mmat = np.eye(n) + plant.M_H * np.outer(w_start, w_start)
+        args["qd0"] = np.linalg.solve(Mmat, plant.Wl * impulse)
+    t0, c0 = time.perf_counter(), time.process_time()
+    status, k_fail = run(**args, out=out)
+    t_kernel, c_kernel = time.perf_counter() - t0, time.process_time() - c0
+    if status != 0:
+        sc = setup.scenario
+        raise SimulationError(f"scenario '{sc.name}' diverged at t = {k_fail * args['T']:.4f} s "
+                              f"(controller '{setup.controller_id}', actuator '{sc.actuator}', n_sub = {sc.n_sub}).")
+    return (out.T if kernel == "reference" else out), t_kernel, c_kernel
+
+
+def _clamp_notes(ctrl, sig: dict[str, np.ndarray], metrics: ScenarioMetrics) -> list[str]:
+    """Warnings for scheduling samples clamped to the GS grid border."""
+    notes: list[str] = []
+    if ctrl is None or not ctrl.scheduled:
+        return notes
+    ga = ctrl.grid_arrays()
+    lo_t, hi_t = float(ga.theta[0]), float(ga.theta[-1])
+    lo_r, hi_r = float(ga.rate[0]), float(ga.rate[1])
+    th_exc = max(0.0, float(np.max(sig["theta"])) - hi_t, lo_t - float(np.min(sig["theta"])))
+    r_exc = max(0.0, float(np.max(sig["theta_rate"])) - hi_r, lo_r - float(np.min(sig["theta_rate"])))
+    for nm, cnt, exc, unit in (
+            (f"measured x_H outside the scheduling grid [{lo_t}, {hi_t}] m", metrics.schedule_clamped_samples,
+             th_exc * 1e6, "um"),
+            (f"estimated v_H outside the rate bounds [{lo_r}, {hi_r}] m/s", metrics.rate_clamped_samples,
+             r_exc, "m/s")):
+        if cnt:
+            notes.append(f"{nm} at {cnt} samples (by up to {exc:.3g} {unit}); clamped to the grid border "
+                         "(not extrapolated).")
+    return notes
+
+
+@lru_cache(maxsize=16)
+def _inner_loop(params: GantryParameters) -> tuple[float, ...]:
+    """Inner-loop compensator (3.5) ZOH-discretized at T, and the torque gain of (3.3).
+
+    Returns (a_d, b_d0, b_d1, c, d_0, d_1, torque_gain); cached per parameter set.
+    """
+    from gantry.model.transmission import belt_drive, inner_loop_compensator
+
+    drive = belt_drive(params)
+    comp = inner_loop_compensator(params.inner_loop, drive)
+    Ad, Bd = zoh(np.asarray(comp.A), np.asarray(comp.B), float(params.sensors.T))
+    dt0, dt1 = (float(v) for v in np.asarray(comp.D)[0])
+    return (float(Ad[0, 0]), float(Bd[0, 0]), float(Bd[0, 1]), float(np.asarray(comp.C)[0, 0]), dt0, dt1,
+            float(drive.torque_gain))
 
 
 def _signals(out: np.ndarray, head: HeadTrajectory, rdot: np.ndarray, mode: int) -> dict[str, np.ndarray]:
-    c = lambda i: np.ascontiguousarray(out[:, i])  # noqa: E731
+    """Named traces from the kernel's output ``out`` (N_CH, n_steps)."""
+    c = lambda i: np.ascontiguousarray(out[i])  # noqa: E731
     r = c(K.CH_R)
     s = {
         "t": c(K.CH_T), "r": r, "r_dot": rdot,
         "y_J": c(K.CH_YJ), "y_T": c(K.CH_YT), "y_H": c(K.CH_YH),
         "y_J_meas": c(K.CH_YJM), "y_T_meas": c(K.CH_YTM),
-        "e_J": r - out[:, K.CH_YJ], "e_T": r - out[:, K.CH_YT], "e_H": r - out[:, K.CH_YH],
+        "e_J": r - out[K.CH_YJ], "e_T": r - out[K.CH_YT], "e_H": r - out[K.CH_YH],
         "v_J": c(K.CH_VJ), "v_T": c(K.CH_VT), "v_J_est": c(K.CH_VJE),
         "u_K": c(K.CH_UK), "u_tilde": c(K.CH_UT), "T_1": c(K.CH_T1), "i_q": c(K.CH_IQ),
         "F_ty": c(K.CH_FTY), "F_f0": c(K.CH_FF0), "F_fl": c(K.CH_FFL),

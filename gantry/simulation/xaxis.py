@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gantry.simulation._kernel import HX_F, HX_FF, HX_SAT, HX_V, HX_VE, HX_X, HX_XM, run_x_axis
+from gantry.simulation._kernel import HX_F, HX_FF, HX_SAT, HX_V, HX_VE, HX_X, HX_XM, N_HX, run_x_axis
 from gantry.simulation.scenario import HeadAxis, ProfileLike
 from gantry.simulation.velocity import fir_differentiator_coefficients
 
@@ -42,7 +42,8 @@ class HeadTrajectory:
         True head position at t_k + (m + c) h, c in {0, 1/2, 2/3}, for every
         internal step m (the stage times of the integrators, see
         :mod:`gantry.simulation._kernel`), plus the final end point; between
-        the step boundaries by cubic Hermite interpolation of (x_H, v_H).
+        the step boundaries by cubic Hermite interpolation of (x_H, v_H)
+        (4th-order accurate), computed by the x-axis kernel.
     fixed : bool
         True for a fixed head (all arrays constant).
     """
@@ -60,20 +61,16 @@ class HeadTrajectory:
     fixed: bool
 
 
-def stage_positions(x_end: np.ndarray, v_end: np.ndarray, h: float) -> np.ndarray:
-    """Head positions at fractions c = 0, 1/2, 2/3 of every internal step, plus the end point.
-
-    Cubic Hermite interpolation between the step boundaries (4th-order accurate).
-    """
-    x0, x1, v0, v1 = x_end[:-1], x_end[1:], v_end[:-1], v_end[1:]
-    rows = [x0]
+def _stage_weights(h: float) -> np.ndarray:
+    """Cubic Hermite weights (h00, h10 h, h01, h11 h) of the stage fractions c = 1/2 and 2/3 of a step h."""
+    rows = []
     for c in (0.5, 2.0 / 3.0):
         h00 = 2 * c ** 3 - 3 * c ** 2 + 1
         h10 = c ** 3 - 2 * c ** 2 + c
         h01 = -2 * c ** 3 + 3 * c ** 2
         h11 = c ** 3 - c ** 2
-        rows.append(h00 * x0 + h10 * h * v0 + h01 * x1 + h11 * h * v1)
-    return np.concatenate([np.stack(rows, axis=1).ravel(), x_end[-1:]])
+        rows.append((h00, h10 * h, h01, h11 * h))
+    return np.array(rows)
 
 
 def fixed_head(x_H: float, *, n_steps: int, T: float, quantum: float) -> HeadTrajectory:
@@ -123,16 +120,12 @@ def simulate_head(profile: ProfileLike, *, n_steps: int, T: float, n_sub: int, M
     Kp, Ki, Kd = axis.gains(M_H)
     alpha_d = math.exp(-T / axis.tau_d)
     F_max = math.inf if axis.F_max is None else float(axis.F_max)
-    n_int = n_steps * n_sub
-    x_end = np.zeros(n_int + 1)
-    v_end = np.zeros(n_int + 1)
-    out = np.zeros((n_steps, 8))
+    x_st = np.zeros(3 * n_steps * n_sub + 1)
+    out = np.zeros((N_HX, n_steps))
     h_fir = fir_differentiator_coefficients(fir_order, T)
     run_x_axis(n_steps, T, n_sub, float(M_H), float(axis.F_c), float(axis.F_v), float(sat_slope),
                float(quantum), p, v, a, float(p[0]), Kp, Ki, Kd, alpha_d, bool(axis.feedforward),
-               float(axis.F_c), float(axis.F_v), F_max, h_fir, x_end, v_end, out)
-    xtraj = stage_positions(x_end, v_end, T / n_sub)
-    return HeadTrajectory(t=t, x_ref=p, x=out[:, HX_X].copy(), v=out[:, HX_V].copy(),
-                          x_meas=out[:, HX_XM].copy(), v_est=out[:, HX_VE].copy(),
-                          F_tx=out[:, HX_F].copy(), F_fx=out[:, HX_FF].copy(),
-                          saturated=out[:, HX_SAT] > 0.5, x_stages=xtraj, fixed=False)
+               float(axis.F_c), float(axis.F_v), F_max, h_fir, _stage_weights(T / n_sub), x_st, out)
+    return HeadTrajectory(t=t, x_ref=p, x=out[HX_X], v=out[HX_V], x_meas=out[HX_XM], v_est=out[HX_VE],
+                          F_tx=out[HX_F], F_fx=out[HX_FF], saturated=out[HX_SAT] > 0.5, x_stages=x_st,
+                          fixed=False)

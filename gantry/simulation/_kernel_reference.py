@@ -1,0 +1,360 @@
+"""The previous y-axis kernel, kept as the reference implementation (private).
+
+This is the y-axis loop of gantry up to the fused kernel of
+:mod:`gantry.simulation._kernel`, unchanged: the head-trajectory tables
+(W(x_H), M^{-1} W(0), M^{-1} W(l), W^T M^{-1} W at every stage time) are
+precomputed in numpy by :func:`trajectory_tables`, and every integrator stage
+calls the helpers ``_friction_step`` and ``_deriv`` with array views and long
+argument lists. ``simulate(..., kernel="reference")`` runs it;
+``tests/test_simulation.py`` compares the two kernels on three scenarios and
+``benchmarks/bench_simulation.py`` times them against each other.
+
+The small scalar helpers (saturation, quantizer, friction law (2.16) and the
+implicit two-velocity friction solve) are shared with the fused kernel: they
+are the same numerics (the fused kernel only inlines them).
+
+Head-trajectory table ``Wtab``: W(x_H) at t_k + (m + c) h for c in
+{0, 1/2, 2/3} and every internal step m (3 rows per step, plus the last end
+point), i.e. at all stage times of both schemes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from gantry.simulation._kernel import (ARS_AE, ARS_AI, ARS_ROW, CH_FF0, CH_FFL, CH_FTY, CH_IQ, CH_PHI, CH_R, CH_RATE,
+                                       CH_RCL, CH_SAT, CH_SCH, CH_T, CH_T1, CH_TH, CH_UK, CH_UT, CH_VH, CH_VJ,
+                                       CH_VJE, CH_VT, CH_YH, CH_YJ, CH_YJM, CH_YT, CH_YTM, ROWS_PER_STEP,
+                                       _friction, _quant, _solve_friction2)
+
+
+def trajectory_tables(plant, x_stages: np.ndarray) -> tuple[np.ndarray, ...]:
+    """W(x_H), M^{-1} W(0), M^{-1} W(l) and W(.)^T M^{-1} W(.) along the head trajectory.
+
+    M^{-1} = I - M_H w w^T / (1 + M_H w^T w) (Sherman-Morrison), w = W(x_H).
+    Mode shapes are evaluated once per distinct head position (by
+    :meth:`PlantArrays.W_fast` when there are many).
+    """
+    xu, inv = np.unique(x_stages, return_inverse=True)
+    Wu = plant.W(xu) if xu.size <= 64 else plant.W_fast(xu)
+    Wu = np.asarray(Wu, dtype=float).reshape(-1, plant.n_modes)
+    sm = plant.M_H / (1.0 + plant.M_H * np.sum(Wu * Wu, axis=1))
+    a0 = plant.W0[None, :] - (sm * (Wu @ plant.W0))[:, None] * Wu
+    al = plant.Wl[None, :] - (sm * (Wu @ plant.Wl))[:, None] * Wu
+    G = np.column_stack([a0 @ plant.W0, al @ plant.W0, al @ plant.Wl])
+    take = lambda arr: np.ascontiguousarray(arr[inv])  # noqa: E731
+    return take(Wu), take(a0), take(al), take(G)
+
+
+@njit(cache=True)
+def _minv(w, MH, x, out):
+    """out = M^{-1} x with M = I + M_H w w^T (Sherman-Morrison)."""
+    n = w.size
+    ww = 0.0
+    wx = 0.0
+    for i in range(n):
+        ww += w[i] * w[i]
+        wx += w[i] * x[i]
+    s = MH * wx / (1.0 + MH * ww)
+    for i in range(n):
+        out[i] = x[i] - s * w[i]
+
+
+@njit(cache=True)
+def _friction_step(qd, a0, al, G, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, corr):
+    """Implicit friction stage: qd <- qd - dt M^{-1} B f(v(qd_new)) (in place).
+
+    ``a0 = M^{-1} W(0)``, ``al = M^{-1} W(l)`` and ``G = (B^T M^{-1} B)`` entries
+    ``(G00, G01, G11)`` at the stage time are precomputed along the head
+    trajectory. ``corr`` receives M^{-1} B f, i.e. minus the friction
+    contribution to dqd/dt.
+    """
+    n = qd.size
+    v0J = 0.0
+    v0T = 0.0
+    for i in range(n):
+        v0J += W0[i] * qd[i]
+        v0T += Wl[i] * qd[i]
+    fJ, fT = _solve_friction2(v0J, v0T, G[0], G[1], G[1], G[2], dt, FcJ, FvJ, FcT, FvT, ks)
+    for i in range(n):
+        corr[i] = a0[i] * fJ + al[i] * fT
+        qd[i] -= dt * corr[i]
+
+
+@njit(cache=True)
+def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz, tmp, tmp2,
+           Wl, FcJ, FvJ, FcT, FvT, ks, fr_in):
+    """y-axis dynamics; friction included only if ``fr_in`` (explicit scheme)."""
+    n = q.size
+    yJ = 0.0
+    fJ = 0.0
+    fT = 0.0
+    if fr_in:
+        vJ = 0.0
+        vT = 0.0
+        for i in range(n):
+            vJ += W0[i] * qd[i]
+            vT += Wl[i] * qd[i]
+        fJ = _friction(vJ, FcJ, FvJ, ks)
+        fT = _friction(vT, FcT, FvT, ks)
+    for i in range(n):
+        yJ += W0[i] * q[i]
+    if mode == 0:
+        Fty = k * (r1 * z[0] - yJ)
+        dz[0] = z[1]
+        dz[1] = (-r1 * Fty + u) / J1
+    else:
+        Fty = z[0]
+        dz[0] = z[1]
+        dz[1] = wt * wt * (u - z[0]) - 2.0 * zt * wt * z[1]
+    for i in range(n):
+        dq[i] = qd[i]
+        tmp[i] = -cd[i] * qd[i] - om2[i] * q[i] + W0[i] * (Fty - fJ) - Wl[i] * fT
+    _minv(w, MH, tmp, tmp2)
+    for i in range(n):
+        dqd[i] = tmp2[i]
+
+
+@njit(cache=True)
+def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
+               r_ref, xHm, vHe, vH_true,
+               mode, k, r1, J1, g, tc, i_max, F_max_ideal,
+               ad, bd0, bd1, ct, dt0, dt1, wt, zt,
+               FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
+               KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
+               xi0, q0, qd0, z0, scheme, out):
+    """Closed-loop y-axis simulation; fills ``out`` (n_steps, N_CH).
+
+    Returns (status, k_fail): status 0 = ok, 1 = diverged at sample k_fail.
+    """
+    n = om2.size
+    nk = xi0.size
+    ny = in_idx.size
+    qgrid = KA.shape[0]
+    h = T / n_sub
+    q = q0.copy()
+    qd = qd0.copy()
+    z = z0.copy()
+    xi = xi0.copy()
+    xi_new = np.zeros(nk)
+    xt = 0.0
+    yv = np.zeros(ny)
+    # RK4 work arrays
+    k1q = np.zeros(n); k1v = np.zeros(n); k1z = np.zeros(2)
+    k2q = np.zeros(n); k2v = np.zeros(n); k2z = np.zeros(2)
+    k3q = np.zeros(n); k3v = np.zeros(n); k3z = np.zeros(2)
+    k4q = np.zeros(n); k4v = np.zeros(n); k4z = np.zeros(2)
+    qs = np.zeros(n); vs = np.zeros(n); zs = np.zeros(2)
+    tmp = np.zeros(n); tmp2 = np.zeros(n); a0 = np.zeros(n); al = np.zeros(n)
+    # ARS(4,4,3) stage values and stage derivatives
+    Yq = np.zeros((5, n)); Yv = np.zeros((5, n)); Yz = np.zeros((5, 2))
+    SEq = np.zeros((5, n)); SEv = np.zeros((5, n)); SEz = np.zeros((5, 2)); SIv = np.zeros((5, n))
+    const_w = Wtab.shape[0] == 1
+    has_fr = (FcJ + FvJ + FcT + FvT) > 0.0
+    yJm_prev = 0.0
+    for kk in range(n_steps):
+        w = Wtab[0] if const_w else Wtab[kk * n_sub * ROWS_PER_STEP]
+        # ---------------- measurements at t_k
+        yJ = 0.0; yT = 0.0; yH = 0.0; vJ = 0.0; vT = 0.0
+        for i in range(n):
+            yJ += W0[i] * q[i]
+            yT += Wl[i] * q[i]
+            yH += w[i] * q[i]
+            vJ += W0[i] * qd[i]
+            vT += Wl[i] * qd[i]
+        if not (abs(yJ) < 1e3 and abs(yT) < 1e3):
+            return 1, kk
+        yJm = _quant(yJ, qlin)
+        yTm = _quant(yT, qlin)
+        if kk == 0:
+            yJm_prev = yJm
+        r = r_ref[kk]
+        # ---------------- position controller (3.14), (4.24)-(4.28)
+        uK = 0.0
+        sch = 0.0
+        rcl = 0.0
+        theta = xHm[kk]
+        rate = vHe[kk]
+        if closed_loop:
+            for j in range(ny):
+                c = in_idx[j]
+                if c == 0:
+                    yv[j] = r
+                elif c == 1:
+                    yv[j] = r - yJm
+                else:
+                    yv[j] = r - yTm
+            if qgrid == 1:
+                i0 = 0; eta = 0.0
+            else:
+                s = (theta - th0) / dth
+                # round-off (e.g. quantize(0.2) = 0.19999999999999998) is not an excursion
+                if s < 0.0:
+                    if s < -1e-9:
+                        sch = 1.0
+                    s = 0.0
+                elif s > qgrid - 1.0:
+                    if s > qgrid - 1.0 + 1e-9:
+                        sch = 1.0
+                    s = qgrid - 1.0
+                i0 = int(s)
+                if i0 > qgrid - 2:
+                    i0 = qgrid - 2
+                eta = s - i0
+            etad = (rate - rate0) / (rate1 - rate0)
+            if etad < 0.0:
+                if etad < -1e-9:
+                    rcl = 1.0
+                etad = 0.0
+            elif etad > 1.0:
+                if etad > 1.0 + 1e-9:
+                    rcl = 1.0
+                etad = 1.0
+            if qgrid == 1:
+                rcl = 0.0
+            i1 = i0 + 1 if qgrid > 1 else 0
+            w00 = (1.0 - etad) * (1.0 - eta)
+            w10 = (1.0 - etad) * eta
+            w01 = etad * (1.0 - eta)
+            w11 = etad * eta
+            for a in range(nk):
+                acc = 0.0
+                for b in range(nk):
+                    acc += (w00 * KA[i0, 0, a, b] + w10 * KA[i1, 0, a, b]
+                            + w01 * KA[i0, 1, a, b] + w11 * KA[i1, 1, a, b]) * xi[b]
+                for j in range(ny):
+                    acc += (w00 * KB[i0, 0, a, j] + w10 * KB[i1, 0, a, j]
+                            + w01 * KB[i0, 1, a, j] + w11 * KB[i1, 1, a, j]) * yv[j]
+                xi_new[a] = acc
+            for b in range(nk):
+                uK += (w00 * KC[i0, 0, b] + w10 * KC[i1, 0, b] + w01 * KC[i0, 1, b] + w11 * KC[i1, 1, b]) * xi[b]
+            for j in range(ny):
+                uK += (w00 * KD[i0, 0, j] + w10 * KD[i1, 0, j] + w01 * KD[i0, 1, j] + w11 * KD[i1, 1, j]) * yv[j]
+            for a in range(nk):
+                xi[a] = xi_new[a]
+        # ---------------- actuator command
+        sat = 0.0
+        ut = 0.0
+        T1 = 0.0
+        iq = 0.0
+        if mode == 0:
+            phim = _quant(z[0], qrot)
+            rt = uK / k
+            yt = r1 * phim - yJm
+            e1 = rt
+            e2 = rt - yt
+            if closed_loop:
+                ut = ct * xt + dt0 * e1 + dt1 * e2
+                xt = ad * xt + bd0 * e1 + bd1 * e2
+            T1 = g * ut
+            iq = T1 / tc
+            if iq > i_max:
+                iq = i_max; sat = 1.0
+            elif iq < -i_max:
+                iq = -i_max; sat = 1.0
+            T1 = iq * tc
+            u_in = T1
+            Fty = k * (r1 * z[0] - yJ)
+        else:
+            u_in = uK
+            if u_in > F_max_ideal:
+                u_in = F_max_ideal; sat = 1.0
+            elif u_in < -F_max_ideal:
+                u_in = -F_max_ideal; sat = 1.0
+            Fty = z[0]
+        # ---------------- log the sample
+        out[kk, CH_T] = kk * T
+        out[kk, CH_R] = r
+        out[kk, CH_YJ] = yJ
+        out[kk, CH_YT] = yT
+        out[kk, CH_YH] = yH
+        out[kk, CH_YJM] = yJm
+        out[kk, CH_YTM] = yTm
+        out[kk, CH_VJ] = vJ
+        out[kk, CH_VT] = vT
+        out[kk, CH_VJE] = (yJm - yJm_prev) / T
+        out[kk, CH_UK] = uK
+        out[kk, CH_UT] = ut
+        out[kk, CH_T1] = T1
+        out[kk, CH_IQ] = iq
+        out[kk, CH_FTY] = Fty
+        out[kk, CH_FF0] = _friction(vJ, FcJ, FvJ, ks)
+        out[kk, CH_FFL] = _friction(vT, FcT, FvT, ks)
+        out[kk, CH_TH] = theta
+        out[kk, CH_RATE] = rate
+        out[kk, CH_PHI] = z[0]
+        out[kk, CH_SAT] = sat
+        out[kk, CH_SCH] = sch
+        out[kk, CH_RCL] = rcl
+        out[kk, CH_VH] = vH_true[kk]
+        yJm_prev = yJm
+        # ---------------- integrate the plant over [t_k, t_k + T) (ZOH input)
+        for m in range(n_sub):
+            j0 = (kk * n_sub + m) * ROWS_PER_STEP
+            if scheme == 0:
+                for st in range(5):
+                    row = 0 if const_w else j0 + ARS_ROW[st]
+                    w_st = Wtab[row]
+                    for i in range(n):
+                        aq = 0.0
+                        av = 0.0
+                        for jj in range(st):
+                            aq += ARS_AE[st, jj] * SEq[jj, i]
+                            av += ARS_AE[st, jj] * SEv[jj, i] - ARS_AI[st, jj] * SIv[jj, i]
+                        Yq[st, i] = q[i] + h * aq
+                        Yv[st, i] = qd[i] + h * av
+                    for i in range(2):
+                        az = 0.0
+                        for jj in range(st):
+                            az += ARS_AE[st, jj] * SEz[jj, i]
+                        Yz[st, i] = z[i] + h * az
+                    if st > 0:
+                        if has_fr:
+                            _friction_step(Yv[st], A0tab[row], ALtab[row], Gtab[row], W0, Wl, h * ARS_AI[st, st],
+                                           FcJ, FvJ, FcT, FvT, ks, SIv[st])
+                    if st < 4:
+                        _deriv(Yq[st], Yv[st], Yz[st], w_st, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt,
+                               SEq[st], SEv[st], SEz[st], tmp, tmp2, Wl, FcJ, FvJ, FcT, FvT, ks, False)
+                for i in range(n):
+                    q[i] = Yq[4, i]
+                    qd[i] = Yv[4, i]
+                z[0] = Yz[4, 0]
+                z[1] = Yz[4, 1]
+            else:
+                if const_w:
+                    wa = Wtab[0]; wm = Wtab[0]; wb = Wtab[0]
+                else:
+                    wa = Wtab[j0]; wm = Wtab[j0 + 1]; wb = Wtab[j0 + ROWS_PER_STEP]
+                _deriv(q, qd, z, wa, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k1q, k1v, k1z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    qs[i] = q[i] + 0.5 * h * k1q[i]
+                    vs[i] = qd[i] + 0.5 * h * k1v[i]
+                zs[0] = z[0] + 0.5 * h * k1z[0]
+                zs[1] = z[1] + 0.5 * h * k1z[1]
+                _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k2q, k2v, k2z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    qs[i] = q[i] + 0.5 * h * k2q[i]
+                    vs[i] = qd[i] + 0.5 * h * k2v[i]
+                zs[0] = z[0] + 0.5 * h * k2z[0]
+                zs[1] = z[1] + 0.5 * h * k2z[1]
+                _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k3q, k3v, k3z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    qs[i] = q[i] + h * k3q[i]
+                    vs[i] = qd[i] + h * k3v[i]
+                zs[0] = z[0] + h * k3z[0]
+                zs[1] = z[1] + h * k3z[1]
+                _deriv(qs, vs, zs, wb, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k4q, k4v, k4z, tmp, tmp2,
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                for i in range(n):
+                    q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i])
+                    qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
+                z[0] += h / 6.0 * (k1z[0] + 2.0 * k2z[0] + 2.0 * k3z[0] + k4z[0])
+                z[1] += h / 6.0 * (k1z[1] + 2.0 * k2z[1] + 2.0 * k3z[1] + k4z[1])
+        for i in range(n):
+            if not np.isfinite(q[i]):
+                return 1, kk
+    return 0, n_steps
