@@ -32,9 +32,9 @@ def test_channels_counts_and_times(result, tmp_path):
         assert len(msgs) == n_expected, topic
         # log_time is the simulation time in ns
         assert msgs[3]["log_time_ns"] == round(result.t[30] * 1e9)
-    # values are the traces at the decimated samples
-    np.testing.assert_allclose([m["e"] for m in messages["/joint"]], result["e_J"][::10])
-    np.testing.assert_allclose([m["theta"] for m in messages["/scheduling"]], result["theta"][::10])
+    # values are the traces at the decimated samples, exactly (doubles)
+    np.testing.assert_array_equal([m["e"] for m in messages["/joint"]], result["e_J"][::10])
+    np.testing.assert_array_equal([m["theta"] for m in messages["/scheduling"]], result["theta"][::10])
     g = meta["gantry"]
     assert g["controller_id"] == "baseline-PID" and g["scenario"] == "mcap-test"
     assert g["experiment"] == "unit-test"
@@ -42,19 +42,104 @@ def test_channels_counts_and_times(result, tmp_path):
     assert meta["gantry.units"]["y_J"] == "m"
 
 
-def test_schemas_are_json_schemas(result, tmp_path):
+def _protobuf_classes(summary):
+    """Message classes built by google.protobuf from each channel's FileDescriptorSet (independent decoder)."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    classes = {}
+    for ch in summary.channels.values():
+        schema = summary.schemas[ch.schema_id]
+        fds = descriptor_pb2.FileDescriptorSet.FromString(schema.data)
+        pool = descriptor_pool.DescriptorPool()
+        for f in fds.file:
+            pool.Add(f)
+        classes[ch.id] = message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
+    return classes
+
+
+def test_protobuf_schemas_and_messages_decode_with_google_protobuf(result, tmp_path):
+    # reference decoder: google.protobuf, from the FileDescriptorSet stored as each channel's schema
     from mcap.reader import make_reader
 
     path = write_mcap(result, tmp_path / "s.mcap", compression="lz4")
     with open(path, "rb") as fh:
-        summary = make_reader(fh).get_summary()
-    assert summary is not None
-    for schema in summary.schemas.values():
-        assert schema.encoding == "jsonschema"
-        sch = json.loads(schema.data)
-        assert sch["type"] == "object" and "t" in sch["properties"]
-    for ch in summary.channels.values():
-        assert ch.message_encoding == "json"
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        classes = _protobuf_classes(summary)
+        decoded: dict[str, list] = {}
+        for schema, channel, message in reader.iter_messages(log_time_order=True):
+            assert schema.encoding == "protobuf" and channel.message_encoding == "protobuf"
+            decoded.setdefault(channel.topic, []).append(classes[channel.id].FromString(message.data))
+    k = np.arange(0, result.t.size, result.scenario.log_decimation)
+    for topic, fields in TOPICS.items():
+        msgs = decoded[topic]
+        assert len(msgs) == k.size, topic
+        np.testing.assert_array_equal([m.t for m in msgs], result.t[k])            # exact: doubles, no text
+        for field, trace in fields.items():
+            if trace in result.signals:
+                np.testing.assert_array_equal([getattr(m, field) for m in msgs], result[trace][k])
+
+
+def test_container_is_indexed_and_valid(result, tmp_path, monkeypatch):
+    # reference: the mcap package's readers (CRC-validating stream reader, indexed seeking reader, summary)
+    from mcap.reader import make_reader
+    from mcap.stream_reader import StreamReader
+
+    from gantry.io import _mcap_bulk
+
+    monkeypatch.setattr(_mcap_bulk, "CHUNK_SIZE", 100_000)            # several chunks, the last one partial
+    path = write_mcap(result, tmp_path / "full.mcap", decimation=1)
+    n = result.t.size
+    with open(path, "rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        stats = summary.statistics
+        assert stats.message_count == n * len(TOPICS) and stats.chunk_count == len(summary.chunk_indexes) > 1
+        assert set(stats.channel_message_counts.values()) == {n}
+        assert stats.message_start_time == 0 and stats.message_end_time == round(result.t[-1] * 1e9)
+        indexed = [(c.topic, m.log_time, m.sequence, m.data) for _s, c, m in reader.iter_messages()]
+    with open(path, "rb") as fh:
+        records = list(StreamReader(fh, validate_crcs=True).records)   # raises on a CRC mismatch
+    streamed = [r for r in records if type(r).__name__ == "Message"]
+    assert len(streamed) == len(indexed) == n * len(TOPICS)
+    topics = {c.id: c.topic for c in summary.channels.values()}
+    assert [(topics[m.channel_id], m.log_time, m.sequence, m.data) for m in streamed] == indexed
+    times = [t for _, t, _, _ in indexed]
+    assert times == sorted(times)                               # written in log-time order
+    # every message index entry points at a message record of its channel and log time in its chunk
+    import zstandard
+
+    with open(path, "rb") as fh:
+        chunked = list(StreamReader(fh, emit_chunks=True).records)
+    n_checked = 0
+    for rec in chunked:
+        if type(rec).__name__ == "Chunk":
+            data = zstandard.ZstdDecompressor().decompress(rec.data, max_output_size=rec.uncompressed_size)
+        elif type(rec).__name__ == "MessageIndex":
+            for log_time, offset in rec.records:
+                assert data[offset] == 0x05                                          # Message opcode
+                assert int.from_bytes(data[offset + 9:offset + 11], "little") == rec.channel_id
+                assert int.from_bytes(data[offset + 15:offset + 23], "little") == log_time
+                n_checked += 1
+    assert n_checked == n * len(TOPICS)
+    assert indexed[len(TOPICS)][2] == 1                          # sequence = control sample index
+
+
+def test_reads_json_logs_written_before_protobuf(tmp_path):
+    # the JSON format of the logs before issue 15 (mcap Writer, one json.dumps per message) still reads
+    from mcap.writer import Writer
+
+    path = tmp_path / "old.mcap"
+    with open(path, "wb") as fh:
+        w = Writer(fh)
+        w.start()
+        sid = w.register_schema(name="gantry.joint", encoding="jsonschema", data=b"{}")
+        cid = w.register_channel(topic="/joint", message_encoding="json", schema_id=sid)
+        for k in range(3):
+            w.add_message(channel_id=cid, log_time=k * 1000, publish_time=k * 1000, data=json.dumps({"t": k, "e": 0.5}).encode())
+        w.finish()
+    messages, _ = read_mcap(path)
+    assert [m["t"] for m in messages["/joint"]] == [0, 1, 2] and messages["/joint"][2]["log_time_ns"] == 2000
 
 
 def test_default_decimation_from_scenario(result, tmp_path):
