@@ -28,7 +28,6 @@ Both take a continuous ``control.StateSpace`` and return a discrete one with
 
 from __future__ import annotations
 
-import control
 import numpy as np
 import scipy.linalg
 
@@ -42,6 +41,8 @@ METHODS = ("zoh", "tustin")
 
 
 def _continuous(sys: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    import control  # lazily: python-control costs ~1 s to import
+
     if not isinstance(sys, control.StateSpace):
         raise DimensionError(f"expected a control.StateSpace; got {type(sys).__name__}.")
     if sys.dt not in (0, None):
@@ -50,6 +51,8 @@ def _continuous(sys: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.nda
 
 
 def _named(sys: control.StateSpace, A, B, C, D, T: float, suffix: str) -> control.StateSpace:
+    import control  # lazily: python-control costs ~1 s to import
+
     return control.ss(A, B, C, D, T, inputs=list(sys.input_labels), outputs=list(sys.output_labels),
                       states=list(sys.state_labels), name=f"{sys.name}_{suffix}")
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import control
 import numpy as np
 import scipy.linalg
 
@@ -208,6 +207,8 @@ class DiscreteController:
 
     def to_statespace(self) -> control.StateSpace:
         """The controller as a discrete ``control.StateSpace`` (dt = T)."""
+        import control  # lazily: python-control costs ~1 s to import
+
         return control.ss(self.A, self.B, self.C, self.D, self.T, inputs=list(self.input_names),
                           outputs=list(self.output_names), states=list(self.state_names), name=self.name)
 
@@ -246,6 +247,8 @@ def filter_input_channel(K: control.StateSpace, F: control.StateSpace | control.
     name : str, optional
         Name of the result (default ``K.name + "_final"``).
     """
+    import control  # lazily: python-control costs ~1 s to import
+
     if isinstance(F, control.TransferFunction):
         from gantry.designs.weights import as_state_space
 
@@ -274,6 +277,8 @@ def filter_input_channel(K: control.StateSpace, F: control.StateSpace | control.
 
 def _continuous_controller(obj: Any) -> control.StateSpace:
     """The continuous controller to discretize from a design, a synthesis result or a StateSpace."""
+    import control  # lazily: python-control costs ~1 s to import
+
     if isinstance(obj, control.StateSpace):
         return obj
     for attr in ("final_controller", "controller"):

@@ -40,7 +40,6 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-import control
 import numpy as np
 import scipy.linalg
 
@@ -164,6 +163,8 @@ def design_beam(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: in
         ``q_flex`` (one or two signals ``q_flex``/``dq_flex``); states
         ``q0..qN, dq0..dqN`` (Galerkin) or ``eta0..etaN, deta0..detaN``.
     """
+    import control  # lazily: python-control costs ~1 s to import
+
     from gantry.model.beam import lpv_beam
 
     beam = lpv_beam(params, N)
@@ -228,6 +229,8 @@ def lti_blocks(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, ze
     z : list of str
         Names of the performance outputs (``z1, z2, z3`` or ``z1, z2, z3, z3b``).
     """
+    import control  # lazily: python-control costs ~1 s to import
+
     from gantry.model.transmission import ideal_actuator
     from gantry.synthesis.interconnect import gain_block, sum_block
 

@@ -18,7 +18,6 @@ function            transfer function                           thesis
 
 from __future__ import annotations
 
-import control
 import numpy as np
 
 from gantry._validate import require_positive
@@ -33,6 +32,8 @@ FIRST_ORDER_ZERO_RATIO = 0.997475e-7
 
 
 def _tf(num, den, name: str, inputs: str, outputs: str) -> control.TransferFunction:
+    import control  # lazily: python-control costs ~1 s to import
+
     return control.tf(np.asarray(num, float), np.asarray(den, float), name=name,
                       inputs=[inputs], outputs=[outputs])
 
@@ -172,6 +173,8 @@ def as_state_space(tf: control.TransferFunction, *, name: str | None = None,
         ``B = e_n``, ``C = [b_n - b_0 a_n, ..., b_1 - b_0 a_1]``, ``D = b_0``.
         Minimal when numerator and denominator are coprime.
     """
+    import control  # lazily: python-control costs ~1 s to import
+
     from gantry.errors import DimensionError
 
     if tf.ninputs != 1 or tf.noutputs != 1:

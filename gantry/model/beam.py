@@ -25,7 +25,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-import control
 import numpy as np
 
 from gantry._validate import require_in_range, require_nonnegative, require_one_of
@@ -213,6 +212,8 @@ class LPVBeam:
         control.StateSpace
             States q0..qN, dq0..dqN.
         """
+        import control  # lazily: python-control costs ~1 s to import
+
         if isinstance(inputs, str):
             inputs = (inputs,)
         if isinstance(outputs, str):
@@ -278,6 +279,7 @@ def design_model(x_H: float, *, params: GantryParameters | None = None, N: int =
     outputs : sequence of str
         Beam outputs, e.g. ("joint",) or ("joint", "tip") (Section 3.3).
     """
+    import control  # lazily: python-control costs ~1 s to import
     from gantry.model.transmission import ideal_actuator
 
     if params is None:

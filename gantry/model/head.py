@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 from gantry._validate import require_positive
@@ -44,6 +43,8 @@ class HeadAxis:
 
     def state_space(self) -> control.StateSpace:
         """(2.25) as LTI system: states [x_H, dx_H], inputs [F_tx, F_fx], outputs [x_H, dx_H]."""
+        import control  # lazily: python-control costs ~1 s to import
+
         A = np.array([[0.0, 1.0], [0.0, 0.0]])
         B = np.array([[0.0, 0.0], [1.0 / self.M_H, -1.0 / self.M_H]])
         return control.ss(A, B, np.eye(2), np.zeros((2, 2)), inputs=["F_tx", "F_fx"],

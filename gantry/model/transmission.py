@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-import control
 import numpy as np
 
 from gantry._validate import require_one_of, require_positive
@@ -76,6 +75,8 @@ class BeltDrive:
 
     def state_space(self) -> control.StateSpace:
         """(2.23)-(2.24): states [y, dy, phi_1, dphi_1], input T_1, outputs [y, phi_1, y_tilde, F_t]."""
+        import control  # lazily: python-control costs ~1 s to import
+
         M, r1, J1, k = self.M, self.r_1, self.J_1, self.k
         A = np.array([[0.0, 1.0, 0.0, 0.0],
                       [-k / M, 0.0, k * r1 / M, 0.0],
@@ -95,6 +96,8 @@ class BeltDrive:
 
         .. math:: M\\ddot y = k\\tilde y, \\qquad \\tilde M \\ddot{\\tilde y} = -k\\tilde y + \\tilde u
         """
+        import control  # lazily: python-control costs ~1 s to import
+
         M, Mt, k = self.M, self.M_tilde, self.k
         A = np.array([[0.0, 1.0, 0.0, 0.0],
                       [0.0, 0.0, k / M, 0.0],
@@ -127,7 +130,8 @@ def belt_drive(params: GantryParameters | None = None, M: float | None = None) -
     return BeltDrive(M=require_positive("M", M), r_1=t.r_1, J_1=t.J_1, k=t.k)
 
 
-def _compensator_matrices(inner: InnerLoopParameters, drive: BeltDrive):
+def inner_loop_matrices(inner: InnerLoopParameters, drive: BeltDrive):
+    """(A_K, B_K, C_K, D_K) of the inner-loop compensator (3.5) as arrays (see :func:`inner_loop_compensator`)."""
     w, z, a = inner.omega_t, inner.zeta_t, inner.alpha_t
     Mt, k = drive.M_tilde, drive.k
     tzw = 2.0 * z * w
@@ -153,7 +157,9 @@ def inner_loop_compensator(inner: InnerLoopParameters, drive: BeltDrive) -> cont
 
     Inputs ``r_tilde``, ``e_tilde`` (= r~ - y~), output ``u_tilde``; state ``xK``.
     """
-    A_K, B_K, C_K, D_K = _compensator_matrices(inner, drive)
+    import control  # lazily: python-control costs ~1 s to import
+
+    A_K, B_K, C_K, D_K = inner_loop_matrices(inner, drive)
     return control.ss(A_K, B_K, C_K, D_K, inputs=["r_tilde", "e_tilde"], outputs=["u_tilde"],
                       states=["xK"], name="inner_loop")
 
@@ -169,6 +175,8 @@ def ideal_actuator(inner: InnerLoopParameters | None = None) -> control.StateSpa
 
     Input ``u_K`` [N], output ``u_B`` [N], states ``xT1``, ``xT2``.
     """
+    import control  # lazily: python-control costs ~1 s to import
+
     if inner is None:
         inner = PROTOTYPE.inner_loop
     w, z = inner.omega_t, inner.zeta_t
@@ -211,12 +219,14 @@ def compensated_transmission(inner: InnerLoopParameters, drive: BeltDrive, *,
     control.StateSpace
         Input ``u_K``; states y, dy, phi_1, dphi_1, xK (or y_tilde, dy_tilde, xK).
     """
+    import control  # lazily: python-control costs ~1 s to import
+
     if isinstance(outputs, str):
         outputs = (outputs,)
     allowed = _CT_OUTPUTS[:1] + _CT_OUTPUTS[3:] if reduced else _CT_OUTPUTS
     for o in outputs:
         require_one_of("outputs", o, allowed)
-    A_K, B_K, C_K, D_K = _compensator_matrices(inner, drive)
+    A_K, B_K, C_K, D_K = inner_loop_matrices(inner, drive)
     a, b1, b2 = A_K[0, 0], B_K[0, 0], B_K[0, 1]
     mt, d1, d2 = C_K[0, 0], D_K[0, 0], D_K[0, 1]
     if reduced:
@@ -248,6 +258,8 @@ def compensated_transmission(inner: InnerLoopParameters, drive: BeltDrive, *,
 def _reduced_compensated(drive: BeltDrive, outputs: Sequence[str], a: float, b1: float, b2: float,
                          mt: float, d1: float, d2: float) -> control.StateSpace:
     """(3.2) + (3.5) in states [y~, dy~, xK]: M~ y~'' = -k y~ + u~, r~ = u_K / k."""
+    import control  # lazily: python-control costs ~1 s to import
+
     k, Mt, g = drive.k, drive.M_tilde, drive.torque_gain
     A = np.array([[0.0, 1.0, 0.0],
                   [(-k - d2) / Mt, 0.0, mt / Mt],

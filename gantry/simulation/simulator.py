@@ -477,13 +477,13 @@ def _inner_loop(params: GantryParameters) -> tuple[float, ...]:
 
     Returns (a_d, b_d0, b_d1, c, d_0, d_1, torque_gain); cached per parameter set.
     """
-    from gantry.model.transmission import belt_drive, inner_loop_compensator
+    from gantry.model.transmission import belt_drive, inner_loop_matrices
 
     drive = belt_drive(params)
-    comp = inner_loop_compensator(params.inner_loop, drive)
-    Ad, Bd = zoh(np.asarray(comp.A), np.asarray(comp.B), float(params.sensors.T))
-    dt0, dt1 = (float(v) for v in np.asarray(comp.D)[0])
-    return (float(Ad[0, 0]), float(Bd[0, 0]), float(Bd[0, 1]), float(np.asarray(comp.C)[0, 0]), dt0, dt1,
+    A_K, B_K, C_K, D_K = inner_loop_matrices(params.inner_loop, drive)
+    Ad, Bd = zoh(A_K, B_K, float(params.sensors.T))
+    dt0, dt1 = (float(v) for v in np.asarray(D_K)[0])
+    return (float(Ad[0, 0]), float(Bd[0, 0]), float(Bd[0, 1]), float(np.asarray(C_K)[0, 0]), dt0, dt1,
             float(drive.torque_gain))
 
 
