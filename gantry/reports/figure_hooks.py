@@ -21,44 +21,33 @@ from gantry.errors import ConfigError
 KNOWN = ("4.19", "4.20", "5.2", "sensitivity", "responses")
 
 
-def _stored_lti_designs(out: Path):
-    from gantry.io.controller_store import load_design
-
+def _design_rows(out: Path) -> list[dict]:
     idx = out / "designs" / "index.json"
-    if not idx.exists():
-        return []
-    found = []
-    for row in json.loads(idx.read_text()):
-        d = load_design(out / "designs" / row["id"])
-        if d.kind == "LTI":
-            found.append(d)
-    return found
+    return json.loads(idx.read_text()) if idx.exists() else []
 
 
-def sensitivity_figures(out: Path, experiment) -> list[tuple[str, str]]:
+def _design_inputs(design_dir: Path) -> tuple[str, ...]:
+    return (str(design_dir / "record.json"), str(design_dir / "controller.npz"))
+
+
+def lti_sensitivity_files(design_dir: str, params, png: Path, svg: Path) -> None:
+    """Figure 4.2 analogue of a stored LTI design: S, T of the loop with the design model beside S_d, T_d (4.7)."""
     import control
 
     from gantry.designs.lti_analysis import plot_sensitivity
+    from gantry.io.controller_store import load_design
 
-    made = []
-    params = experiment.model.parameters()
-    for d in _stored_lti_designs(out):
-        A, B, C, D = d.matrices("cont")
-        K = control.ss(A, B, C, D, inputs=d.record["inputs"], outputs=d.record["outputs"])
-        design = SimpleNamespace(parameters=d.record["parameters"], params=params, final_controller=K,
-                                 gamma=d.record["gamma"], verified_norm=d.record.get("verified_norm"))
-        figdir = out / "figures"
-        figdir.mkdir(parents=True, exist_ok=True)
-        stem = f"fig_4_2_{d.record['id']}"
-        for ext in ("png", "svg"):
-            plot_sensitivity(design, figdir / f"{stem}.{ext}")
-        made.append((f"Figure 4.2 analogue: S and T of {d.record['id']} with the design model",
-                     f"figures/{stem}.png"))
-    return made
+    d = load_design(design_dir)
+    A, B, C, D = d.matrices("cont")
+    K = control.ss(A, B, C, D, inputs=d.record["inputs"], outputs=d.record["outputs"])
+    design = SimpleNamespace(parameters=d.record["parameters"], params=params, final_controller=K,
+                             gamma=d.record["gamma"], verified_norm=d.record.get("verified_norm"))
+    for path in (png, svg):
+        plot_sensitivity(design, path)
 
 
-def gs_sensitivity_figures(out: Path, experiment, save) -> list[tuple[str, str]]:
-    """Figure 4.9 analogue: S and T of every stored GS design, frozen at x_H = 0.2, 0.4, 0.6 (theta_dot = 0),
+def gs_sensitivity_figure(design_dir: str, params, design_id: str):
+    """Figure 4.9 analogue: S and T of a stored GS design, frozen at x_H = 0.2, 0.4, 0.6 (theta_dot = 0),
     with the design model (N = 1, ideal actuator), beside the desired first-order S_d (4.31) (GS2/GS3) or
     the second-order S_d, T_d (4.7) (GS1)."""
     import matplotlib.pyplot as plt
@@ -68,89 +57,109 @@ def gs_sensitivity_figures(out: Path, experiment, save) -> list[tuple[str, str]]
     from gantry.io.controller_store import load_design
     from gantry.robustness.gantry_uncertainty import stored_controller
 
-    idx = out / "designs" / "index.json"
-    if not idx.exists():
-        return []
-    params = experiment.model.parameters()
+    d = load_design(design_dir)
     w = np.logspace(0, 5, 300)
     s = 1j * w
-    made = []
-    for row in json.loads(idx.read_text()):
-        d = load_design(out / "designs" / row["id"])
-        if d.kind != "GS":
-            continue
-        K_at = stored_controller(d)
-        wt = d.record.get("weights", {})
-        omega = float(wt.get("omega", 400.0))
-        fig, ax = plt.subplots(figsize=(7, 3.6))
-        for x_H in (0.2, 0.4, 0.6):
-            G = freqresp(loop_plant(params, x_H=x_H, N=1, actuator="ideal"), w)[:, 0, 0]
-            Kf = freqresp(K_at(x_H), w)
-            labels = list(d.record["inputs"])
-            K_e = Kf[:, 0, labels.index("e_J")]
-            if "e_T" in labels:  # GS3: the tip error sees the same plant in this rigid view of the loop
-                K_e = K_e + Kf[:, 0, labels.index("e_T")]
-            L = G * K_e
-            S = 1.0 / (1.0 + L)
-            ax.loglog(w, np.abs(S), lw=1, label=f"S, x_H = {x_H}")
-            ax.loglog(w, np.abs(L * S), lw=1, ls="--", label=f"T, x_H = {x_H}")
-        if d.record.get("type") == "GS1":
-            ax.loglog(w, np.abs(np.asarray(S_d(omega=omega, zeta=float(wt.get("zeta", 0.9)))(s)).ravel()), "k", lw=1.5,
-                      label="S_d (4.7)")
-            ax.loglog(w, np.abs(np.asarray(T_d(omega=omega, zeta=float(wt.get("zeta", 0.9)))(s)).ravel()), "k--",
-                      lw=1.5, label="T_d (4.7)")
-        else:
-            ax.loglog(w, np.abs(np.asarray(S_d_first_order(omega=omega)(s)).ravel()), "k", lw=1.5, label="S_d (4.31)")
-        ax.set_xlabel("frequency [rad/s]")
-        ax.set_ylabel("magnitude")
-        ax.set_ylim(1e-8, 10)
-        ax.set_title(f"{row['id']}: frozen S, T (theta_dot = 0), design model, gamma = {d.record.get('gamma', float('nan')):.3g}",
-                     fontsize=9)
-        ax.legend(fontsize=6, ncols=2)
-        paths = save(fig, out, f"fig_4_9_{row['id']}")
-        made.append((f"Figure 4.9 analogue: frozen S and T of {row['id']} beside the desired sensitivity", paths[0]))
-    return made
+    K_at = stored_controller(d)
+    wt = d.record.get("weights", {})
+    omega = float(wt.get("omega", 400.0))
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for x_H in (0.2, 0.4, 0.6):
+        G = freqresp(loop_plant(params, x_H=x_H, N=1, actuator="ideal"), w)[:, 0, 0]
+        Kf = freqresp(K_at(x_H), w)
+        labels = list(d.record["inputs"])
+        K_e = Kf[:, 0, labels.index("e_J")]
+        if "e_T" in labels:  # GS3: the tip error sees the same plant in this rigid view of the loop
+            K_e = K_e + Kf[:, 0, labels.index("e_T")]
+        L = G * K_e
+        S = 1.0 / (1.0 + L)
+        ax.loglog(w, np.abs(S), lw=1, label=f"S, x_H = {x_H}")
+        ax.loglog(w, np.abs(L * S), lw=1, ls="--", label=f"T, x_H = {x_H}")
+    if d.record.get("type") == "GS1":
+        ax.loglog(w, np.abs(np.asarray(S_d(omega=omega, zeta=float(wt.get("zeta", 0.9)))(s)).ravel()), "k", lw=1.5,
+                  label="S_d (4.7)")
+        ax.loglog(w, np.abs(np.asarray(T_d(omega=omega, zeta=float(wt.get("zeta", 0.9)))(s)).ravel()), "k--",
+                  lw=1.5, label="T_d (4.7)")
+    else:
+        ax.loglog(w, np.abs(np.asarray(S_d_first_order(omega=omega)(s)).ravel()), "k", lw=1.5, label="S_d (4.31)")
+    ax.set_xlabel("frequency [rad/s]")
+    ax.set_ylabel("magnitude")
+    ax.set_ylim(1e-8, 10)
+    ax.set_title(f"{design_id}: frozen S, T (theta_dot = 0), design model, gamma = {d.record.get('gamma', float('nan')):.3g}",
+                 fontsize=9)
+    ax.legend(fontsize=6, ncols=2)
+    return fig
 
 
-def response_figures(out: Path, save) -> list[tuple[str, str]]:
+def sensitivity_jobs(out: Path, experiment) -> list:
+    """Figure 4.2 analogues of the stored LTI designs, then Figure 4.9 analogues of the GS designs."""
+    from gantry.reports.figures import FigureJob
+
+    params = experiment.model.parameters()
+    rows = _design_rows(out)
+    lti, gs = [], []
+    for row in rows:
+        ddir = out / "designs" / row["id"]
+        kind = json.loads((ddir / "record.json").read_text()).get("kind")
+        if kind == "LTI":
+            lti.append(FigureJob(f"fig_4_2_{row['id']}",
+                                 f"Figure 4.2 analogue: S and T of {row['id']} with the design model",
+                                 lti_sensitivity_files, (str(ddir), params), _design_inputs(ddir), writes_files=True))
+        elif kind == "GS":
+            gs.append(FigureJob(f"fig_4_9_{row['id']}",
+                                f"Figure 4.9 analogue: frozen S and T of {row['id']} beside the desired sensitivity",
+                                gs_sensitivity_figure, (str(ddir), params, row["id"]), _design_inputs(ddir)))
+    return lti + gs
+
+
+def response_page_figure(rows: list[dict], traces: list[str]):
+    """Figures 4.4/4.5 style: joint, tip and head errors zoomed to +-50 um, one panel per scenario."""
     import matplotlib.pyplot as plt
 
-    idx = out / "scenarios" / "index.json"
-    if not idx.exists():
-        return []
-    rows = json.loads(idx.read_text())
-    made = []
-    per_fig = 4
-    for start in range(0, len(rows), per_fig):
-        chunk = rows[start:start + per_fig]
-        fig, axes = plt.subplots(len(chunk), 1, figsize=(7.5, 2.3 * len(chunk)), squeeze=False, sharex=True)
-        for ax, row in zip(axes[:, 0], chunk):
-            tr = np.load(out / "scenarios" / f"{row['id']}.traces.npz")
+    fig, axes = plt.subplots(len(rows), 1, figsize=(7.5, 2.3 * len(rows)), squeeze=False, sharex=True)
+    for ax, row, path in zip(axes[:, 0], rows, traces):
+        with np.load(path) as tr:
             t = tr["t"] * 1e3
             for key, lab in (("e_J", "joint"), ("e_T", "tip"), ("e_H", "head (y)")):
                 if key in tr.files:
                     ax.plot(t, tr[key] * 1e6, lw=0.9, label=lab)
-            ax.axhline(10, color="k", lw=0.6, ls="--")
-            ax.axhline(-10, color="k", lw=0.6, ls="--")
-            ax.set_ylim(-50, 50)
-            ax.set_ylabel("error [um]")
-            st = row["settling"]
-            txt = ", ".join(f"{p} {st[p]['time_ms']:.0f} ms" if st[p]["settled"] else f"{p} not settled"
-                            for p in ("joint", "tip") if st.get(p))
-            ax.set_title(f"{row['id']}: {txt}", fontsize=8)
-            ax.legend(fontsize=7, loc="upper right")
-        axes[-1, 0].set_xlabel("time from start of motion [ms]")
-        stem = f"fig_responses_{start // per_fig + 1}"
-        paths = save(fig, out, stem)
-        made.append((f"Figures 4.4/4.5 style: position errors zoomed to +-50 um (scenarios "
-                     f"{start + 1}-{start + len(chunk)})", paths[0]))
-    return made
+        ax.axhline(10, color="k", lw=0.6, ls="--")
+        ax.axhline(-10, color="k", lw=0.6, ls="--")
+        ax.set_ylim(-50, 50)
+        ax.set_ylabel("error [um]")
+        st = row["settling"]
+        txt = ", ".join(f"{p} {st[p]['time_ms']:.0f} ms" if st[p]["settled"] else f"{p} not settled"
+                        for p in ("joint", "tip") if st.get(p))
+        ax.set_title(f"{row['id']}: {txt}", fontsize=8)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("time from start of motion [ms]")
+    return fig
 
 
-def make(name: str, *, out: Path, tables: dict[str, Any], experiment, save) -> list[tuple[str, str]]:
-    """Make the named figure (see the module docstring)."""
+def response_jobs(out: Path) -> list:
+    """One page of four scenarios each (from the decimated traces ``scenarios/<id>.traces.npz``)."""
+    from gantry.reports.figures import FigureJob
+
+    idx = out / "scenarios" / "index.json"
+    if not idx.exists():
+        return []
+    rows = [{"id": r["id"], "settling": {p: r["settling"].get(p) for p in ("joint", "tip")}}
+            for r in json.loads(idx.read_text())]
+    per_fig = 4
+    jobs = []
+    for start in range(0, len(rows), per_fig):
+        chunk = rows[start:start + per_fig]
+        traces = tuple(str(out / "scenarios" / f"{r['id']}.traces.npz") for r in chunk)
+        jobs.append(FigureJob(f"fig_responses_{start // per_fig + 1}",
+                              f"Figures 4.4/4.5 style: position errors zoomed to +-50 um (scenarios "
+                              f"{start + 1}-{start + len(chunk)})", response_page_figure, (chunk, list(traces)), traces))
+    return jobs
+
+
+def jobs(name: str, *, out: Path, experiment) -> list:
+    """The figure jobs of the named figure (see the module docstring)."""
     if name == "sensitivity":
-        return sensitivity_figures(out, experiment) + gs_sensitivity_figures(out, experiment, save)
+        return sensitivity_jobs(out, experiment)
     if name == "responses":
-        return response_figures(out, save)
+        return response_jobs(out)
     raise ConfigError(f"Unknown figure {name!r} in 'figures'; allowed: {list(KNOWN)}.")

@@ -1,19 +1,116 @@
 """Report figures (PNG and SVG): bar charts in the style of Figures 4.19, 4.20, 5.2, and hooks for
-the design (Figure 4.2/4.9) and response (Figures 4.3-4.18) plots of the other modules."""
+the design (Figure 4.2/4.9) and response (Figures 4.3-4.18) plots of the other modules.
+
+A report's figures are planned as :class:`FigureJob` records (:func:`figure_jobs`): a top-level
+drawing function and its picklable arguments, so the runner can draw them in parallel through its
+executor. :func:`draw_figure` reuses the files of a figure whose inputs (arguments, the data files
+it is drawn from, the plotting code and the matplotlib version) have not changed since it was
+drawn: a rerun with unchanged results redraws nothing.
+"""
 
 from __future__ import annotations
 
+import hashlib
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+
+def _plt():
+    """matplotlib.pyplot with the Agg backend, imported only when a figure is drawn (~1 s)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+@dataclass(frozen=True)
+class FigureJob:
+    """One report figure: ``draw(*args)`` returns a matplotlib Figure saved as ``figures/<stem>.png/.svg``.
+
+    Attributes
+    ----------
+    stem, caption : str
+        File stem and the caption in report.md.
+    draw : callable
+        A module-level function (picklable by reference).
+    args : tuple
+        Its picklable arguments.
+    inputs : tuple of str
+        Files the figure is drawn from; their contents enter the cache key (``.npz``: the arrays).
+    writes_files : bool
+        ``draw(*args, png_path, svg_path)`` writes the two files itself instead of returning a Figure.
+    """
+
+    stem: str
+    caption: str
+    draw: Callable[..., Any]
+    args: tuple = ()
+    inputs: tuple[str, ...] = ()
+    writes_files: bool = False
+
+
+def _file_digest(path: str) -> bytes:
+    p = Path(path)
+    if p.suffix == ".npz":  # the zip members carry time stamps: hash the arrays
+        h = hashlib.sha256()
+        with np.load(p) as z:
+            for name in sorted(z.files):
+                h.update(name.encode())
+                h.update(np.ascontiguousarray(z[name]).tobytes())
+        return h.digest()
+    return hashlib.sha256(p.read_bytes()).digest()
+
+
+def figure_key(job: FigureJob) -> str:
+    """Cache key of a figure: its stem, drawing function, arguments, input files, plotting code, matplotlib."""
+    from gantry.provenance import source_fingerprint
+
+    h = hashlib.sha256()
+    from importlib.metadata import version
+
+    for part in (job.stem, job.caption, f"{job.draw.__module__}.{job.draw.__qualname__}", repr(job.args),
+                 version("matplotlib"), source_fingerprint(("reports", "designs/lti_analysis.py"))):
+        h.update(part.encode())
+    for path in job.inputs:
+        h.update(_file_digest(path))
+    return h.hexdigest()[:32]
+
+
+def _key_file(out: Path, stem: str) -> Path:
+    return out / "figures" / f".{stem}.key"
+
+
+def figure_is_current(job: FigureJob, out: Path, key: str) -> bool:
+    """True if ``figures/<stem>.png`` and ``.svg`` exist and were drawn from inputs with this key."""
+    kf = _key_file(out, job.stem)
+    figdir = out / "figures"
+    return (kf.exists() and kf.read_text().strip() == key and (figdir / f"{job.stem}.png").exists()
+            and (figdir / f"{job.stem}.svg").exists())
+
+
+def draw_figure(job: FigureJob, out: Path, key: str | None = None) -> tuple[str, str]:
+    """Draw ``job`` (unless current), save PNG and SVG; return (caption, relative PNG path)."""
+    from gantry.io.results import atomic_write_text
+
+    key = key or figure_key(job)
+    if not figure_is_current(job, out, key):
+        if job.writes_files:
+            figdir = out / "figures"
+            figdir.mkdir(parents=True, exist_ok=True)
+            job.draw(*job.args, figdir / f"{job.stem}.png", figdir / f"{job.stem}.svg")
+        else:
+            _save(job.draw(*job.args), out, job.stem)
+        atomic_write_text(_key_file(out, job.stem), key + "\n")
+    return job.caption, f"figures/{job.stem}.png"
 
 
 def _save(fig, out: Path, stem: str) -> list[str]:
+    plt = _plt()
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -27,11 +124,8 @@ def _save(fig, out: Path, stem: str) -> list[str]:
     return paths
 
 
-def settling_bars(table, *, key: str, title: str, out: Path, stem: str) -> list[tuple[str, str]]:
+def settling_bars_figure(rows: list[dict], key: str, title: str):
     """Figure 4.19/4.20 style: the worse of joint/tip settling per case, simulated vs thesis."""
-    rows = table.rows
-    if not rows:
-        return []
     cases = []
     for r in rows:
         c = str(r[key])
@@ -41,6 +135,7 @@ def settling_bars(table, *, key: str, title: str, out: Path, stem: str) -> list[
     for r in rows:
         if r["controller"] not in ctrls:
             ctrls.append(r["controller"])
+    plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 3.6))
     width = 0.8 / max(1, 2 * len(ctrls))
     x = np.arange(len(cases))
@@ -59,15 +154,12 @@ def settling_bars(table, *, key: str, title: str, out: Path, stem: str) -> list[
     ax.set_ylabel("settling time [ms] (worse of joint, tip)")
     ax.set_title(title)
     ax.legend(fontsize=7, ncols=2)
-    paths = _save(fig, out, stem)
-    return [(title, paths[0])]
+    return fig
 
 
-def beam_study_bars(table, *, out: Path) -> list[tuple[str, str]]:
+def beam_study_figure(rows: list[dict]):
     """Figure 5.2 style: head y settling time (and joint, tip) against beam mass."""
-    rows = [r for r in table.rows]
-    if not rows:
-        return []
+    plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 3.4))
     x = np.arange(len(rows))
     for k, (key, lab) in enumerate((("head_y_ms", "head (y)"), ("joint_ms", "joint"), ("tip_ms", "tip"))):
@@ -79,27 +171,34 @@ def beam_study_bars(table, *, out: Path) -> list[tuple[str, str]]:
     ax.set_ylabel("+-10 um settling time [ms]")
     ax.set_title("Figure 5.2 style: beam design study (GS2 per beam), simulated")
     ax.legend(fontsize=8)
-    paths = _save(fig, out, "fig_5_2")
-    return [("Figure 5.2 style: settling time vs beam mass", paths[0])]
+    return fig
+
+
+def figure_jobs(name: str, *, out: Path, tables: dict[str, Any], experiment) -> list[FigureJob]:
+    """The figures of the named report figure (see :data:`gantry.reports.figure_hooks.KNOWN`)."""
+    jobs: list[FigureJob] = []
+    if name in ("4.19", "settling_0_5m"):
+        for tid, ttl in (("4.1", "Figure 4.19 style: smooth 0.5 m"), ("4.2", "Figure 4.19 style: bang-bang 0.5 m")):
+            if tid in tables and tables[tid].rows:
+                jobs.append(FigureJob(f"fig_4_19_{tid}", ttl, settling_bars_figure, (tables[tid].rows, "head", ttl)))
+        return jobs
+    if name in ("4.20", "settling_distance"):
+        for tid, ttl in (("4.3", "Figure 4.20 style: smooth, by distance"),
+                         ("4.4", "Figure 4.20 style: bang-bang, by distance")):
+            if tid in tables and tables[tid].rows:
+                jobs.append(FigureJob(f"fig_4_20_{tid}", ttl, settling_bars_figure,
+                                      (tables[tid].rows, "distance_mm", ttl)))
+        return jobs
+    if name == "5.2":
+        if "5.3" in tables and tables["5.3"].rows:
+            jobs.append(FigureJob("fig_5_2", "Figure 5.2 style: settling time vs beam mass", beam_study_figure,
+                                  (tables["5.3"].rows,)))
+        return jobs
+    from gantry.reports import figure_hooks
+
+    return figure_hooks.jobs(name, out=out, experiment=experiment)
 
 
 def make_figure(name: str, *, out: Path, tables: dict[str, Any], experiment) -> list[tuple[str, str]]:
-    """Make the named figure; return (caption, relative path) pairs for report.md."""
-    if name in ("4.19", "settling_0_5m"):
-        made = []
-        for tid, ttl in (("4.1", "Figure 4.19 style: smooth 0.5 m"), ("4.2", "Figure 4.19 style: bang-bang 0.5 m")):
-            if tid in tables:
-                made += settling_bars(tables[tid], key="head", title=ttl, out=out, stem=f"fig_4_19_{tid}")
-        return made
-    if name in ("4.20", "settling_distance"):
-        made = []
-        for tid, ttl in (("4.3", "Figure 4.20 style: smooth, by distance"),
-                         ("4.4", "Figure 4.20 style: bang-bang, by distance")):
-            if tid in tables:
-                made += settling_bars(tables[tid], key="distance_mm", title=ttl, out=out, stem=f"fig_4_20_{tid}")
-        return made
-    if name == "5.2" and "5.3" in tables:
-        return beam_study_bars(tables["5.3"], out=out)
-    from gantry.reports import figure_hooks
-
-    return figure_hooks.make(name, out=out, tables=tables, experiment=experiment, save=_save)
+    """Make the named figure in this process; return (caption, relative path) pairs for report.md."""
+    return [draw_figure(job, out) for job in figure_jobs(name, out=out, tables=tables, experiment=experiment)]

@@ -9,6 +9,7 @@ from gantry.io.experiment import Experiment, resolved_dict
 from gantry.provenance import provenance
 from gantry.reports.writer import TableSpec, write_markdown, write_tables
 from gantry.runner.options import RunOptions
+from gantry.runner.progress import map_items
 from gantry.runner.tables import build_tables
 
 EXPLANATIONS = {
@@ -19,15 +20,24 @@ EXPLANATIONS = {
 }
 
 
-def _figures(exp: Experiment, out: Path, tables: list[TableSpec]) -> list[tuple[str, str]]:
-    figs: list[tuple[str, str]] = []
+def _draw(item) -> tuple[str, str]:
+    from gantry.reports.figures import draw_figure
+
+    job, out, key = item
+    return draw_figure(job, Path(out), key)
+
+
+def _figures(exp: Experiment, out: Path, tables: list[TableSpec], opts: RunOptions) -> list[tuple[str, str]]:
+    """Plan every figure, then draw those whose inputs changed through the run's executor (in parallel)."""
     from gantry.reports import figures as F
 
     by_id = {t.id: t for t in tables}
-    for fig in exp.figures:
-        made = F.make_figure(fig, out=out, tables=by_id, experiment=exp)
-        figs.extend(made)
-    return figs
+    jobs = [job for fig in exp.figures for job in F.figure_jobs(fig, out=out, tables=by_id, experiment=exp)]
+    keys = [F.figure_key(job) for job in jobs]
+    todo = [(job, str(out), key) for job, key in zip(jobs, keys) if not F.figure_is_current(job, out, key)]
+    if todo:
+        map_items(opts, _draw, todo, f"drawing {len(todo)} of {len(jobs)} figures")
+    return [(job.caption, f"figures/{job.stem}.png") for job in jobs]
 
 
 def write_experiment_report(exp: Experiment, opts: RunOptions) -> dict[str, Any]:
@@ -39,7 +49,7 @@ def write_experiment_report(exp: Experiment, opts: RunOptions) -> dict[str, Any]
     tables = build_tables(exp.tables, params, ctx)
     prov = provenance(experiment=exp.name)
     write_tables(out, tables, experiment=resolved_dict(exp), provenance=prov)
-    figs = _figures(exp, out, tables)
+    figs = _figures(exp, out, tables, opts)
     intro = (exp.description + "\n\n" if exp.description else "") + (
         "Every number in these tables is computed by gantry; columns ending in `_thesis` are the values printed "
         "in the thesis, shown as references, and `_diff` columns are computed minus thesis.")
