@@ -93,15 +93,28 @@ def sweep(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
 
 
 def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
-    """design + simulate + sweeps + report."""
+    """design + simulate + sweeps + report.
+
+    The designs of the experiment and of its sweeps run first, through one executor and longest
+    first, so that the slow GS designs overlap with the others instead of running stage by stage.
+    """
     opts = opts or RunOptions()
     t0 = time.perf_counter()
     exp = load_experiment(path)
-    d = design(path, opts)
-    again = replace(opts, force=False)  # the designs were just (re)done: later stages load them
+    again = replace(opts, force=False)  # the designs are (re)done once, first: later stages load them
+
+    def designs(e: Experiment, o: RunOptions) -> dict[str, Any]:
+        from gantry.runner.designs import design_work, run_design_work, run_designs
+        from gantry.runner.sweeps import derived_experiments
+
+        swept = [x for sw in e.sweeps for _, x in derived_experiments(e, sw)]
+        designed = run_design_work(design_work([e, *swept], o), o)
+        return {"designs": run_designs(e, again, designed=designed)}
+
+    d = _stage("design", path, opts, designs)
     s = simulate(path, again) if exp.scenarios else {"scenarios": []}
     if exp.sweeps:
-        sweep(path, opts)
+        sweep(path, again)
     r = report(path, opts)
     return {"stage": "run", "experiment": r["experiment"], "designs": d["designs"], "scenarios": s["scenarios"],
             "tables": r.get("tables"), "report": r.get("report"), "out_dir": r.get("out_dir"),

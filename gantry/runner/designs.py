@@ -66,16 +66,42 @@ def design_dirs(exp: Experiment, opts: RunOptions, params=None) -> dict[str, Pat
     return {d.id: root / f"{d.id}-{design_key(d, params)}" for d in exp.designs}
 
 
-def run_designs(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
-    """Design (or load from cache) every controller of ``exp``; return their summary rows."""
+#: Relative cost of a design by type (wall time in s on the 2-core reference machine, main at 30d6ea8:
+#: GS1 ~118, GS3 ~42, GS2 ~13-20, LTI ~2): only used to start the longest designs first.
+DESIGN_COST = {"GS1": 120.0, "GS3": 45.0, "GS2": 15.0, "LTI": 2.0}
+
+
+def design_work(experiments: list[Experiment], opts: RunOptions) -> list[tuple[DesignSpec, Any, str]]:
+    """The design work items (spec, parameters, cache directory) of ``experiments`` that are not cached
+    (or all with ``--force``), without duplicates, longest first (by :data:`DESIGN_COST`)."""
+    items: dict[str, tuple[DesignSpec, Any, str]] = {}
+    for exp in experiments:
+        params = exp.model.parameters()
+        for d in exp.designs:
+            cache = design_dirs(exp, opts, params)[d.id]
+            if opts.force or not (cache / "record.json").exists():
+                items.setdefault(str(cache), (d, params, str(cache)))
+    return sorted(items.values(), key=lambda it: -DESIGN_COST.get(it[0].type, 15.0))
+
+
+def run_design_work(items: list[tuple[DesignSpec, Any, str]], opts: RunOptions) -> set[str]:
+    """Run design work items through the executor (longest first); return their cache directories."""
+    if items:
+        map_items(opts, _work, items, f"designing {', '.join(spec.id for spec, _, _ in items)}")
+    return {cache for _, _, cache in items}
+
+
+def run_designs(exp: Experiment, opts: RunOptions, *, designed: set[str] | None = None) -> list[dict[str, Any]]:
+    """Design (or load from cache) every controller of ``exp``; return their summary rows.
+
+    ``designed``: cache directories that this run has just designed (by :func:`run_design_work`);
+    they are reported as not cached.
+    """
     if not exp.designs:
         return []
     params = exp.model.parameters()
     dirs = design_dirs(exp, opts, params)
-    todo = [d for d in exp.designs if opts.force or not (dirs[d.id] / "record.json").exists()]
-    if todo:
-        map_items(opts, _work, [(d, params, str(dirs[d.id])) for d in todo],
-                  f"designing {', '.join(d.id for d in todo)}")
+    fresh = run_design_work(design_work([exp], opts), opts) | (designed or set())
     out = opts.out_dir(exp.name) / "designs"
     rows = []
     for d in exp.designs:
@@ -84,6 +110,6 @@ def run_designs(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
         if target.exists():
             shutil.rmtree(target)
         shutil.copytree(dirs[d.id], target)
-        rows.append(summary_row(d, stored.record, cached=d not in todo))
+        rows.append(summary_row(d, stored.record, cached=str(dirs[d.id]) not in fresh))
     write_json(out / "index.json", rows)
     return rows

@@ -17,6 +17,7 @@ those, so gantry uses the same Section 3.6 parameters. An explicit
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 from gantry.errors import ConfigError
@@ -144,11 +145,33 @@ def _run_job(job: ScenarioJob) -> dict[str, Any]:
     return simulate_job(job)
 
 
+def compile_kernels() -> None:
+    """Compile the simulation and MCAP kernels in this process, or load them from numba's cache.
+
+    The first call in a fresh environment compiles them (~13 s) into numba's on-disk cache; every
+    later process loads them from there (~0.5 s). Called before parallel workers start, so that they
+    load the cache instead of each compiling the kernels at the same time.
+    """
+    import tempfile
+
+    from gantry.io.mcap_log import write_mcap
+    from gantry.motion.profile import head_profile, thesis_profile
+    from gantry.simulation import Scenario, simulate
+    from gantry.simulation.baseline import baseline_pid
+
+    sc = Scenario(name="compile-kernels", beam_profile=thesis_profile(10, "smooth"), horizon=0.08,
+                  controller=baseline_pid(), head_profile=head_profile(x_start=0.2, x_end=0.21))
+    with tempfile.TemporaryDirectory() as tmp:
+        write_mcap(simulate(sc), Path(tmp) / "k.mcap")
+
+
 def run_scenarios(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
     """Run every scenario of ``exp`` (in parallel with ``opts.jobs``); write ``scenarios/index.json``."""
     jobs = build_jobs(exp, opts)
     if not jobs:
         return []
+    if opts.jobs > 1 and len(jobs) > 1 and opts.executor == "local":
+        compile_kernels()
     rows = map_items(opts, _run_job, jobs, f"simulating {len(jobs)} scenarios")
     write_json(opts.out_dir(exp.name) / "scenarios" / "index.json", rows)
     return rows
