@@ -204,10 +204,16 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
 
     # The helpers below are closures over the work arrays: numba inlines them
     # without the reference counting that array arguments would cost.
-    def mass_data(r, ww, p0, pl):
-        """Sherman-Morrison data of row r from w = SW[r], w^T w, w^T W(0), w^T W(l):
-        SA[r] = (M^{-1} W(0), M^{-1} W(l)), SG[r] = (w^T w, W(0)^T M^{-1} W(0), W(0)^T M^{-1} W(l),
-        W(l)^T M^{-1} W(l)), M = I + M_H w w^T (2.17)."""
+    def mass_data(r):
+        """Sherman-Morrison data of row r from w = SW[r]: SA[r] = (M^{-1} W(0), M^{-1} W(l)),
+        SG[r] = (w^T w, W(0)^T M^{-1} W(0), W(0)^T M^{-1} W(l), W(l)^T M^{-1} W(l)), M = I + M_H w w^T (2.17)."""
+        ww = 0.0
+        p0 = 0.0
+        pl = 0.0
+        for j in range(n):
+            ww += SW[r, j] * SW[r, j]
+            p0 += SW[r, j] * W0[j]
+            pl += SW[r, j] * Wl[j]
         sm = MH / (1.0 + MH * ww)
         c0 = sm * p0
         cl = sm * pl
@@ -242,21 +248,12 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
         s2 = s * s
         s3 = s2 * s
         h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-        h10 = s3 - 2.0 * s2 + s
         h01 = -2.0 * s3 + 3.0 * s2
-        h11 = s3 - s2
-        c10 = h10 * hstep
-        c11 = h11 * hstep
-        ww = 0.0
-        p0 = 0.0
-        pl = 0.0
+        c10 = (s3 - 2.0 * s2 + s) * hstep
+        c11 = (s3 - s2) * hstep
         for j in range(n):
-            wj = h00 * Wg[i, j] + c10 * dWg[i, j] + h01 * Wg[i + 1, j] + c11 * dWg[i + 1, j]
-            SW[r, j] = wj
-            ww += wj * wj
-            p0 += wj * W0[j]
-            pl += wj * Wl[j]
-        mass_data(r, ww, p0, pl)
+            SW[r, j] = h00 * Wg[i, j] + c10 * dWg[i, j] + h01 * Wg[i + 1, j] + c11 * dWg[i + 1, j]
+        mass_data(r)
 
     def copy_row(src, dst):
         for j in range(n):
@@ -267,15 +264,9 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
             SG[dst, j] = SG[src, j]
 
     if fixed:
-        ww = 0.0
-        p0 = 0.0
-        pl = 0.0
         for j in range(n):
             SW[0, j] = w_fixed[j]
-            ww += w_fixed[j] * w_fixed[j]
-            p0 += w_fixed[j] * W0[j]
-            pl += w_fixed[j] * Wl[j]
-        mass_data(0, ww, p0, pl)
+        mass_data(0)
         for rr in range(1, 4):
             copy_row(0, rr)
     else:
