@@ -2,12 +2,15 @@
 
 The ``mcap`` package's ``Writer`` takes one message per Python call, which
 costs more than a simulation produces its samples. Here every channel's
-messages arrive as one array of equal-length payloads, and the message
-records, their message indexes and the chunks are assembled with numpy; the
+messages share one byte template with the doubles at fixed offsets, and the
+message records (the template repeated, the per-message fields written
+through strided views), their message indexes and the chunks are assembled
+with numpy; the
 other records (header, schemas, channels, chunk envelope, chunk index,
 statistics, metadata, summary offsets, footer) are serialized by the
 ``mcap.records`` classes, so the container follows the MCAP specification
-(https://mcap.dev/spec) exactly as the package writes it: chunked, indexed,
+(https://mcap.dev/spec) exactly as the package writes it (the Chunk record's
+envelope is packed here, to spare copies of its data): chunked, indexed,
 CRCs on, summary with repeated schemas and channels.
 
 Messages are written sample-major (for each sample, every channel in order),
@@ -16,12 +19,12 @@ i.e. in log-time order.
 
 from __future__ import annotations
 
+import struct
 import zlib
 from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
-from numba import njit
 
 #: uncompressed bytes per chunk (the mcap Writer's default)
 CHUNK_SIZE = 1024 * 1024
@@ -66,35 +69,12 @@ class BulkChannel:
     values: np.ndarray
 
 
-@njit(cache=True)
-def _fill_rows(rows, template, values, value_offsets, head_offsets, sequence, log_time):
-    """rows[i] = template with the doubles values[i] at value_offsets and, at every message header
-    offset, the sequence (u32) and log and publish time (u64), little-endian."""
-    f8 = np.empty(1, np.float64)
-    f8b = f8.view(np.uint8)
-    u8 = np.empty(1, np.uint64)
-    u8b = u8.view(np.uint8)
-    u4 = np.empty(1, np.uint32)
-    u4b = u4.view(np.uint8)
-    for i in range(rows.shape[0]):
-        for b in range(template.size):
-            rows[i, b] = template[b]
-        for j in range(value_offsets.size):
-            f8[0] = values[i, j]
-            o = value_offsets[j]
-            for b in range(8):
-                rows[i, o + b] = f8b[b]
-        u4[0] = sequence[i]
-        u8[0] = log_time[i]
-        for o in head_offsets:
-            for b in range(4):
-                rows[i, o + 11 + b] = u4b[b]
-            for b in range(8):
-                rows[i, o + 15 + b] = u8b[b]
-                rows[i, o + 23 + b] = u8b[b]
+def _column(rows: np.ndarray, offset: int, dtype: str) -> np.ndarray:
+    """A (possibly unaligned) strided view of one little-endian field at ``offset`` in every row of ``rows``."""
+    return np.ndarray(shape=(rows.shape[0],), dtype=dtype, buffer=rows, offset=offset, strides=(rows.shape[1],))
 
 
-def _compress(data, compression: str) -> bytes:
+def _compress(data, compression: str):
     if compression == "zstd":
         import zstandard
 
@@ -108,7 +88,7 @@ def _compress(data, compression: str) -> bytes:
 
 def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: np.ndarray, *,
                metadata: Mapping[str, Mapping[str, str]], compression: str = "zstd",
-               library: str = "gantry") -> bytes:
+               library: str = "gantry") -> bytearray:
     """Serialize ``channels`` (message i of every channel at ``log_time_ns[i]``) and ``metadata`` as MCAP.
 
     Parameters
@@ -126,7 +106,7 @@ def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: n
     """
     from mcap.data_stream import RecordBuilder
     from mcap.opcode import Opcode
-    from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Metadata, MetadataIndex, Schema,
+    from mcap.records import (Channel, ChunkIndex, DataEnd, Footer, Header, Metadata, MetadataIndex, Schema,
                               Statistics, SummaryOffset)
     from mcap.writer import MCAP0_MAGIC
 
@@ -152,18 +132,23 @@ def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: n
     starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.uint64)[:-1]
     block = int(sum(sizes))
     template = bytearray()
-    value_offsets = []
     for i, c in enumerate(channels):
         head = np.zeros(1, dtype=_MESSAGE_HEADER)
         head["opcode"] = int(Opcode.MESSAGE)
         head["length"] = sizes[i] - 9          # the record length counts neither opcode nor length
         head["channel_id"] = i + 1
-        value_offsets += [len(template) + _MESSAGE_HEADER.itemsize + o for o in c.value_offsets]
         template += head.tobytes() + c.template
-    values = np.concatenate([np.asarray(c.values, dtype=np.float64).reshape(n, -1) for c in channels], axis=1)
     rows = np.empty((n, block), dtype=np.uint8)
-    _fill_rows(rows, np.frombuffer(bytes(template), dtype=np.uint8), values, np.array(value_offsets, dtype=np.int64),
-               starts.astype(np.int64), np.asarray(sequence, dtype=np.uint32), log_time_ns)
+    rows[:] = np.frombuffer(bytes(template), dtype=np.uint8)
+    sequence = np.asarray(sequence, dtype=np.uint32)
+    for i, c in enumerate(channels):
+        head = int(starts[i])
+        _column(rows, head + 11, "<u4")[:] = sequence     # header: opcode 0, length 1, channel id 9
+        _column(rows, head + 15, "<u8")[:] = log_time_ns  # log time
+        _column(rows, head + 23, "<u8")[:] = log_time_ns  # publish time
+        values = np.asarray(c.values, dtype=np.float64).reshape(n, -1)
+        for j, off in enumerate(c.value_offsets):
+            _column(rows, head + _MESSAGE_HEADER.itemsize + off, "<f8")[:] = values[:, j]
 
     chunk_indexes = []
     per_chunk = max(1, CHUNK_SIZE // max(block, 1))
@@ -173,9 +158,13 @@ def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: n
         data = _compress(records, compression)
         t0, t1 = int(log_time_ns[s0]), int(log_time_ns[s1 - 1])
         chunk_start = len(out)
-        Chunk(compression="" if compression == "none" else compression, data=data, message_start_time=t0,
-              message_end_time=t1, uncompressed_crc=zlib.crc32(records), uncompressed_size=len(records)).write(rb)
-        flush()
+        # the Chunk record of the specification, written here to spare copies of its records:
+        # start time, end time, uncompressed size, uncompressed CRC, compression, records length, records
+        name = b"" if compression == "none" else compression.encode()
+        fields = struct.pack("<QQQI", t0, t1, len(records), zlib.crc32(records)) + struct.pack("<I", len(name)) + name
+        out += struct.pack("<BQ", int(Opcode.CHUNK), len(fields) + 8 + len(data)) + fields
+        out += struct.pack("<Q", len(data))
+        out += data
         chunk_length = len(out) - chunk_start
         # message index records of this chunk: (log time, offset in the uncompressed records) per channel
         index_start = len(out)
@@ -225,12 +214,10 @@ def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: n
         g.write(rb)
     flush()
     # footer; its CRC covers the summary section and the footer's fields before the CRC
-    import struct
-
     summary_crc = zlib.crc32(bytes(out[summary_start:]))
     summary_crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 8 + 8 + 4, summary_start, summary_offset_start),
                              summary_crc)
     Footer(summary_start=summary_start, summary_offset_start=summary_offset_start, summary_crc=summary_crc).write(rb)
     flush()
     out.extend(MCAP0_MAGIC)
-    return bytes(out)
+    return out
