@@ -1,81 +1,196 @@
-"""Benchmark: closed-loop simulation speed (target: 1 s simulated in < 0.2 s wall).
+"""Benchmark: closed-loop simulation speed, ratios measured inside one run (issue 15).
 
-Full model (rigid + 5 flexible modes, belt drive + discrete inner loop (3.5),
-friction at joint and tip, quantized encoders), moving head (Section 3.6), an
-interpolated GS controller (4.28) on a q = 41 grid with 10 states, T = 1e-4 s,
-0.5 m smooth beam move, 1 s horizon. Also the throughput of simulate_many.
+Scenario: the 1 s moving-head GS2 scenario -- the GS2 design of ``experiments/gs2.yaml`` (designed
+once into ``results/cache``, ~15 s, then loaded), 0.5 m smooth beam move, head 0.2 -> 0.6 m, runner
+defaults (stiction, friction at the joint, quantized encoders, compensated drive, n_sub = 2), 1 s
+horizon. The contenders are timed in turn, round after round, on the same inputs, and the medians and
+the medians of the per-round ratios are printed:
 
-Run:  python benchmarks/bench_simulation.py           (speed)
-      python benchmarks/bench_simulation.py --study   (+ convergence and friction-split tables)
-      python benchmarks/bench_simulation.py --lti-table   (+ Tables 4.1/4.2 LTI rows, both LTI readings)
+* ``simulate()`` (whole call, numba cache warm) -> real-time factor (target >= 50x);
+* the fused kernel alone (timed inside the same call) -> simulate() / kernel;
+* the hand-written limit loop (``benchmarks/limit_loop.py``) on the same data -> kernel / limit
+  (target <= 3);
+* the previous kernel, kept as the reference (``simulate(..., kernel="reference")``) -> previous /
+  current, for simulate() and for the kernels;
+* ``write_mcap`` of the run: its serialization and its atomic file write, against simulate()
+  (target: serialization < 10 %).
 
-The machine is shared: compare the CPU time with the target when the load is high.
+Run:  python benchmarks/bench_simulation.py [--rounds 9]
+      python benchmarks/bench_simulation.py --scaling    (+ cost vs the number of modes N)
+      python benchmarks/bench_simulation.py --study      (+ convergence and friction-split tables)
+      python benchmarks/bench_simulation.py --lti-table  (+ Tables 4.1/4.2 LTI rows, both LTI readings)
 """
 
 from __future__ import annotations
 
+import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
 from gantry.errors import GantryWarning
 from gantry.motion.profile import head_profile, thesis_profile
-from gantry.simulation import FrictionSplit, Scenario, ScheduledGrid, simulate, simulate_many
+from gantry.simulation import FrictionSplit, Scenario, simulate, simulate_many
 from gantry.simulation.baseline import baseline_pid
 
-TARGET_S = 0.2  # wall time for 1 s simulated (5x faster than real time)
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from limit_loop import limit_loop  # noqa: E402
+
+TARGET_RT = 50.0        # simulate() of 1 s at least 50x faster than real time
+TARGET_LIMIT = 3.0      # kernel within 3x of the limit loop
+TARGET_MCAP = 0.10      # MCAP serialization below 10 % of simulate()
 
 
-def gs_controller(q: int = 41, n: int = 10) -> ScheduledGrid:
-    """A q x 2 grid of 10-state controllers: the baseline PID padded with decoupled
-    stable states whose matrices vary with theta and rate (same arithmetic per
-    step as a real GS controller)."""
-    pid = baseline_pid()
-    nk = pid.n_states
-    th = np.linspace(0.2, 0.6, q)
-    A = np.zeros((q, 2, n, n)); B = np.zeros((q, 2, n, 2)); C = np.zeros((q, 2, 1, n)); D = np.zeros((q, 2, 1, 2))
-    rng = np.random.default_rng(0)
-    pad = np.diag(rng.uniform(0.5, 0.9, n - nk))
-    for i, t in enumerate(th):
-        for j in range(2):
-            A[i, j, :nk, :nk] = pid.A
-            A[i, j, nk:, nk:] = pad * (1 + 0.01 * t + 0.001 * j)
-            B[i, j, :nk] = pid.B
-            B[i, j, nk:] = 1e-3
-            C[i, j, 0, :nk] = pid.C[0]
-            D[i, j] = pid.D
-    return ScheduledGrid(th, np.array([-3.5, 3.5]), A, B, C, D, T=pid.T, name="GS-bench")
+def gs2_controller():
+    """The GS2 design of experiments/gs2.yaml, from the design cache under results/ (designed if missing)."""
+    from gantry.io.controller_store import load_design, position_controller
+    from gantry.io.experiment import load_experiment
+    from gantry.runner.designs import design_dirs, run_designs
+    from gantry.runner.options import RunOptions
+
+    exp = load_experiment(ROOT / "experiments" / "gs2.yaml")
+    opts = RunOptions(results_root=ROOT / "results")
+    run_designs(exp, opts)
+    return position_controller(load_design(design_dirs(exp, opts)["GS2"]), method="zoh", name="GS2")
 
 
-def main() -> None:
-    ctrl = gs_controller()
-    sc = Scenario(name="bench", beam_profile=thesis_profile(500, "smooth"), horizon=1.0, controller=ctrl,
-                  head_profile=head_profile(), friction=FrictionSplit.rails())
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", GantryWarning)
-        simulate(sc)  # compile / load the numba cache
-        for split_name, split in (("rails (0.5)", FrictionSplit.rails()), ("joint (1.0)", FrictionSplit())):
-            for n_sub in (2, 4):
-                s = Scenario(name="bench", beam_profile=sc.beam_profile, horizon=1.0, controller=ctrl,
-                             head_profile=sc.head_profile, friction=split, n_sub=n_sub)
-                walls, cpus = [], []
-                for _ in range(5):
-                    t0, c0 = time.perf_counter(), time.process_time()
-                    simulate(s)
-                    walls.append(time.perf_counter() - t0)
-                    cpus.append(time.process_time() - c0)
-                w, c = min(walls), min(cpus)
-                print(f"1 s simulated, GS q=41 n=10, friction {split_name}, n_sub={n_sub}: "
-                      f"{w:.3f} s wall, {c:.3f} s CPU ({1 / w:.1f}x real time); target < {TARGET_S} s wall -> "
-                      f"{'OK' if w < TARGET_S else 'MISSED'}")
-        scs = [Scenario(name=f"m{x}", beam_profile=sc.beam_profile, horizon=1.0, controller=ctrl,
-                        head_fixed=x) for x in (0.2, 0.3, 0.4, 0.5, 0.6, 0.25, 0.35, 0.45)]
-        for jobs in (1, 2):
+def gs2_scenario(horizon: float = 1.0, **kw) -> tuple[Scenario, object]:
+    """(scenario, simulation parameters) of the benchmark, with the runner's defaults (stiction)."""
+    from gantry.params import PROTOTYPE
+    from gantry.runner.scenarios import simulation_parameters
+
+    sc = Scenario(name="bench-gs2", beam_profile=thesis_profile(500, "smooth"), horizon=horizon,
+                  controller=gs2_controller(), head_profile=head_profile(), **kw)
+    return sc, simulation_parameters(PROTOTYPE, "stiction")
+
+
+def limit_call(setup):
+    """A closure running the limit loop on the data of a simulator setup (RK4, 4 substeps, thesis slope)."""
+    a = setup.args
+    grid, Wg, dWg = setup.plant.hermite_tables()
+    out = np.zeros((24, a["n_steps"]))
+    ks = 1e4  # explicit friction: the thesis's slope (stiction would need h < 1e-8 s)
+
+    def run():
+        limit_loop(a["n_steps"], a["T"], 4, a["om2"], a["cd"], a["W0"], a["Wl"], a["MH"], setup.head.x, grid, Wg,
+                   dWg, a["r_ref"], a["xHm"], a["vHe"], a["k"], a["r1"], a["J1"], a["g"], a["tc"], a["i_max"],
+                   a["ad"], a["bd0"], a["bd1"], a["ct"], a["dt0"], a["dt1"], a["FcJ"], a["FvJ"], a["FcT"], a["FvT"],
+                   ks, a["qlin"], a["qrot"], a["KA"], a["KB"], a["KC"], a["KD"], a["th0"], a["dth"], a["rate0"],
+                   a["rate1"], a["xi0"], a["q0"], a["z0"], out)
+        return out
+
+    return run
+
+
+def _ratio_line(name: str, a: list[float], b: list[float], target: str = "") -> str:
+    r = np.median(np.asarray(a) / np.asarray(b))
+    return f"  {name:44s} {r:7.2f}  {target}"
+
+
+def main(rounds: int) -> None:
+    from gantry.io import mcap_log
+    from gantry.simulation import simulator as S
+
+    sc, params = gs2_scenario()
+    setup = S._setup(sc, params)
+    limit = limit_call(setup)
+    written: dict[str, float] = {}
+    orig_write = mcap_log.atomic_write_bytes
+
+    def timed_write(path, data):       # splits write_mcap into serialization and the atomic file write
+        t0 = time.perf_counter()
+        out = orig_write(path, data)
+        written["file"] = time.perf_counter() - t0
+        return out
+
+    mcap_log.atomic_write_bytes = timed_write
+    res = simulate(sc, params=params)             # compile / load the numba caches
+    simulate(sc, params=params, kernel="reference")
+    limit()
+    import tempfile
+
+    tmp = Path(tempfile.mkdtemp())
+    mcap_log.write_mcap(res, tmp / "warm.mcap")
+    t = {k: [] for k in ("sim", "kernel", "limit", "ref_sim", "ref_kernel", "mcap_ser", "mcap_file", "mcap_raw")}
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        res = simulate(sc, params=params)
+        t["sim"].append(time.perf_counter() - t0)
+        t["kernel"].append(res.info["kernel_time_s"])
+        t0 = time.perf_counter()
+        limit()
+        t["limit"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ref = simulate(sc, params=params, kernel="reference")
+        t["ref_sim"].append(time.perf_counter() - t0)
+        t["ref_kernel"].append(ref.info["kernel_time_s"])
+        t0 = time.perf_counter()
+        mcap_log.write_mcap(res, tmp / "run.mcap")
+        total = time.perf_counter() - t0
+        t["mcap_file"].append(written["file"])
+        t["mcap_ser"].append(total - written["file"])
+        t0 = time.perf_counter()
+        mcap_log.write_mcap(res, tmp / "raw.mcap", compression="none")
+        t["mcap_raw"].append(time.perf_counter() - t0 - written["file"])
+    med = {k: float(np.median(v)) for k, v in t.items()}
+    print(f"1 s moving-head GS2 scenario (GS2 of experiments/gs2.yaml, q = {sc.controller.theta_grid.size}, "
+          f"{sc.controller.n_states} states, stiction, n_sub = {sc.n_sub}); medians of {rounds} rounds [ms]:")
+    for k, lab in (("sim", "simulate() (fused kernel)"), ("kernel", "  fused kernel alone"),
+                   ("limit", "limit loop (RK4, 4 substeps)"), ("ref_sim", "simulate(kernel='reference')"),
+                   ("ref_kernel", "  reference kernel alone"), ("mcap_ser", "write_mcap: serialization (zstd)"),
+                   ("mcap_raw", "write_mcap: serialization, uncompressed"),
+                   ("mcap_file", "write_mcap: atomic file write (fsync)")):
+        print(f"  {lab:44s} {1e3 * med[k]:8.2f}")
+    rt = 1.0 / med["sim"]
+    print("ratios (median of per-round ratios):")
+    print(f"  {'real-time factor of simulate()':44s} {rt:7.1f}x  target >= {TARGET_RT:.0f}x -> "
+          f"{'OK' if rt >= TARGET_RT else 'MISSED'}")
+    kl = float(np.median(np.asarray(t["kernel"]) / np.asarray(t["limit"])))
+    print(f"  {'fused kernel / limit loop':44s} {kl:7.2f}   target <= {TARGET_LIMIT:.0f} -> "
+          f"{'OK' if kl <= TARGET_LIMIT else 'MISSED'}")
+    print(_ratio_line("simulate() / fused kernel", t["sim"], t["kernel"]))
+    print(_ratio_line("previous / current: simulate()", t["ref_sim"], t["sim"]))
+    print(_ratio_line("previous / current: kernel", t["ref_kernel"], t["kernel"]))
+    ms = float(np.median(np.asarray(t["mcap_ser"]) / np.asarray(t["sim"])))
+    print(f"  {'MCAP serialization / simulate()':44s} {ms:7.3f}   target < {TARGET_MCAP:.2f} -> "
+          f"{'OK' if ms < TARGET_MCAP else 'MISSED'}")
+    print(_ratio_line("MCAP serialization, uncompressed / simulate()", t["mcap_raw"], t["sim"]))
+    print(_ratio_line("MCAP serialization + file write / simulate()", np.add(t["mcap_ser"], t["mcap_file"]),
+                      t["sim"]))
+    diff = max(float(np.max(np.abs(res[k] - ref[k]))) / max(float(np.max(np.abs(ref[k]))), 1e-300)
+               for k in ("y_J", "y_T", "y_H", "v_J", "u_K", "i_q"))
+    print(f"fused vs reference: largest trace difference {diff:.1e} of the peak; joint settling "
+          f"{res.metrics.joint.time_ms:.4f} / {ref.metrics.joint.time_ms:.4f} ms")
+
+
+def scaling(rounds: int = 5) -> None:
+    """Cost of one simulated second vs the number of flexible modes N (docs/simulation.md)."""
+    import math
+
+    from gantry.simulation import simulator as S
+    from gantry.simulation.plant import plant_arrays
+
+    print("\ncost vs number of flexible modes N (1 s moving head, baseline PID, thesis friction slope; n_sub by "
+          "the stability rule omega_N T / n_sub <= 1.5):")
+    print("   N  n_sub  omega_N [rad/s]  simulate() [ms]  kernel [ms]  kernel per substep [us]")
+    for N in (1, 2, 3, 5, 7, 9):
+        w_max = float(np.max(plant_arrays(N=N).omega))
+        n_sub = max(2, int(math.ceil(w_max * 1e-4 / S.OMEGA_H_MAX)))
+        sc = Scenario(name=f"N{N}", beam_profile=thesis_profile(500, "smooth"), horizon=1.0, controller=baseline_pid(),
+                      head_profile=head_profile(), N=N, n_sub=n_sub)
+        simulate(sc)
+        w, k = [], []
+        for _ in range(rounds):
             t0 = time.perf_counter()
-            simulate_many(scs, jobs=jobs)
-            w = time.perf_counter() - t0
-            print(f"simulate_many: 8 scenarios x 1 s, jobs={jobs}: {w:.2f} s wall")
+            r = simulate(sc)
+            w.append(time.perf_counter() - t0)
+            k.append(r.info["kernel_time_s"])
+        kernel = float(np.median(k))
+        print(f"  {N:2d}  {n_sub:5d}  {w_max:15.0f}  {1e3 * np.median(w):15.1f}  {1e3 * kernel:11.1f}  "
+              f"{1e6 * kernel / (10001 * n_sub):23.2f}")
 
 
 def study() -> None:
@@ -144,11 +259,19 @@ def lti_table() -> None:
               f"   peak error {1e3 * m.peak_error_motion:.1f} mm, limit {m.limit_samples} samples")
 
 if __name__ == "__main__":
-    import sys
+    import argparse
 
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--scaling", action="store_true")
+    ap.add_argument("--study", action="store_true")
+    ap.add_argument("--lti-table", action="store_true")
+    cli = ap.parse_args()
     warnings.simplefilter("ignore", GantryWarning)
-    main()
-    if "--study" in sys.argv:
+    main(cli.rounds)
+    if cli.scaling:
+        scaling()
+    if cli.study:
         study()
-    if "--lti-table" in sys.argv:
+    if cli.lti_table:
         lti_table()
