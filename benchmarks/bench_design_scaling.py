@@ -20,6 +20,8 @@ import warnings
 
 import numpy as np
 
+from gantry.errors import GantryError
+
 
 def _fit(sizes: list[float], times: list[float]) -> float:
     return float(np.polyfit(np.log(sizes), np.log(times), 1)[0])
@@ -32,9 +34,13 @@ def lti(Ns: list[int]) -> None:
     print("LTI design vs states (design model with N flexible modes):")
     for N in Ns:
         t0 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            d = design_lti(N=N)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                d = design_lti(N=N)
+        except GantryError as exc:
+            print(f"  N = {N}: failed after {time.perf_counter() - t0:.1f} s ({type(exc).__name__}: {str(exc)[:90]})")
+            continue
         dt = time.perf_counter() - t0
         n = int(np.asarray(d.controller.A).shape[0])   # full-order controller = generalized plant's order
         sizes.append(n)
@@ -52,9 +58,13 @@ def gs(points: list[int]) -> None:
     for p in points:
         grid = list(np.round(np.concatenate([[0.18], np.linspace(0.2, 0.6, p - 2), [0.65]]), 4))
         t0 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            d = design_gs("GS2", design_grid=grid)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                d = design_gs("GS2", design_grid=grid)
+        except GantryError as exc:
+            print(f"  {p:2d} grid points: failed after {time.perf_counter() - t0:.1f} s ({type(exc).__name__})")
+            continue
         dt = time.perf_counter() - t0
         used = int(d.synthesis.design_points.shape[0])
         sizes.append(used)

@@ -28,8 +28,8 @@ import numpy as np
 
 #: uncompressed bytes per chunk (the mcap Writer's default)
 CHUNK_SIZE = 1024 * 1024
-#: zstd level: the records of doubles compress to 35 % at level 3 (the package's default) and to 38 % at
-#: -3, which is 2.4x faster (benchmarks/bench_mcap.py)
+#: zstd level: the records of a 1 s run (690 kB) compress to 31 % at level 3 (the mcap package's
+#: default, 1.9 ms) and to 35 % at -3 (0.9 ms), measured on the 2-core reference machine
 ZSTD_LEVEL = -3
 
 _MESSAGE_HEADER = np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel_id", "<u2"), ("sequence", "<u4"),

@@ -146,7 +146,7 @@ def _run_job(job: ScenarioJob) -> dict[str, Any]:
 
 
 def compile_kernels() -> None:
-    """Compile the simulation and MCAP kernels in this process, or load them from numba's cache.
+    """Compile the numba kernels of the simulation in this process, or load them from numba's cache.
 
     The first call in a fresh environment compiles them (~13 s) into numba's on-disk cache; every
     later process loads them from there (~0.5 s). Called before parallel workers start, so that they
