@@ -60,3 +60,22 @@ def test_design_cache_hit(lti_designs):
     # the gamma-reproducing reading lands at the thesis's 1.67 (Section 4.1.2), the literal reading does not
     assert gammas["LTI-1.67"] == pytest.approx(1.67, rel=0.01)
     assert gammas["LTI"] > 2.0
+
+
+def test_design_work_of_experiment_and_sweeps_is_one_list_longest_first(tmp_path):
+    # gantry run schedules the thesis's 5 designs and the beam-mass sweep's 7 GS2 designs in one pass
+    from gantry.io.experiment import load_experiment
+    from gantry.runner.designs import DESIGN_COST, design_work
+    from gantry.runner.sweeps import derived_experiments
+
+    exp = load_experiment(Path(__file__).resolve().parent.parent / "experiments" / "thesis.yaml")
+    swept = [x for sw in exp.sweeps for _, x in derived_experiments(exp, sw)]
+    opts = RunOptions(results_root=tmp_path)
+    items = design_work([exp, *swept, exp], opts)           # the experiment twice: no duplicates
+    assert len(items) == 5 + 7
+    kinds = [spec.type for spec, _, _ in items]
+    assert kinds[0] == "GS1" and kinds[-2:] == ["LTI", "LTI"]
+    costs = [DESIGN_COST[k] for k in kinds]
+    assert costs == sorted(costs, reverse=True)
+    assert len({cache for _, _, cache in items}) == 12      # the sweep's beams have their own cache keys
+    assert design_work([exp], RunOptions(results_root=tmp_path, force=True))[0][0].type == "GS1"
