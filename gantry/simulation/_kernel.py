@@ -163,6 +163,122 @@ def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
     return _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks)
 
 
+@njit(cache=True, inline="always")
+def _actuator_command(mode, closed_loop, uK, z0, yJ, yJm, xt, k, r1, qrot, ad, bd0, bd1, ct, dt0, dt1, g, tc,
+                      i_max, F_max_ideal):
+    """Actuator input over the next sample: inner loop (3.5) from r~ = u_K / k and y~ = r_1 phi_1 - y_J
+    (measured), torque and current command (2.26) with the drive limit (mode 0), or the ideal actuator
+    (3.6) driven by u_K (mode 1). z0: phi_1 or the actuator state. Returns (u_in, F_ty, limit active,
+    u~, T_1, i_q, inner-loop state)."""
+    ut = 0.0
+    T1 = 0.0
+    iq = 0.0
+    if mode == 0:
+        phim = _quant(z0, qrot)
+        rt = uK / k
+        yt = r1 * phim - yJm
+        e1 = rt
+        e2 = rt - yt
+        if closed_loop:
+            ut = ct * xt + dt0 * e1 + dt1 * e2
+            xt = ad * xt + bd0 * e1 + bd1 * e2
+        T1 = g * ut
+        iq, sat = _limit(T1 / tc, i_max)
+        T1 = iq * tc
+        u_in = T1
+        Fty = k * (r1 * z0 - yJ)
+    else:
+        u_in, sat = _limit(uK, F_max_ideal)
+        Fty = z0
+    return u_in, Fty, sat, ut, T1, iq, xt
+
+
+@njit(cache=True, inline="always")
+def _sample_record(t, r, yJ, yT, yH, yJm, yTm, vJ, vT, vJe, uK, ut, T1, iq, Fty, fJ, fT, theta, rate, phi, sat,
+                   sch, rcl, vH):
+    """The N_CH logged values of one sample, in channel order (CH_T ... CH_VH)."""
+    return (t, r, yJ, yT, yH, yJm, yTm, vJ, vT, vJe, uK, ut, T1, iq, Fty, fJ, fT, theta, rate, phi, sat, sch, rcl, vH)
+
+
+@njit(cache=True, inline="always")
+def _write_record(out, kk, rec):
+    """out[:, kk] = rec (the N_CH values of :func:`_sample_record`; literal indices, which numba keeps in registers)."""
+    out[0, kk] = rec[0]; out[1, kk] = rec[1]; out[2, kk] = rec[2]; out[3, kk] = rec[3]; out[4, kk] = rec[4]
+    out[5, kk] = rec[5]; out[6, kk] = rec[6]; out[7, kk] = rec[7]; out[8, kk] = rec[8]; out[9, kk] = rec[9]
+    out[10, kk] = rec[10]; out[11, kk] = rec[11]; out[12, kk] = rec[12]; out[13, kk] = rec[13]
+    out[14, kk] = rec[14]; out[15, kk] = rec[15]; out[16, kk] = rec[16]; out[17, kk] = rec[17]
+    out[18, kk] = rec[18]; out[19, kk] = rec[19]; out[20, kk] = rec[20]; out[21, kk] = rec[21]
+    out[22, kk] = rec[22]; out[23, kk] = rec[23]
+
+
+@njit(cache=True, inline="always")
+def _controller_input(channel, r, yJm, yTm):
+    """Input of the position controller by channel code: 0 = r, 1 = e_J = r - y_J, 2 = e_T = r - y_T (measured)."""
+    if channel == 0:
+        return r
+    if channel == 1:
+        return r - yJm
+    return r - yTm
+
+
+@njit(cache=True, inline="always")
+def _limit(value, bound):
+    """(value clamped to [-bound, bound], 1.0 if it was clamped else 0.0)."""
+    if value > bound:
+        return bound, 1.0
+    if value < -bound:
+        return -bound, 1.0
+    return value, 0.0
+
+
+@njit(cache=True, inline="always")
+def _corner_weights(i0, eta, etad, qgrid):
+    """Upper cell index and the weights of the four corner controllers in (4.28)."""
+    i1 = i0 + 1 if qgrid > 1 else 0
+    return (i1, (1.0 - etad) * (1.0 - eta), (1.0 - etad) * eta, etad * (1.0 - eta), etad * eta)
+
+
+@njit(cache=True, inline="always")
+def _grid_weights(theta, rate, th0, dth, qgrid, rate0, rate1):
+    """Grid cell and weights of (4.24)-(4.26): (kappa, eta, eta_d, theta clamped, rate clamped).
+
+    theta and rate outside the grid are clamped to its border (flag 1.0), never extrapolated;
+    an LTI controller (q = 1) has no cell and no rate flag.
+    """
+    sch = 0.0
+    rcl = 0.0
+    if qgrid == 1:
+        i0 = 0
+        eta = 0.0
+    else:
+        s = (theta - th0) / dth
+        # round-off (e.g. quantize(0.2) = 0.19999999999999998) is not an excursion
+        if s < 0.0:
+            if s < -1e-9:
+                sch = 1.0
+            s = 0.0
+        elif s > qgrid - 1.0:
+            if s > qgrid - 1.0 + 1e-9:
+                sch = 1.0
+            s = qgrid - 1.0
+        i0 = int(s)
+        if i0 > qgrid - 2:
+            i0 = qgrid - 2
+        eta = s - i0
+    etad = (rate - rate0) / (rate1 - rate0)
+    if etad < 0.0:
+        if etad < -1e-9:
+            rcl = 1.0
+        etad = 0.0
+    elif etad > 1.0:
+        if etad > 1.0 + 1e-9:
+            rcl = 1.0
+        etad = 1.0
+    if qgrid == 1:
+        rcl = 0.0
+    return i0, eta, etad, sch, rcl
+
+
 @njit(cache=True)
 def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, grid, l,
                r_ref, xHm, vHe, vH_true,
@@ -297,47 +413,10 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
         rate = vHe[kk]
         if closed_loop:
             for j in range(ny):
-                c = in_idx[j]
-                if c == 0:
-                    yv[j] = r
-                elif c == 1:
-                    yv[j] = r - yJm
-                else:
-                    yv[j] = r - yTm
-            if qgrid == 1:
-                i0 = 0; eta = 0.0
-            else:
-                s = (theta - th0) / dth
-                # round-off (e.g. quantize(0.2) = 0.19999999999999998) is not an excursion
-                if s < 0.0:
-                    if s < -1e-9:
-                        sch = 1.0
-                    s = 0.0
-                elif s > qgrid - 1.0:
-                    if s > qgrid - 1.0 + 1e-9:
-                        sch = 1.0
-                    s = qgrid - 1.0
-                i0 = int(s)
-                if i0 > qgrid - 2:
-                    i0 = qgrid - 2
-                eta = s - i0
-            etad = (rate - rate0) / (rate1 - rate0)
-            if etad < 0.0:
-                if etad < -1e-9:
-                    rcl = 1.0
-                etad = 0.0
-            elif etad > 1.0:
-                if etad > 1.0 + 1e-9:
-                    rcl = 1.0
-                etad = 1.0
-            if qgrid == 1:
-                rcl = 0.0
+                yv[j] = _controller_input(in_idx[j], r, yJm, yTm)
+            i0, eta, etad, sch, rcl = _grid_weights(theta, rate, th0, dth, qgrid, rate0, rate1)
             if i0 != last_i0 or eta != last_eta or etad != last_etad:
-                i1 = i0 + 1 if qgrid > 1 else 0
-                w00 = (1.0 - etad) * (1.0 - eta)
-                w10 = (1.0 - etad) * eta
-                w01 = etad * (1.0 - eta)
-                w11 = etad * eta
+                i1, w00, w10, w01, w11 = _corner_weights(i0, eta, etad, qgrid)
                 for a in range(nk):
                     for b in range(nk):
                         Ab[a, b] = (w00 * KA[i0, 0, a, b] + w10 * KA[i1, 0, a, b]
@@ -364,60 +443,13 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
             for a in range(nk):
                 xi[a] = xi_new[a]
         # ---------------- actuator command
-        sat = 0.0
-        ut = 0.0
-        T1 = 0.0
-        iq = 0.0
-        if mode == 0:
-            phim = _quant(z[0], qrot)
-            rt = uK / k
-            yt = r1 * phim - yJm
-            e1 = rt
-            e2 = rt - yt
-            if closed_loop:
-                ut = ct * xt + dt0 * e1 + dt1 * e2
-                xt = ad * xt + bd0 * e1 + bd1 * e2
-            T1 = g * ut
-            iq = T1 / tc
-            if iq > i_max:
-                iq = i_max; sat = 1.0
-            elif iq < -i_max:
-                iq = -i_max; sat = 1.0
-            T1 = iq * tc
-            u_in = T1
-            Fty = k * (r1 * z[0] - yJ)
-        else:
-            u_in = uK
-            if u_in > F_max_ideal:
-                u_in = F_max_ideal; sat = 1.0
-            elif u_in < -F_max_ideal:
-                u_in = -F_max_ideal; sat = 1.0
-            Fty = z[0]
+        u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
+                                                           ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal)
         # ---------------- log the sample
-        out[CH_T, kk] = kk * T
-        out[CH_R, kk] = r
-        out[CH_YJ, kk] = yJ
-        out[CH_YT, kk] = yT
-        out[CH_YH, kk] = yH
-        out[CH_YJM, kk] = yJm
-        out[CH_YTM, kk] = yTm
-        out[CH_VJ, kk] = vJ
-        out[CH_VT, kk] = vT
-        out[CH_VJE, kk] = (yJm - yJm_prev) / T
-        out[CH_UK, kk] = uK
-        out[CH_UT, kk] = ut
-        out[CH_T1, kk] = T1
-        out[CH_IQ, kk] = iq
-        out[CH_FTY, kk] = Fty
-        out[CH_FF0, kk] = _friction(vJ, FcJ, FvJ, ks)
-        out[CH_FFL, kk] = _friction(vT, FcT, FvT, ks)
-        out[CH_TH, kk] = theta
-        out[CH_RATE, kk] = rate
-        out[CH_PHI, kk] = z[0]
-        out[CH_SAT, kk] = sat
-        out[CH_SCH, kk] = sch
-        out[CH_RCL, kk] = rcl
-        out[CH_VH, kk] = vH_true[kk]
+        rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
+                             _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,
+                             rcl, vH_true[kk])
+        _write_record(out, kk, rec)
         yJm_prev = yJm
         # ---------------- integrate the plant over [t_k, t_k + T) (ZOH input)
         for m in range(n_sub):

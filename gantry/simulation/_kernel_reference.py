@@ -9,9 +9,9 @@ argument lists. ``simulate(..., kernel="reference")`` runs it;
 ``tests/test_simulation.py`` compares the two kernels on three scenarios and
 ``benchmarks/bench_simulation.py`` times them against each other.
 
-The small scalar helpers (saturation, quantizer, friction law (2.16) and the
-implicit two-velocity friction solve) are shared with the fused kernel: they
-are the same numerics (the fused kernel only inlines them).
+The small scalar helpers (saturation, quantizer, friction law (2.16), the
+implicit two-velocity friction solve and the grid weights of (4.24)-(4.26))
+are shared with the fused kernel: the same numerics, inlined in both.
 
 Head-trajectory table ``Wtab``: W(x_H) at t_k + (m + c) h for c in
 {0, 1/2, 2/3} and every internal step m (3 rows per step, plus the last end
@@ -23,10 +23,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gantry.simulation._kernel import (ARS_AE, ARS_AI, ARS_ROW, CH_FF0, CH_FFL, CH_FTY, CH_IQ, CH_PHI, CH_R, CH_RATE,
-                                       CH_RCL, CH_SAT, CH_SCH, CH_T, CH_T1, CH_TH, CH_UK, CH_UT, CH_VH, CH_VJ,
-                                       CH_VJE, CH_VT, CH_YH, CH_YJ, CH_YJM, CH_YT, CH_YTM, ROWS_PER_STEP,
-                                       _friction, _quant, _solve_friction2)
+from gantry.simulation._kernel import (ARS_AE, ARS_AI, ARS_ROW, ROWS_PER_STEP, _actuator_command, _controller_input,
+                                       _corner_weights, _friction, _grid_weights, _quant, _sample_record,
+                                       _solve_friction2, _write_record)
 
 
 def trajectory_tables(plant, x_stages: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -124,7 +123,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
                xi0, q0, qd0, z0, scheme, out):
-    """Closed-loop y-axis simulation; fills ``out`` (n_steps, N_CH).
+    """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps).
 
     Returns (status, k_fail): status 0 = ok, 1 = diverged at sample k_fail.
     """
@@ -178,46 +177,9 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
         rate = vHe[kk]
         if closed_loop:
             for j in range(ny):
-                c = in_idx[j]
-                if c == 0:
-                    yv[j] = r
-                elif c == 1:
-                    yv[j] = r - yJm
-                else:
-                    yv[j] = r - yTm
-            if qgrid == 1:
-                i0 = 0; eta = 0.0
-            else:
-                s = (theta - th0) / dth
-                # round-off (e.g. quantize(0.2) = 0.19999999999999998) is not an excursion
-                if s < 0.0:
-                    if s < -1e-9:
-                        sch = 1.0
-                    s = 0.0
-                elif s > qgrid - 1.0:
-                    if s > qgrid - 1.0 + 1e-9:
-                        sch = 1.0
-                    s = qgrid - 1.0
-                i0 = int(s)
-                if i0 > qgrid - 2:
-                    i0 = qgrid - 2
-                eta = s - i0
-            etad = (rate - rate0) / (rate1 - rate0)
-            if etad < 0.0:
-                if etad < -1e-9:
-                    rcl = 1.0
-                etad = 0.0
-            elif etad > 1.0:
-                if etad > 1.0 + 1e-9:
-                    rcl = 1.0
-                etad = 1.0
-            if qgrid == 1:
-                rcl = 0.0
-            i1 = i0 + 1 if qgrid > 1 else 0
-            w00 = (1.0 - etad) * (1.0 - eta)
-            w10 = (1.0 - etad) * eta
-            w01 = etad * (1.0 - eta)
-            w11 = etad * eta
+                yv[j] = _controller_input(in_idx[j], r, yJm, yTm)
+            i0, eta, etad, sch, rcl = _grid_weights(theta, rate, th0, dth, qgrid, rate0, rate1)
+            i1, w00, w10, w01, w11 = _corner_weights(i0, eta, etad, qgrid)
             for a in range(nk):
                 acc = 0.0
                 for b in range(nk):
@@ -234,60 +196,13 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
             for a in range(nk):
                 xi[a] = xi_new[a]
         # ---------------- actuator command
-        sat = 0.0
-        ut = 0.0
-        T1 = 0.0
-        iq = 0.0
-        if mode == 0:
-            phim = _quant(z[0], qrot)
-            rt = uK / k
-            yt = r1 * phim - yJm
-            e1 = rt
-            e2 = rt - yt
-            if closed_loop:
-                ut = ct * xt + dt0 * e1 + dt1 * e2
-                xt = ad * xt + bd0 * e1 + bd1 * e2
-            T1 = g * ut
-            iq = T1 / tc
-            if iq > i_max:
-                iq = i_max; sat = 1.0
-            elif iq < -i_max:
-                iq = -i_max; sat = 1.0
-            T1 = iq * tc
-            u_in = T1
-            Fty = k * (r1 * z[0] - yJ)
-        else:
-            u_in = uK
-            if u_in > F_max_ideal:
-                u_in = F_max_ideal; sat = 1.0
-            elif u_in < -F_max_ideal:
-                u_in = -F_max_ideal; sat = 1.0
-            Fty = z[0]
+        u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
+                                                           ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal)
         # ---------------- log the sample
-        out[kk, CH_T] = kk * T
-        out[kk, CH_R] = r
-        out[kk, CH_YJ] = yJ
-        out[kk, CH_YT] = yT
-        out[kk, CH_YH] = yH
-        out[kk, CH_YJM] = yJm
-        out[kk, CH_YTM] = yTm
-        out[kk, CH_VJ] = vJ
-        out[kk, CH_VT] = vT
-        out[kk, CH_VJE] = (yJm - yJm_prev) / T
-        out[kk, CH_UK] = uK
-        out[kk, CH_UT] = ut
-        out[kk, CH_T1] = T1
-        out[kk, CH_IQ] = iq
-        out[kk, CH_FTY] = Fty
-        out[kk, CH_FF0] = _friction(vJ, FcJ, FvJ, ks)
-        out[kk, CH_FFL] = _friction(vT, FcT, FvT, ks)
-        out[kk, CH_TH] = theta
-        out[kk, CH_RATE] = rate
-        out[kk, CH_PHI] = z[0]
-        out[kk, CH_SAT] = sat
-        out[kk, CH_SCH] = sch
-        out[kk, CH_RCL] = rcl
-        out[kk, CH_VH] = vH_true[kk]
+        rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
+                             _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,
+                             rcl, vH_true[kk])
+        _write_record(out, kk, rec)
         yJm_prev = yJm
         # ---------------- integrate the plant over [t_k, t_k + T) (ZOH input)
         for m in range(n_sub):

@@ -429,13 +429,14 @@ def _run_kernel(setup: _Setup, kernel: str) -> tuple[np.ndarray, float, float]:
         tables = R.trajectory_tables(plant, head.x_stages)
         w_start = tables[0][0]
         args.update(Wtab=tables[0], A0tab=tables[1], ALtab=tables[2], Gtab=tables[3])
-        run, out = R.run_y_axis, np.zeros((n_steps, K.N_CH))
+        run = R.run_y_axis
     else:
         grid, Wg, dWg = plant.hermite_tables()
         w_fixed = np.asarray(plant.W(head.x_stages[:1]), dtype=float).reshape(n) if head.fixed else np.zeros(0)
         w_start = w_fixed if head.fixed else plant.W_fast(head.x_stages[:1])[0]
         args.update(x_st=np.ascontiguousarray(head.x_stages), w_fixed=w_fixed, Wg=Wg, dWg=dWg, grid=grid, l=plant.l)
-        run, out = K.run_y_axis, np.zeros((K.N_CH, n_steps))
+        run = K.run_y_axis
+    out = np.zeros((K.N_CH, n_steps))
     impulse = setup.scenario.initial_tip_impulse
     if impulse:
         Mmat = np.eye(n) + plant.M_H * np.outer(w_start, w_start)
@@ -447,7 +448,7 @@ def _run_kernel(setup: _Setup, kernel: str) -> tuple[np.ndarray, float, float]:
         sc = setup.scenario
         raise SimulationError(f"scenario '{sc.name}' diverged at t = {k_fail * args['T']:.4f} s "
                               f"(controller '{setup.controller_id}', actuator '{sc.actuator}', n_sub = {sc.n_sub}).")
-    return (out.T if kernel == "reference" else out), t_kernel, c_kernel
+    return out, t_kernel, c_kernel
 
 
 def _clamp_notes(ctrl, sig: dict[str, np.ndarray], metrics: ScenarioMetrics) -> list[str]:
