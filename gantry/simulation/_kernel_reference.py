@@ -1,17 +1,18 @@
 """The previous y-axis kernel, kept as the reference implementation (private).
 
-This is the y-axis loop of gantry up to the fused kernel of
-:mod:`gantry.simulation._kernel`, unchanged: the head-trajectory tables
-(W(x_H), M^{-1} W(0), M^{-1} W(l), W^T M^{-1} W at every stage time) are
-precomputed in numpy by :func:`trajectory_tables`, and every integrator stage
-calls the helpers ``_friction_step`` and ``_deriv`` with array views and long
-argument lists. ``simulate(..., kernel="reference")`` runs it;
-``tests/test_simulation.py`` compares the two kernels on three scenarios and
-``benchmarks/bench_simulation.py`` times them against each other.
+This is the y-axis loop of gantry before the fused kernel of
+:mod:`gantry.simulation._kernel`, with its structure unchanged: the
+head-trajectory tables (W(x_H), M^{-1} W(0), M^{-1} W(l), W^T M^{-1} W at
+every stage time) are precomputed in numpy by :func:`trajectory_tables`, and
+every integrator stage calls the helpers ``_friction_step`` and ``_deriv`` with
+array views and long argument lists. ``simulate(..., kernel="reference")``
+runs it; ``tests/test_simulation.py`` compares the two kernels on three
+scenarios and ``benchmarks/bench_simulation.py`` times them against each other.
 
-The small scalar helpers (saturation, quantizer, friction law (2.16), the
-implicit two-velocity friction solve and the grid weights of (4.24)-(4.26))
-are shared with the fused kernel: the same numerics, inlined in both.
+The scalar helpers (saturation, quantizer, friction law (2.16), the implicit
+two-velocity friction solve, the grid weights (4.24)-(4.28), the controller
+inputs, the actuator command (3.5)/(3.6) and the logged record) are shared
+with the fused kernel: the same numerics, inlined in both.
 
 Head-trajectory table ``Wtab``: W(x_H) at t_k + (m + c) h for c in
 {0, 1/2, 2/3} and every internal step m (3 rows per step, plus the last end
