@@ -85,23 +85,62 @@ def _cached(spec: DesignSpec, directory: Path, opts: RunOptions) -> tuple[Stored
         return None, note
 
 
-def run_designs(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
-    """Design (or load from cache) every controller of ``exp``; return their summary rows."""
+#: Relative cost of a design by type (wall time in s on the 2-core reference machine): only used to
+#: start the longest designs first.
+DESIGN_COST = {"GS1": 120.0, "GS3": 45.0, "GS2": 15.0, "LTI": 2.0}
+
+
+def design_work(experiments: list[Experiment], opts: RunOptions,
+                notes: dict[str, str] | None = None) -> list[tuple[DesignSpec, Any, str]]:
+    """The design work items (spec, parameters, cache directory) of ``experiments`` that are not cached
+    intact (or all with ``--force``), without duplicates, longest first (by :data:`DESIGN_COST`).
+
+    A corrupt cache entry is reported ("cached design X is corrupt: ...; redesigning") and
+    redone; ``notes`` collects those notices by cache directory.
+    """
+    items: dict[str, tuple[DesignSpec, Any, str]] = {}
+    for exp in experiments:
+        params = exp.model.parameters()
+        dirs = design_dirs(exp, opts, params)
+        for d in exp.designs:
+            cache = dirs[d.id]
+            if str(cache) in items:
+                continue
+            stored, note = _cached(d, cache, opts)
+            if stored is None:
+                items[str(cache)] = (d, params, str(cache))
+                if note and notes is not None:
+                    notes[str(cache)] = note
+    return sorted(items.values(), key=lambda it: -DESIGN_COST.get(it[0].type, 15.0))
+
+
+def run_design_work(items: list[tuple[DesignSpec, Any, str]], opts: RunOptions) -> set[str]:
+    """Run design work items through the executor, each in a worker process (longest first);
+    return their cache directories."""
+    if items:
+        map_items(opts, _work, items, f"designing {', '.join(spec.id for spec, _, _ in items)}", isolate=True)
+    return {cache for _, _, cache in items}
+
+
+def run_designs(exp: Experiment, opts: RunOptions, *, designed: set[str] | None = None) -> list[dict[str, Any]]:
+    """Design (or load from cache) every controller of ``exp``; return their summary rows.
+
+    ``designed``: cache directories that this run has just designed (by :func:`run_design_work`);
+    they are reported as not cached.
+    """
     if not exp.designs:
         return []
     params = exp.model.parameters()
     dirs = design_dirs(exp, opts, params)
     out = opts.out_dir(exp.name) / "designs"
     (out / "index.json").unlink(missing_ok=True)
-    cached = {d.id: _cached(d, dirs[d.id], opts) for d in exp.designs}
-    todo = [d for d in exp.designs if cached[d.id][0] is None]
-    if todo:
-        map_items(opts, _work, [(d, params, str(dirs[d.id])) for d in todo],
-                  f"designing {', '.join(d.id for d in todo)}", isolate=True)
+    notes: dict[str, str] = {}
+    fresh = run_design_work(design_work([exp], opts, notes), opts) | (designed or set())
     rows = []
     for d in exp.designs:
-        stored = cached[d.id][0] or load_design(dirs[d.id])
+        stored = load_design(dirs[d.id])
         copy_design(dirs[d.id], inside(out, d.id))
-        rows.append(summary_row(d, stored.record, cached=d not in todo, cache_note=cached[d.id][1]))
+        rows.append(summary_row(d, stored.record, cached=str(dirs[d.id]) not in fresh,
+                                cache_note=notes.get(str(dirs[d.id]))))
     write_json(out / "index.json", rows)
     return rows
