@@ -1,19 +1,23 @@
-"""Benchmark and tables of the gain-scheduled designs (thesis Section 4.2.3).
+"""Benchmark of the gain-scheduled designs (thesis Section 4.2.3) against the previous implementation.
 
-Prints, for each design, the wall time of the whole design (synthesis,
-refinement, dense-grid verification, 82 ZOH controllers, frozen checks)
-against the target of 60 s, the dense-grid verification time against 30 s,
-and gamma beside the thesis's value; then the tables of docs/gs_design.md:
+For each design it prints, measured in one run (interleaved, previous then current):
 
-* gamma against the variable bound (1e6, 1e8, 1e10) - GS2 by default,
-* parameter-dependent X, Y against constant X or constant Y (GS2),
-* interpolation error of (4.28) against q (5, 11, 21, 41, 81).
+* the wall time of the whole design (frozen lower bound, synthesis with the certified bisection,
+  the 82 interpolated controllers, all checks) and of each stage, against the target of 20 s;
+* the batched dense-grid verification of (4.15) (401 points x 2 rates), against the target of 1 s;
+* the same design by the previous implementation (a git worktree of ``--previous``, run in a
+  subprocess with this interpreter), and the ratio previous / current;
+* gamma (certified) beside the previous value, the thesis's value and the frozen lower bound.
+
+``--remedies`` adds the measurement behind the choice of the 10 kHz remedy (docs/gs_design.md,
+section 2): GS2 without z2 with no remedy, with the pole region (two radii) and with LMI Lab's
+feasibility radius on all decision variables (two radii), each with the 10 kHz acceptance test.
 
 Run::
 
-    python benchmarks/bench_gs_design.py                 # designs + GS2 tables
-    python benchmarks/bench_gs_design.py --designs GS2 --no-tables
-    python benchmarks/bench_gs_design.py --bound-designs GS1 GS2 GS3
+    python benchmarks/bench_gs_design.py                          # GS1, GS2, GS3 vs the previous implementation
+    python benchmarks/bench_gs_design.py --designs GS2 --remedies
+    python benchmarks/bench_gs_design.py --previous none          # no comparison
 
 Results are also written to ``benchmarks/results/gs_design.json``.
 """
@@ -21,99 +25,123 @@ Results are also written to ``benchmarks/results/gs_design.json``.
 from __future__ import annotations
 
 import argparse
+import json
+import subprocess
+import sys
+import tempfile
 import time
 import warnings
 from pathlib import Path
 
-TARGET_DESIGN_S = 60.0
-TARGET_VERIFY_S = 30.0
+#: The implementation before the certified-bisection rework (main after issues 12 and 15).
+PREVIOUS_REF = "df06683"
+TARGET_DESIGN_S = 20.0
+TARGET_VERIFY_S = 1.0
+ROOT = Path(__file__).resolve().parents[1]
+
+_PREVIOUS_SCRIPT = """
+import json, sys, time, warnings
+warnings.simplefilter("ignore")
+sys.path.insert(0, {root!r})
+from gantry.designs.gs import design_gs
+t0 = time.perf_counter()
+d = design_gs({kind!r})
+print("RESULT " + json.dumps({{"seconds": time.perf_counter() - t0, "gamma": float(d.gamma)}}))
+"""
 
 
-def _design_row(kind: str) -> dict:
-    from gantry.designs.gs import VERIFY_GRID, design_gs
+def _previous(kind: str, tree: Path) -> dict:
+    """Time ``design_gs(kind)`` of the previous implementation in a fresh interpreter."""
+    code = _PREVIOUS_SCRIPT.format(root=str(tree), kind=kind)
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tree)
+    line = next((x for x in p.stdout.splitlines() if x.startswith("RESULT ")), None)
+    if p.returncode != 0 or line is None:
+        return {"seconds": time.perf_counter() - t0, "gamma": None, "error": (p.stderr or p.stdout)[-300:]}
+    return json.loads(line[len("RESULT "):])
+
+
+def _current(kind: str, **opts) -> dict:
+    from gantry.designs.gs import VERIFY_GRID, default_gs_options, design_gs
     from gantry.synthesis.lpv import verify_lpv
 
     t0 = time.perf_counter()
-    d = design_gs(kind)
-    t_design = time.perf_counter() - t0
-    # dense-grid verification alone, including the evaluation of the 401 plants
+    try:
+        d = design_gs(kind, options=default_gs_options(**opts) if opts else None)
+    except Exception as exc:  # noqa: BLE001 - a failed design is a result of the benchmark, reported
+        return {"seconds": time.perf_counter() - t0, "gamma": None, "error": f"{type(exc).__name__}: {exc}"[:300]}
+    seconds = time.perf_counter() - t0
     t1 = time.perf_counter()
     dense = d.synthesis.plant.resample({"x_H": VERIFY_GRID})
     ver = verify_lpv(d.synthesis.solution, dense)
-    t_verify = time.perf_counter() - t1
     rec = d.record()
-    return {"kind": kind, "gamma": d.gamma, "gamma_opt": d.synthesis.gamma_opt, "gamma_thesis": d.thesis_gamma,
-            "design_s": t_design, "verify_s": t_verify, "verify_eig_s": ver.elapsed,
-            "dense_max_eig": ver.worst_lmi, "dense_min_coupling": ver.worst_coupling, "verified": ver.passed,
-            "refinement_rounds": d.synthesis.refinement_rounds, "n_design_points": int(d.synthesis.design_points.shape[0]),
-            "frozen_checks": rec["frozen_checks"], "solves": rec["solves"], "design": d}
+    return {"seconds": seconds, "stages": {k: round(v, 2) for k, v in d.timings.items()},
+            "verify_s": time.perf_counter() - t1, "verify_eig_s": ver.elapsed, "gamma": d.gamma,
+            "bracket": rec["gamma_bracket"], "gamma_opt": rec["gamma_opt"], "gamma_thesis": d.thesis_gamma,
+            "lower_bound": (rec["frozen_lower_bound"] or {}).get("lower_bound"),
+            "frozen_norm_max": rec["frozen_norm"]["max_norm"],
+            "sampled_rho": max(c["worst_spectral_radius"] for c in rec["sampled_checks"]),
+            "max_pole_modulus": (rec["pole_region"] or {}).get("max_pole_modulus"),
+            "design_points": len(rec["design_points"]), "solves": len(rec["solves"]), "error": None}
 
 
-def _gamma_only(kind: str, **opt_changes) -> dict:
-    from gantry.designs.gs import default_gs_options, design_gs
-
-    t0 = time.perf_counter()
-    try:
-        d = design_gs(kind, options=default_gs_options(**opt_changes), controllers=False, checks=False)
-        return {"gamma": d.gamma, "gamma_opt": d.synthesis.gamma_opt, "verified": d.synthesis.verification.passed,
-                "seconds": time.perf_counter() - t0, "error": None}
-    except Exception as exc:  # report, do not hide
-        return {"gamma": None, "gamma_opt": None, "verified": False, "seconds": time.perf_counter() - t0,
-                "error": f"{type(exc).__name__}: {exc}"}
+def _fmt(x, f=".3f") -> str:
+    return "-" if x is None else format(x, f)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--designs", nargs="*", default=["GS1", "GS2", "GS3"])
-    ap.add_argument("--bound-designs", nargs="*", default=["GS2"])
-    ap.add_argument("--no-tables", action="store_true")
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "gs_design.json"))
+    ap.add_argument("--designs", nargs="*", default=["GS2", "GS3", "GS1"])
+    ap.add_argument("--previous", default=PREVIOUS_REF, help="git ref of the previous implementation, or 'none'")
+    ap.add_argument("--remedies", action="store_true", help="also measure the 10 kHz remedies on GS2")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "gs_design.json"))
     args = ap.parse_args()
     warnings.simplefilter("ignore")
-    out: dict = {"designs": [], "bound_table": [], "xy_table": [], "interpolation_table": []}
+    out: dict = {"previous_ref": args.previous, "designs": [], "remedies": []}
+    tmp = None
+    if args.previous != "none":
+        tmp = Path(tempfile.mkdtemp(prefix="gantry-prev-"))
+        subprocess.run(["git", "worktree", "add", "--detach", str(tmp / "tree"), args.previous], cwd=ROOT,
+                       check=True, capture_output=True)
+    try:
+        print(f"{'design':6} {'gamma':>7} {'bracket low':>11} {'lower bnd':>9} {'thesis':>6} {'time [s]':>9} "
+              f"{'target':>6} {'verify [s]':>10} {'prev gamma':>10} {'prev [s]':>9} {'prev/cur':>8}")
+        for kind in args.designs:
+            prev = _previous(kind, tmp / "tree") if tmp is not None else None
+            cur = _current(kind)
+            ratio = (prev["seconds"] / cur["seconds"]) if prev and cur.get("gamma") is not None else None
+            out["designs"].append({"kind": kind, "current": cur, "previous": prev, "ratio_previous_current": ratio})
+            if cur["error"]:
+                print(f"{kind:6} FAILED {cur['error']}")
+                continue
+            print(f"{kind:6} {cur['gamma']:7.3f} {cur['bracket'][0]:11.3f} {_fmt(cur['lower_bound']):>9} "
+                  f"{cur['gamma_thesis']:6.2f} {cur['seconds']:9.1f} {TARGET_DESIGN_S:6.0f} {cur['verify_s']:10.2f} "
+                  f"{_fmt(prev and prev['gamma']):>10} {_fmt(prev and prev['seconds'], '.1f'):>9} "
+                  f"{_fmt(ratio, '.2f'):>8}")
+            print(f"       stages {cur['stages']}; dense verification eigvalsh {cur['verify_eig_s']:.3f} s; "
+                  f"frozen norm max {cur['frozen_norm_max']:.3f}; 10 kHz rho {cur['sampled_rho']:.6f}; "
+                  f"fastest pole {_fmt(cur['max_pole_modulus'], '.0f')} rad/s; {cur['design_points']} design points, "
+                  f"{cur['solves']} solves")
+        if args.remedies:
+            from gantry.synthesis.pole_region import PoleRegion
 
-    print(f"{'design':6} {'gamma':>8} {'thesis':>7} {'design [s]':>11} {'target':>7} {'verify [s]':>11} "
-          f"{'target':>7} {'dense max eig':>14} {'rounds':>6}")
-    gs2 = None
-    for kind in args.designs:
-        r = _design_row(kind)
-        if kind == "GS2":
-            gs2 = r["design"]
-        d = r.pop("design")
-        out["designs"].append(r)
-        print(f"{kind:6} {r['gamma']:8.3f} {r['gamma_thesis']:7.2f} {r['design_s']:11.1f} {TARGET_DESIGN_S:7.0f} "
-              f"{r['verify_s']:11.3f} {TARGET_VERIFY_S:7.0f} {r['dense_max_eig']:14.3e} {r['refinement_rounds']:6d}")
-        for c in r["frozen_checks"]:
-            print(f"       frozen: {c['label']}: stable={c['stable']} (worst max Re pole {c['worst_max_real_pole']:.3g}"
-                  f" at x_H={c['worst_x_H']})")
-        del d
-
-    if not args.no_tables:
-        print("\ngamma vs variable bound R (bound in scaled coordinates)")
-        for kind in args.bound_designs:
-            for R in (1e6, 1e8, 1e10):
-                row = {"kind": kind, "variable_bound": R, **_gamma_only(kind, variable_bound=R)}
-                out["bound_table"].append(row)
-                print(f"  {kind} R={R:.0e}: gamma={row['gamma']} verified={row['verified']} "
-                      f"({row['seconds']:.0f} s) {row['error'] or ''}")
-        print("\nparameter-dependent X, Y vs constant X or Y (GS2)")
-        for label, ch in (("X(theta), Y(theta)", {}), ("X constant", {"x_constant": True}),
-                          ("Y constant", {"y_constant": True}), ("affine basis (4.29)", {"basis": "affine"})):
-            row = {"case": label, **_gamma_only("GS2", **ch)}
-            out["xy_table"].append(row)
-            print(f"  {label:22}: gamma={row['gamma']} verified={row['verified']} ({row['seconds']:.0f} s) "
-                  f"{row['error'] or ''}")
-        if gs2 is not None:
-            from gantry.controllers.interpolation import interpolation_error
-
-            print("\ninterpolation error (4.28) vs q (GS2, continuous matrices, max entry error / max entry)")
-            for q in (5, 11, 21, 41, 81):
-                for method in ("continuous", "zoh"):
-                    e = interpolation_error(gs2.continuous_controller, q=q, theta_range=(0.2, 0.6),
-                                            rate_bounds=(-3.5, 3.5), method=method, n_test=1)
-                    out["interpolation_table"].append(e.__dict__)
-                    print(f"  q={q:3d} {method:10}: {100 * e.relative_error:.4f} %  (target at q=41: < 1 %)")
-
+            print("\nGS2 without z2: the 10 kHz remedies (each with the 10 kHz acceptance test)")
+            cases = (("none (A_hat eliminated)", dict(pole_region=None)),
+                     ("pole region |s| < 1e4 rad/s (default)", {}),
+                     ("pole region |s| < 5e3 rad/s", dict(pole_region=PoleRegion(max_modulus=5e3))),
+                     ("feasibility radius 2e6, A_hat in basis", dict(pole_region=None, ahat="basis",
+                                                                     feasibility_radius=2e6)),
+                     ("feasibility radius 1e7, A_hat in basis", dict(pole_region=None, ahat="basis",
+                                                                     feasibility_radius=1e7)))
+            for label, opts in cases:
+                r = _current("GS2", special_cases=False, **opts)
+                out["remedies"].append({"case": label, **r})
+                print(f"  {label:40}: gamma {_fmt(r['gamma'])} ({r['seconds']:.0f} s) "
+                      f"{'' if r['error'] else 'fastest pole %s rad/s, rho %.6f' % (_fmt(r['max_pole_modulus'], '.0f'), r['sampled_rho'])}"
+                      f"{r['error'] or ''}")
+    finally:
+        if tmp is not None:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tmp / "tree")], cwd=ROOT, capture_output=True)
     from gantry.io.results import write_json
 
     write_json(args.out, out)

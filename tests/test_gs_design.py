@@ -7,8 +7,8 @@ import warnings
 import numpy as np
 import pytest
 
-from gantry.designs.gs import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID, design_gs, gs_lpv_plant, gs_plant,
-                               gs_weights)
+from gantry.designs.gs import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID, default_gs_options, design_gs,
+                               gs_lpv_plant, gs_plant, gs_weights)
 from gantry.errors import ParameterError
 
 
@@ -41,19 +41,26 @@ def test_weights_are_the_thesis_parameters(thesis):
         gs_weights("GS4")
 
 
-@pytest.mark.parametrize("kind, n, ny, nw", [("GS1", 9, 2, 3), ("GS2", 7, 2, 3), ("GS3", 7, 3, 4)])
-def test_plant_structure(kind, n, ny, nw):
-    # Section 4.2.3: with z2 dropped (thesis) D12 = 0, a singular problem; gantry's default keeps
-    # z2 = 1e-5 u_K (DEFAULT_W_Z2); only A and B1 depend on theta = x_H
+@pytest.mark.parametrize("kind, n, ny, nw, rank21", [("GS1", 9, 2, 3, 2), ("GS2", 7, 2, 3, 2), ("GS3", 7, 3, 4, 3)])
+def test_plant_structure(kind, n, ny, nw, rank21):
+    # Section 4.2.3: z2 dropped (thesis; GS1, GS2 default): D12 = 0, a singular problem; GS3 keeps z2 = 1e-5 u_K
+    # and one noise per sensor (deviation, docs/gs_design.md); with one d2 on both sensors (w = [r, d1, d2],
+    # (4.32)) D21 loses full row rank; only A and B1 depend on x_H
     P1, P2 = gs_plant(0.25, kind=kind), gs_plant(0.55, kind=kind)
     assert (P1.n, P1.ny, P1.nw, P1.nu) == (n, ny, nw, 1)
-    assert P1.D12[P1.z_names.index("z2"), 0] == pytest.approx(1e-5)
-    P0 = gs_plant(0.25, weights=gs_weights(kind, W_z2=0.0))
-    assert "z2" not in P0.z_names and np.all(P0.D12 == 0)
+    if kind == "GS3":
+        assert P1.D12[P1.z_names.index("z2"), 0] == pytest.approx(1e-5)
+    else:
+        assert "z2" not in P1.z_names and np.all(P1.D12 == 0)
+    Pz = gs_plant(0.25, weights=gs_weights(kind, W_z2=1e-5))
+    assert Pz.D12[Pz.z_names.index("z2"), 0] == pytest.approx(1e-5)
     for name in ("B2", "C1", "C2", "D11", "D21"):
         np.testing.assert_array_equal(getattr(P1, name), getattr(P2, name))
     assert not np.allclose(P1.A, P2.A) and not np.allclose(P1.B1, P2.B1)
-    assert np.linalg.matrix_rank(P1.D21) == ny   # D21 full row rank
+    assert np.linalg.matrix_rank(P1.D21) == rank21
+    if kind == "GS3":   # the thesis's one shared d2 loses full row rank
+        P3 = gs_plant(0.25, weights=gs_weights(kind, shared_d2=True, W_z2=0.0))
+        assert P3.nw == 3 and np.linalg.matrix_rank(P3.D21) == 2 and np.all(P3.D12 == 0)
 
 
 def test_gs2_weight_is_inverse_first_order_sensitivity():
@@ -65,12 +72,16 @@ def test_gs2_weight_is_inverse_first_order_sensitivity():
 
 
 def test_gs3_mixes_joint_and_tip_errors():
-    # (4.34): z1 = S_d^-1 (0.75 e_J + 0.25 e_T): the d2_J and d2_T feedthroughs to z1 are -0.75, -0.25 times W_d2
-    P = gs_plant(0.4, kind="GS3")
+    # (4.34): z1 = S_d^-1 (0.75 e_J + 0.25 e_T): with one noise per sensor the d2_J and d2_T feedthroughs to z1
+    # are -0.75, -0.25 times W_d2; with the shared d2 (default, (4.32)) their sum -W_d2
     w = gs_weights("GS3")
-    iz = P.z_names.index("z1")
-    np.testing.assert_allclose(P.D11[iz, [P.w_names.index("d2_J"), P.w_names.index("d2_T")]],
+    P4 = gs_plant(0.4, kind="GS3")      # default: one noise per sensor
+    iz = P4.z_names.index("z1")
+    np.testing.assert_allclose(P4.D11[iz, [P4.w_names.index("d2_J"), P4.w_names.index("d2_T")]],
                                [-0.75 * w.W_d2, -0.25 * w.W_d2])
+    P = gs_plant(0.4, weights=gs_weights("GS3", shared_d2=True))
+    assert P.w_names == ("r", "d1", "d2")
+    assert P.D11[P.z_names.index("z1"), P.w_names.index("d2")] == pytest.approx(-w.W_d2)
 
 
 def test_lpv_plant_rate_bounds():
@@ -89,56 +100,82 @@ def gs2():
 
 def test_gs2_end_to_end(gs2, thesis):
     rec = gs2.record()
+    # the thesis's structure: no z2; the pole region recorded
+    assert rec["weights"]["W_z2"] is None
+    assert rec["options"]["pole_region"]["max_modulus"] == 1e4 and rec["pole_region"]["passed"]
     # feasible, verified on the dense grid (4.15): max eig < 0, coupling > 0
-    assert rec["verified"] is True
-    assert rec["dense_max_eig"] < 0 and rec["dense_min_coupling_eig"] > 0
-    assert rec["dense_points"] == 401
+    ver = rec["dense_verification"]
+    assert rec["verified"] is True and ver["max_lmi_eig"] < 0 and ver["min_coupling_eig"] > 0
+    assert ver["points"] == 401 and ver["rate_vertices"] == 2
     assert rec["gamma_thesis"] == thesis["designs"]["GS2"]["gamma"]
-    assert np.isfinite(rec["gamma"]) and rec["gamma"] > 0
-    # frozen-parameter stability: design model and 12th-order beam
+    # frozen-parameter stability: design model and 12th-order beam; 10 kHz loop with both
     assert all(c["stable"] for c in rec["frozen_checks"]), rec["frozen_checks"]
+    assert len(rec["sampled_checks"]) == 2 and all(c["stable"] and c["points"] == 401 for c in rec["sampled_checks"])
     assert gs2.controller.q == 41 and gs2.controller.A.shape == (41, 2, 7, 7)
+    # the search: a bracket that ends at the certified gamma, above the frozen lower bound
+    lo, hi = rec["gamma_bracket"]
+    assert lo <= hi == rec["gamma"]
+    assert rec["frozen_lower_bound"]["lower_bound"] <= rec["gamma"]
+    assert rec["solution_variant"] == "X(theta), Y(theta)"
 
 
 def test_gs2_frozen_loops_meet_gamma(gs2):
-    # independent: Hamiltonian H-inf norm of frozen closed loops (design plant, theta_dot = 0) <= gamma
+    # independent: Hamiltonian H-inf norm of frozen closed loops (design plant, theta_dot = 0) <= gamma,
+    # and >= the frozen Riccati optimum at that point (no controller beats it; eps-regularized estimate)
     from gantry.analysis.norms import hinf_norm
     from gantry.synthesis.verify import closed_loop_matrices
 
-    for x in (0.2, 0.337, 0.6):
+    lb = gs2.lower_bound
+    for x in (0.2, 0.3, 0.6):
         K = gs2.continuous_controller(x, 0.0)   # SI units (the synthesis ran in design coordinates)
-        M = closed_loop_matrices(gs_plant(x, kind="GS2"), K)
-        norm, _ = hinf_norm(M)
+        norm, _ = hinf_norm(closed_loop_matrices(gs_plant(x, kind="GS2"), K))
         assert norm <= gs2.gamma * 1.001
-    # the design's own frozen-norm record (41 points) agrees and passed
+        k = int(np.argmin(np.abs(lb.x_H - x)))
+        assert norm >= lb.gamma[k] * (1 - 0.02 - 2 * lb.eps_gap)
     rec = gs2.record()["frozen_norm"]
     assert rec["passed"] and rec["points"] == 41 and rec["max_norm"] <= gs2.gamma * 1.01
 
 
-def test_gs2_gamma_beside_thesis(gs2, thesis):
-    # design coordinates + W_z2 = 1e-5 (docs/gs_design.md): gamma 10.98 against the thesis's 9.52;
-    # the engine's own coordinates gave 22.0 (docs/gs_investigation.md)
+def test_gs2_certified_gamma_beside_thesis(gs2, thesis):
+    # issue 11: the certified gamma within 15 % of the thesis's 9.52 or below it, and not below the
+    # frozen lower bound (docs/gs_design.md)
     g_th = thesis["designs"]["GS2"]["gamma"]
     assert g_th == pytest.approx(9.52)
-    assert 0.8 * g_th < gs2.gamma < 1.25 * g_th
+    assert gs2.gamma <= 1.15 * g_th
+    assert gs2.gamma >= gs2.lower_bound.lower_bound * 0.98
 
 
-def test_gs2_sampled_data_loop_is_stable(gs2):
-    # ZOH plant + discrete interpolated controller at 10 kHz, 401 points, both plant models
-    rec = gs2.record()["sampled_checks"]
-    assert len(rec) == 2 and all(c["stable"] and c["points"] == 401 for c in rec)
-    assert all(c["worst_spectral_radius"] < 1.0 for c in rec)
+def test_gs2_poles_inside_the_region_and_10khz_margin(gs2):
+    rec = gs2.record()["pole_region"]
+    assert rec["design_points_min_margin"] >= 0 and rec["max_pole_modulus"] < 1e4 * 1.5
+    assert all(c["worst_spectral_radius"] < 1.0 for c in gs2.record()["sampled_checks"])
 
 
-def test_sampled_data_check_rejects_thesis_weights_without_z2():
-    # without z2 the lowest-gamma controller has poles near 13 krad/s: the continuous frozen checks pass,
-    # its 10 kHz ZOH loop is unstable and the design is rejected (docs/gs_investigation.md, Section 4)
-    from gantry.errors import VerificationError
-
+def test_without_pole_region_the_10khz_loop_costs_gamma():
+    # issue 11: without the pole region (A_hat eliminated, the thesis's W_z2 = 0) the solutions near the
+    # optimum have poles far above 10 kHz and their sampled loop is unstable: the search rejects them and the
+    # smallest implementable gamma lies far above the pole-region design's
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        with pytest.raises(VerificationError, match="ZOH"):
-            design_gs("GS2", W_z2=0.0)
+        d = design_gs("GS2", options=default_gs_options(pole_region=None, special_cases=False))
+    steps = d.record()["gamma_search"]["steps"]
+    assert any(s["outcome"].startswith("rejected: 10 kHz") for s in steps)
+    assert all(c["stable"] for c in d.record()["sampled_checks"])
+    assert d.gamma > 2.0 * d.lower_bound.lower_bound
+
+
+def test_lower_bound_check_fires_below_the_frozen_optimum():
+    from gantry.designs.gs import FrozenBound
+    from gantry.designs.gs.checks import lower_bound_failure
+
+    b = FrozenBound(x_H=np.array([0.2, 0.4]), gamma=np.array([3.0, 4.0]), eps=(1e-9, 1e-10),
+                    table=np.array([[3.05, 3.0], [4.05, 4.0]]), eps_gap=0.0125, regularized=True)
+    assert b.lower_bound == 4.0 and b.converged
+    assert lower_bound_failure(4.2, b) is None and lower_bound_failure(3.9, b) is None   # within 4.5 %
+    assert "bug" in lower_bound_failure(3.7, b)
+    unsettled = FrozenBound(x_H=np.array([0.4]), gamma=np.array([350.0]), eps=(1e-9, 1e-10),
+                            table=np.array([[500.0, 350.0]]), eps_gap=0.3, regularized=True)
+    assert unsettled.lower_bound is None and lower_bound_failure(4.0, unsettled) is None
 
 
 def test_scaled_lpv_plant_rates_are_per_scaled_time():
@@ -168,28 +205,28 @@ def test_gs2_interpolation_error_q41_below_one_percent(gs2):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["GS1", "GS3"])
-def test_other_designs_end_to_end(kind):
+def test_other_designs_end_to_end(kind, thesis):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         d = design_gs(kind)
     rec = d.record()
-    assert rec["verified"] and rec["dense_max_eig"] < 0
-    assert all(c["stable"] for c in rec["frozen_checks"])
+    assert rec["verified"] and rec["dense_verification"]["max_lmi_eig"] < 0
+    assert all(c["stable"] for c in rec["frozen_checks"] + rec["sampled_checks"])
+    assert d.gamma <= 1.15 * thesis["designs"][kind]["gamma"]
 
 
 def test_gs1_final_controller_filters_eps_by_G_I():
     # Section 4.1.2 / 4.2.3: K_final = K diag(1, G_I), G_I = (s + c_I)/s (4.8); check the frequency response
     from gantry.designs.gs import final_controller
-    from gantry.synthesis.lpv import ControllerMatrices
 
     rng = np.random.default_rng(0)
     AK = -np.eye(3) + 0.1 * rng.standard_normal((3, 3))
     BK, CK, DK = rng.standard_normal((3, 2)), rng.standard_normal((1, 3)), np.zeros((1, 2))
 
     class _Stub:
-        def controller(self, theta, theta_dot, *, factorization):
-            return ControllerMatrices(A=AK, B=BK, C=CK, D=DK, theta=theta, theta_dot=theta_dot,
-                                      cond_N=1.0, cond_M=1.0)
+        def controllers(self, plants, theta, theta_dot, *, factorization):
+            G = len(plants)
+            return tuple(np.repeat(M[None], G, axis=0) for M in (AK, BK, CK, DK))
 
     w = gs_weights("GS1")
     A, B, C, D = final_controller(_Stub(), w, 0.4, 0.0)
@@ -200,8 +237,17 @@ def test_gs1_final_controller_filters_eps_by_G_I():
         np.testing.assert_allclose(Kf, K @ np.diag([1.0, (s + w.c_I) / s]), rtol=1e-10)
 
 
-def test_bound_coordinates_option_is_validated():
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(pole_region="disk"), "PoleRegion"),
+    (dict(ahat="implicit"), "ahat"),
+    (dict(gamma_search="golden"), "gamma_search"),
+    (dict(feasibility_radius=-1.0), "feasibility_radius"),
+])
+def test_lpv_options_are_validated(kwargs, match):
     from gantry.synthesis.lpv import LPVSynthesisOptions
+    from gantry.synthesis.pole_region import PoleRegion
 
-    with pytest.raises(ParameterError, match="bound_coordinates"):
-        LPVSynthesisOptions(bound_coordinates="physical")
+    with pytest.raises(ParameterError, match=match):
+        LPVSynthesisOptions(**kwargs)
+    with pytest.raises(ParameterError, match="ahat='basis'"):
+        LPVSynthesisOptions(pole_region=PoleRegion(max_modulus=1.0), ahat="eliminated")

@@ -108,9 +108,12 @@ def test_constant_plant_lpv_gamma_equals_lti_gamma():
         res = hinf_lpv(toy_lpv(dependent=False), options=LPVSynthesisOptions(backoff=0.0))
         lti = hinf_lmi(toy_plant(0.0, dependent=False))
     assert res.gamma_opt == pytest.approx(lti.gamma_opt, rel=1e-4)
+    # the certified gamma lies within the bisection tolerance above the optimum, and the
+    # achieved closed-loop norm between the optimum and the certified bound
+    assert lti.gamma_opt * (1 - 1e-4) <= res.gamma <= lti.gamma_opt * (1 + 2 * res.options.bisection_rtol)
     K = res.controller(0.5, 0.0)
     norm, _ = hinf_norm(_closed_loop(toy_plant(0.5, dependent=False), K))
-    assert norm == pytest.approx(res.gamma_opt, rel=1e-3)
+    assert lti.gamma_opt * (1 - 1e-3) <= norm <= res.gamma * (1 + 1e-6)
 
 
 def test_lpv_gamma_bounds_frozen_closed_loops(toy_result):
@@ -207,9 +210,11 @@ def test_nonzero_D22_is_rejected():
 
 def test_record_reports_status_and_residuals(toy_result):
     rec = toy_result.record()
-    assert rec["verified"] is True and rec["dense_max_eig"] < 0
+    assert rec["verified"] is True and rec["dense_verification"]["max_lmi_eig"] < 0
     assert all(s["status"] in ("optimal", "optimal_inaccurate", "solver_error", "infeasible") for s in rec["solves"])
     assert rec["solves"][0]["stage"].startswith("min-gamma")
+    lo, hi = rec["gamma_bracket"]
+    assert hi == rec["gamma"] and 0 <= lo <= hi
 
 
 def _bump_plant(p: float) -> GeneralizedPlant:
@@ -248,3 +253,117 @@ def test_single_point_grid_reduces_to_lti():
         res = hinf_lpv(toy_lpv(grid=(0.4,)), options=LPVSynthesisOptions(backoff=0.0))
         lti = hinf_lmi(toy_plant(0.4))
     assert res.gamma_opt == pytest.approx(lti.gamma_opt, rel=1e-4)
+
+
+# ----------------------------------------------------------- the gamma search (bisection, bounds, special cases)
+@pytest.mark.parametrize("x_H", [0.2, 0.4, 0.6])
+def test_bisection_reaches_the_riccati_optimum_of_a_frozen_plant(x_H):
+    # second algorithm: the Glover-Doyle Riccati synthesis (SLICOT SB10FD, bisection to 1e-4) on the frozen
+    # GS2 plant made regular by z2 = 1e-6 u_K, in the design coordinates; the LPV engine's fixed-gamma
+    # bisection on a one-point grid (constant basis, no rates) must land within 2 % of it, both ways: on this
+    # nearly singular plant SB10FD's admissibility test is itself good to about 1 % (measured at x_H = 0.2:
+    # an LMI controller with a verified closed-loop norm of 3.790 where SB10FD stops at 3.832), and Clarabel
+    # fails numerically on fixed-gamma problems within about 1 % of the optimum (each failure counts as "not
+    # achieved"; measured 0.6-1.7 % above SB10FD at x_H = 0.4, 0.6). The well-conditioned toy plant below is
+    # held to 0.5 %. The margins that keep (4.15) valid between grid points are set small (one point).
+    from gantry.analysis.norms import hinf_norm
+    from gantry.designs.gs import design_scaling, gs_weights
+    from gantry.designs.gs.plants import _blocks, _build
+    from gantry.params import PROTOTYPE
+    from gantry.synthesis.options import SynthesisOptions
+    from gantry.synthesis.riccati import hinf_riccati
+    from gantry.synthesis.verify import closed_loop_matrices
+
+    w = gs_weights("GS2", W_z2=1e-6)
+    b = _blocks(w, PROTOTYPE, 1, "ideal")
+    sc = design_scaling(w)
+    par = SchedulingParameter("x_H", bounds=(0.18, 0.65), rate_bounds=(0.0, 0.0))
+    lpv = GriddedLPVPlant.from_function(lambda th: _build(b, th["x_H"]), [par], {"x_H": [x_H]})
+    opts = LPVSynthesisOptions(basis="constant", frequency_scale=1.0, state_scaling=False, bisection_rtol=0.002,
+                               backoff_margin=1e-7, coupling_margin=1e-6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = hinf_lpv(lpv, options=opts, coordinates=sc)
+        ric = hinf_riccati(sc.apply(_build(b, x_H)), options=SynthesisOptions(scale=False), rtol=1e-4)
+    assert res.gamma == pytest.approx(ric.gamma_opt, rel=0.02)
+    # the controller achieves its certificate (independent Hamiltonian norm)
+    K = res.controller(x_H, 0.0)
+    assert hinf_norm(closed_loop_matrices(_build(b, x_H), (K.A, K.B, K.C, K.D)))[0] <= res.gamma * (1 + 1e-6)
+    lo, hi = res.bracket
+    assert lo <= hi == res.gamma
+    # the min-gamma solve alone is no certificate of the optimum: the bisection is never worse than it
+    assert res.gamma <= res.gamma_opt * (1 + res.options.backoff) * (1 + 1e-9)
+
+
+def test_bisection_reaches_the_riccati_optimum_of_a_regular_toy_plant():
+    # a well-conditioned regular plant: the bisection lands within its tolerance (0.5 %) above SB10FD
+    from gantry.synthesis.riccati import hinf_riccati
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = hinf_lpv(toy_lpv(dependent=False, grid=(0.5,)),
+                       options=LPVSynthesisOptions(bisection_rtol=0.005, backoff_margin=1e-8, coupling_margin=1e-8,
+                                                   **PLAIN))
+        ric = hinf_riccati(toy_plant(0.5, dependent=False), rtol=1e-6)
+    assert ric.gamma_opt * (1 - 1e-4) <= res.gamma <= ric.gamma_opt * 1.005
+
+
+def test_certified_gamma_is_never_below_the_frozen_optimum():
+    # soundness: (4.15) at theta_dot = 0 is the bounded-real LMI of each frozen plant, so a certified LPV
+    # gamma below the largest frozen Riccati optimum would be a bug (second algorithm: SB10FD per point)
+    from gantry.synthesis.riccati import hinf_riccati
+
+    grid = (0.0, 0.25, 0.5, 0.75, 1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        frozen = [hinf_riccati(toy_plant(p), rtol=1e-5).gamma_opt for p in grid]
+        res = hinf_lpv(toy_lpv(grid=grid), options=LPVSynthesisOptions(**PLAIN), lower_bound=max(frozen),
+                       verify_grid={"p": np.linspace(0.0, 1.0, 101)})
+    assert res.gamma >= max(frozen) * (1 - 1e-4)
+    assert res.bracket[0] >= max(frozen) * (1 - 1e-12)   # the bound is the lower end of the bracket
+    assert res.record()["gamma_search"]["lower_bound"] == pytest.approx(max(frozen))
+
+
+def test_parameter_dependent_result_is_not_worse_than_its_special_cases():
+    # X(theta), Y(theta) contains constant X and constant Y: on the same grid its certified gamma may not
+    # exceed theirs (beyond the bisection tolerance); the special cases are run to completion here
+    grid = (0.0, 0.25, 0.5, 0.75, 1.0)
+    dense = {"p": np.linspace(0.0, 1.0, 101)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        pd = hinf_lpv(toy_lpv(grid=grid, rate=2.0), options=LPVSynthesisOptions(**PLAIN), verify_grid=dense)
+        cy = hinf_lpv(toy_lpv(grid=grid, rate=2.0), options=LPVSynthesisOptions(y_constant=True, **PLAIN),
+                      verify_grid=dense)
+        cx = hinf_lpv(toy_lpv(grid=grid, rate=2.0), options=LPVSynthesisOptions(x_constant=True, **PLAIN),
+                      verify_grid=dense)
+    tol = 1 + pd.options.bisection_rtol
+    assert pd.gamma <= cy.gamma * tol and pd.gamma <= cx.gamma * tol
+    rec = pd.record()["gamma_search"]
+    assert set(rec["certified"]) >= {"X(theta), Y(theta)", "Y constant", "X constant"}
+
+
+def test_acceptance_test_rejects_candidates():
+    # a caller's acceptance test (design_gs: the 10 kHz loop) turns a certified gamma into "not achieved"
+    calls = []
+
+    def accept(cand):
+        calls.append(cand.gamma)
+        return "too small" if cand.gamma < 2.0 else None
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = hinf_lpv(toy_lpv(grid=(0.0, 0.5, 1.0)), options=LPVSynthesisOptions(**PLAIN), accept=accept)
+    assert calls and res.gamma >= 2.0
+    assert any(s["outcome"].startswith("rejected") for s in res.record()["gamma_search"]["steps"])
+
+
+def test_eliminated_and_basis_ahat_agree_on_a_constant_plant():
+    # the projection-lemma elimination of A_hat is exact: on an LTI plant (constant basis) both
+    # formulations bisect to the same gamma (within the bisection tolerance)
+    opts = dict(PLAIN, bisection_rtol=0.005)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        e = hinf_lpv(toy_lpv(dependent=False, grid=(0.5,)), options=LPVSynthesisOptions(ahat="eliminated", **opts))
+        b = hinf_lpv(toy_lpv(dependent=False, grid=(0.5,)), options=LPVSynthesisOptions(ahat="basis", **opts))
+    assert e.gamma == pytest.approx(b.gamma, rel=0.012)
+    assert e.solution.ahat_eliminated and not b.solution.ahat_eliminated

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag,
-                      ValidationError, ValidationInfo, field_validator)
+                      ValidationError, ValidationInfo, field_validator, model_validator)
 
 from gantry.errors import ConfigError
 from gantry.io import limits as L
@@ -183,11 +183,57 @@ WEIGHTS_USED: dict[str, frozenset[str]] = {
 GS_READINGS = {"literal": "q1", "q1_k_normalized": "q1_k_normalized"}
 
 
+class PoleRegionSpec(_Strict):
+    """LMI pole region of the closed loop (Chilali-Gahinet), rad/s and deg (gantry.synthesis.pole_region)."""
+
+    max_modulus: PositiveFloat | None = Field(None, description="|s| < max_modulus [rad/s].")
+    min_decay: PositiveFloat | None = Field(None, description="Re s < -min_decay [rad/s].")
+    max_decay: PositiveFloat | None = Field(None, description="Re s > -max_decay [rad/s].")
+    max_angle_deg: Annotated[float, Field(gt=0, lt=90)] | None = Field(
+        None, description="|Im s| < tan(angle) (-Re s): damping >= cos(angle).")
+
+    @model_validator(mode="after")
+    def _not_empty(self) -> "PoleRegionSpec":
+        if all(v is None for v in (self.max_modulus, self.min_decay, self.max_decay, self.max_angle_deg)):
+            raise ValueError("give at least one of max_modulus, min_decay, max_decay, max_angle_deg "
+                             "(or pole_region: off)")
+        for hi in ("max_modulus", "max_decay"):
+            if self.min_decay is not None and getattr(self, hi) is not None and self.min_decay >= getattr(self, hi):
+                raise ValueError(f"the region is empty: min_decay {self.min_decay} >= {hi} {getattr(self, hi)}")
+        return self
+
+    def region(self):
+        """The :class:`~gantry.synthesis.pole_region.PoleRegion`."""
+        from gantry.synthesis.pole_region import PoleRegion
+
+        return PoleRegion(max_modulus=self.max_modulus, min_decay=self.min_decay, max_decay=self.max_decay,
+                          max_angle_deg=self.max_angle_deg)
+
+
 class SynthesisSpec(_Strict):
     variable_bound: PositiveFloat | None = Field(
-        None, description="Feasibility radius on the LMI variables, in the design's coordinates "
+        None, description="Bound X, Y <= R I on the LMI variables, in the design's coordinates "
                           "(docs/lti_design.md, docs/gs_design.md); null = the design's documented default.")
+    feasibility_radius: PositiveFloat | None = Field(
+        None, description="GS: Euclidean norm of all LMI decision variables <= this (LMI Lab's feasibility "
+                          "radius), in the design's coordinates; null = not imposed.")
+    pole_region: PoleRegionSpec | Literal["off"] | None = Field(
+        None, description="Closed-loop pole region imposed with the LMIs; null = the design's default "
+                          "(GS: max_modulus 1e4 rad/s; LTI: none), off = none.")
+    gamma_search: Literal["bisection", "backoff"] | None = Field(
+        None, description="GS: certified bisection (default) or the single min-gamma + back-off solve.")
+    basis: Literal["affine", "quadratic", "constant"] | None = Field(
+        None, description="GS: basis of X, Y and the hat variables; null = quadratic (the thesis's (4.29) is affine).")
+    dhat_free: bool | None = Field(None, description="GS: D_hat free instead of D_hat = 0 (thesis); null = 0.")
     backoff: NonNegFloat | None = Field(None, description="Back-off solve at (1 + backoff) * gamma_opt; null = default.")
+
+    def region_or_default(self, default):
+        """The PoleRegion to use: the spec's, None for 'off', else ``default``."""
+        if self.pole_region == "off":
+            return None
+        if self.pole_region is None:
+            return default
+        return self.pole_region.region()
 
 
 class DiscretizationSpec(_Strict):
@@ -232,6 +278,9 @@ class DesignSpec(_Strict):
     synthesis: SynthesisSpec = SynthesisSpec()
     discretization: DiscretizationSpec = DiscretizationSpec()
     parameter_dependence: Literal["XY", "X_const", "Y_const"] = "XY"
+    d2: Literal["shared", "per_sensor"] | None = Field(
+        None, description="GS3: one sensor noise d2 on both positions (w = [r, d1, d2], (4.32)) or one per "
+                          "sensor; null = the design's default (per sensor, docs/gs_design.md).")
     reading: str = Field("literal", description="Reading of the lost synthesis diagram (Figure 4.1/4.7/4.8), "
                                                 "a key of gantry.designs.figure_4_1.READINGS (docs/lti_design.md).")
 
@@ -390,7 +439,8 @@ class CheckSpec(_Strict):
     baseline: str | None = Field(None, description="Baseline file (default results/baseline/<name>.json).")
 
 
-TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head"]
+TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head",
+                  "gs_claims"]
 #: Figure names (gantry.reports.figures.make_figure; "settling_0_5m" and "settling_distance" are the
 #: long names of "4.19" and "4.20").
 FigureId = Literal["4.19", "settling_0_5m", "4.20", "settling_distance", "5.2", "sensitivity", "responses"]

@@ -104,9 +104,12 @@ def _check_design(loc: tuple[Any, ...], d: DesignSpec, params, add: Add, *, simu
     if d.type == "LTI":
         if not _on_beam(d.x_H, l):
             add(loc + ("x_H",), f"must lie on the beam [0, {l:g}] m (model.beam.l); got {d.x_H!r}")
-        for name in ("design_grid", "rate_bounds", "controller_grid", "parameter_dependence"):
+        for name in ("design_grid", "rate_bounds", "controller_grid", "parameter_dependence", "d2"):
             if getattr(d, name) != _default(name):
                 add(loc + (name,), "only used by GS designs (this design is LTI)")
+        for name in ("feasibility_radius", "gamma_search", "basis", "dhat_free"):
+            if getattr(d.synthesis, name) is not None:
+                add(loc + ("synthesis", name), "only used by GS designs (this design is LTI)")
     else:
         for name in ("W_d1", "W_d2", "W_z3"):
             if getattr(d.weights, name) == 0:
@@ -116,6 +119,8 @@ def _check_design(loc: tuple[Any, ...], d: DesignSpec, params, add: Add, *, simu
                                     f"{sorted(GS_READINGS)}")
         if d.x_H != _default("x_H"):
             add(loc + ("x_H",), "only used by LTI designs (GS designs are scheduled on x_H)")
+        if d.type != "GS3" and d.d2 != _default("d2"):
+            add(loc + ("d2",), "only used by GS3 designs (the others measure one position)")
         for i, x in enumerate(d.design_grid or ()):
             if not _on_beam(x, l):
                 add(loc + ("design_grid", i), f"must lie on the beam [0, {l:g}] m; got {x!r}")

@@ -37,6 +37,12 @@ def _lti(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray
         changes["variable_bound"] = spec.synthesis.variable_bound
     if spec.synthesis.backoff is not None:
         changes["backoff"] = spec.synthesis.backoff
+    region = spec.synthesis.region_or_default(None)
+    if region is not None:
+        # the LMIs of the LTI design are solved in design coordinates (time in 1/omega0): the region follows
+        from gantry.designs.lti import DesignCoordinates
+
+        changes["pole_region"] = region.scaled(DesignCoordinates().omega0)
     if changes:
         opts = dataclasses.replace(opts, **changes)
     w = _weights(spec)

@@ -63,7 +63,10 @@ def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool, cache_no
             "closed_loop_stable": record.get("closed_loop_stable"), "solver_status": record.get("solver_status"),
             "variable_bound": record.get("variable_bound"), "cached": cached,
             "wall_time_s": record.get("wall_time_s"), "frozen_norm_max": record.get("frozen_norm_max"),
-            "sampled_max_spectral_radius": record.get("sampled_max_spectral_radius"), "cache_note": cache_note}
+            "sampled_max_spectral_radius": record.get("sampled_max_spectral_radius"), "cache_note": cache_note,
+            "gamma_opt": record.get("gamma_opt"), "gamma_bracket_low": record.get("gamma_bracket_low"),
+            "frozen_lower_bound": record.get("frozen_lower_bound_value"),
+            "max_pole_modulus": record.get("max_pole_modulus")}
 
 
 def design_dirs(exp: Experiment, opts: RunOptions, params=None) -> dict[str, Path]:

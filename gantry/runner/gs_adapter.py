@@ -11,10 +11,8 @@ from gantry.io.experiment import GS_READINGS, DesignSpec
 
 def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Run a GS1-GS3 design (verified on the dense grid or it raises); return (record, arrays)."""
-    import dataclasses
-
     from gantry.controllers.interpolation import build_interpolated_controller
-    from gantry.designs.gs import DESIGN_GRID, RATE_BOUNDS, default_gs_options, design_gs
+    from gantry.designs.gs import DEFAULT_POLE_REGION, DESIGN_GRID, RATE_BOUNDS, default_gs_options, design_gs
 
     from gantry.errors import ConfigError
 
@@ -24,24 +22,26 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
         raise ConfigError(f"design {spec.id}: reading {spec.reading!r} is not available for GS designs; "
                           f"allowed: {sorted(GS_READINGS)}.")
     w["q_flex"] = q_flex
+    if spec.type == "GS3" and spec.d2 is not None:
+        w["shared_d2"] = spec.d2 == "shared"
     if "W_z1_mix" in w:
         w["W_z1_mix"] = tuple(w["W_z1_mix"])
-    opts = default_gs_options()
-    changes = {}
-    if spec.synthesis.variable_bound is not None:
-        changes["variable_bound"] = spec.synthesis.variable_bound
-    if spec.synthesis.backoff is not None:
-        changes["backoff"] = spec.synthesis.backoff
+    syn = spec.synthesis
+    changes: dict = {"pole_region": syn.region_or_default(DEFAULT_POLE_REGION)}
+    for key in ("variable_bound", "feasibility_radius", "backoff", "gamma_search", "basis", "dhat_free"):
+        if getattr(syn, key) is not None:
+            changes[key] = getattr(syn, key)
     if spec.parameter_dependence == "X_const":
         changes["x_constant"] = True
     elif spec.parameter_dependence == "Y_const":
         changes["y_constant"] = True
-    if changes:
-        opts = dataclasses.replace(opts, **changes)
+    opts = default_gs_options(**changes)
     grid = tuple(spec.design_grid) if spec.design_grid else DESIGN_GRID
     rates = tuple(spec.rate_bounds) if spec.rate_bounds else RATE_BOUNDS
     T = spec.discretization.T
     d = design_gs(spec.type, params, options=opts, q=spec.controller_grid.q, T=T, method="zoh",
+                  controller_range=(spec.controller_grid.start, spec.controller_grid.stop),
+                  verify_step=spec.verify_step,
                   design_grid=grid, rate_bounds=rates, **w)
     zoh = d.controller
     theta = np.asarray(zoh.theta_grid, float)
@@ -58,9 +58,13 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
     rec.update({"id": spec.id, "kind": "GS", "type": spec.type, "inputs": list(zoh.input_names),
                 "outputs": list(zoh.output_names), "T": T, "gamma": float(d.gamma),
                 "variable_bound": getattr(opts, "variable_bound", None)})
-    rec.setdefault("solver_status", rec.get("status"))
-    # independent checks, flattened for the summary and the gamma table
+    # search and independent checks, flattened for the summary and the gamma table
     rec["frozen_norm_max"] = (rec.get("frozen_norm") or {}).get("max_norm")
     rho = [c["worst_spectral_radius"] for c in rec.get("sampled_checks", [])]
     rec["sampled_max_spectral_radius"] = max(rho) if rho else None
+    rec["dense_max_eig"] = (rec.get("dense_verification") or {}).get("max_lmi_eig")
+    rec["gamma_bracket_low"] = (rec.get("gamma_bracket") or [None])[0]
+    rec["frozen_lower_bound_value"] = (rec.get("frozen_lower_bound") or {}).get("lower_bound")
+    region = rec.get("pole_region") or {}
+    rec["max_pole_modulus"] = region.get("max_pole_modulus")
     return rec, arrays

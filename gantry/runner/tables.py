@@ -98,24 +98,30 @@ def _load_index(out_dir: Path, name: str) -> list[dict[str, Any]]:
 def _tgamma(params, ctx) -> TableSpec:
     designs = _load_index(ctx["out_dir"], "designs/index.json")
     ref = thesis_tables()["designs"]
+    keys = ("verified_norm", "gamma_bracket_low", "gamma_opt", "frozen_lower_bound", "dense_max_eig",
+            "frozen_norm_max", "sampled_max_spectral_radius", "max_pole_modulus", "variable_bound", "solver_status")
     rows = []
     for d in designs:
         r = {"controller": d["id"], "type": d["type"], "gamma": d.get("gamma"),
-             "gamma_thesis": ref.get(d["type"], {}).get("gamma"), "verified_norm": d.get("verified_norm"),
-             "variable_bound": d.get("variable_bound"), "solver_status": d.get("solver_status"),
-             "dense_max_eig": d.get("dense_max_eig"), "frozen_norm_max": d.get("frozen_norm_max"),
-             "sampled_max_spectral_radius": d.get("sampled_max_spectral_radius")}
+             "gamma_thesis": ref.get(d["type"], {}).get("gamma")}
+        r.update({k: d.get(k) for k in keys})
         rows.append(r)
     return TableSpec("gamma", "L2-gain bounds of the designs", rows,
-                     ["controller", "type", "gamma", "gamma_thesis", "verified_norm", "dense_max_eig",
-                      "frozen_norm_max", "sampled_max_spectral_radius", "variable_bound", "solver_status"],
-                     notes="gamma: the bound certified by our LMI solution; verified_norm (LTI): the independently "
-                           "computed closed-loop H-inf norm; dense_max_eig (GS): largest eigenvalue of (4.15) over "
-                           "x_H = 0.2:0.001:0.6 x the rate bounds (must be < 0); frozen_norm_max (GS): largest "
-                           "Hamiltonian-bisection H-inf norm of the frozen loops K(x_H, 0) (must be <= gamma); "
-                           "sampled_max_spectral_radius (GS): worst 10 kHz ZOH loop (must be < 1). The GS problems "
-                           "(z2 = 1e-5 u_K) and the LTI problem with W_z2 = 1e-10 are nearly singular: gamma "
-                           "depends on the variable bound.")
+                     ["controller", "type", "gamma", "gamma_thesis", "gamma_bracket_low", "frozen_lower_bound",
+                      "gamma_opt", "verified_norm", "frozen_norm_max", "dense_max_eig",
+                      "sampled_max_spectral_radius", "max_pole_modulus", "variable_bound", "solver_status"],
+                     notes="gamma: the bound certified by our LMI solution (GS: the smallest gamma of the "
+                           "bisection whose solution passed the dense-grid check of (4.15) and whose interpolated "
+                           "10 kHz controller is stable; gamma_bracket_low: the largest gamma not achieved; "
+                           "frozen_lower_bound: the largest frozen-parameter Riccati optimum over the design grid, "
+                           "which no LPV controller can beat; gamma_opt: the min-gamma solve's value, which stops "
+                           "above the optimum in these singular problems). verified_norm (LTI): the independently "
+                           "computed closed-loop H-inf norm; frozen_norm_max (GS): largest Hamiltonian-bisection "
+                           "H-inf norm of the frozen loops K(x_H, 0) (must be <= gamma); dense_max_eig (GS): largest "
+                           "eigenvalue of (4.15) over x_H = 0.2:0.001:0.6 x the rate bounds (must be < 0); "
+                           "sampled_max_spectral_radius (GS): worst 10 kHz ZOH loop (must be < 1); max_pole_modulus "
+                           "(GS): fastest frozen closed-loop pole [rad/s] (pole region |s| < 1e4 rad/s imposed at the "
+                           "design points).")
 
 
 def _settling_table(table_id: str, title: str, key: str):
@@ -211,7 +217,65 @@ def _thead(params, ctx) -> TableSpec:
                            "an unpublished controller from earlier work, so only the order of magnitude is comparable.")
 
 
+#: The thesis's statements on its GS synthesis (Section 4.2) and the designs of experiments/gs_claims.yaml that
+#: test them: (claim, thesis statement, reference design, variant designs, what "holds" means).
+GS_CLAIMS = (
+    ("parameter-dependent X, Y", "Setting either X or Y constant introduces conservatism (Section 4.2.1)",
+     "GS2", ("GS2-Yconst", "GS2-Xconst"), "reference gamma below both variants'"),
+    ("affine basis (4.29)", "a simple linear dependence was best suited to achieve the control objectives "
+     "(Section 4.2.3; gantry's default is quadratic)", "GS2-affine", ("GS2",), "affine gamma within 5 % of the "
+     "quadratic one"),
+    ("z2 not used", "use of z2 results in bad performance due to early termination of the LMI optimization "
+     "process (GS design 1)", "GS2", ("GS2-z2",), "settling (0.5 m, moving head) no later without z2"),
+    ("D_K = 0", "D_K was set to be the zero matrix in advance, because the results improved considerably "
+     "(GS design 1)", "GS2", ("GS2-Dfree",), "settling (0.5 m, moving head) no later with D_K = 0"),
+    ("q_flex reading", "(reading of the lost Figure 4.8; the LTI gamma 1.67 is reproduced with c_14 q_1)",
+     "GS2", ("GS2-q1k",), "(no claim: the two readings side by side)"),
+)
+
+
+def _tclaims(params, ctx) -> TableSpec:
+    """The thesis's GS-synthesis statements, each with the computed numbers of its designs."""
+    designs = {d["id"]: d for d in _load_index(ctx["out_dir"], "designs/index.json")}
+    settle: dict[str, float | None] = {}
+    for sc in _load_index(ctx["out_dir"], "scenarios/index.json"):
+        if sc.get("head") == "moving" and float(sc.get("distance_mm", 0)) == 500 and sc.get("type") == "smooth":
+            st = [sc["settling"][p] for p in ("joint", "tip")]
+            settle[sc["controller"]] = max(x["time_ms"] for x in st) if all(x["settled"] for x in st) else None
+
+    def gam(i: str) -> float | None:
+        return (designs.get(i) or {}).get("gamma")
+
+    rows = []
+    for name, statement, ref, variants, criterion in GS_CLAIMS:
+        ids = (ref,) + variants
+        if not all(i in designs for i in ids):
+            continue
+        g = {i: gam(i) for i in ids}
+        t = {i: settle.get(i) for i in ids}
+        verdict = "-"
+        if name == "parameter-dependent X, Y":
+            verdict = "holds" if all(g[ref] < g[v] for v in variants) else "does not hold"
+        elif name == "affine basis (4.29)":
+            verdict = "holds" if g[ref] <= 1.05 * g[variants[0]] else "does not hold"
+        elif name in ("z2 not used", "D_K = 0"):
+            a, b = t[ref], t[variants[0]]
+            verdict = ("not measured" if (a is None and b is None) else
+                       "holds" if (a is not None and (b is None or a <= b + 1.0)) else "does not hold")
+        rows.append({"claim": name, "thesis": statement, "designs": ", ".join(ids),
+                     "gamma": ", ".join("-" if g[i] is None else f"{g[i]:.3f}" for i in ids),
+                     "settling_ms": ", ".join("not settled" if t[i] is None else f"{t[i]:.0f}" for i in ids),
+                     "criterion": criterion, "verdict": verdict})
+    return TableSpec("gs_claims", "The thesis's statements on the GS synthesis, checked", rows,
+                     ["claim", "thesis", "designs", "gamma", "settling_ms", "criterion", "verdict"],
+                     notes="Each row compares the reference design (first id) with its variants, all with the same "
+                           "weights, grid (4.30), pole region and certified bisection (docs/gs_design.md): gamma is "
+                           "the certified L2-gain bound of each, settling_ms the worse of joint and tip +-10 um "
+                           "settling of the 0.5 m smooth move with moving head (where simulated).")
+
+
 TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
+    "gs_claims": _tclaims,
     "head": _thead,
     "5.3": _t53,
     "2.2": _t22,

@@ -185,7 +185,7 @@ def _bound_cons(X, Y, bound_X, bound_Y, s) -> list:
 
 def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOptions,
               bound_X: np.ndarray | None, bound_Y: np.ndarray | None,
-              mode: str = "min_gamma") -> LMISolution:
+              mode: str = "min_gamma", region: Any = None) -> LMISolution:
     """Solve the LTI form of (4.15) for a plant with D22 = 0 (already scaled).
 
     Parameters
@@ -206,6 +206,9 @@ def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOpt
         ``max_margin``: fixed gamma, maximize t with ``[X I; I Y] >= t I``
         (within the bounds, which are then required).
         ``feasible``: fixed gamma, any strictly feasible point.
+    region : PoleRegion, optional
+        Pole region in the time units of P (already scaled), imposed with the
+        same X, Y (:mod:`gantry.synthesis.pole_region`).
 
     Returns
     -------
@@ -261,6 +264,15 @@ def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOpt
         obj = cp.Minimize(0)
     else:
         raise ValueError(f"unknown mode {mode!r}")
+    if region is not None:
+        from gantry.synthesis.pole_region import closed_loop_lmi_matrices, region_lmis
+
+        sr = 1.0 if s_var is None else s_var
+        v = {"X": X, "Y": Y, "Ah": Ah, "Bh": Bh, "Ch": Ch, "Dh": Dh}
+        Pm = {"A": P.A, "B2": P.B2, "C2": P.C2}
+        calX, calA = closed_loop_lmi_matrices(v, Pm, eye=np.eye, bmat=cp.bmat, s=sr)
+        for M in region_lmis(region, calX, calA, bmat=cp.bmat):
+            cons.append(_sym(M) << -eps * np.eye(M.shape[0]))
     prob = cp.Problem(obj, cons)
     what = "LMI (4.15) minimize gamma" if gamma is None else f"LMI (4.15) [{mode}] at fixed gamma = {gamma:.6g}"
     status, info = _solve(prob, options)
@@ -365,6 +377,11 @@ class _Run:
         self.t_frame = self.scaling(1.0).t if (opts.bound_frame == "balanced" and opts.scale) else None
         self.log: list[dict] = []
 
+    def region(self, scaling: PlantScaling):
+        """The options' pole region in the time units of the scaled plant (s = omega0 s_s)."""
+        r = self.opts.pole_region
+        return None if r is None else r.scaled(scaling.omega0)
+
     def scaling(self, g0: float) -> PlantScaling:
         if not self.opts.scale:
             return PlantScaling.identity(self.P0)
@@ -384,7 +401,7 @@ class _Run:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", SolverAccuracyWarning)
                 sol = solve_lmi(scaling.apply(self.P0), gamma=gamma_s, options=self.opts, bound_X=bX,
-                                bound_Y=bY, mode=mode)
+                                bound_Y=bY, mode=mode, region=self.region(scaling))
         except (SolverError, InfeasibleError) as exc:
             entry["error"] = f"{type(exc).__name__}: {exc}"
             raise
@@ -495,7 +512,7 @@ def _controller_from(run: _Run, scaling: PlantScaling, sol: LMISolution, gamma_b
         entry["error"] = str(exc)
         return None
     rep = check_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma_b, tol=opts.verify_tol,
-                           reconstruction_cond=cond, max_cond=opts.max_cond)
+                           reconstruction_cond=cond, max_cond=opts.max_cond, pole_region=opts.pole_region)
     entry["verified_norm"] = rep.hinf_norm
     entry["passed"] = rep.passed
     if not rep.passed:

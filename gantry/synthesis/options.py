@@ -14,6 +14,7 @@ from typing import Any
 
 from gantry._validate import require_nonnegative, require_one_of, require_positive
 from gantry.errors import ParameterError
+from gantry.synthesis.pole_region import PoleRegion
 
 #: Conic solvers the LMI engine accepts (cvxpy names).
 SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT")
@@ -78,6 +79,12 @@ class SynthesisOptions:
         Iteration limit of the conic solver.
     verbose : bool
         Pass ``verbose`` to the solver.
+    pole_region : PoleRegion or None
+        LMI pole region (Chilali-Gahinet, :mod:`gantry.synthesis.pole_region`)
+        for the closed-loop poles, imposed with the X, Y of (4.15), in rad/s
+        of the plant given to :func:`~gantry.synthesis.lmi.hinf_lmi` (LMI
+        method only); the verification then also requires every closed-loop
+        pole inside the region.
     """
 
     solver: str = "CLARABEL"
@@ -95,9 +102,12 @@ class SynthesisOptions:
     solver_eps: float = 1e-7
     solver_max_iter: int = 500
     verbose: bool = False
+    pole_region: PoleRegion | None = None
 
     def __post_init__(self) -> None:
         require_one_of("solver", self.solver, SOLVERS)
+        if self.pole_region is not None and not isinstance(self.pole_region, PoleRegion):
+            raise ParameterError(f"The 'pole_region' parameter must be a PoleRegion. Got {self.pole_region!r} instead.")
         if self.variable_bound is not None:
             require_positive("variable_bound", self.variable_bound)
         require_one_of("bound_frame", self.bound_frame, ("balanced", "original"))
@@ -126,6 +136,7 @@ class SynthesisOptions:
     def to_record(self) -> dict[str, Any]:
         """JSON-able dict of the options (``None`` stays ``None``)."""
         rec = asdict(self)
+        rec["pole_region"] = None if self.pole_region is None else self.pole_region.to_record()
         for k, v in rec.items():
             if isinstance(v, float) and not math.isfinite(v):
                 rec[k] = str(v)

@@ -174,8 +174,12 @@ def _json_float(x: float) -> float | str:
 
 def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 0.02,
                      reconstruction_cond: float | None = None,
-                     max_cond: float | None = None) -> VerificationReport:
-    """Like :func:`verify_controller` but return the report without raising."""
+                     max_cond: float | None = None, pole_region: Any = None) -> VerificationReport:
+    """Like :func:`verify_controller` but return the report without raising.
+
+    With ``pole_region`` (a :class:`~gantry.synthesis.pole_region.PoleRegion`
+    in the time units of P) every closed-loop pole must lie in it (relative 1e-6).
+    """
     require_positive("gamma", gamma)
     require_nonnegative("tol", tol)
     Acl, Bcl, Ccl, Dcl = closed_loop_matrices(P, K)
@@ -191,6 +195,11 @@ def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 
         if not norm <= (1.0 + tol) * gamma:
             failures.append(f"closed-loop H-inf norm {norm:.6g} exceeds (1 + {tol:g}) * gamma = "
                             f"{(1.0 + tol) * gamma:.6g}")
+    if pole_region is not None and poles.size:
+        inside = pole_region.contains(poles, rtol=1e-6)
+        if not np.all(inside):
+            failures.append(f"{int(np.sum(~inside))} closed-loop pole(s) outside the pole region "
+                            f"{pole_region.to_record()} (margin {pole_region.margin(poles):.4g})")
     rc = math.nan if reconstruction_cond is None else float(reconstruction_cond)
     if max_cond is not None and reconstruction_cond is not None and not rc <= max_cond:
         failures.append(f"reconstruction condition number {rc:.3g} exceeds max_cond = {max_cond:.3g}")

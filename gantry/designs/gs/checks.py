@@ -1,0 +1,441 @@
+"""Checks of a GS design beyond (4.15): frozen stability, 10 kHz sampled-data stability, frozen norms, pole region,
+and the frozen-parameter lower bound on gamma. All batched over the grid of head positions.
+
+Each check returns a typed record with ``passed``/``stable`` and ``to_record()``;
+:func:`gantry.designs.gs.design_gs` raises :class:`~gantry.errors.VerificationError`
+when a check fails.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Sequence
+
+import numpy as np
+import scipy.linalg
+
+from gantry.designs.gs.plants import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID, GSWeights, _blocks, _build,
+                                      _loop_blocks, design_scaling, loop_stack)
+from gantry.errors import ParameterError
+from gantry.params import PROTOTYPE, GantryParameters
+from gantry.synthesis.lpv import LPVSynthesisResult
+from gantry.synthesis.plant import GeneralizedPlant
+from gantry.synthesis.pole_region import PoleRegion
+
+__all__ = ["FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck", "FrozenBound", "final_controllers",
+           "frozen_stability", "sampled_stability", "frozen_norms", "pole_region_check", "frozen_lower_bound",
+           "closed_loop_A", "lower_bound_failure", "LOWER_BOUND_TOL"]
+
+
+def closed_loop_A(P: dict[str, np.ndarray], K: tuple[np.ndarray, ...]) -> np.ndarray:
+    """A_cl of (4.3) for stacked plants (D22 = 0) and stacked controllers: (G, n + n_K, n + n_K)."""
+    A, B2, C2 = P["A"], P["B2"], P["C2"]
+    Ak, Bk, Ck, Dk = K
+    return np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
+
+
+def final_controllers(synth: LPVSynthesisResult, weights: GSWeights, x_H: Sequence[float],
+                      x_H_dot: float | Sequence[float] = 0.0, *, params: GantryParameters = PROTOTYPE,
+                      factorization: str = "N=I-XY,M=I", with_G_I: bool = True) -> tuple[np.ndarray, ...]:
+    """Stacked final controllers (A, B, C, D) in SI units at each x_H, inputs [r, e_J(, e_T)].
+
+    (4.17)-(4.21) for all points at once; for GS1 (and ``with_G_I``) the eps
+    input is filtered by G_I (4.8): K diag(1, G_I), order n + 1, as the LTI design.
+    """
+    xs = np.asarray(x_H, dtype=float).ravel()
+    xd = np.broadcast_to(np.asarray(x_H_dot, dtype=float), xs.shape)
+    b = _blocks(weights, params, 1, "ideal")
+    plants = [_build(b, float(x)) for x in xs]
+    AK, BK, CK, DK = synth.controllers(plants, xs[:, None], xd[:, None], factorization=factorization)
+    if weights.kind != "GS1" or not with_G_I:
+        return AK, BK, CK, DK
+    # K diag(1, G_I): G_I = 1 + c_I / s on input 2, state x_F: dx_F = e_J, eps = c_I x_F + e_J
+    G, nK = AK.shape[0], AK.shape[1]
+    c = weights.c_I
+    A = np.zeros((G, nK + 1, nK + 1))
+    A[:, :nK, :nK] = AK
+    A[:, :nK, nK] = c * BK[:, :, 1]
+    B = np.zeros((G, nK + 1, BK.shape[2]))
+    B[:, :nK] = BK
+    B[:, nK, 1] = 1.0
+    C = np.concatenate([CK, c * DK[:, :, [1]]], axis=2)
+    return A, B, C, DK.copy()
+
+
+# ------------------------------------------------------------------ records
+def _worst(x: np.ndarray, v: np.ndarray, fn=np.argmax) -> tuple[float, float]:
+    k = int(fn(v))
+    return float(x[k]), float(v[k])
+
+
+@dataclass(frozen=True)
+class FrozenCheck:
+    """Frozen-parameter closed-loop stability over a grid of x_H (theta_dot = 0).
+
+    Attributes
+    ----------
+    label : str
+    x_H : (G,) array
+    max_real_pole : (G,) array
+        Largest real part of the closed-loop poles (must be < 0).
+    stable : bool
+    """
+
+    label: str
+    x_H: np.ndarray
+    max_real_pole: np.ndarray
+    stable: bool
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        x, v = _worst(self.x_H, self.max_real_pole)
+        return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_max_real_pole": v,
+                "points": int(self.x_H.size)}
+
+
+@dataclass(frozen=True)
+class SampledCheck:
+    """Sampled-data stability of the 10 kHz loop over x_H (theta_dot = 0).
+
+    The plant (u_K -> y) is discretized by ZOH at T (the D/A converter holds
+    u_K), closed with the discrete controller of the implementation (the
+    interpolated controller (4.28) at (x_H, 0)); the loop is stable iff the
+    spectral radius rho of its transition matrix is < 1. A continuous-time
+    frozen check passes controllers whose poles are too fast for 10 kHz, and
+    the interpolation (4.28) between the controller grid points can
+    destabilize a loop whose grid-point controllers are all fine
+    (docs/gs_design.md), so this check is part of the design.
+    """
+
+    label: str
+    x_H: np.ndarray
+    spectral_radius: np.ndarray
+    stable: bool
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        x, v = _worst(self.x_H, self.spectral_radius)
+        return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_spectral_radius": v,
+                "points": int(self.x_H.size)}
+
+
+@dataclass(frozen=True)
+class FrozenNormCheck:
+    """Independent check of the L2-gain bound at frozen parameters (theta_dot = 0).
+
+    (4.15) is affine in theta_dot and holds at both rate bounds, hence at
+    theta_dot = 0; with X_dot = Y_dot = 0 it is the bounded-real LMI of the
+    frozen loop, so ||T_zw(x_H)||_inf < gamma at every x_H. The norm is
+    computed by Hamiltonian bisection (:func:`gantry.analysis.norms.hinf_norm`)
+    on the SI-unit design plant with the SI-unit controller, independently of
+    the LMI solution and the scaling.
+    """
+
+    x_H: np.ndarray
+    norm: np.ndarray
+    gamma: float
+    passed: bool
+    tol: float
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        x, v = _worst(self.x_H, self.norm)
+        return {"passed": self.passed, "gamma": self.gamma, "max_norm": v, "worst_x_H": x, "tol": self.tol,
+                "points": int(self.x_H.size), "method": "Hamiltonian bisection (Bruinsma-Steinbuch)"}
+
+
+@dataclass(frozen=True)
+class PoleRegionCheck:
+    """The frozen closed-loop poles (design plant with its weights, theta_dot = 0) against the pole region.
+
+    The region LMIs are imposed at the design points (``design_x_H``);
+    ``passed`` requires every frozen closed-loop pole inside the region there
+    (up to ``rtol``). Between them the poles are reported (``dense_inside``,
+    the fraction of the dense grid inside the region); what the region is for,
+    the 10 kHz loop, is checked on the dense grid by :class:`SampledCheck`.
+
+    Attributes
+    ----------
+    region : PoleRegion
+    x_H : (G,) array
+        Dense grid.
+    margin : (G,) array
+        :meth:`PoleRegion.margin` of the closed-loop poles (>= 0 inside) [rad/s].
+    max_modulus : (G,) array
+        Largest closed-loop pole modulus [rad/s].
+    design_x_H : (K,) array
+    design_margin : (K,) array
+    passed : bool
+    dense_inside : float
+        Fraction of the dense grid with every pole inside the region.
+    """
+
+    region: PoleRegion
+    x_H: np.ndarray
+    margin: np.ndarray
+    max_modulus: np.ndarray
+    design_x_H: np.ndarray
+    design_margin: np.ndarray
+    passed: bool
+    dense_inside: float
+    rtol: float = 1e-6
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        x, v = _worst(self.x_H, self.margin, np.argmin)
+        return {"region": self.region.to_record(), "passed": self.passed,
+                "design_points_min_margin": float(np.min(self.design_margin)),
+                "dense_min_margin": v, "dense_worst_x_H": x, "dense_fraction_inside": self.dense_inside,
+                "max_pole_modulus": float(np.max(self.max_modulus)), "points": int(self.x_H.size)}
+
+
+@dataclass(frozen=True)
+class FrozenBound:
+    """Frozen-parameter H-inf optima over the design grid: a lower bound on any LPV gamma.
+
+    An LPV solution of (4.15) satisfies, at theta_dot = 0, the bounded-real
+    LMI of every frozen plant of the grid, so its gamma cannot be below the
+    largest frozen optimum. The frozen optima are computed by the
+    Glover-Doyle Riccati synthesis (:func:`~gantry.synthesis.riccati.hinf_riccati`,
+    bisection to 0.2 %), which needs a regular problem; for the singular GS
+    problems (D12 = 0, and D21 rank deficient with one shared d2) z2 = eps u_K
+    and an extra measurement noise 1e4 eps d_extra are added. Both only enlarge the
+    closed-loop operator, so the optimum decreases to the singular one as
+    eps -> 0; ``gamma`` is the smallest value over ``eps`` (an estimate of the
+    eps -> 0 limit from above; the change over the last decade of eps is in
+    ``eps_gap``).
+
+    Attributes
+    ----------
+    x_H : (K,) array
+    gamma : (K,) array
+    eps : tuple of float
+    table : (K, len(eps)) array
+        Optimum per point and eps (nan: Riccati failed).
+    eps_gap : float
+        Largest relative decrease of the optimum between the last two eps.
+    regularized : bool
+        False if the design problem was regular (one value per point, eps unused).
+    """
+
+    x_H: np.ndarray
+    gamma: np.ndarray
+    eps: tuple[float, ...]
+    table: np.ndarray
+    eps_gap: float
+    regularized: bool
+
+    @property
+    def converged(self) -> bool:
+        """True if the eps -> 0 estimate has settled (last-decade change <= :data:`EPS_GAP_MAX`)."""
+        return bool(np.isfinite(self.eps_gap) and self.eps_gap <= EPS_GAP_MAX)
+
+    @property
+    def lower_bound(self) -> float | None:
+        """The largest frozen optimum over the grid; None if the Riccati synthesis failed everywhere or the
+        regularized optima did not settle (GS3 with one shared d2: the extra noise is amplified by the 1e7 DC
+        gain of W_z1 (4.31), so the optima fall by 30 % per decade of eps)."""
+        g = self.gamma[np.isfinite(self.gamma)]
+        return float(np.max(g)) if g.size and self.converged else None
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        return {"lower_bound": self.lower_bound, "converged": self.converged, "x_H": self.x_H.tolist(),
+                "gamma": self.gamma.tolist(), "eps": list(self.eps), "eps_gap": self.eps_gap,
+                "regularized": self.regularized,
+                "method": "Glover-Doyle Riccati (SB10FD), bisection rtol 2e-3, per design-grid point"}
+
+
+# ------------------------------------------------------------------ checks
+def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = VERIFY_GRID,
+                     params: GantryParameters = PROTOTYPE, N: int = 1, actuator: str = "ideal",
+                     factorization: str = "N=I-XY,M=I", label: str | None = None,
+                     controllers: tuple[np.ndarray, ...] | None = None) -> FrozenCheck:
+    """Closed-loop poles of the frozen controller K(x_H, 0) with a plant model, over x_H.
+
+    ``N = 1, actuator = "ideal"`` is the design model (Section 3.3);
+    ``N = 5, actuator = "compensated"`` the 12th-order beam with the compensated
+    belt drive (Sections 3.2, 3.3). ``controllers``: the stacked final
+    controllers at ``x_H`` if already computed.
+    """
+    xs = np.asarray(x_H, dtype=float)
+    K = controllers if controllers is not None else final_controllers(synth, weights, xs, params=params,
+                                                                      factorization=factorization)
+    P = loop_stack(_loop_blocks(weights.kind == "GS3", params, N, actuator), xs)
+    worst = np.max(np.linalg.eigvals(closed_loop_A(P, K)).real, axis=1)
+    return FrozenCheck(label=label or f"N={N}, {actuator} actuator", x_H=xs, max_real_pole=worst,
+                       stable=bool(np.all(worst < 0)))
+
+
+def _zoh_stack(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """ZOH (3.14) of stacked (A, B): exp([[A, B], [0, 0]] T) (Van Loan), batched."""
+    G, n, m = B.shape
+    M = np.zeros((G, n + m, n + m))
+    M[:, :n, :n] = A * T
+    M[:, :n, n:] = B * T
+    E = scipy.linalg.expm(M)
+    return E[:, :n, :n], E[:, :n, n:]
+
+
+def interpolated_matrices(controller: Any, x_H: np.ndarray, x_H_dot: float = 0.0) -> tuple[np.ndarray, ...]:
+    """(4.24)-(4.28) for many x_H at once (inside the controller grid): stacked (A, B, C, D)."""
+    g = np.asarray(controller.theta_grid, dtype=float)
+    lo, hi = controller.rate_bounds
+    x = np.asarray(x_H, dtype=float)
+    if np.any(x < g[0] - 1e-12) or np.any(x > g[-1] + 1e-12):
+        raise ParameterError(f"x_H must lie in the controller grid [{g[0]}, {g[-1]}]; got [{x.min()}, {x.max()}].")
+    dth = (g[-1] - g[0]) / (g.size - 1)
+    k = np.clip(np.floor((x - g[0]) / dth).astype(int), 0, g.size - 2)           # (4.24), 0-based
+    eta = np.clip((x - g[k]) / (g[k + 1] - g[k]), 0.0, 1.0)[:, None, None]      # (4.25)
+    ed = float(np.clip((x_H_dot - lo) / (hi - lo), 0.0, 1.0))                    # (4.26)
+
+    def blend(M: np.ndarray) -> np.ndarray:                                       # (4.28)
+        return ((1 - ed) * ((1 - eta) * M[k, 0] + eta * M[k + 1, 0])
+                + ed * ((1 - eta) * M[k, 1] + eta * M[k + 1, 1]))
+
+    return tuple(blend(np.asarray(getattr(controller, m))) for m in "ABCD")
+
+
+def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERIFY_GRID,
+                      params: GantryParameters = PROTOTYPE, N: int = 1, actuator: str = "ideal",
+                      label: str | None = None) -> SampledCheck:
+    """Spectral radius of the ZOH plant (3.14) with the discrete interpolated controller (4.28), over x_H.
+
+    ``controller`` is an :class:`~gantry.controllers.interpolation.InterpolatedController`
+    of a discrete method ("zoh" or "tustin"); its sampling time T is used for the plant.
+    """
+    if controller.method == "continuous":
+        raise ParameterError("sampled_stability needs a discrete controller (method 'zoh' or 'tustin').")
+    T = float(controller.T)
+    xs = np.asarray(x_H, dtype=float)
+    P = loop_stack(_loop_blocks(kind == "GS3", params, N, actuator), xs)
+    # ZOH plant (u held over T): the lower LFT with the discrete controller gives the transition matrix
+    Ad, Bd = _zoh_stack(P["A"], P["B2"], T)
+    Pd = dict(P, A=Ad, B2=Bd)
+    rho = np.max(np.abs(np.linalg.eigvals(closed_loop_A(Pd, interpolated_matrices(controller, xs)))), axis=1)
+    return SampledCheck(label=label or f"N={N}, {actuator} actuator, T={T:g} s", x_H=xs, spectral_radius=rho,
+                        stable=bool(np.all(rho < 1.0)))
+
+
+def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = CONTROLLER_GRID,
+                 params: GantryParameters = PROTOTYPE, factorization: str = "N=I-XY,M=I",
+                 tol: float = 0.01) -> FrozenNormCheck:
+    """Closed-loop H-inf norm of the design plant with K(x_H, 0) at each x_H (:class:`FrozenNormCheck`)."""
+    from gantry.analysis.norms import hinf_norm
+    from gantry.synthesis.verify import closed_loop_matrices
+
+    xs = np.asarray(x_H, dtype=float)
+    b = _blocks(weights, params, 1, "ideal")
+    K = final_controllers(synth, weights, xs, params=params, factorization=factorization, with_G_I=False)
+    norms = np.array([hinf_norm(closed_loop_matrices(_build(b, float(x)), tuple(M[i] for M in K)))[0]
+                      for i, x in enumerate(xs)])
+    g = float(synth.gamma)
+    return FrozenNormCheck(x_H=xs, norm=norms, gamma=g, passed=bool(np.max(norms) <= g * (1.0 + tol)), tol=tol)
+
+
+def pole_region_check(synth: LPVSynthesisResult, weights: GSWeights, region: PoleRegion, *,
+                      x_H: Sequence[float] = VERIFY_GRID, design_x_H: Sequence[float] = DESIGN_GRID,
+                      params: GantryParameters = PROTOTYPE, factorization: str = "N=I-XY,M=I",
+                      rtol: float = 1e-6) -> PoleRegionCheck:
+    """Closed-loop poles of the design plant (with weights) and K(x_H, 0) against ``region`` (:class:`PoleRegionCheck`)."""
+    b = _blocks(weights, params, 1, "ideal")
+
+    def poles(xs: np.ndarray) -> np.ndarray:
+        K = final_controllers(synth, weights, xs, params=params, factorization=factorization, with_G_I=False)
+        return np.linalg.eigvals(closed_loop_A(loop_stack(b, xs, performance=True), K))
+
+    xs, xd = np.asarray(x_H, dtype=float), np.asarray(design_x_H, dtype=float)
+    pd, pk = poles(xd), poles(xs)
+    scale = max(region.max_modulus or 0.0, region.min_decay or 0.0, 1.0)
+    m_design = np.array([region.margin(p) for p in pd])
+    m_dense = np.array([region.margin(p) for p in pk])
+    return PoleRegionCheck(region=region, x_H=xs, margin=m_dense, max_modulus=np.max(np.abs(pk), axis=1),
+                           design_x_H=xd, design_margin=m_design,
+                           passed=bool(np.all(m_design >= -rtol * scale)),
+                           dense_inside=float(np.mean(m_dense >= -rtol * scale)), rtol=rtol)
+
+
+#: Largest last-decade relative change of the regularized frozen optima for them to count as a lower bound.
+EPS_GAP_MAX = 0.1
+#: Measurement-noise regularization of a rank-deficient D21 per unit of the z2 regularization (m per N):
+#: eps = 1e-8 .. 1e-10 N gives 1e-4 .. 1e-6 m, against W_d2 = 0.1 .. 0.5 m of the designs.
+_EPS_Y_PER_EPS_U = 1e4
+
+
+def _regularized(P: GeneralizedPlant, eps: float) -> GeneralizedPlant:
+    """P with z2 = eps u and, where D21 lacks row rank, an extra noise (1e4 eps) on every measurement."""
+    nz, nu, nw, ny = P.nz, P.nu, P.nw, P.ny
+    C1 = np.vstack([P.C1, np.zeros((nu, P.n))])
+    D11 = np.vstack([P.D11, np.zeros((nu, nw))])
+    D12 = np.vstack([P.D12, eps * np.eye(nu)])
+    z_names = tuple(P.z_names) + tuple(f"z_eps{i + 1}" for i in range(nu))
+    B1, D21, w_names = P.B1, P.D21, tuple(P.w_names)
+    if np.linalg.matrix_rank(P.D21) < ny:
+        B1 = np.hstack([P.B1, np.zeros((P.n, ny))])
+        D21 = np.hstack([P.D21, _EPS_Y_PER_EPS_U * eps * np.eye(ny)])
+        D11 = np.hstack([D11, np.zeros((nz + nu, ny))])
+        w_names = w_names + tuple(f"w_eps{i + 1}" for i in range(ny))
+    return replace(P, B1=B1, C1=C1, D11=D11, D12=D12, D21=D21, w_names=w_names, z_names=z_names)
+
+
+def frozen_lower_bound(weights: GSWeights, *, x_H: Sequence[float] = DESIGN_GRID,
+                       params: GantryParameters = PROTOTYPE, eps: Sequence[float] = (1e-8, 1e-9, 1e-10),
+                       rtol: float = 2e-3) -> FrozenBound:
+    """Frozen-parameter H-inf optima over ``x_H`` (:class:`FrozenBound`), eps in N of u_K (z2 = eps u_K)."""
+    from gantry.synthesis.options import SynthesisOptions
+    from gantry.synthesis.riccati import hinf_riccati
+
+    xs = np.asarray(x_H, dtype=float)
+    b = _blocks(weights, params, 1, "ideal")
+    sc = design_scaling(weights, params)
+    opts = SynthesisOptions(scale=False)
+    P0 = _build(b, float(xs[0]))
+    regular = P0.is_regular()
+    eps_list = (0.0,) if regular else tuple(float(e) for e in eps)
+    table = np.full((xs.size, len(eps_list)), np.nan)
+    for i, x in enumerate(xs):
+        P = _build(b, float(x))
+        prev = None
+        for j, e in enumerate(eps_list):
+            Pe = P if e == 0.0 else _regularized(P, e)
+            # the optimum decreases with eps: the previous eps's optimum is achievable (warm bracket)
+            hi = None if prev is None else prev * (1.0 + 2.0 * rtol)
+            try:
+                table[i, j] = hinf_riccati(sc.apply(Pe), options=opts, rtol=rtol, gamma_high=hi,
+                                           gamma_low=None if hi is None else 0.7 * prev).gamma_opt
+            except Exception:  # noqa: BLE001 - a failed Riccati point is reported as nan
+                try:
+                    table[i, j] = hinf_riccati(sc.apply(Pe), options=opts, rtol=rtol).gamma_opt
+                except Exception:  # noqa: BLE001
+                    table[i, j] = np.nan
+            prev = table[i, j] if np.isfinite(table[i, j]) else prev
+    with np.errstate(all="ignore"):
+        gamma = np.array([np.nanmin(row) if np.any(np.isfinite(row)) else np.nan for row in table])
+    gap = 0.0
+    if table.shape[1] >= 2:
+        last, prev = table[:, -1], table[:, -2]
+        ok = np.isfinite(last) & np.isfinite(prev)
+        gap = float(np.max(np.maximum(prev[ok] - last[ok], 0.0) / prev[ok])) if np.any(ok) else math.nan
+    return FrozenBound(x_H=xs, gamma=gamma, eps=eps_list, table=table, eps_gap=gap, regularized=not regular)
+
+
+
+#: A certified gamma more than this fraction below the frozen lower bound is a bug (the bound is an
+#: eps -> 0 estimate from above; twice its last-decade change is added, :class:`FrozenBound`).
+LOWER_BOUND_TOL = 0.02
+
+
+def lower_bound_failure(gamma: float, bound: FrozenBound | None) -> str | None:
+    """The failure message if a certified LPV ``gamma`` lies below the frozen lower bound, else None.
+
+    No LPV controller can beat a frozen point ((4.15) at theta_dot = 0 is the frozen bounded-real LMI), so
+    this is a bug in the synthesis or the bound, never a result.
+    """
+    if bound is None or bound.lower_bound is None:
+        return None
+    tol = LOWER_BOUND_TOL + 2.0 * max(bound.eps_gap if np.isfinite(bound.eps_gap) else 0.0, 0.0)
+    if gamma < bound.lower_bound * (1.0 - tol):
+        return (f"certified gamma {gamma:.4g} is below the frozen lower bound {bound.lower_bound:.4g} "
+                f"(tolerance {tol:.1%}): a bug, no LPV controller can beat a frozen point")
+    return None

@@ -1,0 +1,280 @@
+"""The GS designs of Section 4.2.3 from weights to verified, interpolated 10 kHz controllers."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from gantry._validate import require_int_at_least, require_positive
+from gantry.designs.gs.checks import (FrozenBound, FrozenCheck, FrozenNormCheck, PoleRegionCheck, SampledCheck,
+                                      final_controllers, frozen_lower_bound, frozen_norms, frozen_stability,
+                                      lower_bound_failure, pole_region_check, sampled_stability)
+from gantry.designs.gs.plants import (DEFAULT_POLE_REGION, DESIGN_GRID, RATE_BOUNDS, GSWeights,
+                                      design_scaling, gs_lpv_plant, gs_weights)
+from gantry.designs.lti import DesignCoordinates
+from gantry.errors import VerificationError
+from gantry.params import PROTOTYPE, GantryParameters
+from gantry.synthesis.lpv import LPVSynthesisOptions, LPVSynthesisResult, hinf_lpv
+
+__all__ = ["GSDesign", "default_gs_options", "design_gs", "final_controller"]
+
+#: The loop models of the frozen and sampled-data checks: (N, actuator, label).
+_MODELS = ((1, "ideal", "design model (N=1, ideal actuator)"),
+           (5, "compensated", "12th-order beam (N=5), compensated transmission"))
+
+
+def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
+    """Synthesis options of the GS designs (docs/gs_design.md, section 2).
+
+    * the LMIs are solved on the plants in the common design coordinates of
+      :func:`design_scaling` (as the LTI design): the engine's own frequency
+      and state scaling are off (``frequency_scale=1``, ``state_scaling=False``)
+      and the bound R = 1e8 applies in design coordinates;
+    * quadratic basis X(theta) = X_0 + p X_1 + p^2 X_2 for X, Y and the hats.
+      Deviation: (4.29) is affine; the affine basis costs gamma here (table in
+      docs/gs_design.md); ``basis="affine"`` runs the thesis's choice;
+    * D_hat = 0 (thesis), A_hat in the basis (the pole-region LMIs contain it);
+    * the pole region |s| < 1e4 rad/s (:data:`DEFAULT_POLE_REGION`) on the
+      frozen closed loops at the design points, so that the 10 kHz loop is
+      stable without z2 (the thesis's structure);
+    * gamma by bisection on fixed-gamma problems, certified on the dense grid,
+      special cases (X or Y constant) checked.
+    """
+    base = dict(basis="quadratic", solver_eps=1e-7, frequency_scale=1.0, state_scaling=False, ahat="basis",
+                pole_region=DEFAULT_POLE_REGION)
+    base.update(changes)
+    if base.get("pole_region") is None and "ahat" not in changes:
+        base["ahat"] = "eliminated"     # without a region, A_hat is eliminated (same LMIs, faster)
+    return LPVSynthesisOptions(**base)
+
+
+def final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float = 0.0,
+                     factorization: str = "N=I-XY,M=I") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Final continuous controller (A, B, C, D) at (x_H, x_H_dot), inputs [r, e_J(, e_T)], output u_K.
+
+    (4.18)-(4.21); for GS1 with the integrator filter G_I (4.8) on the eps input
+    (K diag(1, G_I), order n + 1), as the LTI design (Section 4.1.2).
+    """
+    K = final_controllers(synth, weights, [x_H], x_H_dot, factorization=factorization)
+    return tuple(np.ascontiguousarray(M[0]) for M in K)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True, eq=False)
+class GSDesign:
+    """One GS design (Section 4.2.3): synthesis, verification, controllers, checks.
+
+    Attributes
+    ----------
+    kind : str
+    weights : GSWeights
+    synthesis : LPVSynthesisResult
+        Certified gamma, bracket, solver reports, dense-grid verification (4.15),
+        in the design coordinates ``synthesis.coordinates`` (:func:`design_scaling`).
+    controller : InterpolatedController or None
+        The 2q discretized controllers (4.23) for online interpolation (4.28).
+    frozen_checks : tuple of FrozenCheck
+        Continuous-time frozen-parameter stability (design model, 12th-order beam).
+    thesis_gamma : float or None
+    elapsed : float
+    factorization : str
+    sampled_checks : tuple of SampledCheck
+        Stability of the sampled-data loop with the discrete controller.
+    frozen_norm : FrozenNormCheck or None
+        Independent (Hamiltonian) H-inf norm of the frozen loops against gamma.
+    pole_region : PoleRegionCheck or None
+        Frozen closed-loop poles against the imposed region.
+    lower_bound : FrozenBound or None
+        Frozen-parameter optima over the design grid (no LPV gamma can be lower).
+    timings : dict
+        Seconds per stage (lower bound, synthesis, controllers, checks).
+    """
+
+    kind: str
+    weights: GSWeights
+    synthesis: LPVSynthesisResult
+    controller: Any
+    frozen_checks: tuple[FrozenCheck, ...]
+    thesis_gamma: float | None
+    elapsed: float
+    factorization: str = "N=I-XY,M=I"
+    sampled_checks: tuple[SampledCheck, ...] = ()
+    frozen_norm: FrozenNormCheck | None = None
+    pole_region: PoleRegionCheck | None = None
+    lower_bound: FrozenBound | None = None
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def gamma(self) -> float:
+        """Certified L2-gain bound (verified on the dense grid)."""
+        return self.synthesis.gamma
+
+    def continuous_controller(self, x_H: float, x_H_dot: float = 0.0):
+        """Final continuous controller (A, B, C, D) at (x_H, x_H_dot) in SI units, inputs [r, e_J(, e_T)]."""
+        return final_controller(self.synthesis, self.weights, x_H, x_H_dot, self.factorization)
+
+    def record(self) -> dict[str, Any]:
+        """JSON-able record: certified gamma beside the thesis value and the frozen lower bound, solves, checks."""
+        rec = self.synthesis.record()
+        rec.update({
+            "kind": self.kind,
+            "gamma_thesis": self.thesis_gamma,
+            "frozen_lower_bound": None if self.lower_bound is None else self.lower_bound.to_record(),
+            "weights": self.weights.to_record(),
+            "frozen_checks": [c.to_record() for c in self.frozen_checks],
+            "sampled_checks": [c.to_record() for c in self.sampled_checks],
+            "frozen_norm": None if self.frozen_norm is None else self.frozen_norm.to_record(),
+            "pole_region": None if self.pole_region is None else self.pole_region.to_record(),
+            "design_elapsed_seconds": self.elapsed,
+            "stage_seconds": dict(self.timings),
+            "factorization": self.factorization,
+            "controller_grid_q": None if self.controller is None else int(self.controller.theta_grid.size),
+        })
+        return rec
+
+
+def _thesis_gamma(kind: str) -> float | None:
+    from gantry.reference import thesis_tables
+
+    try:
+        return float(thesis_tables()["designs"][kind]["gamma"])
+    except (KeyError, TypeError, ValueError):  # pragma: no cover - reference file incomplete
+        return None
+
+
+def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
+              options: LPVSynthesisOptions | None = None, verify: bool = True,
+              controllers: bool = True, checks: bool = True, q: int = 41, T: float = 1e-4,
+              method: str = "zoh", factorization: str = "N=I-XY,M=I",
+              design_grid: Sequence[float] = DESIGN_GRID, rate_bounds: tuple[float, float] = RATE_BOUNDS,
+              coordinates: DesignCoordinates | None = DesignCoordinates(), lower_bound: bool = True,
+              controller_range: tuple[float, float] = (0.2, 0.6), verify_step: float = 0.001,
+              accept_sampled: bool = True, progress: Callable[[str], None] | None = None,
+              **weights: Any) -> GSDesign:
+    """Run one of the thesis's GS designs (Section 4.2.3) (default options: :func:`default_gs_options`).
+
+    Parameters
+    ----------
+    kind : {"GS1", "GS2", "GS3"}
+    params : GantryParameters
+    options : LPVSynthesisOptions, optional
+        Default: :func:`default_gs_options`.
+    verify : bool
+        Dense-grid check on x_H in ``controller_range`` with ``verify_step`` (thesis: 0.2:0.001:0.6); a
+        gamma counts only if it passes.
+    controllers : bool
+        Build the q controllers (4.23), discretized (``method``, T), for interpolation.
+    checks : bool
+        Frozen-parameter checks: continuous-time stability with the design model
+        and with the 12th-order beam + compensated transmission, sampled-data
+        stability of both with the discrete controller (needs ``controllers``),
+        the independent frozen H-inf norm against gamma, the pole region, and
+        gamma against the frozen lower bound. A failed check raises
+        :class:`~gantry.errors.VerificationError`.
+    q, T, method :
+        Controller grid size, sampling time [s], "zoh" or "tustin".
+    controller_range : (float, float)
+        [theta_1, theta_q] of the controller grid (4.22) [m] (thesis: 0.2, 0.6); also the range of the
+        dense verification and of the checks.
+    verify_step : float
+        Step of the dense verification grid [m] (thesis: 0.001, i.e. 401 points).
+    factorization : str
+        Choice in (4.17).
+    design_grid, rate_bounds :
+        (4.30).
+    coordinates : DesignCoordinates or None
+        Common design coordinates of all grid plants (:func:`design_scaling`);
+        None = solve on the SI plants with the engine's own scaling (then pass
+        options with ``frequency_scale=None, state_scaling=True``).
+    lower_bound : bool
+        Compute the frozen Riccati lower bound (:func:`frozen_lower_bound`): the
+        lower end of the gamma bisection and a check of the result.
+    accept_sampled : bool
+        A gamma counts as achieved in the search only if the interpolated
+        discrete controllers of its solution stabilize the 10 kHz loop with both
+        plant models (the sampled-data check, run on every candidate); needs
+        ``checks`` and ``controllers``.
+    progress : callable, optional
+        Called with a short text after each conic solve.
+    **weights :
+        Overrides of :func:`gs_weights` (omega, W_d1, ...).
+
+    Returns
+    -------
+    GSDesign
+    """
+    from gantry.controllers.interpolation import build_interpolated_controller
+
+    t0 = time.perf_counter()
+    timings: dict[str, float] = {}
+    wt = gs_weights(kind, **weights)
+    sc = None if coordinates is None else design_scaling(wt, params, coordinates=coordinates)
+    lpv = gs_lpv_plant(kind, weights=wt, params=params, grid=design_grid, rate_bounds=rate_bounds)
+    if options is None:
+        options = default_gs_options() if sc is not None else default_gs_options(frequency_scale=None,
+                                                                                  state_scaling=True)
+    bound = None
+    if lower_bound:
+        bound = frozen_lower_bound(wt, x_H=design_grid, params=params)
+        timings["lower_bound"] = time.perf_counter() - t0
+    grid = np.linspace(controller_range[0], controller_range[1], require_int_at_least("q", q, 2))
+    n_dense = int(round((controller_range[1] - controller_range[0]) / require_positive("verify_step", verify_step)))
+    dense = tuple(np.round(np.linspace(controller_range[0], controller_range[1], n_dense + 1), 9))
+
+    def interpolated(s: LPVSynthesisResult):
+        return build_interpolated_controller(
+            lambda th, thd: final_controller(s, wt, th, thd, factorization),
+            theta_grid=grid, rate_bounds=rate_bounds, T=T, method=method,
+            input_names=("r", "e_J", "e_T") if kind == "GS3" else ("r", "e_J"), output_names=("u_K",))
+
+    def implementable(s: LPVSynthesisResult) -> str | None:
+        """The acceptance test of a candidate: its interpolated 10 kHz controller stabilizes both loop models."""
+        c = interpolated(s)
+        bad = [lab for N, act, lab in _MODELS
+               if not sampled_stability(c, kind=kind, x_H=dense, params=params, N=N, actuator=act).stable]
+        return f"10 kHz loop unstable ({'; '.join(bad)})" if bad else None
+
+    t1 = time.perf_counter()
+    sampled_accept = checks and controllers and method != "continuous" and accept_sampled
+    synth = hinf_lpv(lpv, options=options, verify_grid={"x_H": dense} if verify else None, coordinates=sc,
+                     lower_bound=None if bound is None else bound.lower_bound, progress=progress,
+                     accept=implementable if sampled_accept else None)
+    timings["synthesis"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    ctrl = interpolated(synth) if controllers else None
+    timings["controllers"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    frozen: list[FrozenCheck] = []
+    sampled: list[SampledCheck] = []
+    fnorm = region = None
+    if checks:
+        models = _MODELS
+        K = final_controllers(synth, wt, dense, params=params, factorization=factorization)
+        for N, act, lab in models:
+            frozen.append(frozen_stability(synth, wt, x_H=dense, params=params, N=N, actuator=act, label=lab,
+                                           controllers=K))
+        if ctrl is not None and ctrl.method != "continuous":
+            for N, act, lab in models:
+                sampled.append(sampled_stability(ctrl, kind=kind, x_H=dense, params=params, N=N, actuator=act,
+                                                 label=f"{lab}, {method.upper()} T = {T:g} s"))
+        fnorm = frozen_norms(synth, wt, x_H=grid, params=params, factorization=factorization)
+        if options.pole_region is not None:
+            region = pole_region_check(synth, wt, options.pole_region, x_H=dense, design_x_H=design_grid,
+                                       params=params, factorization=factorization)
+        failed = ([c.label for c in frozen if not c.stable] + [c.label for c in sampled if not c.stable]
+                  + ([] if fnorm.passed else [f"frozen H-inf norm {np.max(fnorm.norm):.4g} > gamma {fnorm.gamma:.4g}"])
+                  + ([] if region is None or region.passed else
+                     [f"frozen closed-loop poles outside the pole region {region.region.to_record()} at a "
+                      f"design point (margin {np.min(region.design_margin):.3g} rad/s)"]))
+        msg = lower_bound_failure(synth.gamma, bound)
+        if msg:
+            failed.append(msg)
+        if failed:
+            raise VerificationError(f"{kind} design failed its checks: {'; '.join(failed)}.")
+    timings["checks"] = time.perf_counter() - t1
+    return GSDesign(kind=kind, weights=wt, synthesis=synth, controller=ctrl, frozen_checks=tuple(frozen),
+                    thesis_gamma=_thesis_gamma(kind), elapsed=time.perf_counter() - t0, factorization=factorization,
+                    sampled_checks=tuple(sampled), frozen_norm=fnorm, pole_region=region, lower_bound=bound,
+                    timings=timings)

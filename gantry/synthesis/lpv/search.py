@@ -1,0 +1,596 @@
+"""The gamma search of :func:`hinf_lpv`: from min-gamma solves to a certified, bracketed gamma.
+
+A gamma counts as *achieved* only when a solution of the LMIs at that gamma
+passes the dense-grid check of (4.15) (Section 4.2.1), after the thesis's
+refinement loop (the worst dense points are added to the design grid and the
+LMIs solved again). The search (``gamma_search="bisection"``):
+
+1. minimize gamma on the design grid for X(theta), Y(theta) and, with
+   ``special_cases``, for constant Y and constant X (special cases of the
+   parameter-dependent problem); certify each at (1 + backoff) times its
+   minimum. The best certified value is the upper end of the bracket, so the
+   parameter-dependent result is never worse than its special cases;
+2. the lower end is the caller's ``lower_bound`` (e.g. the largest frozen
+   Riccati optimum over the grid: no LPV controller beats a frozen point);
+3. bisect (geometric mean) on the fixed-gamma feasibility problem of
+   X(theta), Y(theta) until certified / lower - 1 <= ``bisection_rtol`` or
+   ``bisection_steps`` solves. A gamma that is infeasible on the design grid,
+   or whose solution still fails the dense check after refinement, raises the
+   lower end.
+
+The min-gamma solves of these nearly singular problems (D12 = 0) stop above
+the optimum: the interior-point method slows down as X, Y grow. The
+fixed-gamma problems do not have this problem, hence the bisection.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from gantry._validate import require_one_of
+from gantry.errors import InfeasibleError, ParameterError, SolverError, VerificationError
+from gantry.synthesis.basis import Basis, constant_basis, polynomial_basis
+from gantry.synthesis.lpv.construct import (ControllerMatrices, construct_controller, construct_controllers,
+                                            theta_dict)
+from gantry.synthesis.lpv.options import LPVSynthesisOptions
+from gantry.synthesis.lpv.solution import LPVSolution
+from gantry.synthesis.lpv.solve import DesignProblem, SolveReport, failed_report
+from gantry.synthesis.lpv.verify import LMIVerification, verify_lpv
+from gantry.synthesis.lpv_plant import GriddedLPVPlant, PlantStack
+from gantry.synthesis.plant import GeneralizedPlant
+from gantry.synthesis.pole_region import PoleRegion
+
+__all__ = ["SearchStep", "GammaSearch", "LPVSynthesisResult", "hinf_lpv"]
+
+_log = logging.getLogger("gantry.synthesis.lpv")
+PD = "X(theta), Y(theta)"
+#: Doublings of gamma tried when no min-gamma value gives a certified start.
+_DOUBLINGS = 10
+
+
+@dataclass(frozen=True)
+class SearchStep:
+    """One tried gamma: what was asked and what came out.
+
+    ``outcome``: "certified", "infeasible" (on the design grid), "dense check
+    failed" (after the refinement rounds), "solver error".
+    """
+
+    stage: str
+    variant: str
+    gamma: float
+    outcome: str
+    design_points: int
+    worst_dense: float | None
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able dict."""
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class GammaSearch:
+    """How the certified gamma was found (module docstring).
+
+    Attributes
+    ----------
+    method : str
+        ``options.gamma_search``.
+    lower_bound : float or None
+        The caller's lower bound (frozen optimum).
+    bracket : (float, float)
+        (largest gamma known not to be achieved, or the lower bound; certified gamma).
+    min_gamma : dict
+        Variant -> value of its min-gamma solve on the first design grid (None: failed).
+    certified : dict
+        Variant -> best certified gamma of that variant (None: none).
+    steps : tuple of SearchStep
+    variant : str
+        Variant of the returned solution.
+    without_region : (float, float) or None
+        With a pole region: the bracket of the first phase, solved without it.
+    """
+
+    method: str
+    lower_bound: float | None
+    bracket: tuple[float, float]
+    min_gamma: dict[str, float | None]
+    certified: dict[str, float | None]
+    steps: tuple[SearchStep, ...]
+    variant: str
+    without_region: tuple[float, float] | None = None
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able dict."""
+        return {"method": self.method, "lower_bound": self.lower_bound, "bracket": list(self.bracket),
+                "min_gamma": dict(self.min_gamma), "certified": dict(self.certified),
+                "steps": [s.to_record() for s in self.steps], "variant": self.variant,
+                "bracket_without_pole_region": None if self.without_region is None else list(self.without_region)}
+
+
+@dataclass(frozen=True, eq=False)
+class LPVSynthesisResult:
+    """Result of :func:`hinf_lpv`.
+
+    Attributes
+    ----------
+    gamma : float
+        Certified L2-gain bound: the returned solution satisfies (4.15) at this
+        gamma on the design grid and on the dense verification grid.
+    gamma_opt : float
+        The min-gamma solve's value for X(theta), Y(theta) on the first design
+        grid (the solver's claim; may lie above ``gamma``, see the module
+        docstring); nan if it failed.
+    solution : LPVSolution
+    plant : GriddedLPVPlant
+        Final design grid (after refinement), in the coordinates the LMIs were
+        posed in (``coordinates`` applied).
+    solves : tuple of SolveReport
+        Every conic solve, in order.
+    verification : LMIVerification or None
+        Dense-grid check of the returned solution (None if not requested).
+    design_points : (G, n_parameters) array
+    refinement_rounds : int
+        Refinement rounds run in the whole search.
+    options : LPVSynthesisOptions
+    elapsed : float
+    coordinates : PlantScaling or None
+        The common transform of :func:`hinf_lpv` (None: the plant's own coordinates).
+    search : GammaSearch
+    region : PoleRegion or None
+        The pole region in solver time units (as imposed).
+    """
+
+    gamma: float
+    gamma_opt: float
+    solution: LPVSolution
+    plant: GriddedLPVPlant
+    solves: tuple[SolveReport, ...]
+    verification: LMIVerification | None
+    design_points: np.ndarray
+    refinement_rounds: int
+    options: LPVSynthesisOptions
+    elapsed: float = 0.0
+    coordinates: Any = None
+    search: GammaSearch | None = None
+    region: PoleRegion | None = None
+
+    @property
+    def bracket(self) -> tuple[float, float]:
+        """(lower end, certified gamma) of the search."""
+        return self.search.bracket if self.search is not None else (float("nan"), self.gamma)
+
+    def controller(self, theta: Mapping[str, float] | float, theta_dot: Mapping[str, float] | float = 0.0, *,
+                   factorization: str = "N=I-XY,M=I",
+                   plant: GeneralizedPlant | None = None) -> ControllerMatrices:
+        """Controller matrices (4.17)-(4.21) at (theta, theta_dot) for the plant given to :func:`hinf_lpv`.
+
+        With ``coordinates`` the rate is converted to scaled time and the
+        controller mapped back (:meth:`PlantScaling.unscale_controller`), so
+        the matrices are in the units of the original plant.
+
+        Parameters
+        ----------
+        theta, theta_dot : mapping name -> value, or float for one parameter
+        factorization : str
+            One of :data:`FACTORIZATIONS` for I - XY = N M (4.17).
+        plant : GeneralizedPlant, optional
+            The (original-coordinate) plant at theta (default: evaluated).
+        """
+        sc = self.coordinates
+        if sc is None:
+            return construct_controller(self.solution, self.plant, theta, theta_dot,
+                                        factorization=factorization, plant=plant)
+        thd = theta_dict(self.plant.names, theta_dot, "theta_dot")
+        K = construct_controller(self.solution, self.plant, theta, {k: v / sc.omega0 for k, v in thd.items()},
+                                 factorization=factorization, plant=None if plant is None else sc.apply(plant))
+        A, B, C, D = sc.unscale_controller(K.A, K.B, K.C, K.D)
+        return replace(K, A=A, B=B, C=C, D=D, theta_dot=thd)
+
+    def controllers(self, plants: Sequence[GeneralizedPlant], theta: np.ndarray, theta_dot: np.ndarray, *,
+                    factorization: str = "N=I-XY,M=I") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Stacked controller matrices (4.17)-(4.21) at many points at once (units of the plant given to :func:`hinf_lpv`).
+
+        Parameters
+        ----------
+        plants : sequence of GeneralizedPlant
+            The plant (in its own coordinates) at each point.
+        theta, theta_dot : (G, n_parameters) arrays
+        """
+        sc = self.coordinates
+        Ps = [P if sc is None else sc.apply(P) for P in plants]
+        S = {k: np.stack([getattr(P, k) for P in Ps]) for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21",
+                                                                 "D22")}
+        rates = np.atleast_2d(np.asarray(theta_dot, dtype=float))
+        A, B, C, D, _, _ = construct_controllers(self.solution, S, theta,
+                                                 rates if sc is None else rates / sc.omega0,
+                                                 factorization=factorization)
+        return (A, B, C, D) if sc is None else sc.unscale_controller(A, B, C, D)
+
+    def record(self) -> dict[str, Any]:
+        """JSON-able summary: gamma, bracket, solves (status, residuals), dense verification."""
+        v = self.verification
+        final = next((s for s in reversed(self.solves) if s.status in ("optimal", "optimal_inaccurate")
+                      and s.gamma == self.gamma), None)
+        return {
+            "gamma": self.gamma,
+            "gamma_opt": self.gamma_opt,
+            "gamma_bracket": list(self.bracket),
+            "gamma_search": None if self.search is None else self.search.to_record(),
+            "solver_status": None if final is None else final.status,
+            "solver_residual": None if final is None else final.residual,
+            "solution_variant": None if self.search is None else self.search.variant,
+            "ahat": "eliminated" if self.solution.ahat_eliminated else "basis",
+            "design_points": self.design_points.tolist(),
+            "refinement_rounds": self.refinement_rounds,
+            "solves": [s.to_record() for s in self.solves],
+            "dense_verification": None if v is None else v.to_record(),
+            "verified": None if v is None else v.passed,
+            "pole_region_solver_units": None if self.region is None else self.region.to_record(),
+            "frequency_scale": self.solution.w0,
+            "coordinates": None if self.coordinates is None else self.coordinates.to_record(),
+            "options": self.options.to_record(),
+            "elapsed_seconds": self.elapsed,
+        }
+
+
+# ---------------------------------------------------------------- scaling
+def _auto_frequency(S: PlantStack) -> float:
+    """Geometric mean of the smallest and largest relevant pole modulus over the grid, a power of 2.
+
+    Poles below 1e-6 times the largest modulus (integrators, the near-integrator
+    of W_z1 = S_d^-1 (4.31) at 4e-5 rad/s) are ignored: they would drag w0
+    far below the band where the LMI data live.
+    """
+    mags = np.abs(np.concatenate([np.linalg.eigvals(A) for A in S.A]))
+    big = float(mags.max(initial=0.0))
+    if big <= 0.0 or not np.isfinite(big):
+        return 1.0
+    nz = mags[mags > 1e-6 * big]
+    return float(np.exp2(np.round(np.log2(np.sqrt(nz.min() * big)))))
+
+
+def _state_scaling(S: PlantStack, w0: float) -> np.ndarray:
+    """Diagonal state scaling common to all grid points: balance the frequency-scaled mean plant."""
+    from gantry.synthesis.scaling import balance_states
+
+    r = np.sqrt(w0)
+    A = np.mean(S.A, axis=0) / w0
+    B = np.concatenate([np.mean(S.B1, axis=0), np.mean(S.B2, axis=0)], axis=1) / r
+    C = np.concatenate([np.mean(S.C1, axis=0), np.mean(S.C2, axis=0)], axis=0) / r
+    return np.asarray(balance_states(A, B, C), dtype=float)
+
+
+def _base_basis(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> Basis:
+    names = plant.names
+    if isinstance(options.basis, Basis):
+        if tuple(options.basis.parameter_names) != tuple(names):
+            raise ParameterError(f"The basis acts on {list(options.basis.parameter_names)}; "
+                                 f"the plant is scheduled by {list(names)}.")
+        base = options.basis
+    else:
+        center = {p.name: 0.5 * (plant.grid[p.name][0] + plant.grid[p.name][-1]) for p in plant.parameters}
+        scale = {p.name: (0.5 * (plant.grid[p.name][-1] - plant.grid[p.name][0]) or 1.0)
+                 for p in plant.parameters}
+        degree = {"constant": 0, "affine": 1, "quadratic": 2}[options.basis]
+        base = polynomial_basis(names, degree, center=center, scale=scale)
+    if not base.is_constant:
+        for p in plant.parameters:
+            if not all(np.isfinite(p.rate_bounds)):
+                raise ParameterError(f"A parameter-dependent basis needs finite rate bounds; "
+                                     f"'{p.name}' has {p.rate_bounds}.")
+    return base
+
+
+def _variant_bases(variant: str, base: Basis, names: Sequence[str]) -> tuple[Basis, Basis, Basis]:
+    const = constant_basis(names)
+    bX = const if variant in ("X constant", "X, Y constant") else base
+    bY = const if variant in ("Y constant", "X, Y constant") else base
+    return bX, bY, base
+
+
+# ----------------------------------------------------------------- search
+@dataclass(frozen=True)
+class _Cert:
+    gamma: float
+    solution: LPVSolution
+    verification: LMIVerification | None
+    variant: str
+    points: np.ndarray
+
+
+class _Search:
+    """State of one hinf_lpv call: the (growing) design grid, compiled problems, the log."""
+
+    def __init__(self, plant: GriddedLPVPlant, dense: GriddedLPVPlant | None, options: LPVSynthesisOptions,
+                 w0: float, t: np.ndarray, region_scale: float, on_failure: str,
+                 progress: Callable[[str], None] | None):
+        self.design, self.dense, self.options = plant, dense, options
+        self.w0, self.t, self.region_scale, self.on_failure = w0, t, region_scale, on_failure
+        self.base = _base_basis(options, plant)
+        self.region = None if options.pole_region is None else options.pole_region.scaled(region_scale * w0)
+        self.cache: dict[tuple[str, bool, int], DesignProblem] = {}
+        self.region_points = plant.points
+        self.solves: list[SolveReport] = []
+        self.steps: list[SearchStep] = []
+        self.rounds = 0
+        self.progress = progress
+        self.accept: Callable[[LPVSynthesisResult], str | None] | None = None
+        self.coordinates: Any = None
+
+    def provisional(self, sol: LPVSolution, ver: LMIVerification | None) -> LPVSynthesisResult:
+        """A result around a candidate solution (for the caller's acceptance test)."""
+        return LPVSynthesisResult(gamma=sol.gamma, gamma_opt=float("nan"), solution=sol, plant=self.design,
+                                  solves=(), verification=ver, design_points=self.design.points,
+                                  refinement_rounds=self.rounds, options=self.options,
+                                  coordinates=self.coordinates, region=self.region)
+
+    def _say(self, text: str) -> None:
+        _log.debug(text)
+        if self.progress is not None:
+            self.progress(text)
+
+    def problem(self, variant: str, fixed: bool, opts: LPVSynthesisOptions) -> DesignProblem:
+        key = (variant, fixed, id(opts))
+        if key not in self.cache:
+            self.cache[key] = DesignProblem(self.design, opts, self.w0, self.t,
+                                            _variant_bases(variant, self.base, self.design.names),
+                                            fixed_gamma=fixed, region_scale=self.region_scale, variant=variant,
+                                            region_points=self.region_points)
+        return self.cache[key]
+
+    def min_gamma(self, variant: str, opts: LPVSynthesisOptions) -> float | None:
+        stage = "min-gamma"
+        try:
+            sol, rep = self.problem(variant, False, opts).solve(stage=stage)
+        except (InfeasibleError, SolverError) as exc:
+            self.solves.append(failed_report(stage, variant, float("nan"), exc, self.design.size))
+            return None
+        self.solves.append(rep)
+        self._say(f"{variant}: min-gamma solve {sol.gamma:.4g}")
+        return sol.gamma
+
+    def _refine(self, ver: LMIVerification) -> None:
+        dense = self.dense
+        span = np.array([np.ptp(dense.grid[nm]) for nm in dense.names])
+        worst = ver.worst_points(self.options.refine_points, separation=float(0.05 * span.min()))
+        new_grid = {name: np.unique(np.concatenate([self.design.grid[name], worst[:, j]]))
+                    for j, name in enumerate(self.design.names)}
+        self.design = self.design.resample(new_grid)
+        self.cache.clear()
+        self.rounds += 1
+
+    def certify(self, variant: str, gamma: float, stage: str, opts: LPVSynthesisOptions) -> _Cert | None:
+        """A solution at ``gamma`` that passes the dense check of (4.15) (refining the grid), whose controllers
+        pass their checks at the design points and the caller's acceptance test; or None.
+
+        The pole region is imposed at the initial design points (the thesis's grid); the
+        frozen closed-loop poles are checked between them by the caller (eigenvalues, and the
+        acceptance test), which is cheaper than region LMIs at every refined point.
+        """
+        worst = None
+        for rnd in range(self.options.refine_rounds + 1):
+            try:
+                sol, rep = self.problem(variant, True, opts).solve(gamma, stage=stage)
+            except (InfeasibleError, SolverError) as exc:
+                self.solves.append(failed_report(stage, variant, gamma, exc, self.design.size))
+                outcome = "infeasible" if isinstance(exc, InfeasibleError) else "solver error"
+                self._step(stage, variant, gamma, outcome, worst)
+                return None
+            self.solves.append(rep)
+            ver = None if self.dense is None else verify_lpv(sol, self.dense)
+            worst = None if ver is None else float(np.max(ver.scores()))
+            if ver is None or ver.passed:
+                reason = self._reconstruction_failure(sol)
+                # the caller's acceptance test applies to the final formulation only (not to phase 1 of a
+                # pole-region search)
+                if reason is None and self.accept is not None and opts is self.options:
+                    reason = self.accept(self.provisional(sol, ver))
+                if reason:
+                    self._step(stage, variant, gamma, f"rejected: {reason}", worst)
+                    return None
+                self._step(stage, variant, gamma, "certified", worst)
+                return _Cert(gamma, sol, ver, variant, self.design.points)
+            if self.on_failure == "raise" or rnd == self.options.refine_rounds:
+                break
+            self._refine(ver)
+        self._step(stage, variant, gamma, "dense check failed", worst)
+        return None
+
+    def _reconstruction_failure(self, sol: LPVSolution) -> str | None:
+        """Check the controllers (4.17)-(4.21) of a solution at the design points (theta_dot = 0).
+
+        An LMI solution is not a controller until it is checked: with a nearly singular I - XY the
+        reconstruction can lose the certificate. Each frozen loop must be stable with an H-inf norm
+        (Hamiltonian bisection) <= gamma (1 + 1e-3), in the solver's plant coordinates (the norm is
+        invariant under them).
+        """
+        from gantry.analysis.norms import hinf_norm
+        from gantry.synthesis.verify import closed_loop_matrices
+
+        plants = self.design.plants
+        S = {k: np.stack([getattr(P, k) for P in plants]) for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12",
+                                                                     "D21", "D22")}
+        pts = self.design.points
+        K = construct_controllers(sol, S, pts, np.zeros_like(pts))[:4]
+        for i, P in enumerate(plants):
+            M = closed_loop_matrices(P, tuple(k[i] for k in K))
+            if not np.all(np.isfinite(M[0])) or np.max(np.linalg.eigvals(M[0]).real) >= 0:
+                return f"reconstructed controller unstable at {pts[i].tolist()}"
+            norm = hinf_norm(M)[0]
+            if not norm <= sol.gamma * (1 + 1e-3):
+                return f"reconstructed controller has norm {norm:.5g} > gamma at {pts[i].tolist()}"
+        return None
+
+    def _step(self, stage: str, variant: str, gamma: float, outcome: str, worst: float | None) -> None:
+        self.steps.append(SearchStep(stage=stage, variant=variant, gamma=float(gamma), outcome=outcome,
+                                     design_points=self.design.size, worst_dense=worst))
+        self._say(f"{variant}: gamma {gamma:.4g} {outcome} ({self.design.size} design points)")
+
+    def bisect(self, variant: str, best: _Cert, lo: float, opts: LPVSynthesisOptions, stage: str,
+               steps: int, rtol: float | None = None) -> tuple[_Cert, float]:
+        """Geometric bisection between lo (not achieved) and best.gamma (certified)."""
+        rtol = self.options.bisection_rtol if rtol is None else rtol
+        for _ in range(steps):
+            if lo > 0 and best.gamma / lo - 1.0 <= rtol:
+                break
+            mid = math.sqrt(lo * best.gamma) if lo > 0 else 0.5 * best.gamma
+            cert = self.certify(variant, mid, stage, opts)
+            if cert is not None:
+                best = cert
+            else:
+                lo = mid
+        return best, lo
+
+
+def _variants(options: LPVSynthesisOptions, base: Basis) -> list[str]:
+    main = "X, Y constant" if base.is_constant else options.variant_label
+    if options.gamma_search != "bisection" or not options.special_cases or base.is_constant or main != PD:
+        return [main]
+    return [PD, "Y constant", "X constant"]
+
+
+def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = None,
+             verify_grid: Mapping[str, Sequence[float]] | None = None,
+             on_failure: str = "refine", coordinates: Any = None, lower_bound: float | None = None,
+             progress: Callable[[str], None] | None = None,
+             accept: Callable[[LPVSynthesisResult], str | None] | None = None) -> LPVSynthesisResult:
+    """Certified gain-scheduled H-inf synthesis: Theorem 4.3's LMIs (4.15) on the grid of ``plant`` (4.30).
+
+    Parameters
+    ----------
+    plant : GriddedLPVPlant
+        Design grid Theta x Theta_d, e.g. x_H in {0.18, 0.2, ..., 0.65} and the
+        rate bounds {-3.5, 3.5} m/s (4.30).
+    options : LPVSynthesisOptions, optional
+    verify_grid : mapping name -> points, optional
+        Dense verification grid (needs ``plant.evaluator``); None = a gamma is
+        certified by the design grid alone.
+    on_failure : {"refine", "raise"}
+        On a failed dense-grid check: add the worst points to the design grid
+        and solve again (up to ``options.refine_rounds`` per gamma), or give up
+        that gamma at once.
+    coordinates : PlantScaling, optional
+        One common norm-preserving transform applied to every grid plant
+        (:meth:`GriddedLPVPlant.transformed`) before the LMIs are posed; the
+        variable bound, residuals and dense-grid eigenvalues are then in these
+        coordinates, and :meth:`LPVSynthesisResult.controller` maps the
+        controller back to the plant's own units.
+    lower_bound : float, optional
+        A gamma that no controller can beat (e.g. the largest frozen-parameter
+        optimum over the grid): the lower end of the bisection bracket.
+    progress : callable, optional
+        Called with a short text after each solve.
+    accept : callable, optional
+        ``accept(candidate) -> None | reason``: an acceptance test of a candidate
+        that passed the dense check (e.g. the 10 kHz sampled-data stability of its
+        interpolated controllers); a rejected gamma counts as not achieved.
+
+    Returns
+    -------
+    LPVSynthesisResult
+
+    Raises
+    ------
+    InfeasibleError
+        No gamma <= ``options.gamma_max`` could be certified and the LMIs were infeasible.
+    VerificationError
+        No solution passed the dense-grid check.
+    """
+    t_start = time.perf_counter()
+    options = options or LPVSynthesisOptions()
+    require_one_of("on_failure", on_failure, ["refine", "raise"])
+    if lower_bound is not None and not (math.isfinite(lower_bound) and lower_bound >= 0):
+        raise ParameterError(f"The 'lower_bound' parameter must be a finite number >= 0. Got {lower_bound!r}.")
+    region_scale = 1.0 if coordinates is None else float(coordinates.omega0)
+    if coordinates is not None:
+        plant = plant.transformed(coordinates)
+    S = plant.stacked()
+    w0 = options.frequency_scale or _auto_frequency(S)
+    t = _state_scaling(S, w0) if options.state_scaling else np.ones(S.A.shape[1])
+    dense = plant.resample(verify_grid) if verify_grid is not None else None
+    run = _Search(plant, dense, options, w0, t, region_scale, on_failure, progress)
+    run.accept, run.coordinates = accept, coordinates
+    variants = _variants(options, run.base)
+    main = variants[0]
+    two_phase = options.pole_region is not None and options.ahat == "basis" and options.gamma_search == "bisection"
+    # phase 1 without the pole region, A_hat eliminated (fast); phase 2 with the options as given
+    fast = replace(options, pole_region=None, ahat="eliminated") if two_phase else options
+    mins: dict[str, float | None] = {main: run.min_gamma(main, fast)}
+    certified: dict[str, float | None] = {}
+    best: _Cert | None = None
+    g0 = mins[main]
+    if g0 is not None:
+        g = max((1.0 + options.backoff) * g0, 1e-9)
+        for _ in range(4):   # back-off escalation: x4 the margin each time
+            best = run.certify(main, g, "certify", fast)
+            if best is not None or g > options.gamma_max:
+                break
+            g = g * (1.0 + 4.0 * max(options.backoff, 0.01))
+    if best is None:
+        # no min-gamma value to start from: double a gamma until one is certified
+        g = max([g0 or 0.0, lower_bound or 0.0, 1.0])
+        for _ in range(_DOUBLINGS):
+            if g > options.gamma_max:
+                break
+            best = run.certify(main, g, "bracket", fast)
+            if best is not None:
+                break
+            g *= 2.0
+        if best is None:
+            raise VerificationError(
+                f"Dense-grid verification of (4.15) failed: no solution passed for gamma up to {g / 2:.4g} "
+                f"({run.design.size} design points, {run.rounds} refinement rounds); last steps: "
+                + "; ".join(f"{s.variant} {s.gamma:.4g}: {s.outcome}" for s in run.steps[-4:]))
+    not_achieved = [s.gamma for s in run.steps if s.outcome != "certified" and s.gamma < best.gamma]
+    lo = max([lower_bound or 0.0] + not_achieved)
+    if options.gamma_search == "bisection":
+        # with a pole region, phase 1 only brackets the start of phase 2: half the precision suffices
+        rtol = 2.0 * options.bisection_rtol if two_phase else options.bisection_rtol
+        best, lo = run.bisect(main, best, lo, fast, "bisect", options.bisection_steps, rtol=rtol)
+    certified[main] = best.gamma
+    if len(variants) > 1:
+        # the special cases X or Y constant can never do better than X(theta), Y(theta): check them at the
+        # lower end of the bracket (in phase 1's formulation); one certified there is taken
+        for variant in variants[1:]:
+            cert = run.certify(variant, lo, "special case", fast) if lo > 0 else None
+            certified[variant] = None if cert is None else cert.gamma
+            if cert is not None and cert.gamma < best.gamma:
+                best = cert
+    phase1 = (lo, best.gamma) if two_phase else None
+    if two_phase:
+        # the pole region costs gamma: step up from the unconstrained certified gamma, then bisect (at most
+        # options.region_steps solves), on the design grid refined in phase 1 (the region is imposed at the
+        # initial design points only)
+        main = best.variant
+        run.cache.clear()
+        g, cert = best.gamma, None
+        for _ in range(_DOUBLINGS):
+            g *= 1.0 + max(4.0 * options.bisection_rtol, 0.05)
+            if g > options.gamma_max:
+                break
+            cert = run.certify(main, g, "region", options)
+            if cert is not None:
+                break
+            lo = g
+        if cert is None:
+            raise VerificationError(f"No solution with the pole region {options.pole_region.to_record()} "
+                                    f"passed the dense-grid check for gamma up to {g:.4g}.")
+        best, lo = run.bisect(main, cert, lo, options, "region bisect", options.region_steps)
+        certified[f"{main}, pole region"] = best.gamma
+    search = GammaSearch(method=options.gamma_search, lower_bound=lower_bound, bracket=(float(lo), best.gamma),
+                         min_gamma=mins, certified=certified, steps=tuple(run.steps), variant=best.variant,
+                         without_region=phase1)
+    g_opt = mins.get(variants[0])
+    return LPVSynthesisResult(gamma=best.gamma, gamma_opt=float("nan") if g_opt is None else g_opt,
+                              solution=best.solution, plant=run.design, solves=tuple(run.solves),
+                              verification=best.verification, design_points=best.points,
+                              refinement_rounds=run.rounds, options=options,
+                              elapsed=time.perf_counter() - t_start, coordinates=coordinates, search=search,
+                              region=run.region)
