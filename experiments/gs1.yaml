@@ -1,6 +1,6 @@
 # GS design 1 (Section 4.2.3): as the LTI design, scheduled on the head position.
 # The thesis's structure: no z2 (W_z2 omitted). The 10 kHz loop is kept stable by the pole region
-# |s| < 1e4 rad/s on the frozen closed loops at the design points (the default of GS designs) and
+# |s| < 3e3 rad/s on the frozen closed loops at the design points (the default of GS designs) and
 # the search accepts only gammas whose interpolated 10 kHz controller is stable (docs/gs_design.md).
 name: gs1
 description: Gain-scheduled design 1 (Section 4.2.3) and the 0.5 m smooth move with moving head.

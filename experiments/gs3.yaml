@@ -1,7 +1,7 @@
 # GS design 3 (Section 4.2.3): joint and tip errors fed back, W_z1 = S_d^-1 [0.75, 0.25] (4.34).
 # Deviation (docs/gs_design.md): z2 = 1e-5 u_K and one noise per sensor. With the thesis's structure (no z2,
 # one d2 on both sensors) no gamma up to 8.8 gives a 10 kHz loop that is stable with the 12th-order beam.
-# Pole region |s| < 1e4 rad/s and the 10 kHz acceptance test as GS1/GS2.
+# Pole region |s| < 3e3 rad/s and the 10 kHz acceptance test as GS1/GS2.
 name: gs3
 description: Gain-scheduled design 3 (Section 4.2.3) and the 0.5 m smooth move with moving head.
 designs:

@@ -102,7 +102,7 @@ def test_gs2_end_to_end(gs2, thesis):
     rec = gs2.record()
     # the thesis's structure: no z2; the pole region recorded
     assert rec["weights"]["W_z2"] is None
-    assert rec["options"]["pole_region"]["max_modulus"] == 1e4 and rec["pole_region"]["passed"]
+    assert rec["options"]["pole_region"]["max_modulus"] == 3e3 and rec["pole_region"]["passed"]
     # feasible, verified on the dense grid (4.15): max eig < 0, coupling > 0
     ver = rec["dense_verification"]
     assert rec["verified"] is True and ver["max_lmi_eig"] < 0 and ver["min_coupling_eig"] > 0
@@ -147,8 +147,29 @@ def test_gs2_certified_gamma_beside_thesis(gs2, thesis):
 
 def test_gs2_poles_inside_the_region_and_10khz_margin(gs2):
     rec = gs2.record()["pole_region"]
-    assert rec["design_points_min_margin"] >= 0 and rec["max_pole_modulus"] < 1e4 * 1.5
+    assert rec["design_points_min_margin"] >= 0 and rec["max_pole_modulus"] < 3e3 * 1.5
     assert all(c["worst_spectral_radius"] < 1.0 for c in gs2.record()["sampled_checks"])
+
+
+def test_gs2_moving_head_move_stays_near_the_drive_limit(gs2):
+    # the default pole region bounds the controller's gain: with |s| < 1e4 the certified GS2 (gamma 4.55)
+    # drove u_K to 8.8 kN when the head stopped at x_H = 0.6 m (its rate terms X Y_dot) and ended the
+    # 0.5 m move with an 84 mm peak error; with |s| < 3e3: 1.0 kN and 29 mm (docs/gs_design.md, section 2).
+    # Reference: the drive limit F_max = 900 N and the thesis's ~22 mm peak error (GS1, Section 4.3).
+    from gantry.errors import GantryWarning
+    from gantry.motion.profile import head_profile, thesis_profile
+    from gantry.simulation import Scenario, ScheduledGrid, simulate
+
+    c = gs2.controller
+    ctrl = ScheduledGrid(theta_grid=np.asarray(c.theta_grid), rate_pair=np.asarray(c.rate_bounds, dtype=float),
+                         A=c.A, B=c.B, C=c.C, D=c.D, T=c.T, inputs=tuple(c.input_names), name="GS2")
+    sc = Scenario(name="gs2-500-moving", beam_profile=thesis_profile(500, "smooth"), horizon=0.8,
+                  controller=ctrl, head_profile=head_profile())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GantryWarning)
+        m = simulate(sc).metrics
+    assert m.peak_command < 2.0 * 900.0
+    assert 1e3 * m.peak_error_motion < 40.0
 
 
 def test_without_pole_region_the_10khz_loop_costs_gamma():

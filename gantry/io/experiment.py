@@ -219,7 +219,7 @@ class SynthesisSpec(_Strict):
                           "radius), in the design's coordinates; null = not imposed.")
     pole_region: PoleRegionSpec | Literal["off"] | None = Field(
         None, description="Closed-loop pole region imposed with the LMIs; null = the design's default "
-                          "(GS: max_modulus 1e4 rad/s; LTI: none), off = none.")
+                          "(GS: max_modulus 3e3 rad/s; LTI: none), off = none.")
     gamma_search: Literal["bisection", "backoff"] | None = Field(
         None, description="GS: certified bisection (default) or the single min-gamma + back-off solve.")
     basis: Literal["affine", "quadratic", "constant"] | None = Field(

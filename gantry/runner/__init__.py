@@ -145,7 +145,14 @@ def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
         from gantry.io.sweep_values import derived_experiments
 
         swept = [x for sw in e.sweeps for _, x in derived_experiments(e, sw)]
-        designed = run_design_work(design_work([e, *swept], o), o)
+        own = design_work([e], o)
+        mine = {it[2] for it in own}
+        # a sweep value whose design fails is reported in the sweep's row, not the end of the run
+        sweep_items = [it for it in design_work(swept, o, tolerate_failures=True) if it[2] not in mine]
+        from gantry.runner.designs import DESIGN_COST
+
+        items = sorted(own + sweep_items, key=lambda it: -DESIGN_COST.get(it[0].type, 15.0))
+        designed = run_design_work(items, o)
         return {"designs": run_designs(e, again, designed=designed)}
 
     d = _stage("design", path, opts, designs, exp)

@@ -44,16 +44,49 @@ def design_key(spec: DesignSpec, params) -> str:
     return hashlib.sha256(blob).hexdigest()[:16]
 
 
-def _work(item: tuple[DesignSpec, Any, str]) -> str:
-    """Run one design and store it in the cache directory (runs in a worker process)."""
+def failure_file(cache_dir: str | Path) -> Path:
+    """Where a design that failed its synthesis or checks records the failure (beside its cache folder)."""
+    p = Path(cache_dir)
+    return p.with_name(p.name + ".failed.json")
+
+
+def _work(item: tuple) -> str:
+    """Run one design and store it in the cache directory (runs in a worker process).
+
+    Items ``(spec, params, cache_dir)`` must succeed; items with a fourth element ``True`` (sweep designs)
+    may fail: a synthesis or verification failure (deterministic for the same key) is recorded in
+    :func:`failure_file` instead of raising, so a sweep reports it per value and a rerun does not redo it.
+    """
+    from gantry.errors import InfeasibleError, SolverError, VerificationError
     from gantry.runner.adapters import run_design_spec
 
-    spec, params, cache_dir = item
+    spec, params, cache_dir = item[:3]
+    tolerate = len(item) > 3 and bool(item[3])
     t0 = time.perf_counter()
-    record, arrays = run_design_spec(spec, params)
+    try:
+        record, arrays = run_design_spec(spec, params)
+    except (VerificationError, InfeasibleError, SolverError) as exc:
+        if not tolerate:
+            raise
+        write_json(failure_file(cache_dir), {"id": spec.id, "error": f"{type(exc).__name__}: {exc}",
+                                             "wall_time_s": round(time.perf_counter() - t0, 3)})
+        return cache_dir
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
     save_design(cache_dir, record, arrays)
     return cache_dir
+
+
+def known_failure(cache_dir: str | Path, opts: RunOptions) -> str | None:
+    """The recorded failure of a design (None if there is none, or with ``--force``)."""
+    import json
+
+    f = failure_file(cache_dir)
+    if opts.force or not f.exists():
+        return None
+    try:
+        return str(json.loads(f.read_text(encoding="utf-8")).get("error"))
+    except (OSError, ValueError):
+        return None
 
 
 def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool, cache_note: str | None = None) -> dict[str, Any]:
@@ -93,13 +126,15 @@ def _cached(spec: DesignSpec, directory: Path, opts: RunOptions) -> tuple[Stored
 DESIGN_COST = {"GS1": 120.0, "GS3": 45.0, "GS2": 15.0, "LTI": 2.0}
 
 
-def design_work(experiments: list[Experiment], opts: RunOptions,
-                notes: dict[str, str] | None = None) -> list[tuple[DesignSpec, Any, str]]:
+def design_work(experiments: list[Experiment], opts: RunOptions, notes: dict[str, str] | None = None, *,
+                tolerate_failures: bool = False) -> list[tuple]:
     """The design work items (spec, parameters, cache directory) of ``experiments`` that are not cached
     intact (or all with ``--force``), without duplicates, longest first (by :data:`DESIGN_COST`).
 
     A corrupt cache entry is reported ("cached design X is corrupt: ...; redesigning") and
-    redone; ``notes`` collects those notices by cache directory.
+    redone; ``notes`` collects those notices by cache directory. ``tolerate_failures`` (sweep
+    designs): a failing design records its failure instead of ending the run (:func:`_work`), and a
+    recorded failure is not redone (unless ``--force``).
     """
     items: dict[str, tuple[DesignSpec, Any, str]] = {}
     for exp in experiments:
@@ -110,19 +145,19 @@ def design_work(experiments: list[Experiment], opts: RunOptions,
             if str(cache) in items:
                 continue
             stored, note = _cached(d, cache, opts)
-            if stored is None:
-                items[str(cache)] = (d, params, str(cache))
+            if stored is None and known_failure(cache, opts) is None:
+                items[str(cache)] = (d, params, str(cache)) + ((True,) if tolerate_failures else ())
                 if note and notes is not None:
                     notes[str(cache)] = note
     return sorted(items.values(), key=lambda it: -DESIGN_COST.get(it[0].type, 15.0))
 
 
-def run_design_work(items: list[tuple[DesignSpec, Any, str]], opts: RunOptions) -> set[str]:
+def run_design_work(items: list[tuple], opts: RunOptions) -> set[str]:
     """Run design work items through the executor, each in a worker process (longest first);
     return their cache directories."""
     if items:
-        map_items(opts, _work, items, f"designing {', '.join(spec.id for spec, _, _ in items)}", isolate=True)
-    return {cache for _, _, cache in items}
+        map_items(opts, _work, items, f"designing {', '.join(it[0].id for it in items)}", isolate=True)
+    return {it[2] for it in items}
 
 
 def run_designs(exp: Experiment, opts: RunOptions, *, designed: set[str] | None = None) -> list[dict[str, Any]]:
@@ -141,6 +176,12 @@ def run_designs(exp: Experiment, opts: RunOptions, *, designed: set[str] | None 
     fresh = run_design_work(design_work([exp], opts, notes), opts) | (designed or set())
     rows = []
     for d in exp.designs:
+        failed = known_failure(dirs[d.id], opts)
+        if failed is not None:
+            from gantry.errors import VerificationError
+
+            raise VerificationError(f"design {d.id} failed (recorded in {failure_file(dirs[d.id]).name}; "
+                                    f"--force redoes it): {failed}")
         stored = load_design(dirs[d.id])
         copy_design(dirs[d.id], inside(out, d.id))
         rows.append(summary_row(d, stored.record, cached=str(dirs[d.id]) not in fresh,

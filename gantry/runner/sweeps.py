@@ -25,9 +25,15 @@ def _sweep_item(item: tuple[Any, Experiment, SweepSpec, RunOptions]) -> dict[str
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 
+    from gantry.errors import InfeasibleError, SolverError, VerificationError
+
     value, exp, sweep, opts = item
     row: dict[str, Any] = {"value": value}
-    designs = run_designs(exp, opts)
+    try:
+        designs = run_designs(exp, opts)
+    except (VerificationError, InfeasibleError, SolverError) as exc:
+        row["error"] = f"design failed: {exc}"
+        return row
     for d in designs:
         for key in ("gamma", "verified_norm"):
             if key in sweep.outputs:

@@ -120,13 +120,54 @@ def _tgamma(params, ctx) -> TableSpec:
                            "H-inf norm of the frozen loops K(x_H, 0) (must be <= gamma); dense_max_eig (GS): largest "
                            "eigenvalue of (4.15) over x_H = 0.2:0.001:0.6 x the rate bounds (must be < 0); "
                            "sampled_max_spectral_radius (GS): worst 10 kHz ZOH loop (must be < 1); max_pole_modulus "
-                           "(GS): fastest frozen closed-loop pole [rad/s] (pole region |s| < 1e4 rad/s imposed at the "
+                           "(GS): fastest frozen closed-loop pole [rad/s] (pole region |s| < 3e3 rad/s by default, imposed at the "
                            "design points).")
+
+
+def previous_baseline(ctx: dict) -> dict[str, Any] | None:
+    """The committed earlier results of this experiment (``<results>/baseline/<name>_previous.json``), if any.
+
+    Written from a run of an earlier gantry version (its ``source`` says which); the settling tables show
+    its values beside the current ones so that a report says what changed.
+    """
+    exp = ctx.get("experiment")
+    if exp is None:
+        return None
+    path = Path(ctx["out_dir"]).parent / "baseline" / f"{exp.name}_previous.json"
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _previous_note(table_id: str, rows: list[dict[str, Any]], prev: dict[str, Any]) -> str:
+    """One line per GS controller: its settling times now against the previous baseline's."""
+    lines = []
+    for r in rows:
+        if not str(r["controller"]).startswith("GS") or "joint_ms_prev" not in r:
+            continue
+        case = r.get("head", r.get("distance_mm"))
+
+        def fmt(v):
+            return "not settled" if v is None else f"{v:.0f}"
+
+        lines.append(f"{r['controller']} {case}: joint {fmt(r['joint_ms_prev'])} -> {fmt(r['joint_ms'])} ms, "
+                     f"tip {fmt(r['tip_ms_prev'])} -> {fmt(r['tip_ms'])} ms")
+    if not lines:
+        return ""
+    return ("\n\n**Against the previous baseline** (" + str(prev.get("source", "")) + "; gamma "
+            + ", ".join(f"{k} {v:.3g}" for k, v in sorted(prev.get("gamma", {}).items()) if k.startswith("GS"))
+            + "), previous -> now: " + "; ".join(lines) + ".")
 
 
 def _settling_table(table_id: str, title: str, key: str):
     def build(params, ctx) -> TableSpec:
         scen = [s for s in _load_index(ctx["out_dir"], "scenarios/index.json") if table_id in s.get("tables", ())]
+        prev = previous_baseline(ctx)
+        prev_rows = ((prev or {}).get("tables") or {}).get(table_id) or {}
         ref = thesis_tables().get(f"table_{table_id.replace('.', '_')}", {})
         # the thesis's row for a controller is that of its design type (LTI, GS1, ...)
         types = {d["id"]: d["type"] for d in _load_index(ctx["out_dir"], "designs/index.json")}
@@ -154,14 +195,22 @@ def _settling_table(table_id: str, title: str, key: str):
                 st = s["settling"].get(part)
                 if st is not None:
                     row[f"{part}_ms"] = st["time_ms"] if st["settled"] else None
+            p = prev_rows.get(f"{s['controller']}|{row.get('head', row.get('distance_mm'))}")
+            if p is not None:
+                row["joint_ms_prev"], row["tip_ms_prev"] = p.get("joint_ms"), p.get("tip_ms")
             row["tip_offset_um"] = s.get("metrics", {}).get("tip_offset_um")
+            row["final_error_um"] = s.get("metrics", {}).get("final_error_um")
             row["peak_error_mm"] = s.get("metrics", {}).get("peak_error_motion_mm")
             row["limit_hit"] = s.get("metrics", {}).get("limit_hit")
             rows.append(row)
         cols = ["controller", key if key == "head" else "distance_mm", "joint_ms", "joint_ms_thesis", "joint_ms_diff",
-                "tip_ms", "tip_ms_thesis", "tip_ms_diff", "tip_raw_ms", "tip_offset_um", "head_y_ms", "head_x_ms",
-                "peak_error_mm"]
-        return TableSpec(table_id, title, rows, cols, notes=ctx.get("notes", {}).get(table_id, ""))
+                "tip_ms", "tip_ms_thesis", "tip_ms_diff", "tip_raw_ms", "tip_offset_um", "final_error_um", "head_y_ms",
+                "head_x_ms", "peak_error_mm"]
+        notes = ctx.get("notes", {}).get(table_id, "")
+        if any("joint_ms_prev" in r for r in rows):
+            cols[cols.index("tip_ms_diff") + 1:cols.index("tip_ms_diff") + 1] = ["joint_ms_prev", "tip_ms_prev"]
+            notes += _previous_note(table_id, rows, prev)
+        return TableSpec(table_id, title, rows, cols, notes=notes)
     return build
 
 
@@ -182,6 +231,8 @@ def _t53(params, ctx) -> TableSpec:
                         row[f"{part}_ms"] = v
             vals = [row.get(k) for k in ("joint_ms", "tip_ms", "head_y_ms")]
             row["worst_ms"] = max(vals) if vals and None not in vals else None
+            if r.get("error"):
+                row["design_error"] = r["error"][:300]
             rows.append(row)
     settled = [r for r in rows if r.get("worst_ms") is not None]
     best = min(settled, key=lambda r: r["worst_ms"])["beam_mass_pct"] if settled else None
@@ -189,14 +240,19 @@ def _t53(params, ctx) -> TableSpec:
     for r in rows:
         r["best"] = r["beam_mass_pct"] == best
     best_txt = (f"{best} % of M_B,0" if best is not None else
-                "none: no beam's closed loop settled within the horizon (the GS2 designs reach gamma ~20 or more, "
-                "not the thesis's 9.52, and track slowly; see the notes of Table 4.1)")
+                "none: no beam's closed loop settled within the horizon (see the notes of Table 4.1)")
+    failed = [r["beam_mass_pct"] for r in rows if r.get("design_error")]
+    if failed:
+        best_txt += (f"; the GS2 design failed for the beams of {failed} % mass with the thesis's weights "
+                     "(design_error: no gamma whose 10 kHz loop is stable; the thesis tuned each beam's controller, "
+                     "Section 5.3)")
     notes = (f"Best beam mass (shortest worst-of-joint/tip/head settling time): {best_txt} "
              f"(thesis, Figure 5.2: about {ref} %). One GS2 design per beam (Section 5.3), 0.5 m move on the "
              "beam's own time-optimal profile (Table 5.1), head 0.2 -> 0.6 m with v_max 3 m/s, a_max 30 m/s^2, "
              "t_r 0.01 s.")
     return TableSpec("5.3", "Beam design study: settling times [ms] vs beam mass (Figure 5.2)", rows,
-                     ["beam_mass_pct", "I_z_pct", "gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"],
+                     ["beam_mass_pct", "I_z_pct", "gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"]
+                     + (["design_error"] if any("design_error" in r for r in rows) else []),
                      notes=notes)
 
 

@@ -109,6 +109,10 @@ class ScenarioMetrics:
         20 um in average ... this offset ... was removed in all position error
         plots", Section 4.1.3). With friction at the tip the model holds such an
         offset (the beam stays bent by up to F_c,tip / k_tip).
+    final_error : float
+        Mean joint distance to the destination r_end - y_J over the last 50 ms of
+        the horizon [m]: where a loop does not settle, whether it is left stuck
+        by friction (a steady offset above the +-10 um band) or still moving.
     """
 
     joint: SettlingResult
@@ -124,6 +128,7 @@ class ScenarioMetrics:
     rate_clamped_samples: int
     tip_offset: float = 0.0
     tip_offset_removed: SettlingResult | None = None
+    final_error: float = 0.0
 
     def as_dict(self) -> dict:
         """Flat dict (ms / um / N) for tables and JSON."""
@@ -139,6 +144,7 @@ class ScenarioMetrics:
             "rate_clamped_samples": self.rate_clamped_samples,
             "tip_offset_um": 1e6 * self.tip_offset,
             "tip_offset_removed_settling_ms": st(self.tip_offset_removed),
+            "final_error_um": 1e6 * self.final_error,
         }
 
 
@@ -530,7 +536,8 @@ def _metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float, head: H
         peak_error_motion=peak_err, peak_force=float(np.max(np.abs(sig["F_ty"]))),
         peak_command=float(np.max(np.abs(sig["u_K"]))), limit_hit=lim > 0, limit_samples=lim,
         schedule_clamped_samples=sch, rate_clamped_samples=rcl,
-        tip_offset=tip_offset, tip_offset_removed=st(r_end - sig["y_T"] + tip_offset))
+        tip_offset=tip_offset, tip_offset_removed=st(r_end - sig["y_T"] + tip_offset),
+        final_error=float(np.mean(r_end - sig["y_J"][last])))
 
 
 def _simulate_star(args: tuple[Scenario, GantryParameters]) -> SimulationResult:

@@ -37,9 +37,9 @@ def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
       Deviation: (4.29) is affine; the affine basis costs gamma here (table in
       docs/gs_design.md); ``basis="affine"`` runs the thesis's choice;
     * D_hat = 0 (thesis), A_hat in the basis (the pole-region LMIs contain it);
-    * the pole region |s| < 1e4 rad/s (:data:`DEFAULT_POLE_REGION`) on the
+    * the pole region |s| < 3e3 rad/s (:data:`DEFAULT_POLE_REGION`) on the
       frozen closed loops at the design points, so that the 10 kHz loop is
-      stable without z2 (the thesis's structure);
+      stable and the controller's gain bounded without z2 (the thesis's structure);
     * gamma by bisection on fixed-gamma problems, certified on the dense grid,
       special cases (X or Y constant) checked.
     """

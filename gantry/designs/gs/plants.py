@@ -72,8 +72,11 @@ DEFAULT_W_Z2 = None
 #: GS3's z2 weight (a deviation, module docstring).
 GS3_W_Z2 = 1e-5
 #: Pole region of the frozen closed loops at the design points [rad/s] (docs/gs_design.md, section 2):
-#: |s| < 1e4 rad/s, about a third of the Nyquist frequency pi / T = 31.4 krad/s of the 10 kHz controller.
-DEFAULT_POLE_REGION = PoleRegion(max_modulus=1.0e4)
+#: |s| < 3e3 rad/s, a tenth of the Nyquist frequency pi / T = 31.4 krad/s of the 10 kHz controller.
+#: |s| < 1e4 also gives a stable 10 kHz loop (GS2 gamma 4.55 against 5.06), but its controllers have
+#: 460x the high-frequency gain (|K_eJ| 4e7 N/m at 1e4 rad/s) and rate terms X Y_dot so large that the
+#: head's stop at x_H = 0.6 m drives u_K to 8.8 kN (0.5 m move: 84 mm peak error against 29 mm).
+DEFAULT_POLE_REGION = PoleRegion(max_modulus=3.0e3)
 
 _DEFAULTS: dict[str, dict[str, Any]] = {
     "GS1": dict(omega=450.0, zeta=0.9, c_I=1100.0, W_d1=2000.0, W_d2=0.3, W_z3=5.0, W_z1_mix=None, W_z2=DEFAULT_W_Z2),
