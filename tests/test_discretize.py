@@ -6,7 +6,7 @@ import control
 import numpy as np
 import pytest
 
-from gantry.controllers.discretize import discretize, tustin, zoh
+from gantry.controllers.discretize import Discretization, discretize, discretize_matrices, tustin, zoh
 from gantry.controllers.lti import DiscreteController, filter_input_channel, lti_controller
 from gantry.designs.weights import G_I
 from gantry.errors import DimensionError, ParameterError
@@ -99,3 +99,51 @@ def test_discrete_controller_validation():
         Kd.initial_state(np.zeros(5))
     with pytest.raises(ParameterError):
         lti_controller("not a controller")
+
+
+# --------------------------------------------------------------------------- the sampling study's discretizations
+#: The sampling times of the sampling study (experiments/sampling.yaml, issue 16).
+STUDY_T = (1e-4, 2e-4, 5e-4, 1e-3, 2e-3)
+
+
+def _controller_like(seed: int = 7):
+    """A continuous controller with poles from 1 to 1e4 rad/s and an integrator, as the thesis's (order 10)."""
+    rng = np.random.default_rng(seed)
+    poles = -np.concatenate([[0.0], np.logspace(0, 4, 9)])
+    V = rng.standard_normal((10, 10))
+    A = V @ np.diag(poles) @ np.linalg.inv(V)
+    return A, 1e3 * rng.standard_normal((10, 2)), rng.standard_normal((1, 10)), rng.standard_normal((1, 2))
+
+
+def _close(ours, ref, tol=1e-10):
+    for M, N in zip(ours, ref):
+        M, N = np.asarray(M), np.asarray(N)
+        assert np.max(np.abs(M - N)) <= tol * max(1.0, float(np.max(np.abs(N))))
+
+
+@pytest.mark.parametrize("T", STUDY_T)
+@pytest.mark.parametrize("method, prewarp", [("zoh", None), ("tustin", None), ("tustin", 563.87)])
+def test_discretize_matrices_match_control_sample_system(T, method, prewarp):
+    # second implementation: python-control's sample_system (scipy.signal.cont2discrete; prewarping by its
+    # prewarp_frequency) at every T of the study, to 1e-10 of the largest entry
+    A, B, C, D = _controller_like()
+    ref = control.sample_system(control.ss(A, B, C, D), T, method, prewarp_frequency=prewarp)
+    _close(discretize_matrices(A, B, C, D, T, method=method, prewarp=prewarp), (ref.A, ref.B, ref.C, ref.D))
+
+
+def test_prewarped_tustin_is_exact_at_the_prewarping_frequency():
+    # analytic: with prewarping at w_p the map is s = w_p/tan(w_p T/2) (z - 1)/(z + 1), so
+    # G_d(e^{j w_p T}) = G(j w_p) exactly
+    s, T, wp = _random_ss(), 2e-3, 500.0
+    d = tustin(s, T, prewarp=wp)
+    np.testing.assert_allclose(np.asarray(d(np.exp(1j * wp * T))), np.asarray(s(1j * wp)), rtol=1e-10)
+
+
+def test_discretization_record_and_bad_prewarp():
+    assert Discretization().label == "zoh" and Discretization("tustin", 500.0).label == "tustin_prewarp"
+    with pytest.raises(ParameterError, match="only used by the 'tustin'"):
+        Discretization("zoh", 500.0)
+    with pytest.raises(ParameterError, match="Nyquist"):
+        tustin(_random_ss(), 2e-3, prewarp=2000.0)       # 2000 rad/s > pi / 2 ms = 1571 rad/s
+    with pytest.raises(DimensionError, match="grid axes"):
+        discretize_matrices(np.zeros((2, 3, 3)), np.zeros((3, 3, 1)), np.zeros((2, 1, 3)), np.zeros((2, 1, 1)), 1e-3)
