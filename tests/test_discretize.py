@@ -131,6 +131,24 @@ def test_discretize_matrices_match_control_sample_system(T, method, prewarp):
     _close(discretize_matrices(A, B, C, D, T, method=method, prewarp=prewarp), (ref.A, ref.B, ref.C, ref.D))
 
 
+@pytest.mark.parametrize("T", STUDY_T)
+@pytest.mark.parametrize("method, prewarp", [("zoh", None), ("tustin", None), ("tustin", 563.87)])
+def test_inner_loop_discretization_matches_control_sample_system(T, method, prewarp):
+    # the inner-loop compensator (3.5) as the simulator discretizes it at T
+    from dataclasses import replace
+
+    from gantry.model.transmission import belt_drive, inner_loop_matrices
+    from gantry.params import PROTOTYPE
+    from gantry.simulation.simulator import _inner_loop
+
+    p = replace(PROTOTYPE, sensors=replace(PROTOTYPE.sensors, T=T))
+    ad, bd0, bd1, cd, dd0, dd1, g = _inner_loop(p, Discretization(method, prewarp))
+    ref = control.sample_system(control.ss(*inner_loop_matrices(p.inner_loop, belt_drive(p))), T, method,
+                                prewarp_frequency=prewarp)
+    _close(([[ad]], [[bd0, bd1]], [[cd]], [[dd0, dd1]]), (ref.A, ref.B, ref.C, ref.D))
+    assert g == pytest.approx(belt_drive(p).torque_gain)
+
+
 def test_prewarped_tustin_is_exact_at_the_prewarping_frequency():
     # analytic: with prewarping at w_p the map is s = w_p/tan(w_p T/2) (z - 1)/(z + 1), so
     # G_d(e^{j w_p T}) = G(j w_p) exactly

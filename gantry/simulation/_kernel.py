@@ -286,12 +286,14 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
-               xi0, q0, qd0, z0, scheme, out):
+               xi0, q0, qd0, z0, scheme, delay, out):
     """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps).
 
     ``x_st`` is the head position at the stage times (module docstring);
     with ``w_fixed`` non-empty the head is fixed and ``w_fixed = W(x_H)``
-    (evaluated exactly by the caller) is used throughout.
+    (evaluated exactly by the caller) is used throughout. ``delay`` (0 or 1)
+    is the controller's computation delay in samples: with 1, the actuator
+    command computed from the samples at t_k is held over [t_k+1, t_k+2).
 
     Returns (status, k_fail): status 0 = ok, 1 = diverged at sample k_fail.
     """
@@ -306,6 +308,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
     xi = xi0.copy()
     xi_new = np.zeros(nk)
     xt = 0.0
+    u_held = 0.0   # actuator command held over the first sample with delay = 1 (at rest: 0)
     yv = np.zeros(ny)
     # interpolated controller matrices (4.28), recomputed only when the weights change
     Ab = np.zeros((nk, nk)); Bb = np.zeros((nk, ny)); Cb = np.zeros(nk); Db = np.zeros(ny)
@@ -445,6 +448,11 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
         # ---------------- actuator command
         u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
                                                            ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal)
+        if delay > 0:
+            # computation delay of one sample: the command computed at t_k is applied from t_k+1 on
+            u_now = u_in
+            u_in = u_held
+            u_held = u_now
         # ---------------- log the sample
         rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
                              _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,

@@ -123,7 +123,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
-               xi0, q0, qd0, z0, scheme, out):
+               xi0, q0, qd0, z0, scheme, delay, out):
     """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps).
 
     Returns (status, k_fail): status 0 = ok, 1 = diverged at sample k_fail.
@@ -139,6 +139,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
     xi = xi0.copy()
     xi_new = np.zeros(nk)
     xt = 0.0
+    u_held = 0.0   # actuator command held over the first sample with delay = 1 (at rest: 0)
     yv = np.zeros(ny)
     # RK4 work arrays
     k1q = np.zeros(n); k1v = np.zeros(n); k1z = np.zeros(2)
@@ -199,6 +200,11 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
         # ---------------- actuator command
         u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
                                                            ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal)
+        if delay > 0:
+            # computation delay of one sample: the command computed at t_k is applied from t_k+1 on
+            u_now = u_in
+            u_in = u_held
+            u_held = u_now
         # ---------------- log the sample
         rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
                              _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,

@@ -31,7 +31,11 @@ import numpy as np
 
 from gantry._validate import (require_finite, require_in_range, require_int_at_least, require_nonnegative,
                               require_one_of, require_positive)
+from gantry.controllers.discretize import Discretization
 from gantry.errors import ConfigError
+
+#: Computation delays of the digital controller the simulator supports [samples].
+DELAYS = (0, 1)
 
 
 @runtime_checkable
@@ -99,6 +103,12 @@ class HeadAxis:
         Add M_H a_ref + F_v v_ref + F_c sat(v_ref) (the nominal friction).
     F_max : float or None
         Force limit of the x-axis drive [N]; None = unlimited.
+    T : float or None
+        Sampling time of the x-axis controller [s]; None = the y-axis sampling
+        time T. A shorter one (T / HeadAxis.T an integer) keeps the head's servo
+        loop, and so the head trajectory, independent of the y-axis T (the
+        sampling study, docs/sampling.md); the head measurement is still sampled,
+        and its velocity estimated by (3.12), at T.
     """
 
     F_c: float = 15.0
@@ -109,6 +119,7 @@ class HeadAxis:
     tau_d: float = 2.5e-4
     feedforward: bool = True
     F_max: float | None = None
+    T: float | None = None
 
     def __post_init__(self) -> None:
         require_nonnegative("F_c", self.F_c)
@@ -119,6 +130,8 @@ class HeadAxis:
         require_positive("tau_d", self.tau_d)
         if self.F_max is not None:
             require_positive("F_max", self.F_max)
+        if self.T is not None:
+            require_positive("T", self.T)
 
     def gains(self, M_H: float) -> tuple[float, float, float]:
         """(K_p, K_i, K_d) placing the poles for the head mass M_H."""
@@ -168,6 +181,13 @@ class Scenario:
         Impulse applied at the tip at t = 0 [N s] (free-response checks).
     experiment : str
         Free-text experiment id stored in logs.
+    delay_samples : {0, 1}
+        Computation delay of the digital controller in samples: 0 applies the
+        actuator command computed from the samples at t_k over [t_k, t_k+1)
+        (the thesis's simulation); 1 applies it over [t_k+1, t_k+2) (a DSP that
+        outputs the result of one sampling period at the start of the next).
+    inner_loop : Discretization
+        How the inner-loop compensator (3.5) is discretized at T (default ZOH).
     """
 
     name: str
@@ -186,6 +206,8 @@ class Scenario:
     log_decimation: int = 10
     initial_tip_impulse: float = 0.0
     experiment: str = ""
+    delay_samples: int = 0
+    inner_loop: Discretization = field(default_factory=Discretization)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -206,6 +228,12 @@ class Scenario:
         if self.head_fixed is not None:
             object.__setattr__(self, "head_fixed", require_finite("head_fixed", self.head_fixed))
         require_finite("initial_tip_impulse", self.initial_tip_impulse)
+        if isinstance(self.delay_samples, bool) or self.delay_samples not in DELAYS:
+            raise ConfigError(f"The 'delay_samples' parameter must be one of {list(DELAYS)}. "
+                              f"Got {self.delay_samples!r} instead.")
+        if not isinstance(self.inner_loop, Discretization):
+            raise ConfigError(f"The 'inner_loop' parameter must be a Discretization. Got "
+                              f"{type(self.inner_loop).__name__} instead.")
 
     @property
     def motion_duration(self) -> float:

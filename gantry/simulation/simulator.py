@@ -36,6 +36,7 @@ import numpy as np
 
 from gantry.analysis.settling import SettlingResult, settling_time
 from gantry._validate import require_one_of
+from gantry.controllers.discretize import Discretization
 from gantry.errors import ConfigError, GantryWarning, SimulationError
 from gantry.params import GantryParameters, PROTOTYPE
 from gantry.simulation import _kernel as K
@@ -329,7 +330,7 @@ def _setup(scenario: Scenario, params: GantryParameters) -> _Setup:
         head = fixed_head(scenario.head_fixed, n_steps=n_steps, T=T, quantum=qlin)
     else:
         head = simulate_head(scenario.head_profile, n_steps=n_steps, T=T, n_sub=n_sub, M_H=plant.M_H,
-                             axis=scenario.head_axis, sat_slope=ks, quantum=qlin)
+                             axis=scenario.head_axis, sat_slope=ks, quantum=qlin)  # at the x-axis's own rate
         if head.x_stages.min() < 0.0 or head.x_stages.max() > plant.l:
             raise SimulationError(f"simulated head left the beam: x_H in [{head.x_stages.min():.4g}, "
                                   f"{head.x_stages.max():.4g}] m.")
@@ -374,7 +375,7 @@ def _setup(scenario: Scenario, params: GantryParameters) -> _Setup:
         controller_id = "open-loop"
 
     # ---------------- inner loop (3.5), ZOH-discretized, and drive limits
-    ad, bd0, bd1, ct, dt0, dt1, g = _inner_loop(params)
+    ad, bd0, bd1, ct, dt0, dt1, g = _inner_loop(params, scenario.inner_loop)
     tc = params.transmission.torque_constant
     F_max = params.transmission.F_max
     i_max = g * F_max / tc if scenario.force_limit else math.inf
@@ -401,7 +402,8 @@ def _setup(scenario: Scenario, params: GantryParameters) -> _Setup:
                 wt=params.inner_loop.omega_t, zt=params.inner_loop.zeta_t,
                 FcJ=FcJ, FvJ=FvJ, FcT=FcT, FvT=FvT, ks=ks, qlin=qlin, qrot=qrot,
                 KA=KA, KB=KB, KC=KC, KD=KD, th0=th0, dth=dth, rate0=rate0, rate1=rate1, in_idx=in_idx,
-                closed_loop=ctrl is not None, xi0=xi0, q0=q0, qd0=np.zeros(n), z0=z0, scheme=SCHEME)
+                closed_loop=ctrl is not None, xi0=xi0, q0=q0, qd0=np.zeros(n), z0=z0, scheme=SCHEME,
+                delay=scenario.delay_samples)
     info = {
         "T": T, "n_sub": n_sub, "h": T / n_sub, "N": scenario.N, "actuator": scenario.actuator,
         "friction_joint_fraction": fs.joint_fraction, "friction_scale": fs.scale,
@@ -409,6 +411,8 @@ def _setup(scenario: Scenario, params: GantryParameters) -> _Setup:
         "quantize": scenario.quantize, "force_limit": scenario.force_limit, "F_max": F_max,
         "i_max": i_max, "head": "fixed" if head.fixed else "moving",
         "head_fixed": scenario.head_fixed, "motion_duration": t_motion, "horizon": scenario.horizon,
+        "delay_samples": scenario.delay_samples, "inner_loop": scenario.inner_loop.label,
+        "inner_loop_prewarp": scenario.inner_loop.prewarp, "head_axis_T": head.T_axis,
     }
     return _Setup(scenario=scenario, plant=plant, head=head, ctrl=ctrl, controller_id=controller_id, t=t,
                   r_dot=rdot, t_motion=t_motion, notes=notes, args=args, info=info)
@@ -472,19 +476,24 @@ def _clamp_notes(ctrl, sig: dict[str, np.ndarray], metrics: ScenarioMetrics) -> 
     return notes
 
 
-@lru_cache(maxsize=16)
-def _inner_loop(params: GantryParameters) -> tuple[float, ...]:
-    """Inner-loop compensator (3.5) ZOH-discretized at T, and the torque gain of (3.3).
+@lru_cache(maxsize=64)
+def _inner_loop(params: GantryParameters, rule: Discretization = Discretization()) -> tuple[float, ...]:
+    """Inner-loop compensator (3.5) discretized at T by ``rule`` (default ZOH), and the torque gain of (3.3).
 
-    Returns (a_d, b_d0, b_d1, c, d_0, d_1, torque_gain); cached per parameter set.
+    Returns (a_d, b_d0, b_d1, c_d, d_d0, d_d1, torque_gain); cached per parameter set and rule.
+    (ZOH keeps C and D of (3.5); the trapezoidal rule changes them too.)
     """
     from gantry.model.transmission import belt_drive, inner_loop_matrices
 
     drive = belt_drive(params)
     A_K, B_K, C_K, D_K = inner_loop_matrices(params.inner_loop, drive)
-    Ad, Bd = zoh(A_K, B_K, float(params.sensors.T))
-    dt0, dt1 = (float(v) for v in np.asarray(D_K)[0])
-    return (float(Ad[0, 0]), float(Bd[0, 0]), float(Bd[0, 1]), float(np.asarray(C_K)[0, 0]), dt0, dt1,
+    if rule.method == "zoh":
+        Ad, Bd = zoh(A_K, B_K, float(params.sensors.T))
+        Cd, Dd = C_K, D_K
+    else:
+        Ad, Bd, Cd, Dd = rule.matrices(A_K, B_K, C_K, D_K, float(params.sensors.T))
+    dt0, dt1 = (float(v) for v in np.asarray(Dd)[0])
+    return (float(Ad[0, 0]), float(Bd[0, 0]), float(Bd[0, 1]), float(np.asarray(Cd)[0, 0]), dt0, dt1,
             float(drive.torque_gain))
 
 

@@ -14,13 +14,14 @@ used one from earlier work without describing it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from gantry.errors import ConfigError
 from gantry.simulation._kernel import HX_F, HX_FF, HX_SAT, HX_V, HX_VE, HX_X, HX_XM, N_HX, run_x_axis
 from gantry.simulation.scenario import HeadAxis, ProfileLike
-from gantry.simulation.velocity import fir_differentiator_coefficients
+from gantry.simulation.velocity import estimate_velocity, fir_differentiator_coefficients
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,11 @@ class HeadTrajectory:
         (4th-order accurate), computed by the x-axis kernel.
     fixed : bool
         True for a fixed head (all arrays constant).
+    T_axis : float or None
+        Sampling time of the x-axis controller [s] (None: a fixed head, no controller).
+        When it is shorter than the y-axis T, the arrays above are the x-axis's
+        samples at t = k T and ``v_est`` is the FIR estimate (3.12) at T of those
+        measurements (what the y-axis controller schedules on).
     """
 
     t: np.ndarray
@@ -59,6 +65,7 @@ class HeadTrajectory:
     saturated: np.ndarray
     x_stages: np.ndarray
     fixed: bool
+    T_axis: float | None = None
 
 
 def _stage_weights(h: float) -> np.ndarray:
@@ -113,7 +120,30 @@ def simulate_head(profile: ProfileLike, *, n_steps: int, T: float, n_sub: int, M
     Returns
     -------
     HeadTrajectory
+
+    Notes
+    -----
+    With ``axis.T`` set (and shorter than T), the x-axis loop runs at its own
+    sampling time T_x = axis.T: T / T_x = R must be an integer and ``n_sub`` a
+    multiple of R, so that both axes integrate with the same internal step
+    h = T / n_sub = T_x / (n_sub / R) and the stage positions ``x_stages`` are
+    those the y-axis needs. The head trajectory then does not depend on T.
+
+    Raises
+    ------
+    ConfigError
+        ``axis.T`` longer than T, T not a multiple of it, or ``n_sub`` not a multiple of T / axis.T.
     """
+    R = _axis_ratio(axis, T, n_sub)
+    if R > 1:
+        fine = simulate_head(profile, n_steps=n_steps * R, T=T / R, n_sub=n_sub // R, M_H=M_H,
+                             axis=replace(axis, T=None), sat_slope=sat_slope, quantum=quantum, fir_order=fir_order)
+        sl = slice(0, n_steps * R, R)
+        x_meas = np.ascontiguousarray(fine.x_meas[sl])
+        return HeadTrajectory(t=np.arange(n_steps) * T, x_ref=fine.x_ref[sl].copy(), x=fine.x[sl].copy(),
+                              v=fine.v[sl].copy(), x_meas=x_meas, v_est=estimate_velocity(x_meas, T, p=fir_order),
+                              F_tx=fine.F_tx[sl].copy(), F_fx=fine.F_fx[sl].copy(), saturated=fine.saturated[sl].copy(),
+                              x_stages=fine.x_stages, fixed=False, T_axis=fine.T_axis)
     t = np.arange(n_steps) * T
     p, v, a, _ = profile.evaluate(t)
     p, v, a = (np.asarray(arr, dtype=float) for arr in (p, v, a))
@@ -128,4 +158,18 @@ def simulate_head(profile: ProfileLike, *, n_steps: int, T: float, n_sub: int, M
                float(axis.F_c), float(axis.F_v), F_max, h_fir, _stage_weights(T / n_sub), x_st, out)
     return HeadTrajectory(t=t, x_ref=p, x=out[HX_X], v=out[HX_V], x_meas=out[HX_XM], v_est=out[HX_VE],
                           F_tx=out[HX_F], F_fx=out[HX_FF], saturated=out[HX_SAT] > 0.5, x_stages=x_st,
-                          fixed=False)
+                          fixed=False, T_axis=float(T))
+
+
+def _axis_ratio(axis: HeadAxis, T: float, n_sub: int) -> int:
+    """R = T / axis.T (1 when the x-axis samples at T); checks the conditions of :func:`simulate_head`."""
+    if axis.T is None or math.isclose(axis.T, T, rel_tol=1e-9):
+        return 1
+    R = int(round(T / axis.T))
+    if R < 1 or not math.isclose(R * axis.T, T, rel_tol=1e-9):
+        raise ConfigError(f"The x-axis sampling time (HeadAxis.T = {axis.T:g} s) must divide the sampling time "
+                          f"T = {T:g} s into an integer number of x-axis samples.")
+    if n_sub % R:
+        raise ConfigError(f"The 'n_sub' parameter must be a multiple of T / HeadAxis.T = {R} (both axes integrate "
+                          f"with the same internal step). Got {n_sub} instead.")
+    return R
