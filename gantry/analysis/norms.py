@@ -233,3 +233,59 @@ def hinf_norm(sys: Any, *, rtol: float = 1e-8, max_iter: int = 100,
             break
         g_low, w_peak = s_best, w_best
     return (1.0 + rtol) * g_low, w_peak
+
+
+def bilinear_to_continuous(sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The continuous system G_c(s) = G_d((1 + s)/(1 - s)) of a discrete G_d (the bilinear map).
+
+    .. math::
+
+        A_c = (A + I)^{-1}(A - I),\\; B_c = \\sqrt 2 (A + I)^{-1} B,\\;
+        C_c = \\sqrt 2\\, C (A + I)^{-1},\\; D_c = D - C (A + I)^{-1} B .
+
+    The map takes the unit circle onto the imaginary axis (z = e^{j theta} <->
+    s = j tan(theta/2)) and the unit disc onto the left half plane, so it keeps
+    stability and the H-inf norm.
+
+    Raises
+    ------
+    DimensionError
+        If A has an eigenvalue at -1 (then G_d has a pole on the unit circle).
+    """
+    A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in sys)
+    n = A.shape[0] if A.size else 0
+    if n == 0:
+        return A.reshape(0, 0), B.reshape(0, D.shape[1]), C.reshape(D.shape[0], 0), D
+    Ap = A + np.eye(n)
+    if float(np.min(np.abs(np.linalg.eigvals(A) + 1.0))) < 1e-12:
+        raise DimensionError("bilinear_to_continuous: A has an eigenvalue at -1 (a pole on the unit circle).")
+    AiB = np.linalg.solve(Ap, B)
+    CAi = np.linalg.solve(Ap.T, C.T).T
+    return np.linalg.solve(Ap, A - np.eye(n)), math.sqrt(2.0) * AiB, math.sqrt(2.0) * CAi, D - C @ AiB
+
+
+def hinf_norm_discrete(sys: Any, *, rtol: float = 1e-8) -> tuple[float, float]:
+    """H-inf norm of a stable discrete-time system, sup over theta of sigma_max(G(e^{j theta})).
+
+    Computed as the continuous norm (:func:`hinf_norm`) of the bilinear image
+    (:func:`bilinear_to_continuous`), which has the same norm.
+
+    Parameters
+    ----------
+    sys : tuple
+        ``(A, B, C, D)`` of the difference equations x_{k+1} = A x_k + B u_k, y_k = C x_k + D u_k.
+    rtol : float
+        Relative accuracy (as :func:`hinf_norm`).
+
+    Returns
+    -------
+    norm : float
+        The H-inf norm (``inf`` if the spectral radius of A is >= 1).
+    theta_peak : float
+        The normalized frequency omega T in [0, pi] where it is attained.
+    """
+    A = np.atleast_2d(np.asarray(sys[0], dtype=float))
+    if A.size and float(np.max(np.abs(np.linalg.eigvals(A)))) >= 1.0:
+        return math.inf, math.nan
+    norm, w = hinf_norm(bilinear_to_continuous(sys), rtol=rtol)
+    return norm, (math.pi if math.isinf(w) else 2.0 * math.atan(w))
