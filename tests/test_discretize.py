@@ -133,6 +133,46 @@ def test_discretize_matrices_match_control_sample_system(T, method, prewarp):
 
 @pytest.mark.parametrize("T", STUDY_T)
 @pytest.mark.parametrize("method, prewarp", [("zoh", None), ("tustin", None), ("tustin", 563.87)])
+def test_rediscretized_stored_design_matches_control_sample_system(T, method, prewarp):
+    # the path of the sampling study: a stored design's continuous matrices (LTI, and the (q, 2) grid of a GS
+    # design) rediscretized at T by position_controller, against sample_system of every grid controller
+    from gantry.io.controller_store import StoredDesign, position_controller
+
+    A, B, C, D = _controller_like()
+    # stored at 5e-5 s, so that every T of the study is a rediscretization from cont_*
+    lti = StoredDesign(path=None, record={"kind": "LTI", "inputs": ["r", "e_J"], "outputs": ["u_K"], "T": 5e-5},
+                       arrays={"cont_A": A, "cont_B": B, "cont_C": C, "cont_D": D})
+    ref = control.sample_system(control.ss(A, B, C, D), T, method, prewarp_frequency=prewarp)
+    c = position_controller(lti, method=method, T=T, prewarp=prewarp)
+    assert c.T == T
+    _close((c.A, c.B, c.C, c.D), (ref.A, ref.B, ref.C, ref.D))
+    grid = {f"cont_{m}": np.stack([np.stack([M * (1 + 0.1 * i + 0.01 * j) if m == "B" else M for j in range(2)])
+                                   for i in range(3)]) for m, M in zip("ABCD", (A, B, C, D))}
+    gs = StoredDesign(path=None, record={"kind": "GS", "inputs": ["r", "e_J"], "outputs": ["u_K"], "T": 5e-5},
+                      arrays={**grid, "theta_grid": np.array([0.2, 0.4, 0.6]), "rate_pair": np.array([-3.5, 3.5])})
+    g = position_controller(gs, method=method, T=T, prewarp=prewarp)
+    for i in range(3):
+        for j in range(2):
+            r = control.sample_system(control.ss(*(grid[f"cont_{m}"][i, j] for m in "ABCD")), T, method,
+                                      prewarp_frequency=prewarp)
+            _close((g.A[i, j], g.B[i, j], g.C[i, j], g.D[i, j]), (r.A, r.B, r.C, r.D))
+
+
+def test_stored_matrices_are_used_at_the_stored_T():
+    # the default path (T = the stored 1e-4 s, no prewarping) keeps the stored discrete matrices bit for bit
+    from gantry.io.controller_store import StoredDesign, position_controller
+
+    A, B, C, D = _controller_like()
+    arrays = {"cont_A": A, "cont_B": B, "cont_C": C, "cont_D": D}
+    arrays.update({f"zoh_{m}": M + 1.0 for m, M in zip("ABCD", (A, B, C, D))})
+    st = StoredDesign(path=None, record={"kind": "LTI", "inputs": ["r", "e_J"], "outputs": ["u_K"], "T": 1e-4},
+                      arrays=arrays)
+    c = position_controller(st, method="zoh", T=1e-4)
+    assert np.array_equal(c.A, A + 1.0) and np.array_equal(c.D, D + 1.0)
+
+
+@pytest.mark.parametrize("T", STUDY_T)
+@pytest.mark.parametrize("method, prewarp", [("zoh", None), ("tustin", None), ("tustin", 563.87)])
 def test_inner_loop_discretization_matches_control_sample_system(T, method, prewarp):
     # the inner-loop compensator (3.5) as the simulator discretizes it at T
     from dataclasses import replace

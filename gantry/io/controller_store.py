@@ -19,7 +19,9 @@ mix):
     ``zoh_A ... zoh_D``, ``tustin_A ... tustin_D`` (discrete, (3.14) and
     trapezoidal). GS: the same keys with a leading ``(q, 2)`` grid axis
     (controllers K_{i,j} of (4.23)), plus ``theta_grid`` (q,) and
-    ``rate_pair`` (2,).
+    ``rate_pair`` (2,). LTI-discrete (an LTI design synthesized in discrete
+    time at ``T``, :mod:`gantry.designs.lti_discrete`): ``disc_A ... disc_D``
+    only (there is no continuous controller to rediscretize).
 
 ``.gantry-design``
     A marker: the folder was made by gantry, so gantry may replace it.
@@ -48,6 +50,8 @@ from gantry.errors import ConfigError, CorruptDesignError
 from gantry.io.results import file_mode, make_temp_dir, to_json
 
 METHODS = ("zoh", "tustin")
+#: The matrices of a design synthesized in discrete time (kind "LTI-discrete").
+DISCRETE = "disc"
 #: Version of the stored format (2: content hash and marker file).
 FORMAT = 2
 #: The marker file of a design folder made by gantry.
@@ -55,6 +59,7 @@ MARKER = ".gantry-design"
 HASH_KEY = "content_sha256"
 _REQUIRED = {"LTI": tuple(f"{p}_{m}" for p in ("cont",) + METHODS for m in "ABCD")}
 _REQUIRED["GS"] = _REQUIRED["LTI"] + ("theta_grid", "rate_pair")
+_REQUIRED["LTI-discrete"] = tuple(f"{DISCRETE}_{m}" for m in "ABCD")
 
 
 @dataclass(frozen=True)
@@ -70,9 +75,11 @@ class StoredDesign:
         return self.record["kind"]
 
     def matrices(self, method: str = "zoh") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(A, B, C, D) of the discrete (``zoh``/``tustin``) or continuous (``cont``) controller."""
-        if method not in METHODS + ("cont",):
-            raise ConfigError(f"discretization method {method!r}; allowed: {list(METHODS + ('cont',))}.")
+        """(A, B, C, D) of the discrete (``zoh``/``tustin``), continuous (``cont``) or discrete-designed
+        (``disc``, kind "LTI-discrete") controller."""
+        allowed = (DISCRETE,) if self.kind == "LTI-discrete" else METHODS + ("cont",)
+        if method not in allowed:
+            raise ConfigError(f"discretization method {method!r} for a {self.kind} design; allowed: {list(allowed)}.")
         return tuple(self.arrays[f"{method}_{m}"] for m in "ABCD")  # type: ignore[return-value]
 
 
@@ -214,14 +221,41 @@ def load_design(directory: str | os.PathLike[str]) -> StoredDesign:
     return StoredDesign(directory, record, arrays)
 
 
-def position_controller(design: StoredDesign, *, method: str = "zoh", name: str | None = None):
-    """The simulator's controller object (DiscreteLTI or ScheduledGrid) for a stored design."""
+def position_controller(design: StoredDesign, *, method: str = "zoh", name: str | None = None,
+                        T: float | None = None, prewarp: float | None = None):
+    """The simulator's controller object (DiscreteLTI or ScheduledGrid) for a stored design.
+
+    Parameters
+    ----------
+    design : StoredDesign
+    method : {"zoh", "tustin"} (or "disc" for an LTI-discrete design), keyword-only
+    name : str, optional, keyword-only
+    T : float, optional, keyword-only
+        Sampling time [s]. Default (or equal to the stored ``T``, without
+        ``prewarp``): the stored discrete matrices. Otherwise the stored continuous
+        controller ``cont_*`` is discretized at T by ``method`` (for GS designs each of
+        the 2q controllers (4.23), the grid of the interpolation (4.28)).
+    prewarp : float, optional, keyword-only
+        Prewarping frequency of the Tustin method [rad/s] (rediscretizes).
+    """
+    import math
+
     from gantry.simulation.controller import DiscreteLTI, ScheduledGrid
 
-    A, B, C, D = design.matrices(method)
     inputs = tuple(design.record["inputs"])
     name = name or design.record.get("id", design.kind)
-    T = float(design.record["T"])
-    if design.kind == "LTI":
+    T_stored = float(design.record["T"])
+    if (T is None or math.isclose(T, T_stored, rel_tol=1e-12)) and prewarp is None:
+        A, B, C, D = design.matrices(method)
+        T = T_stored
+    elif design.kind == "LTI-discrete":
+        raise ConfigError(f"design {name} was synthesized in discrete time at T = {T_stored:g} s; it cannot be "
+                          f"rediscretized (asked for T = {T!r}, prewarp = {prewarp!r}).")
+    else:
+        from gantry.controllers.discretize import discretize_matrices
+
+        T = T_stored if T is None else float(T)
+        A, B, C, D = discretize_matrices(*design.matrices("cont"), T, method=method, prewarp=prewarp)
+    if design.kind in ("LTI", "LTI-discrete"):
         return DiscreteLTI(A, B, C, D, T, inputs, name)
     return ScheduledGrid(design.arrays["theta_grid"], design.arrays["rate_pair"], A, B, C, D, T, inputs, name)
