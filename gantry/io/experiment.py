@@ -188,6 +188,10 @@ class SynthesisSpec(_Strict):
         None, description="Feasibility radius on the LMI variables, in the design's coordinates "
                           "(docs/lti_design.md, docs/gs_design.md); null = the design's documented default.")
     backoff: NonNegFloat | None = Field(None, description="Back-off solve at (1 + backoff) * gamma_opt; null = default.")
+    domain: Literal["continuous", "discrete"] = Field(
+        "continuous", description="continuous: synthesize a continuous controller and discretize it at "
+                                  "discretization.T (Section 4.1.2); discrete (LTI only): discretize the generalized "
+                                  "plant at discretization.T and synthesize a discrete controller (docs/sampling.md).")
 
 
 class DiscretizationSpec(_Strict):
@@ -352,6 +356,9 @@ class SimulationSpec(_Strict):
     log_rate_hz: Annotated[float, _within(L.LOG_RATE_MIN, L.LOG_RATE_MAX, "at most the 10 kHz control rate",
                                           " Hz")] = 1000.0
     mcap: bool = True
+    delay_samples: Annotated[int, _within(0, L.DELAY_SAMPLES_MAX, "computation delay of the digital controller "
+                                                                  "in samples")] = Field(
+        0, description="0: the command computed at t_k is applied at t_k (the thesis's simulation); 1: at t_k+1.")
 
 
 class SweepSpec(_Strict):
@@ -384,16 +391,79 @@ class SweepSpec(_Strict):
         return values
 
 
+def _unique(v: list[Any] | None) -> list[Any] | None:
+    if v is not None and len(set(v)) != len(v):
+        raise ValueError(f"must not repeat a value; got {v}")
+    return v
+
+
+SamplingT = Annotated[float, _within(L.T_MIN, L.T_MAX, "sampling time", " s")]
+
+
+class DiscreteDesignSpec(_Strict):
+    """LTI designs to synthesize in discrete time at the given sampling times (docs/sampling.md)."""
+
+    designs: Annotated[list[SafeName], Field(min_length=1, max_length=10), AfterValidator(_unique)]
+    T: Annotated[list[SamplingT], Field(min_length=1, max_length=L.SAMPLING_T_MAX_COUNT), AfterValidator(_unique)]
+
+
+class SamplingSpec(_Strict):
+    """The sampling study (docs/sampling.md): the 0.5 m smooth move with moving head for every
+    controller x sampling time x discretization method x computation delay x actuator model.
+
+    Each controller is rediscretized from its stored continuous matrices at every T (GS: each of
+    the 2q controllers (4.23)); the inner loop (3.5) is discretized at T by the same method, and the
+    head-velocity FIR filter (3.12) uses T. ``tustin_prewarp`` prewarps every discretized block at
+    the first bending frequency of the simulation beam with the head at ``prewarp_x_H``.
+    """
+
+    controllers: Annotated[list[SafeName], Field(min_length=1, max_length=20), AfterValidator(_unique)] | \
+        Literal["all"] = "all"
+    T: Annotated[list[SamplingT], Field(min_length=1, max_length=L.SAMPLING_T_MAX_COUNT),
+                 AfterValidator(_unique)] = Field(default_factory=lambda: [1e-4, 2e-4, 5e-4, 1e-3, 2e-3])
+    methods: Annotated[list[Literal["zoh", "tustin", "tustin_prewarp"]], Field(min_length=1),
+                       AfterValidator(_unique)] = Field(default_factory=lambda: ["zoh", "tustin", "tustin_prewarp"])
+    delay_samples: Annotated[list[Annotated[int, _within(0, L.DELAY_SAMPLES_MAX, "computation delay in samples")]],
+                             Field(min_length=1), AfterValidator(_unique)] = Field(default_factory=lambda: [0, 1])
+    actuators: Annotated[list[Literal["compensated", "ideal"]], Field(min_length=1), AfterValidator(_unique)] = \
+        Field(default_factory=lambda: ["compensated"])
+    prewarp_x_H: Annotated[float, Field(ge=0)] = Field(
+        0.4, description="Head position [m] at which the first bending frequency (the prewarping frequency) is taken.")
+    profile: ProfileSpec = Field(default_factory=lambda: NamedProfile(distance_mm=500, type="smooth"))
+    head: Literal["0.2", "0.4", "0.6", "moving"] | float = "moving"
+    head_profile: ExplicitProfile | None = None
+    head_start: float = 0.2
+    horizon: Annotated[float, Field(gt=0), _within(0, L.HORIZON_MAX, "simulated time", " s")] = 1.5
+    stability_points: Annotated[int, _within(1, L.STABILITY_POINTS_MAX, "frozen head positions of the "
+                                                                        "spectral-radius check")] = 17
+    discrete_design: DiscreteDesignSpec | None = None
+
+    def n_runs(self, n_designs: int) -> int:
+        """Simulated runs of the study in an experiment with ``n_designs`` designs: (controllers x T x methods
+        + discrete designs x their T) x delays x actuators."""
+        n_ctrl = n_designs if self.controllers == "all" else len(self.controllers)
+        dd = self.discrete_design
+        n_disc = 0 if dd is None else len(dd.designs) * len(dd.T)
+        return (n_ctrl * len(self.T) * len(self.methods) + n_disc) * len(self.delay_samples) * len(self.actuators)
+
+    def scenario(self) -> "ScenarioSpec":
+        """The study's motion as a scenario spec (for the profile and head-case helpers)."""
+        return ScenarioSpec(controllers="all", profiles=[self.profile], heads=[self.head],
+                            head_profile=self.head_profile, head_start=self.head_start, horizon=self.horizon)
+
+
 class CheckSpec(_Strict):
     settling_tol_ms: PositiveFloat = 1.0
     gamma_rtol: PositiveFloat = 0.01
     baseline: str | None = Field(None, description="Baseline file (default results/baseline/<name>.json).")
 
 
-TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head"]
+TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head",
+                  "sampling", "sampling_summary", "sampling_limit", "sampling_designs"]
 #: Figure names (gantry.reports.figures.make_figure; "settling_0_5m" and "settling_distance" are the
 #: long names of "4.19" and "4.20").
-FigureId = Literal["4.19", "settling_0_5m", "4.20", "settling_distance", "5.2", "sensitivity", "responses"]
+FigureId = Literal["4.19", "settling_0_5m", "4.20", "settling_distance", "5.2", "sensitivity", "sampling",
+                   "responses"]
 
 
 class Experiment(_Strict):
@@ -414,9 +484,12 @@ class Experiment(_Strict):
     tables: list[TableId] = Field(default_factory=list)
     figures: list[FigureId] = Field(default_factory=list)
     sweeps: Annotated[list[SweepSpec], Field(max_length=20)] = Field(default_factory=list)
+    sampling: SamplingSpec | None = Field(
+        None, description="The sampling study (docs/sampling.md); merged from an included file if not given here.")
     check: CheckSpec = CheckSpec()
     include: Annotated[list[str], Field(max_length=20)] = Field(
-        default_factory=list, description="Other experiment files (relative paths) whose designs are merged in.")
+        default_factory=list, description="Other experiment files (relative paths) whose designs (and sampling "
+                                          "study) are merged in.")
 
     @field_validator("name")
     @classmethod
@@ -521,6 +594,7 @@ def _merge_includes(path: Path, exp: Experiment, source: Source, chain: tuple[Pa
     from gantry.io.limits import MAX_INCLUDE_DEPTH
 
     designs = list(exp.designs)
+    sampling = exp.sampling
     for i, inc in enumerate(exp.include):
         loc = ("include", i)
         target = path.parent / inc
@@ -538,6 +612,13 @@ def _merge_includes(path: Path, exp: Experiment, source: Source, chain: tuple[Pa
         if not resolved.is_file():
             raise ConfigError(source.message(loc, f"included file {str(target)!r} does not exist or is not a file"))
         sub, sub_source = _load(resolved, chain)
+        if sub.sampling is not None:
+            if sampling is None:
+                sampling, source.sampling = sub.sampling, sub_source.sampling or sub_source
+            elif sampling != sub.sampling:
+                first = source.message(("sampling",), "first definition")
+                raise ConfigError(sub_source.message(("sampling",), f"a second, different sampling study (included "
+                                                                    f"by {path}; {first})"))
         known = {d.id: k for k, d in enumerate(designs)}
         for j, d in enumerate(sub.designs):
             k = known.get(d.id)
@@ -549,7 +630,7 @@ def _merge_includes(path: Path, exp: Experiment, source: Source, chain: tuple[Pa
                 raise ConfigError(sub_source.message(("designs", j, "id"),
                                                      f"design id {d.id!r} defined twice with different settings "
                                                      f"(included by {path}; {first})"))
-    return exp.model_copy(update={"designs": designs, "include": []})
+    return exp.model_copy(update={"designs": designs, "include": [], "sampling": sampling})
 
 
 def resolved_dict(exp: Experiment) -> dict[str, Any]:

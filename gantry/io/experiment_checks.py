@@ -17,7 +17,14 @@ designing, and reports it with the file, line and field
   rate bound; scenario ids are safe file names; at most
   :data:`~gantry.io.limits.SCENARIO_RUNS_MAX` runs;
 * sweeps: the parameter paths exist and every value gives an experiment that
-  passes all of the above.
+  passes all of the above;
+* the sampling study: its controllers and discrete designs exist (the latter
+  LTI), every T is a multiple of the simulation's T = 1e-4 s (the head's servo
+  loop keeps that rate, docs/sampling.md), the prewarping frequency lies below
+  the Nyquist frequency pi/T of every T, the profile and head motion are
+  feasible as for scenarios, and the study's runs stay within
+  :data:`~gantry.io.limits.SCENARIO_RUNS_MAX`; the "sampling" tables and figure
+  need a study.
 """
 
 from __future__ import annotations
@@ -71,6 +78,7 @@ def _check(exp: Experiment, add: Add) -> None:
     for k, d in enumerate(exp.designs):
         _check_design(("designs", k), d, params, add, simulated=d.id in simulated)
     _check_scenarios(exp, params, add)
+    _check_sampling(exp, params, add)
 
 
 def _parameters(exp: Experiment, add: Add):
@@ -101,6 +109,9 @@ def _check_design(loc: tuple[Any, ...], d: DesignSpec, params, add: Add, *, simu
     given = {k for k, v in d.weights.model_dump().items() if v is not None}
     for name in sorted(given - used):
         add(loc + ("weights", name), f"not used by {d.type} designs; allowed for {d.type}: {sorted(used)}")
+    if d.synthesis.domain == "discrete" and d.type != "LTI":
+        add(loc + ("synthesis", "domain"), f"only LTI designs can be synthesized in discrete time; this design is "
+                                           f"{d.type}")
     if d.type == "LTI":
         if not _on_beam(d.x_H, l):
             add(loc + ("x_H",), f"must lie on the beam [0, {l:g}] m (model.beam.l); got {d.x_H!r}")
@@ -285,3 +296,72 @@ def _check_sweep(exp: Experiment, s: int, sweep: SweepSpec, add: Add) -> None:
                 add(vloc, f"with this value, {_fmt_loc(where)}: {msg}")
             continue
         _check(derived, lambda where, msg, vloc=vloc: add(vloc, f"with this value, {_fmt_loc(where)}: {msg}"))
+
+
+def _check_sampling(exp: Experiment, params, add: Add) -> None:
+    """The sampling study (module docstring) and the tables/figure that need it."""
+    sp = exp.sampling
+    if sp is None:
+        for kind, names in (("tables", exp.tables), ("figures", exp.figures)):
+            for j, t in enumerate(names):
+                if str(t).startswith("sampling"):
+                    add((kind, j), f"{t!r} needs a sampling study ('sampling:' here or in an included file)")
+        return
+    loc = ("sampling",)
+    specs = {d.id: d for d in exp.designs}
+    if sp.controllers == "all":
+        ctrl = list(specs)
+        if not ctrl:
+            add(loc + ("controllers",), "'all', but the experiment defines no designs")
+    else:
+        ctrl = []
+        for j, c in enumerate(sp.controllers):
+            if c in specs:
+                ctrl.append(c)
+            else:
+                add(loc + ("controllers", j), f"unknown design id {c!r}; defined: {list(specs)}")
+    T0 = params.sensors.T
+    for j, T in enumerate(sp.T):
+        ratio = T / T0
+        if round(ratio) < 1 or not math.isclose(ratio, round(ratio), rel_tol=1e-9):
+            add(loc + ("T", j), f"must be a multiple of the simulation's sampling time {T0:g} s (the head's servo "
+                                f"loop keeps that rate; docs/sampling.md); got {T!r}")
+    l = params.beam.l
+    if not _on_beam(sp.prewarp_x_H, l):
+        add(loc + ("prewarp_x_H",), f"must lie on the beam [0, {l:g}] m; got {sp.prewarp_x_H!r}")
+    elif "tustin_prewarp" in sp.methods:
+        from gantry.model.beam import lpv_beam
+
+        w1 = float(lpv_beam(params, exp.model.n_modes).bending_frequencies(sp.prewarp_x_H)[0])
+        for j, T in enumerate(sp.T):
+            if not w1 * T < math.pi:
+                add(loc + ("T", j), f"the prewarping frequency {w1:.4g} rad/s (first bending mode at x_H = "
+                                    f"{sp.prewarp_x_H:g} m) must lie below the Nyquist frequency pi/T = "
+                                    f"{math.pi / T:.4g} rad/s; got T = {T!r}")
+    n_disc = 0
+    if sp.discrete_design is not None:
+        dd = sp.discrete_design
+        for j, d in enumerate(dd.designs):
+            if d not in specs:
+                add(loc + ("discrete_design", "designs", j), f"unknown design id {d!r}; defined: {list(specs)}")
+            elif specs[d].type != "LTI":
+                add(loc + ("discrete_design", "designs", j), f"design {d!r} is {specs[d].type}; only LTI designs can "
+                                                             "be synthesized in discrete time")
+        n_disc = len(dd.designs) * len(dd.T)
+    sc = sp.scenario()
+
+    def add_profile(where: tuple[Any, ...], msg: str) -> None:
+        # the scenario helpers name "profiles.0"; the study has one "profile"
+        add(loc + ("profile",) + where[3:] if where[1:3] == ("profiles", 0) else where, msg)
+
+    dist = _profiles(loc, sc, params, add_profile)
+    for dist_mm, _kind in dist:
+        try:
+            hp, hx, _label = head_case(sc, sp.head, dist_mm)
+        except (GantryError, ArithmeticError, ValueError) as exc:
+            add(loc + ("head_profile",) if sp.head_profile is not None else loc + ("head",), f"no such head motion: {exc}")
+            continue
+        _check_head(loc, loc + ("head",), sc, hp, hx, [specs[c] for c in ctrl], l, add)
+    runs = sp.n_runs(len(exp.designs))
+    if runs > L.SCENARIO_RUNS_MAX:
+        add(loc, f"expands to {runs} simulated runs; at most {L.SCENARIO_RUNS_MAX} (gantry.io.limits.SCENARIO_RUNS_MAX)")

@@ -39,8 +39,10 @@ DESIGN_GRID_MAX = 41
 VERIFY_STEP_MIN, VERIFY_STEP_MAX = 1e-4, 0.1
 #: Largest |rate bound| of a GS design [m/s] (head velocity; the thesis uses 3.5, the drive cannot exceed ~5).
 RATE_BOUND_MAX = 100.0
-#: Range of a controller sampling time that no scenario simulates [s].
+#: Range of a controller sampling time that no scenario simulates [s] (also the sampling study's T range).
 T_MIN, T_MAX = 1e-6, 1e-2
+#: Most sampling times of the sampling study (the issue asks for 5; each multiplies the runs).
+SAMPLING_T_MAX_COUNT = 20
 
 # --------------------------------------------------------------------------- scenarios and simulation
 #: Longest simulated horizon [s]: 2e5 samples at 10 kHz (~100 MB of traces); the thesis uses 1.5 s.
@@ -59,5 +61,9 @@ PROFILE_FORCE_FACTOR = 1.5
 LOG_RATE_MIN, LOG_RATE_MAX = 1.0, 1.0e4
 #: Most simulated runs one experiment expands to (the whole thesis is 71).
 SCENARIO_RUNS_MAX = 2000
+#: Largest computation delay of the digital controller [samples] (the simulator supports 0 and 1).
+DELAY_SAMPLES_MAX = 1
+#: Most frozen head positions of the sampling study's spectral-radius check (an eigenvalue problem each).
+STABILITY_POINTS_MAX = 401
 #: Most values of one sweep (the beam study has 7).
 SWEEP_VALUES_MAX = 1000

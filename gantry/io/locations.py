@@ -32,11 +32,14 @@ class Source:
         ``lines[field path tuple] = line`` (:func:`gantry.io.yaml_lines.load_yaml_with_lines`).
     designs : list of (Source, int)
         For design ``k`` of the merged experiment: the file it was written in and its index there.
+    sampling : Source or None
+        The file the merged sampling study was written in (None: this one).
     """
 
     path: Path
     lines: dict[tuple[Any, ...], int]
     designs: list[tuple["Source", int]] = field(default_factory=list)
+    sampling: "Source | None" = None
 
     def locate(self, loc: tuple[Any, ...]) -> tuple[Path, int | None, tuple[Any, ...]]:
         """(file, line, field path in that file) of the field path ``loc`` of the merged experiment."""
@@ -45,6 +48,8 @@ class Source:
             src, j = self.designs[loc[1]]
             if src is not self:
                 return src.locate(("designs", j) + loc[2:])
+        if loc[:1] == ("sampling",) and self.sampling is not None and self.sampling is not self:
+            return self.sampling.locate(loc)
         return self.path, line_of(self.lines, loc), loc
 
     def message(self, loc: tuple[Any, ...], msg: str) -> str:

@@ -45,7 +45,7 @@ def set_path(data: dict[str, Any], dotted: str, value: Any) -> None:
 
 
 def sweep_base(exp: Experiment, sweep: SweepSpec) -> dict[str, Any]:
-    """The resolved experiment reduced to what ``sweep`` re-runs (no sweeps, tables or figures)."""
+    """The resolved experiment reduced to what ``sweep`` re-runs (no sweeps, sampling study, tables or figures)."""
     base = resolved_dict(exp)
     base["sweeps"] = []
     if sweep.designs is not None:
@@ -59,6 +59,7 @@ def sweep_base(exp: Experiment, sweep: SweepSpec) -> dict[str, Any]:
     base["scenarios"] = [sc for sc in base["scenarios"] if sc["controllers"] == "all" or sc["controllers"]]
     base["tables"] = []
     base["figures"] = []
+    base["sampling"] = None   # a sweep re-runs designs and scenarios, not the sampling study
     return base
 
 

@@ -1,6 +1,7 @@
 """Adapters from experiment design specs to the design library.
 
-``run_design_spec(spec, params)`` runs one design (LTI: :func:`gantry.designs.lti.design_lti`;
+``run_design_spec(spec, params)`` runs one design (LTI: :func:`gantry.designs.lti.design_lti`, or
+:func:`gantry.designs.lti_discrete.design_lti_discrete` with ``synthesis.domain: discrete``;
 GS1-GS3: :func:`gantry.designs.gs.design_gs`), which verifies it or raises,
 and returns ``(record, arrays)`` in the stored-controller format of
 :mod:`gantry.io.controller_store`.
@@ -60,6 +61,32 @@ def _lti(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray
     return rec, arrays
 
 
+def _lti_discrete(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """An LTI design synthesized in discrete time at ``spec.discretization.T`` (kind "LTI-discrete")."""
+    from gantry.designs.figure_4_1 import READINGS
+    from gantry.designs.lti_discrete import DISCRETE_LMI_OPTIONS, design_lti_discrete
+
+    opts = DISCRETE_LMI_OPTIONS
+    changes = {k: v for k, v in (("variable_bound", spec.synthesis.variable_bound),
+                                 ("backoff", spec.synthesis.backoff)) if v is not None}
+    if changes:
+        opts = dataclasses.replace(opts, **changes)
+    w = _weights(spec)
+    w.pop("W_z1_mix", None)
+    d = design_lti_discrete(params, T=spec.discretization.T, x_H=spec.x_H, reading=READINGS[spec.reading],
+                            options=opts, **w)
+    K = d.final_controller
+    arrays = _ss_arrays("disc", K.A, K.B, K.C, K.D)
+    rec = d.record()
+    rec.update({"id": spec.id, "kind": "LTI-discrete", "type": spec.type, "inputs": list(K.input_names),
+                "outputs": list(K.output_names), "T": spec.discretization.T, "variable_bound": opts.variable_bound,
+                "reading_name": spec.reading, "solver_status": d.result.solver_status,
+                "residuals": rec["synthesis"].get("residuals"),
+                "reconstruction_cond": float(d.result.reconstruction_cond),
+                "versions": rec.get("provenance", {}).get("versions")})
+    return rec, arrays
+
+
 def _gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from gantry.runner.gs_adapter import run_gs
 
@@ -69,5 +96,5 @@ def _gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]
 def run_design_spec(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Run one design; it is verified by the design library or an error is raised."""
     if spec.type == "LTI":
-        return _lti(spec, params)
+        return _lti_discrete(spec, params) if spec.synthesis.domain == "discrete" else _lti(spec, params)
     return _gs(spec, params)

@@ -87,7 +87,11 @@ def _cached(spec: DesignSpec, directory: Path, opts: RunOptions) -> tuple[Stored
 
 #: Relative cost of a design by type (wall time in s on the 2-core reference machine): only used to
 #: start the longest designs first.
-DESIGN_COST = {"GS1": 120.0, "GS3": 45.0, "GS2": 15.0, "LTI": 2.0}
+DESIGN_COST = {"GS1": 120.0, "GS3": 45.0, "GS2": 15.0, "LTI-discrete": 7.0, "LTI": 2.0}
+
+
+def _cost(spec: DesignSpec) -> float:
+    return DESIGN_COST.get("LTI-discrete" if spec.synthesis.domain == "discrete" else spec.type, 15.0)
 
 
 def design_work(experiments: list[Experiment], opts: RunOptions,
@@ -111,7 +115,7 @@ def design_work(experiments: list[Experiment], opts: RunOptions,
                 items[str(cache)] = (d, params, str(cache))
                 if note and notes is not None:
                     notes[str(cache)] = note
-    return sorted(items.values(), key=lambda it: -DESIGN_COST.get(it[0].type, 15.0))
+    return sorted(items.values(), key=lambda it: -_cost(it[0]))
 
 
 def run_design_work(items: list[tuple[DesignSpec, Any, str]], opts: RunOptions) -> set[str]:

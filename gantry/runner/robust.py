@@ -37,7 +37,15 @@ def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
     results, failed = [], []
     rows: list[dict[str, Any]] = []
     for d in exp.designs:
-        ctrl = stored_controller(load_design(dirs[d.id]))
+        stored = load_design(dirs[d.id])
+        if stored.kind == "LTI-discrete":
+            # the margins are computed for continuous loops; a discrete-time design has no continuous controller
+            note = "synthesized in discrete time: the continuous-time mu analysis does not apply"
+            failed.append({"controller": d.id, "error": note})
+            rows.append({"controller": d.id, "uncertainty": "—", "mu": "—", "exact": "—", "conservatism": None,
+                         "note": note})
+            continue
+        ctrl = stored_controller(stored)
         try:
             res = gantry_robustness({d.id: ctrl}, params=params)
         except GantryError as exc:

@@ -69,7 +69,8 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
         ctrl_ids = list(specs) if spec.controllers == "all" else spec.controllers
         for cid in ctrl_ids:
             stored = load_design(dirs[cid])
-            ctrl = position_controller(stored, method=specs[cid].discretization.method, name=cid)
+            method = "disc" if stored.kind == "LTI-discrete" else specs[cid].discretization.method
+            ctrl = position_controller(stored, method=method, name=cid)
             for p in spec.profiles:
                 prof, dist_mm, kind = beam_profile(p, params)
                 for case in spec.heads:
@@ -81,7 +82,7 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
                                     friction=FrictionSplit(joint_fraction=sim.friction_joint_fraction),
                                     n_sub=sim.n_sub, N=exp.model.n_modes, quantize=sim.quantize,
                                     log_decimation=max(1, int(round(1.0 / (sim.log_rate_hz * ctrl.T)))),
-                                    experiment=exp.name)
+                                    experiment=exp.name, delay_samples=sim.delay_samples)
                     meta = {"experiment": exp.name, "scenario": sid, "controller_id": cid,
                             "controller_record": str(dirs[cid] / "record.json"),
                             "git_commit": prov["git_commit"], **{f"version.{k}": v for k, v in prov["versions"].items()}}
