@@ -1,7 +1,8 @@
-# Everything the thesis reports: foundation tables, the four designs, Tables 4.1-4.4, the beam study.
+# Everything the thesis reports: foundation tables, the four designs, Tables 4.1-4.4, the beam study,
+# and the sampling study of its discretization remarks (sampling.yaml, docs/sampling.md).
 name: thesis
 description: Reproduction of the whole thesis (Chapters 2-5), computed.
-include: [lti.yaml, gs1.yaml, gs2.yaml, gs3.yaml]
+include: [lti.yaml, gs1.yaml, gs2.yaml, gs3.yaml, sampling.yaml]
 scenarios:
   - controllers: [LTI, LTI-1.67, GS1, GS2, GS3]
     profiles: [{distance_mm: 500, type: smooth}]
@@ -41,5 +42,6 @@ sweeps:
     outputs: [gamma, settling]
     designs: [GS2]
     scenario_tables: ["5.3"]
-tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "4.2", "4.3", "4.4", "head", "5.3"]
-figures: ["4.19", "4.20", "5.2", "sensitivity", "responses"]
+tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "4.2", "4.3", "4.4", "head", "5.3",
+         "sampling_summary", "sampling_limit", "sampling_designs", "sampling"]
+figures: ["4.19", "4.20", "5.2", "sensitivity", "responses", "sampling"]

@@ -219,6 +219,21 @@ def _check_head(loc: tuple[Any, ...], hloc: tuple[Any, ...], sc: ScenarioSpec, h
                            f"design {d.id!r} ((4.30), rate_bounds)")
 
 
+def _controllers(loc: tuple[Any, ...], controllers: Any, specs: dict[str, DesignSpec], add: Add) -> list[str]:
+    """The design ids that ``controllers`` ("all" or a list of ids, at ``loc``) names; unknown ids are reported."""
+    if controllers == "all":
+        if not specs:
+            add(loc + ("controllers",), "'all', but the experiment defines no designs")
+        return list(specs)
+    known = []
+    for j, c in enumerate(controllers):
+        if c in specs:
+            known.append(c)
+        else:
+            add(loc + ("controllers", j), f"unknown design id {c!r}; defined: {list(specs)}")
+    return known
+
+
 def _check_scenarios(exp: Experiment, params, add: Add) -> None:
     specs = {d.id: d for d in exp.designs}
     l = params.beam.l
@@ -226,17 +241,7 @@ def _check_scenarios(exp: Experiment, params, add: Add) -> None:
     n_runs = 0
     for i, sc in enumerate(exp.scenarios):
         loc = ("scenarios", i)
-        if sc.controllers == "all":
-            ctrl = list(specs)
-            if not ctrl:
-                add(loc + ("controllers",), "'all', but the experiment defines no designs")
-        else:
-            ctrl = []
-            for j, c in enumerate(sc.controllers):
-                if c in specs:
-                    ctrl.append(c)
-                else:
-                    add(loc + ("controllers", j), f"unknown design id {c!r}; defined: {list(specs)}")
+        ctrl = _controllers(loc, sc.controllers, specs, add)
         if not _on_beam(sc.head_start, l):
             add(loc + ("head_start",), f"must lie on the beam [0, {l:g}] m; got {sc.head_start!r}")
             continue
@@ -309,17 +314,7 @@ def _check_sampling(exp: Experiment, params, add: Add) -> None:
         return
     loc = ("sampling",)
     specs = {d.id: d for d in exp.designs}
-    if sp.controllers == "all":
-        ctrl = list(specs)
-        if not ctrl:
-            add(loc + ("controllers",), "'all', but the experiment defines no designs")
-    else:
-        ctrl = []
-        for j, c in enumerate(sp.controllers):
-            if c in specs:
-                ctrl.append(c)
-            else:
-                add(loc + ("controllers", j), f"unknown design id {c!r}; defined: {list(specs)}")
+    ctrl = _controllers(loc, sp.controllers, specs, add)
     T0 = params.sensors.T
     for j, T in enumerate(sp.T):
         ratio = T / T0

@@ -17,7 +17,7 @@ import numpy as np
 
 from gantry.errors import ConfigError
 
-KNOWN = ("4.19", "4.20", "5.2", "sensitivity", "responses")
+KNOWN = ("4.19", "4.20", "5.2", "sensitivity", "responses", "sampling")
 
 
 def _design_rows(out: Path) -> list[dict]:

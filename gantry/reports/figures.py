@@ -176,6 +176,49 @@ def beam_study_figure(rows: list[dict]):
     return fig
 
 
+def sampling_figure(rows: list[dict]):
+    """Settling time (worse of joint and tip) against the sampling time T, one panel per design and
+    actuator, one line per discretization method and computation delay ("discrete": the design synthesized
+    in discrete time at each T); runs that do not settle are marked at the top of the panel (x: linear loop
+    unstable, o: stable but not settled)."""
+    from gantry.reports.sampling import METHOD_ORDER, design_of, worst_ms
+
+    plt = _plt()
+    ctrls = list(dict.fromkeys(design_of(r) for r in rows))
+    acts = list(dict.fromkeys(r["actuator"] for r in rows))
+    fig, axes = plt.subplots(len(acts), len(ctrls), figsize=(2.6 * len(ctrls) + 1, 2.6 * len(acts) + 0.6),
+                             squeeze=False, sharex=True, sharey=True)
+    settled = [worst_ms(r) for r in rows if worst_ms(r) is not None]
+    top = 1.08 * max(settled) if settled else 1.0
+    colors = {m: f"C{k}" for k, m in enumerate(METHOD_ORDER)}
+    for i, act in enumerate(acts):
+        for j, c in enumerate(ctrls):
+            ax = axes[i][j]
+            sel = [r for r in rows if design_of(r) == c and r["actuator"] == act]
+            for m in METHOD_ORDER:
+                for d, ls in ((0, "-"), (1, "--")):
+                    pts = sorted((r["T_ms"], r) for r in sel if r["method"] == m and r["delay_samples"] == d)
+                    if not pts:
+                        continue
+                    T = [p[0] for p in pts]
+                    y = [worst_ms(p[1]) if worst_ms(p[1]) is not None else np.nan for p in pts]
+                    ax.plot(T, y, ls, color=colors[m], marker=".", lw=1, label=f"{m}, delay {d}")
+                    for t, r in pts:
+                        if worst_ms(r) is None:
+                            ax.plot([t], [top], "x" if r["status"] in ("unstable", "diverged") else "o",
+                                    color=colors[m], mfc="none", ms=5)
+            ax.set_xscale("log")
+            ax.set_title(f"{c}, {act}", fontsize=8)
+            if i == len(acts) - 1:
+                ax.set_xlabel("T [ms]")
+            if j == 0:
+                ax.set_ylabel("settling [ms]")
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle("Settling time (worse of joint, tip) vs sampling time; top row of markers: not settled "
+                 "(x: unstable)", fontsize=9)
+    return fig
+
+
 def figure_jobs(name: str, *, out: Path, tables: dict[str, Any], experiment) -> list[FigureJob]:
     """The figures of the named report figure (see :data:`gantry.reports.figure_hooks.KNOWN`)."""
     jobs: list[FigureJob] = []
@@ -190,6 +233,14 @@ def figure_jobs(name: str, *, out: Path, tables: dict[str, Any], experiment) -> 
             if tid in tables and tables[tid].rows:
                 jobs.append(FigureJob(f"fig_4_20_{tid}", ttl, settling_bars_figure,
                                       (tables[tid].rows, "distance_mm", ttl)))
+        return jobs
+    if name == "sampling":
+        from gantry.runner.sampling import load_study
+
+        study = load_study(out)
+        if study and study["rows"]:
+            jobs.append(FigureJob("fig_sampling", "Settling time vs sampling time per discretization method",
+                                  sampling_figure, (study["rows"],)))
         return jobs
     if name == "5.2":
         if "5.3" in tables and tables["5.3"].rows:

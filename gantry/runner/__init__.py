@@ -82,13 +82,18 @@ def design(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment 
 
 
 def simulate(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
-    """Run every scenario of the experiment; write MCAP logs and settling times."""
+    """Run every scenario of the experiment (MCAP logs and settling times), then its sampling study."""
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 
     def work(exp: Experiment, o: RunOptions) -> dict[str, Any]:
         run_designs(exp, o)  # cached: loads stored designs
-        return {"scenarios": run_scenarios(exp, o)}
+        out: dict[str, Any] = {"scenarios": run_scenarios(exp, o)}
+        if exp.sampling is not None:
+            from gantry.runner.sampling import run_sampling
+
+            out["sampling"] = run_sampling(exp, o)
+        return out
 
     return _stage("simulate", path, opts, work, exp)
 
@@ -124,9 +129,10 @@ def validate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]
                 ids.update(scenario_id(c, dist_mm, kind, label)
                            for c in ([d.id for d in exp.designs] if sc.controllers == "all" else sc.controllers))
     runs = len(ids)
+    sampling_runs = 0 if exp.sampling is None else exp.sampling.n_runs(len(exp.designs))
     return {"stage": "validate", "experiment": exp.name, "valid": True, "n_designs": len(exp.designs),
             "n_scenario_runs": runs, "n_sweep_values": sum(len(s.values) for s in exp.sweeps),
-            "would_write": str(opts.out_dir(exp.name))}
+            "n_sampling_runs": sampling_runs, "would_write": str(opts.out_dir(exp.name))}
 
 
 def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
@@ -144,12 +150,15 @@ def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
         from gantry.runner.designs import design_work, run_design_work, run_designs
         from gantry.io.sweep_values import derived_experiments
 
+        from gantry.runner.sampling import study_experiment
+
         swept = [x for sw in e.sweeps for _, x in derived_experiments(e, sw)]
-        designed = run_design_work(design_work([e, *swept], o), o)
+        study = [x for x in (study_experiment(e),) if x is not None]   # the sampling study's discrete designs
+        designed = run_design_work(design_work([e, *swept, *study], o), o)
         return {"designs": run_designs(e, again, designed=designed)}
 
     d = _stage("design", path, opts, designs, exp)
-    s = simulate(path, again, exp=exp) if exp.scenarios else {"scenarios": []}
+    s = simulate(path, again, exp=exp) if exp.scenarios or exp.sampling else {"scenarios": []}
     if exp.sweeps:
         sweep(path, again, exp=exp)
     r = report(path, opts, exp=exp)
@@ -216,8 +225,10 @@ def print_summary(summary: dict[str, Any], console) -> None:
         say(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
     if summary.get("stage") == "validate":
         say(("valid: ", "green"), f"experiment {summary['experiment']}: {summary['n_designs']} designs, "
-            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values; results would go "
-            f"to {summary['would_write']}")
+            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values, "
+            f"{summary.get('n_sampling_runs', 0)} sampling-study runs; results would go to {summary['would_write']}")
+    if summary.get("sampling"):
+        say(f"sampling study: {summary['sampling']['runs']} runs -> {summary['sampling']['index']}")
     if "passed" in summary:
         if summary.get("updated"):
             say(("baseline written", "green"), f": {summary['updated']} ({summary.get('n_produced', 0)} values)")

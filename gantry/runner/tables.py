@@ -211,7 +211,72 @@ def _thead(params, ctx) -> TableSpec:
                            "an unpublished controller from earlier work, so only the order of magnitude is comparable.")
 
 
+def _sampling_study(ctx) -> dict[str, Any]:
+    from gantry.runner.sampling import load_study
+
+    return load_study(ctx["out_dir"]) or {"rows": [], "designs": [], "study": {}}
+
+
+def _tsampling(params, ctx) -> TableSpec:
+    """The sampling study, one row per run (docs/sampling.md)."""
+    from gantry.reports.sampling import thesis_remark
+
+    study = _sampling_study(ctx)
+    rows = study["rows"]
+    cols = ["controller", "design", "actuator", "delay_samples", "T_ms", "method", "joint_ms", "tip_ms",
+            "peak_error_mm", "rho", "rho_worst_x_H", "result"]
+    notes = [ctx.get("notes", {}).get("sampling", "")]
+    wp = study.get("prewarp_rad_s")
+    if wp:
+        notes.append(f"Prewarping frequency (tustin_prewarp): {wp:.2f} rad/s, the first bending frequency of the "
+                     f"simulation beam with the head at x_H = {study['study'].get('prewarp_x_H')} m.")
+    notes.append("**Does the thesis's remark hold here?** (Section 4.2.3: trapezoidal = ZOH at T = 0.1 ms, better "
+                 "at lower sampling rates)\n\n" + thesis_remark(rows)["text"])
+    for act in sorted({r["actuator"] for r in rows} - {"compensated"}):
+        notes.append(f"With the {act} actuator (no digital inner loop):\n\n" + thesis_remark(rows, actuator=act)["text"])
+    if any(r["delay_samples"] == 1 for r in rows):
+        notes.append("With a one-sample computation delay:\n\n" + thesis_remark(rows, delay=1)["text"])
+    return TableSpec("sampling", "Sampling time x discretization x delay: settling [ms], peak error, spectral radius",
+                     rows, cols, notes="\n\n".join(n for n in notes if n))
+
+
+def _sampling_view(table_id: str, title: str, rows_of: str, notes: str):
+    """A table of the sampling study's runs reduced by ``gantry.reports.sampling.<rows_of>``."""
+    def build(params, ctx) -> TableSpec:
+        from gantry.reports import sampling
+
+        return TableSpec(table_id, title, getattr(sampling, rows_of)(_sampling_study(ctx)["rows"]), notes=notes)
+    return build
+
+
+def _tsampling_designs(params, ctx) -> TableSpec:
+    rows = _sampling_study(ctx)["designs"]
+    return TableSpec("sampling_designs", "Discrete-time synthesis vs discretizing the continuous design: "
+                     "closed-loop L2 gain on the discrete design plant", rows,
+                     ["design", "T_ms", "gamma_continuous", "gamma_discrete", "norm_discrete_design", "norm_zoh",
+                      "norm_tustin", "norm_tustin_prewarp", "rho_discrete_design", "rho_zoh", "rho_tustin",
+                      "rho_tustin_prewarp"],
+                     notes="Discrete design plant: Figure 4.1 with the actuator and the N = 1 design beam "
+                           "ZOH-discretized at T and G_I, W_z1 by Tustin (gantry.designs.lti_discrete). "
+                           "`gamma_discrete`: certified bound of the discrete synthesis; `norm_*`: discrete H-inf "
+                           "norm w -> z of this plant closed by the implemented final controller: the discrete "
+                           "design's, or the continuous design's discretized by ZOH / Tustin / prewarped Tustin "
+                           "(empty: the loop is unstable, `rho_*` >= 1). `gamma_continuous`: the continuous "
+                           "design's bound on the continuous plant.")
+
+
 TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
+    "sampling": _tsampling,
+    "sampling_summary": _sampling_view(
+        "sampling_summary", "Sampling study at a glance: joint / tip settling [ms] per method", "summary_rows",
+        "Cells: joint / tip +-10 um settling time [ms] (tip with the steady offset removed, as the thesis's tables), "
+        "or why the run did not settle with the spectral radius rho of the loop's linear part (max over the frozen "
+        "head positions of the move; rho >= 1: unstable)."),
+    "sampling_limit": _sampling_view(
+        "sampling_limit", "Largest sampling time [ms] at which the move still settles", "largest_T_rows",
+        "`<method>_ms`: the largest T of the study at which the move settles; `<method>_all_ms`: the largest T up "
+        "to which it settles at every T of the study (empty: not even at the smallest T)."),
+    "sampling_designs": _tsampling_designs,
     "head": _thead,
     "5.3": _t53,
     "2.2": _t22,
