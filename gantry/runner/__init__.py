@@ -82,13 +82,18 @@ def design(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment 
 
 
 def simulate(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
-    """Run every scenario of the experiment; write MCAP logs and settling times."""
+    """Run every scenario of the experiment (MCAP logs and settling times), then its sampling study."""
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 
     def work(exp: Experiment, o: RunOptions) -> dict[str, Any]:
         run_designs(exp, o)  # cached: loads stored designs
-        return {"scenarios": run_scenarios(exp, o)}
+        out: dict[str, Any] = {"scenarios": run_scenarios(exp, o)}
+        if exp.sampling is not None:
+            from gantry.runner.sampling import run_sampling
+
+            out["sampling"] = run_sampling(exp, o)
+        return out
 
     return _stage("simulate", path, opts, work, exp)
 
@@ -124,9 +129,10 @@ def validate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]
                 ids.update(scenario_id(c, dist_mm, kind, label)
                            for c in ([d.id for d in exp.designs] if sc.controllers == "all" else sc.controllers))
     runs = len(ids)
+    sampling_runs = 0 if exp.sampling is None else exp.sampling.n_runs(len(exp.designs))
     return {"stage": "validate", "experiment": exp.name, "valid": True, "n_designs": len(exp.designs),
             "n_scenario_runs": runs, "n_sweep_values": sum(len(s.values) for s in exp.sweeps),
-            "would_write": str(opts.out_dir(exp.name))}
+            "n_sampling_runs": sampling_runs, "would_write": str(opts.out_dir(exp.name))}
 
 
 def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
@@ -141,22 +147,22 @@ def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
     again = replace(opts, force=False)  # the designs are (re)done once, first: later stages load them
 
     def designs(e: Experiment, o: RunOptions) -> dict[str, Any]:
-        from gantry.runner.designs import design_work, run_design_work, run_designs
         from gantry.io.sweep_values import derived_experiments
+        from gantry.runner.designs import DESIGN_COST, design_work, run_design_work, run_designs
+        from gantry.runner.sampling import study_experiment
 
         swept = [x for sw in e.sweeps for _, x in derived_experiments(e, sw)]
-        own = design_work([e], o)
+        study = [x for x in (study_experiment(e),) if x is not None]   # the sampling study's discrete designs
+        own = design_work([e, *study], o)
         mine = {it[2] for it in own}
         # a sweep value whose design fails is reported in the sweep's row, not the end of the run
         sweep_items = [it for it in design_work(swept, o, tolerate_failures=True) if it[2] not in mine]
-        from gantry.runner.designs import DESIGN_COST
-
         items = sorted(own + sweep_items, key=lambda it: -DESIGN_COST.get(it[0].type, 15.0))
         designed = run_design_work(items, o)
         return {"designs": run_designs(e, again, designed=designed)}
 
     d = _stage("design", path, opts, designs, exp)
-    s = simulate(path, again, exp=exp) if exp.scenarios else {"scenarios": []}
+    s = simulate(path, again, exp=exp) if exp.scenarios or exp.sampling else {"scenarios": []}
     if exp.sweeps:
         sweep(path, again, exp=exp)
     r = report(path, opts, exp=exp)
@@ -223,8 +229,10 @@ def print_summary(summary: dict[str, Any], console) -> None:
         say(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
     if summary.get("stage") == "validate":
         say(("valid: ", "green"), f"experiment {summary['experiment']}: {summary['n_designs']} designs, "
-            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values; results would go "
-            f"to {summary['would_write']}")
+            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values, "
+            f"{summary.get('n_sampling_runs', 0)} sampling-study runs; results would go to {summary['would_write']}")
+    if summary.get("sampling"):
+        say(f"sampling study: {summary['sampling']['runs']} runs -> {summary['sampling']['index']}")
     if "passed" in summary:
         if summary.get("updated"):
             say(("baseline written", "green"), f": {summary['updated']} ({summary.get('n_produced', 0)} values)")
