@@ -174,7 +174,15 @@ def bench_namerikawa(results: Path = ResultsOpt) -> None:
     _run(r.print_summary, summary, console)
 
 
+def _terminate_as_interrupt(signum, frame) -> None:  # pragma: no cover - signal handler
+    # SIGTERM (kill, a CI timeout) ends a run as Ctrl-C does: workers are stopped, nothing half-written stays
+    raise KeyboardInterrupt
+
+
 def main() -> None:  # pragma: no cover - console entry
+    import signal
+
+    signal.signal(signal.SIGTERM, _terminate_as_interrupt)
     try:
         app()
     except SystemExit:

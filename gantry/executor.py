@@ -56,11 +56,34 @@ class _RemoteTraceback(Exception):
         return str(self.args[0])
 
 
-def _worker_main(conn) -> None:
-    """A worker process: ignore SIGINT (the parent decides), run (index, fn, item) messages until None."""
+#: Seconds between a worker's checks that its parent is still alive.
+PARENT_POLL_S = 0.5
+
+
+def _exit_when_orphaned(parent: int) -> None:
+    """End this worker process as soon as its parent is gone (killed by SIGKILL or SIGTERM, where no
+    ``finally`` of the parent runs): a design must not keep computing for a run that no longer exists."""
+    import os
+    import threading
+    import time
+
+    def watch() -> None:
+        while True:
+            time.sleep(PARENT_POLL_S)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="gantry-orphan-watch", daemon=True).start()
+
+
+def _worker_main(conn, parent: int | None = None) -> None:
+    """A worker process: ignore SIGINT (the parent decides), run (index, fn, item) messages until None;
+    exit when the parent process ``parent`` is gone."""
     import signal
     import traceback
 
+    if parent is not None:
+        _exit_when_orphaned(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if hasattr(signal, "pthread_sigmask"):   # blocked by the parent while this process started
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
@@ -109,6 +132,7 @@ def map_in_processes(fn: Callable[[Any], Any], items: Sequence[Any], *, processe
                      on_done: Callable[[int], None] | None = None) -> list[Any]:
     """Run ``fn`` over ``items`` in ``processes`` spawned workers (module docstring); results in input order."""
     import multiprocessing as mp
+    import os
     from multiprocessing.connection import wait
 
     items = list(items)
@@ -121,7 +145,7 @@ def map_in_processes(fn: Callable[[Any], Any], items: Sequence[Any], *, processe
     try:
         for _ in range(max(1, min(processes, len(items)))):
             here, there = ctx.Pipe()
-            proc = ctx.Process(target=_worker_main, args=(there,), daemon=True)
+            proc = ctx.Process(target=_worker_main, args=(there, os.getpid()), daemon=True)
             _start_without_sigint(proc)
             there.close()
             workers.append((proc, here))

@@ -129,3 +129,25 @@ def test_sigkill_in_scenario_stage_then_rerun_gives_the_uninterrupted_numbers(tm
     got, want = _tables(tmp_path / "killed" / "small" / "tables.json"), _tables(tmp_path / "ref" / "small" / "tables.json")
     assert got == want
     assert len(want["4.3"]) == 4 and all(r["joint_ms"] is not None for r in want["4.3"])
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc to find the worker process")
+def test_worker_exits_when_its_parent_is_killed(tmp_path):
+    # a SIGKILLed (or SIGTERMed) run runs no `finally`: its design workers must still end on their own
+    # (found on a 2-core machine: killed runs' GS workers kept solving for an hour)
+    from gantry.executor import PARENT_POLL_S
+
+    code = "import time\nfrom gantry.executor import map_in_processes\nmap_in_processes(time.sleep, [120.0], processes=1)\n"
+    parent = subprocess.Popen([sys.executable, "-c", code], cwd=tmp_path)
+    try:
+        _wait_for(lambda: any(_alive(k) for k in _children(parent.pid)), 60, "the worker")
+        time.sleep(0.5)
+        workers = [k for k in _children(parent.pid) if _alive(k)]
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait(timeout=10)
+        t0 = time.monotonic()
+        _wait_for(lambda: not [w for w in workers if _alive(w)], 10 * PARENT_POLL_S + 5, "the orphaned worker to exit")
+        assert time.monotonic() - t0 < 4 * PARENT_POLL_S + 2.0
+    finally:
+        if parent.poll() is None:
+            parent.kill()

@@ -232,7 +232,11 @@ def _t53(params, ctx) -> TableSpec:
             vals = [row.get(k) for k in ("joint_ms", "tip_ms", "head_y_ms")]
             row["worst_ms"] = max(vals) if vals and None not in vals else None
             if r.get("error"):
-                row["design_error"] = r["error"][:300]
+                err = str(r["error"])
+                for cls in ("VerificationError: ", "InfeasibleError: ", "SolverError: "):
+                    err = err.split(cls, 1)[-1]          # the reason, without the cache-file preamble
+                row["design_error"] = err.replace(", 'min_decay': None, 'max_decay': None, 'max_angle_deg': None, "
+                                                  "'disk_center': None, 'disk_radius': None", "")[:300]
             rows.append(row)
     settled = [r for r in rows if r.get("worst_ms") is not None]
     best = min(settled, key=lambda r: r["worst_ms"])["beam_mass_pct"] if settled else None
@@ -244,8 +248,8 @@ def _t53(params, ctx) -> TableSpec:
     failed = [r["beam_mass_pct"] for r in rows if r.get("design_error")]
     if failed:
         best_txt += (f"; the GS2 design failed for the beams of {failed} % mass with the thesis's weights "
-                     "(design_error: no gamma whose 10 kHz loop is stable; the thesis tuned each beam's controller, "
-                     "Section 5.3)")
+                     "(column design_error: the search's reason, e.g. no solution inside the pole region that passed "
+                     "the dense-grid check; the thesis tuned each beam's controller, Section 5.3)")
     notes = (f"Best beam mass (shortest worst-of-joint/tip/head settling time): {best_txt} "
              f"(thesis, Figure 5.2: about {ref} %). One GS2 design per beam (Section 5.3), 0.5 m move on the "
              "beam's own time-optimal profile (Table 5.1), head 0.2 -> 0.6 m with v_max 3 m/s, a_max 30 m/s^2, "
