@@ -19,8 +19,8 @@ import warnings
 
 import numpy as np
 
-from gantry.synthesis.interconnect import build_generalized_plant, gain_block, sum_block, tf_block
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.connect import build_generalized_plant, gain_block, sum_block, tf_block
+from gantry.systems.plant import GeneralizedPlant
 
 TARGET_S = 10.0
 

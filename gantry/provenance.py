@@ -46,7 +46,7 @@ def git_commit() -> str:
 
 
 #: The parts of gantry a design depends on (the cache key of designs covers their source).
-DESIGN_SOURCES = ("model", "synthesis", "designs", "controllers", "analysis", "params.py", "_validate.py",
+DESIGN_SOURCES = ("model", "systems", "synthesis", "designs", "controllers", "analysis", "params.py", "_validate.py",
                   "runner/adapters.py", "runner/gs_adapter.py",
                   "errors.py", "reference.py", "data")
 

@@ -9,7 +9,7 @@ import pytest
 from gantry.bench.namerikawa import EMS_STRUCTURE, ems_generalized_plant
 from gantry.errors import ConfigError, DimensionError
 from gantry.robustness.dk import dk_iteration, fit_d_scale
-from gantry.robustness.lft import freqresp
+from gantry.systems.freqresp import freqresp
 from gantry.robustness.uncertainty import BlockStructure, complex_scalar
 
 
@@ -35,7 +35,7 @@ def test_dk_on_ems_reaches_robust_performance():
     # Sec. 3.1.4: D-K iteration brings the mu peak of the EMS loop below 1 (the text's K2 (3.30));
     # and mu <= gamma of each K step (mu <= sigma(D F D^-1), (2.42))
     P = ems_generalized_plant()
-    r = dk_iteration(P, EMS_STRUCTURE, n_u=1, n_y=1, omega=np.logspace(-2, 4, 100), d_order=2, max_iter=2)
+    r = dk_iteration(P, EMS_STRUCTURE, omega=np.logspace(-2, 4, 100), d_order=2, max_iter=2)
     h = r.history
     assert h[0].mu_peak > 1.0            # plain H-inf design: no robust performance (as K1)
     assert r.mu.peak_upper < 1.0         # after D-K: robust performance (as K2)
@@ -51,6 +51,6 @@ def test_bad_inputs():
         fit_d_scale(np.linspace(0, 1, 20), np.ones(20), order=1)
     P = ems_generalized_plant()
     with pytest.raises(DimensionError, match="structure"):
-        dk_iteration(P, BlockStructure.of(complex_scalar("a")), n_u=1, n_y=1, omega=[1.0])
+        dk_iteration(P, BlockStructure.of(complex_scalar("a")), omega=[1.0])
     with pytest.raises(ConfigError, match="repeated"):
-        dk_iteration(P, BlockStructure.of(complex_scalar("a", 2)), n_u=1, n_y=1, omega=[1.0])
+        dk_iteration(P, BlockStructure.of(complex_scalar("a", 2)), omega=[1.0])

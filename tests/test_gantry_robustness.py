@@ -14,7 +14,7 @@ from gantry.robustness.gantry_uncertainty import (
     loop_plant, parameter_margin, quantity_of_uncertainty, real_mu_rank_one, simulate_margin,
     closed_loop_function,
 )
-from gantry.robustness.lft import freqresp
+from gantry.systems.freqresp import freqresp
 
 W_TEST = np.logspace(0, 4.5, 120)
 

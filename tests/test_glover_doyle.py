@@ -7,9 +7,11 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
+import slycot
+
 from gantry.errors import InfeasibleError, ParameterError, StabilizabilityError
-from gantry.robustness.glover_doyle import central_controller, gamma_optimal, hinf_norm, ric
-from gantry.robustness.lft import freqresp, lft_lower_ss
+from gantry.robustness.glover_doyle import central_controller, gamma_optimal, ric
+from gantry.systems import GeneralizedPlant, closed_loop, freqresp
 
 
 def _plant(seed, n=4, m1=3, m2=1, p1=3, p2=2, d=0.3):
@@ -18,7 +20,7 @@ def _plant(seed, n=4, m1=3, m2=1, p1=3, p2=2, d=0.3):
     B = rng.standard_normal((n, m1 + m2))
     C = rng.standard_normal((p1 + p2, n))
     D = d * rng.standard_normal((p1 + p2, m1 + m2))
-    return control.ss(A, B, C, D), m2, p2
+    return GeneralizedPlant.from_counts(control.ss(A, B, C, D), nu=m2, ny=p2)
 
 
 def test_ric_matches_scipy_care():
@@ -31,23 +33,14 @@ def test_ric_matches_scipy_care():
     assert np.allclose(ric(H), sla.solve_continuous_are(A, B, Q, np.eye(2)), atol=1e-8)
 
 
-def test_hinf_norm_of_resonance():
-    # analytic peak 1 / (2 zeta sqrt(1 - zeta^2)) of wn^2 / (s^2 + 2 zeta wn s + wn^2)
-    z = 0.1
-    G = control.ss(control.tf([4.0], [1, 2 * z * 2, 4.0]))
-    assert hinf_norm(G) == pytest.approx(1 / (2 * z * np.sqrt(1 - z * z)), rel=1e-5)
-
-
 @pytest.mark.parametrize("seed", [3, 5, 8])
 def test_central_controller_equals_slycot_sb10fd(seed):
     # second algorithm: SLICOT SB10FD computes the same central controller at a fixed gamma
-    slycot = pytest.importorskip("slycot")
-    P, m2, p2 = _plant(seed)
-    g = gamma_optimal(P, n_u=m2, n_y=p2, rtol=1e-2).gamma * 1.5
-    ours = central_controller(P, n_u=m2, n_y=p2, gamma=g)
-    n = P.nstates
-    Ak, Bk, Ck, Dk, _ = slycot.sb10fd(n, P.ninputs, P.noutputs, m2, p2, g,
-                                      np.asarray(P.A), np.asarray(P.B), np.asarray(P.C), np.asarray(P.D))
+    P = _plant(seed)
+    g = gamma_optimal(P, rtol=1e-2).gamma * 1.5
+    ours = central_controller(P, gamma=g)
+    A, B, C, D = P.packed()
+    Ak, Bk, Ck, Dk, _ = slycot.sb10fd(P.n, P.nw + P.nu, P.nz + P.ny, P.nu, P.ny, g, A, B, C, D)
     ref = control.ss(Ak, Bk, Ck, Dk)
     w = np.logspace(-2, 2, 9)
     Kw, Rw = freqresp(ours.K, w), freqresp(ref, w)
@@ -57,28 +50,29 @@ def test_central_controller_equals_slycot_sb10fd(seed):
 
 def test_gamma_optimal_matches_python_control_hinfsyn():
     # second algorithm: python-control hinfsyn (SLICOT SB10AD) optimal gamma
-    pytest.importorskip("slycot")
-    P, m2, p2 = _plant(11, d=0.0)
-    P = control.ss(P.A, P.B, P.C, np.block([[np.zeros((3, 3)), np.array([[0], [0], [1.0]])],
-                                            [np.array([[0, 1.0, 0], [0, 0, 1.0]]), np.zeros((2, 1))]]))
-    ours = gamma_optimal(P, n_u=m2, n_y=p2, rtol=1e-4)
-    _, _, gam_ref, _ = control.hinfsyn(P, p2, m2)
+    P = _plant(11, d=0.0)
+    sys = control.ss(P.A, np.hstack([P.B1, P.B2]), np.vstack([P.C1, P.C2]),
+                     np.block([[np.zeros((3, 3)), np.array([[0], [0], [1.0]])],
+                               [np.array([[0, 1.0, 0], [0, 0, 1.0]]), np.zeros((2, 1))]]))
+    P = GeneralizedPlant.from_counts(sys, nu=1, ny=2)
+    ours = gamma_optimal(P, rtol=1e-4)
+    _, _, gam_ref, _ = control.hinfsyn(sys, 2, 1)
     assert ours.gamma == pytest.approx(gam_ref, rel=2e-3)
 
 
 def test_below_optimal_gamma_is_infeasible():
-    P, m2, p2 = _plant(3)
-    g = gamma_optimal(P, n_u=m2, n_y=p2, rtol=1e-3).gamma
+    P = _plant(3)
+    g = gamma_optimal(P, rtol=1e-3).gamma
     with pytest.raises(InfeasibleError):
-        central_controller(P, n_u=m2, n_y=p2, gamma=0.9 * g)
+        central_controller(P, gamma=0.9 * g)
 
 
 def test_closed_loop_verified_independently():
     # closed-loop norm recomputed on a dense frequency grid (independent of the Hamiltonian test)
-    P, m2, p2 = _plant(5)
-    g = 2.0 * gamma_optimal(P, n_u=m2, n_y=p2, rtol=1e-2).gamma
-    r = central_controller(P, n_u=m2, n_y=p2, gamma=g)
-    cl = lft_lower_ss(P, r.K, n_u=m2, n_y=p2)
+    P = _plant(5)
+    g = 2.0 * gamma_optimal(P, rtol=1e-2).gamma
+    r = central_controller(P, gamma=g)
+    cl = closed_loop(P, r.K)
     w = np.logspace(-3, 3, 2000)
     grid_peak = max(np.linalg.norm(M, 2) for M in freqresp(cl, w))
     assert grid_peak <= r.closed_loop_norm * (1 + 1e-6) < g
@@ -86,9 +80,9 @@ def test_closed_loop_verified_independently():
 
 
 def test_bad_inputs():
-    P, m2, p2 = _plant(3)
+    P = _plant(3)
     with pytest.raises(ParameterError, match="gamma"):
-        central_controller(P, n_u=m2, n_y=p2, gamma=-1.0)
-    Pbad = control.ss(P.A, P.B, P.C, np.zeros((5, 4)))  # D12 = 0 violates (A3)
+        central_controller(P, gamma=-1.0)
+    Pbad = P.with_matrices(D11=np.zeros((3, 3)), D12=np.zeros((3, 1)), D21=np.zeros((2, 3)))  # D12 = 0 violates (A3)
     with pytest.raises(StabilizabilityError, match="A3"):
-        central_controller(Pbad, n_u=m2, n_y=p2, gamma=10.0)
+        central_controller(Pbad, gamma=10.0)

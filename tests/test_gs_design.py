@@ -123,7 +123,7 @@ def test_gs2_frozen_loops_meet_gamma(gs2):
     # independent: Hamiltonian H-inf norm of frozen closed loops (design plant, theta_dot = 0) <= gamma,
     # and >= the frozen Riccati optimum at that point (no controller beats it; eps-regularized estimate)
     from gantry.analysis.norms import hinf_norm
-    from gantry.synthesis.verify import closed_loop_matrices
+    from gantry.systems.lft import closed_loop_matrices
 
     lb = gs2.lower_bound
     for x in (0.2, 0.3, 0.6):
@@ -180,9 +180,10 @@ def test_lower_bound_check_fires_below_the_frozen_optimum():
 
 def test_scaled_lpv_plant_rates_are_per_scaled_time():
     from gantry.designs.gs import design_scaling
+    from gantry.synthesis.scaling import transform_gridded
 
     sc = design_scaling(gs_weights("GS2"))
-    lpv = gs_lpv_plant("GS2").transformed(sc)   # what hinf_lpv(..., coordinates=sc) solves on
+    lpv = transform_gridded(gs_lpv_plant("GS2"), sc)   # what hinf_lpv(..., coordinates=sc) solves on
     assert sc.omega0 == 1e3
     assert lpv.parameter("x_H").rate_bounds == pytest.approx((-3.5e-3, 3.5e-3))
     # norm-preserving: the w -> z block is unchanged, G_s,zw(j w / omega0) = G_zw(j w)

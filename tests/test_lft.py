@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from gantry.errors import ConfigError, DimensionError, ParameterError
-from gantry.robustness.lft import feedback_loop, freqresp, lft_lower, lft_lower_ss, lft_upper, zpk_to_ss
+from gantry.robustness.lft import feedback_loop, lft_lower, lft_upper, zpk_to_ss
+from gantry.systems import freqresp, lft
 from gantry.robustness.uncertainty import BlockStructure, UncertainBlock, complex_full, complex_scalar, real_scalar
 
 
@@ -58,7 +59,7 @@ def test_ss_lft_matches_frequency_domain_formula_with_d22():
     P = control.ss(P.A, P.B, P.C, 0.2 * rng.standard_normal((3, 3)))
     K = control.rss(2, 1, 1)
     K = control.ss(K.A, K.B, K.C, [[0.3]])
-    cl = lft_lower_ss(P, K, n_u=1, n_y=1)
+    cl = lft(P, K, nu=1, ny=1)
     w = np.array([0.3, 2.0, 11.0])
     Pw, Kw, Cw = freqresp(P, w), freqresp(K, w), freqresp(cl, w)
     for k in range(w.size):

@@ -14,9 +14,10 @@ from gantry.errors import (DimensionError, InfeasibleError, ParameterError, Solv
 from gantry.synthesis import lmi as lmi_mod
 from gantry.synthesis.lmi import hinf_lmi
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.riccati import hinf_riccati
-from gantry.synthesis.verify import absorb_D22, closed_loop, closed_loop_matrices, verify_controller
+from gantry.synthesis.verify import absorb_D22, verify_controller
+from gantry.systems.lft import closed_loop, closed_loop_matrices
 
 
 def rand_plant(seed: int) -> GeneralizedPlant:
@@ -34,7 +35,7 @@ def rand_plant(seed: int) -> GeneralizedPlant:
     A = A - (np.max(np.linalg.eigvals(A).real) - rng.uniform(-1.0, 0.5)) * np.eye(n)
     D12 = np.vstack([np.zeros((nz - nu, nu)), np.eye(nu)]) + 0.1 * rng.standard_normal((nz, nu))
     D21 = np.hstack([np.zeros((ny, nw - ny)), np.eye(ny)]) + 0.1 * rng.standard_normal((ny, nw))
-    return GeneralizedPlant(A=A, B1=rng.standard_normal((n, nw)), B2=rng.standard_normal((n, nu)),
+    return GeneralizedPlant.from_matrices(A=A, B1=rng.standard_normal((n, nw)), B2=rng.standard_normal((n, nu)),
                             C1=rng.standard_normal((nz, n)), C2=rng.standard_normal((ny, n)),
                             D11=0.2 * rng.standard_normal((nz, nw)), D12=D12, D21=D21,
                             D22=0.1 * rng.standard_normal((ny, nu)) if seed % 3 == 0 else None,
@@ -47,7 +48,7 @@ def k0_optimal_plant() -> GeneralizedPlant:
     Analytic: z1 = w1/(s+1) is independent of K, and any K != 0 only adds
     z2 = u, so K = 0 is optimal and gamma_opt = ||1/(s+1)||_inf = 1.
     """
-    return GeneralizedPlant(A=[[-1.0]], B1=[[1.0, 0.0]], B2=[[0.0]], C1=[[1.0], [0.0]], C2=[[1.0]],
+    return GeneralizedPlant.from_matrices(A=[[-1.0]], B1=[[1.0, 0.0]], B2=[[0.0]], C1=[[1.0], [0.0]], C2=[[1.0]],
                             D12=[[0.0], [1.0]], D21=[[0.0, 1.0]], name="k0")
 
 
@@ -117,14 +118,14 @@ def test_fixed_gamma_feasible_and_infeasible():
 
 def test_unstabilizable_plant_rejected():
     # analytic: unstable mode x1' = x1 not reached by u
-    P = GeneralizedPlant(A=[[1.0, 0.0], [0.0, -1.0]], B1=[[1.0], [1.0]], B2=[[0.0], [1.0]],
+    P = GeneralizedPlant.from_matrices(A=[[1.0, 0.0], [0.0, -1.0]], B1=[[1.0], [1.0]], B2=[[0.0], [1.0]],
                          C1=[[1.0, 1.0], [0.0, 0.0]], C2=[[1.0, 1.0]], D12=[[0.0], [1.0]], D21=[[1.0]])
     with pytest.raises(StabilizabilityError, match="not stabilizable"):
         hinf_lmi(P)
 
 
 def test_undetectable_plant_rejected():
-    P = GeneralizedPlant(A=[[1.0, 0.0], [0.0, -1.0]], B1=[[1.0], [1.0]], B2=[[1.0], [1.0]],
+    P = GeneralizedPlant.from_matrices(A=[[1.0, 0.0], [0.0, -1.0]], B1=[[1.0], [1.0]], B2=[[1.0], [1.0]],
                          C1=[[1.0, 1.0], [0.0, 0.0]], C2=[[0.0, 1.0]], D12=[[0.0], [1.0]], D21=[[1.0]])
     with pytest.raises(StabilizabilityError, match="not detectable"):
         hinf_lmi(P)
@@ -163,7 +164,7 @@ def test_singular_plant_lmi_handles_it_and_bound_matters():
     # D12 = 0 on the performance output (the thesis's W_z2 -> 0): singular problem.
     # Analytic lower bound: z1 = x1 with x1' = -x1 + w1 + u has gamma >= 0 ... the LMI must
     # still return a verified controller, and a smaller variable bound cannot give a smaller gamma.
-    P = GeneralizedPlant(A=[[0.0, 1.0], [0.0, -1.0]], B1=[[0.0, 0.0], [1.0, 0.0]], B2=[[0.0], [1.0]],
+    P = GeneralizedPlant.from_matrices(A=[[0.0, 1.0], [0.0, -1.0]], B1=[[0.0, 0.0], [1.0, 0.0]], B2=[[0.0], [1.0]],
                          C1=[[1.0, 0.0], [0.0, 0.0]], C2=[[1.0, 0.0]], D12=[[0.0], [1e-10]],
                          D21=[[0.0, 1.0]], name="singular")
     with warnings.catch_warnings():
@@ -270,7 +271,7 @@ def test_badly_scaled_singular_plant():
     # the singular plant of test_singular_plant_... in badly chosen units (time in 1/3000 s,
     # states and signals spanning 1e-4..1e4) with D12 = 1e-10: the engine must still return a
     # verified controller, with about the same gamma (singular: the infimum is approached, so 5 %)
-    P = GeneralizedPlant(A=[[0.0, 1.0], [0.0, -1.0]], B1=[[0.0, 0.0], [1.0, 0.0]], B2=[[0.0], [1.0]],
+    P = GeneralizedPlant.from_matrices(A=[[0.0, 1.0], [0.0, -1.0]], B1=[[0.0, 0.0], [1.0, 0.0]], B2=[[0.0], [1.0]],
                          C1=[[1.0, 0.0], [0.0, 0.0]], C2=[[1.0, 0.0]], D12=[[0.0], [1e-10]],
                          D21=[[0.0, 1.0]], name="singular")
     Q = _change_units(P, omega0=1.0 / 3000.0, seed=3)
@@ -347,6 +348,6 @@ def test_unverifiable_controller_is_never_returned(monkeypatch):
 
 
 def test_no_control_input_is_a_dimension_error():
-    P = GeneralizedPlant(A=[[-1.0]], B1=[[1.0]], B2=np.zeros((1, 0)), C1=[[1.0]], C2=[[1.0]], D21=[[1.0]])
+    P = GeneralizedPlant.from_matrices(A=[[-1.0]], B1=[[1.0]], B2=np.zeros((1, 0)), C1=[[1.0]], C2=[[1.0]], D21=[[1.0]])
     with pytest.raises(DimensionError, match="nu=0"):
         hinf_lmi(P)

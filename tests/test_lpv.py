@@ -1,4 +1,4 @@
-"""Tests of the LPV engine: gantry.synthesis.lpv_plant and gantry.synthesis.lpv (Theorem 4.3, (4.15)-(4.21)).
+"""Tests of the LPV engine: gridded plants (gantry.systems.grid) and gantry.synthesis.lpv (Theorem 4.3, (4.15)-(4.21)).
 
 A small parameter-dependent plant (2 states, regular: D12, D21 of full rank)
 where the answers can be checked independently: the Riccati H-inf synthesis
@@ -15,21 +15,21 @@ import pytest
 
 from gantry.errors import DimensionError, ParameterError
 from gantry.synthesis.lpv import FACTORIZATIONS, LPVSynthesisOptions, hinf_lpv, verify_lpv
-from gantry.synthesis.lpv_plant import GriddedLPVPlant, SchedulingParameter
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.grid import Gridded, SchedulingGrid, SchedulingParameter
+from gantry.systems.plant import GeneralizedPlant
 
 
 def toy_plant(p: float, *, dependent: bool = True) -> GeneralizedPlant:
     a = p if dependent else 0.5
     A = np.array([[0.0, 1.0], [-1.0 - a, -0.4 + 0.2 * a]])
-    return GeneralizedPlant(A=A, B1=np.array([[0.0, 0.0], [1.0 + 0.3 * a, 0.0]]), B2=np.array([[0.0], [1.0]]),
+    return GeneralizedPlant.from_matrices(A=A, B1=np.array([[0.0, 0.0], [1.0 + 0.3 * a, 0.0]]), B2=np.array([[0.0], [1.0]]),
                             C1=np.array([[1.0, 0.0], [0.0, 0.0]]), C2=np.array([[1.0, 0.0]]),
                             D12=np.array([[0.0], [1.0]]), D21=np.array([[0.0, 1.0]]), name="toy")
 
 
-def toy_lpv(*, dependent: bool = True, grid=(0.0, 0.5, 1.0), rate=0.5) -> GriddedLPVPlant:
+def toy_lpv(*, dependent: bool = True, grid=(0.0, 0.5, 1.0), rate=0.5) -> Gridded:
     par = SchedulingParameter("p", bounds=(0.0, 1.0), rate_bounds=(-rate, rate))
-    return GriddedLPVPlant.from_function(lambda th: toy_plant(th["p"], dependent=dependent), [par], {"p": list(grid)})
+    return Gridded.sample(lambda th: toy_plant(th["p"], dependent=dependent), SchedulingGrid([par], {"p": list(grid)}))
 
 
 PLAIN = dict(frequency_scale=1.0, state_scaling=False)  # scaled = original coordinates
@@ -44,7 +44,7 @@ def toy_result():
 
 
 def _closed_loop(P: GeneralizedPlant, K):
-    from gantry.synthesis.verify import closed_loop_matrices
+    from gantry.systems.lft import closed_loop_matrices
 
     return closed_loop_matrices(P, (K.A, K.B, K.C, K.D))
 
@@ -56,7 +56,7 @@ def test_gridded_plant_is_addressed_by_name():
     np.testing.assert_array_equal(lpv.at(p=0.5).A, toy_plant(0.5).A)
     np.testing.assert_array_equal(lpv.evaluate(p=0.3).A, toy_plant(0.3).A)
     np.testing.assert_array_equal(lpv.rate_vertices, [[-0.5], [0.5]])
-    assert lpv.stacked().A.shape == (3, 2, 2)
+    assert lpv.stacked()["A"].shape == (3, 2, 2)
     with pytest.raises(ParameterError, match="not a grid point"):
         lpv.at(p=0.3)
     with pytest.raises(ParameterError, match="missing"):
@@ -78,13 +78,13 @@ def test_scheduling_parameter_validation(kwargs, exc, match):
 def test_grid_validation():
     par = SchedulingParameter("p", bounds=(0.0, 1.0), rate_bounds=(-1, 1))
     with pytest.raises(ParameterError, match="strictly increasing"):
-        GriddedLPVPlant.from_function(lambda th: toy_plant(th["p"]), [par], {"p": [0.5, 0.2]})
+        SchedulingGrid([par], {"p": [0.5, 0.2]})
     with pytest.raises(ParameterError, match="must lie in"):
-        GriddedLPVPlant.from_function(lambda th: toy_plant(th["p"]), [par], {"p": [0.5, 1.2]})
-    P3 = GeneralizedPlant(A=np.eye(3), B1=np.zeros((3, 2)), B2=np.ones((3, 1)), C1=np.zeros((2, 3)),
+        SchedulingGrid([par], {"p": [0.5, 1.2]})
+    P3 = GeneralizedPlant.from_matrices(A=np.eye(3), B1=np.zeros((3, 2)), B2=np.ones((3, 1)), C1=np.zeros((2, 3)),
                           C2=np.ones((1, 3)))
     with pytest.raises(DimensionError, match="dimensions"):
-        GriddedLPVPlant(parameters=(par,), grid={"p": [0.0, 1.0]}, plants=(toy_plant(0.0), P3))
+        Gridded(SchedulingGrid([par], {"p": [0.0, 1.0]}), (toy_plant(0.0), P3))
 
 
 def test_options_validation():
@@ -200,10 +200,8 @@ def test_constant_Y_removes_rate_dependence_and_costs_gamma(toy_result):
 def test_nonzero_D22_is_rejected():
     par = SchedulingParameter("p", bounds=(0.0, 1.0), rate_bounds=(-1, 1))
     P = toy_plant(0.2)
-    from dataclasses import replace
-
-    P22 = replace(P, D22=np.array([[0.1]]))
-    lpv = GriddedLPVPlant(parameters=(par,), grid={"p": [0.2]}, plants=(P22,))
+    P22 = P.with_matrices(D22=np.array([[0.1]]))
+    lpv = Gridded(SchedulingGrid([par], {"p": [0.2]}), (P22,))
     with pytest.raises(DimensionError, match="D22"):
         hinf_lpv(lpv)
 
@@ -221,7 +219,7 @@ def _bump_plant(p: float) -> GeneralizedPlant:
     """Equal plants at p = 0 and p = 1, a lightly damped one in between: a 2-point design grid misses it."""
     b = np.sin(np.pi * p)
     A = np.array([[0.0, 1.0], [-1.0 - 3.0 * b, -0.4 + 0.38 * b]])
-    return GeneralizedPlant(A=A, B1=np.array([[0.0, 0.0], [1.0, 0.0]]), B2=np.array([[0.0], [1.0]]),
+    return GeneralizedPlant.from_matrices(A=A, B1=np.array([[0.0, 0.0], [1.0, 0.0]]), B2=np.array([[0.0], [1.0]]),
                             C1=np.array([[1.0, 0.0], [0.0, 0.0]]), C2=np.array([[1.0, 0.0]]),
                             D12=np.array([[0.0], [0.1]]), D21=np.array([[0.0, 1.0]]), name="bump")
 
@@ -231,7 +229,7 @@ def test_refinement_loop_adds_the_violating_points():
     from gantry.errors import VerificationError
 
     par = SchedulingParameter("p", bounds=(0.0, 1.0), rate_bounds=(-0.1, 0.1))
-    lpv = GriddedLPVPlant.from_function(lambda th: _bump_plant(th["p"]), [par], {"p": [0.0, 1.0]})
+    lpv = Gridded.sample(lambda th: _bump_plant(th["p"]), SchedulingGrid([par], {"p": [0.0, 1.0]}))
     dense = {"p": np.linspace(0.0, 1.0, 51)}
     opts = LPVSynthesisOptions(basis="constant", **PLAIN)
     with warnings.catch_warnings():
@@ -272,13 +270,13 @@ def test_bisection_reaches_the_riccati_optimum_of_a_frozen_plant(x_H):
     from gantry.params import PROTOTYPE
     from gantry.synthesis.options import SynthesisOptions
     from gantry.synthesis.riccati import hinf_riccati
-    from gantry.synthesis.verify import closed_loop_matrices
+    from gantry.systems.lft import closed_loop_matrices
 
     w = gs_weights("GS2", W_z2=1e-6)
     b = _blocks(w, PROTOTYPE, 1, "ideal")
     sc = design_scaling(w)
     par = SchedulingParameter("x_H", bounds=(0.18, 0.65), rate_bounds=(0.0, 0.0))
-    lpv = GriddedLPVPlant.from_function(lambda th: _build(b, th["x_H"]), [par], {"x_H": [x_H]})
+    lpv = Gridded.sample(lambda th: _build(b, th["x_H"]), SchedulingGrid([par], {"x_H": [x_H]}))
     opts = LPVSynthesisOptions(basis="constant", frequency_scale=1.0, state_scaling=False, bisection_rtol=0.002,
                                backoff_margin=1e-7, coupling_margin=1e-6)
     with warnings.catch_warnings():

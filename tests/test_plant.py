@@ -1,4 +1,4 @@
-"""Tests of gantry.synthesis.plant (GeneralizedPlant (4.1))."""
+"""Tests of gantry.systems.plant (GeneralizedPlant (4.1): a partitioned view of a control.StateSpace)."""
 
 from __future__ import annotations
 
@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 from gantry.errors import DimensionError, StabilizabilityError
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 
 
 def _plant(**kw):
     base = dict(A=[[0.0, 1.0], [0.0, 0.0]], B1=[[0.0], [1.0]], B2=[[0.0], [1.0]], C1=[[1.0, 0.0]],
                 C2=[[1.0, 0.0]], D12=[[1.0]], D21=[[1.0]])
     base.update(kw)
-    return GeneralizedPlant(**base)
+    return GeneralizedPlant.from_matrices(**base)
 
 
 def test_dimensions_and_default_names():
@@ -31,7 +31,7 @@ def test_dimensions_and_default_names():
     (dict(B2=[[0.0], [1.0], [2.0]]), "B2 must have 2 rows"),
     (dict(C1=[[1.0, 0.0, 0.0]]), "C1 must have 2 columns"),
     (dict(D12=[[1.0, 2.0]]), "D12 must have 1 columns"),
-    (dict(w_names=("a", "b")), "w_names: expected 1 names"),
+    (dict(w=("a", "b")), "w: expected 1 names"),
     (dict(A=[[np.nan, 0.0], [0.0, 0.0]]), "non-finite"),
 ])
 def test_dimension_errors(kw, match):
@@ -40,12 +40,25 @@ def test_dimension_errors(kw, match):
 
 
 def test_roundtrip_statespace():
-    P = _plant(w_names=("r",), u_names=("u_K",), z_names=("z1",), y_names=("eps",))
+    P = _plant(w=("r",), u=("u_K",), z=("z1",), y=("eps",))
     sys = P.to_statespace()
-    Q = GeneralizedPlant.from_statespace(sys, w=["r"], u=["u_K"], z=["z1"], y=["eps"])
+    assert isinstance(sys, control.StateSpace) and list(sys.input_labels) == ["r", "u_K"]
+    Q = GeneralizedPlant(sys, w=["r"], u=["u_K"], z=["z1"], y=["eps"])
     for a, b in zip(P.packed(), Q.packed()):
         np.testing.assert_array_equal(a, b)
     assert Q.u_names == ("u_K",)
+
+
+def test_groups_reorder_the_view_and_must_cover_all_signals():
+    sys = control.ss([[-1.0]], [[1.0, 2.0]], [[1.0], [3.0]], [[0.0, 0.0], [0.0, 0.0]],
+                     inputs=["u", "w"], outputs=["y", "z"])
+    P = GeneralizedPlant(sys, w=["w"], u=["u"], z=["z"], y=["y"])
+    assert P.B1[0, 0] == 2.0 and P.B2[0, 0] == 1.0 and P.C1[0, 0] == 3.0 and P.C2[0, 0] == 1.0
+    assert list(P.sys.input_labels) == ["w", "u"] and list(P.sys.output_labels) == ["z", "y"]
+    with pytest.raises(DimensionError, match="must cover all signals"):
+        GeneralizedPlant(sys, w=["w"], u=[], z=["z"], y=["y"])
+    with pytest.raises(DimensionError, match="unknown signals"):
+        GeneralizedPlant(sys, w=["d"], u=["u"], z=["z"], y=["y"])
 
 
 def test_stabilizable_detectable_ok():
@@ -84,7 +97,9 @@ def test_without_D22_and_record():
     json.dumps(P.to_record(), allow_nan=False)
 
 
-def test_from_statespace_counts():
+def test_from_counts_takes_the_last_inputs_and_outputs_as_u_and_y():
+    # python-control's hinfsyn convention, for systems built elsewhere
     sys = control.rss(3, 3, 2)
-    P = GeneralizedPlant.from_statespace(sys, nw=1, nu=1, nz=2, ny=1)
+    P = GeneralizedPlant.from_counts(sys, nu=1, ny=1)
     assert (P.nw, P.nu, P.nz, P.ny) == (1, 1, 2, 1)
+    np.testing.assert_array_equal(P.B2, np.asarray(sys.B)[:, 1:])

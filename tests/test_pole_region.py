@@ -19,13 +19,13 @@ import pytest
 from gantry.errors import ParameterError
 from gantry.synthesis.lmi import hinf_lmi
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion, region_lmis
 
 
 def double_integrator() -> GeneralizedPlant:
     """x'' = u + d, z = [10 x; 0.01 u], y = x + 0.01 n: cheap control, fast unconstrained poles."""
-    return GeneralizedPlant(A=np.array([[0.0, 1.0], [0.0, 0.0]]), B1=np.array([[0.0, 0.0], [1.0, 0.0]]),
+    return GeneralizedPlant.from_matrices(A=np.array([[0.0, 1.0], [0.0, 0.0]]), B1=np.array([[0.0, 0.0], [1.0, 0.0]]),
                             B2=np.array([[0.0], [1.0]]), C1=np.array([[10.0, 0.0], [0.0, 0.0]]),
                             D12=np.array([[0.0], [0.01]]), C2=np.array([[1.0, 0.0]]), D21=np.array([[0.0, 0.01]]),
                             name="double_integrator")

@@ -9,7 +9,7 @@ import pytest
 
 from gantry.errors import ConfigError, InfeasibleError, StabilizabilityError
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.riccati import hinf_riccati
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -46,17 +46,17 @@ def test_bounded_bisection_respects_given_bracket():
 
 
 def test_singular_problem_rejected():
-    P = GeneralizedPlant(A=[[0.0, 1.0], [0.0, -1.0]], B1=[[0.0, 0.0], [1.0, 0.0]], B2=[[0.0], [1.0]],
+    P = GeneralizedPlant.from_matrices(A=[[0.0, 1.0], [0.0, -1.0]], B1=[[0.0, 0.0], [1.0, 0.0]], B2=[[0.0], [1.0]],
                          C1=[[1.0, 0.0], [0.0, 0.0]], C2=[[1.0, 0.0]], D12=[[0.0], [0.0]], D21=[[0.0, 1.0]])
     with pytest.raises(ConfigError, match="singular"):
         hinf_riccati(P)
 
 
 def test_too_few_outputs_is_singular():
-    P = GeneralizedPlant(A=[[-1.0]], B1=[[1.0]], B2=[[1.0]], C1=[[1.0]], C2=[[1.0]], D12=[[1.0]], D21=[[1.0]],
+    P = GeneralizedPlant.from_matrices(A=[[-1.0]], B1=[[1.0]], B2=[[1.0]], C1=[[1.0]], C2=[[1.0]], D12=[[1.0]], D21=[[1.0]],
                          name="ok")
     hinf_riccati(P)     # regular: fine
-    Q = GeneralizedPlant(A=[[-1.0]], B1=[[1.0]], B2=[[1.0, 1.0]], C1=[[1.0]], C2=[[1.0]],
+    Q = GeneralizedPlant.from_matrices(A=[[-1.0]], B1=[[1.0]], B2=[[1.0, 1.0]], C1=[[1.0]], C2=[[1.0]],
                          D12=[[1.0, 0.0]], D21=[[1.0]])
     with pytest.raises(ConfigError, match="singular"):
         hinf_riccati(Q)
@@ -71,7 +71,7 @@ def test_infeasible_bounds():
 
 
 def test_unstabilizable_rejected():
-    P = GeneralizedPlant(A=[[1.0, 0.0], [0.0, -1.0]], B1=[[1.0], [1.0]], B2=[[0.0], [1.0]],
+    P = GeneralizedPlant.from_matrices(A=[[1.0, 0.0], [0.0, -1.0]], B1=[[1.0], [1.0]], B2=[[0.0], [1.0]],
                          C1=[[1.0, 1.0], [0.0, 0.0]], C2=[[1.0, 1.0]], D12=[[0.0], [1.0]], D21=[[1.0]])
     with pytest.raises(StabilizabilityError, match="not stabilizable"):
         hinf_riccati(P)

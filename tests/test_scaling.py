@@ -10,10 +10,10 @@ import slycot
 
 from gantry.analysis.norms import hinf_norm, sigma_max_sweep
 from gantry.errors import DimensionError
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import (PlantScaling, auto_frequency, balance_states, compute_scaling,
                                       transform_plant)
-from gantry.synthesis.verify import closed_loop_matrices
+from gantry.systems.lft import closed_loop_matrices
 
 
 def _badly_scaled_plant(seed: int = 0) -> GeneralizedPlant:
@@ -25,7 +25,7 @@ def _badly_scaled_plant(seed: int = 0) -> GeneralizedPlant:
     B = np.linalg.solve(T, rng.standard_normal((n, nw + nu)))
     C = rng.standard_normal((nz + ny, n)) @ T
     D = rng.standard_normal((nz + ny, nw + nu))
-    return GeneralizedPlant(A=A, B1=B[:, :nw], B2=1e3 * B[:, nw:], C1=C[:nz], C2=1e-2 * C[nz:],
+    return GeneralizedPlant.from_matrices(A=A, B1=B[:, :nw], B2=1e3 * B[:, nw:], C1=C[:nz], C2=1e-2 * C[nz:],
                             D11=D[:nz, :nw], D12=1e3 * D[:nz, nw:], D21=1e-2 * D[nz:, :nw],
                             D22=0.1 * D[nz:, nw:])
 
@@ -140,7 +140,7 @@ def test_d12_floor_lifts_nearly_singular_D12():
     # W_z2 = 1e-10 style: after the unit u-normalization D12 would be ~1e-10; the floor raises it
     # to >= d12_floor / sqrt(2) (power-of-2 rounding) while the transfer function relation holds
     P = _badly_scaled_plant(6)
-    P = GeneralizedPlant(A=P.A, B1=P.B1, B2=P.B2, C1=P.C1, C2=P.C2, D11=P.D11,
+    P = GeneralizedPlant.from_matrices(A=P.A, B1=P.B1, B2=P.B2, C1=P.C1, C2=P.C2, D11=P.D11,
                          D12=np.array([[0.0], [1e-10]]), D21=P.D21)
     plain = compute_scaling(P, d12_floor=0.0).apply(P)
     lifted_sc = compute_scaling(P, d12_floor=1e-3)

@@ -38,6 +38,7 @@ import numpy as np
 
 from gantry._validate import require_positive
 from gantry.errors import ConfigError, DimensionError
+from gantry.systems.balance import balance_states
 
 
 def _abcd(sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -66,8 +67,6 @@ def _abcd(sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _balance(A, B, C):
-    from gantry.synthesis.scaling import balance_states
-
     if A.shape[0] == 0:
         return A, B, C
     t = balance_states(A, B, C)

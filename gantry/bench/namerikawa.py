@@ -31,9 +31,13 @@ from scipy.optimize import brentq, linear_sum_assignment
 from gantry._validate import require_int_at_least, require_nonnegative, require_one_of, require_positive
 from gantry.bench.namerikawa_printed import printed, source
 from gantry.robustness.glover_doyle import central_controller
-from gantry.robustness.lft import feedback_loop, freqresp, lft_lower_ss, ss_abcd, zpk_to_ss
+from gantry.robustness.lft import feedback_loop, zpk_to_ss
 from gantry.robustness.mu import mu_sweep
 from gantry.robustness.uncertainty import BlockStructure, complex_scalar
+from gantry.systems.connect import build_generalized_plant, gain_block, ss_block, sum_block
+from gantry.systems.freqresp import freqresp
+from gantry.systems.lft import abcd, closed_loop
+from gantry.systems.plant import GeneralizedPlant
 
 G_ACC = 9.8  # gravity used only for the equilibrium check of the EMS data [m/s^2]
 
@@ -155,10 +159,10 @@ def ems_weights() -> EMSWeights:
     return EMSWeights(W_add_l=1.0e-5, W_add_r=W_add_r, W_perf_l=1.0e-5, W_perf_r=W_perf_r)
 
 
-def ems_generalized_plant(G: control.StateSpace | None = None, W: EMSWeights | None = None) -> control.StateSpace:
-    """Generalized plant of Figure 3.4 (reconstructed; the figure is lost).
+def ems_generalized_plant(G: control.StateSpace | None = None, W: EMSWeights | None = None) -> GeneralizedPlant:
+    """Generalized plant of Figure 3.4 (reconstructed; the figure is lost), from named blocks.
 
-    Inputs [w_add, w_perf, u], outputs [z_add, z_perf, y]:
+    w = [w_add, w_perf], u = [u], z = [z_add, z_perf], y = [y]:
 
     .. math::
 
@@ -172,17 +176,16 @@ def ems_generalized_plant(G: control.StateSpace | None = None, W: EMSWeights | N
     """
     G = ems_model() if G is None else G
     W = ems_weights() if W is None else W
-    Gs = control.ss(G.A, G.B, G.C, G.D, inputs="u", outputs="g", name="G")
-    Wa = control.ss(W.W_add_r.A, W.W_add_r.B, W.W_add_r.C, W.W_add_r.D, inputs="u", outputs="z_add", name="Wa")
-    Wp = control.ss(W.W_perf_r.A, W.W_perf_r.B, W.W_perf_r.C, W.W_perf_r.D, inputs="yp", outputs="z_perf",
-                    name="Wp")
-    Wl = control.ss([], [], [], np.diag([W.W_add_l, W.W_perf_l]), inputs=["w_add", "w_perf"],
-                    outputs=["d_add", "d_perf"], name="Wl")
-    sj = control.summing_junction(inputs=["g", "d_add", "d_perf"], output="yp", name="sum")
-    neg = control.ss([], [], [], [[-1.0]], inputs="yp", outputs="y", name="neg")
-    P = control.interconnect([Gs, Wa, Wp, Wl, sj, neg], inplist=["w_add", "w_perf", "u"],
-                             outlist=["z_add", "z_perf", "y"])
-    return control.ss(P.A, P.B, P.C, P.D)
+    blocks = [ss_block(G.A, G.B, G.C, G.D, inputs="u", outputs="g", name="G"),
+              ss_block(W.W_add_r.A, W.W_add_r.B, W.W_add_r.C, W.W_add_r.D, inputs="u", outputs="z_add", name="Wa"),
+              ss_block(W.W_perf_r.A, W.W_perf_r.B, W.W_perf_r.C, W.W_perf_r.D, inputs="yp", outputs="z_perf",
+                       name="Wp"),
+              gain_block(np.diag([W.W_add_l, W.W_perf_l]), inputs=["w_add", "w_perf"], outputs=["d_add", "d_perf"],
+                         name="Wl"),
+              sum_block(["g", "d_add", "d_perf"], "yp", name="sum"),
+              gain_block(-1.0, inputs="yp", outputs="y", name="neg")]
+    return build_generalized_plant(blocks, w=["w_add", "w_perf"], u=["u"], z=["z_add", "z_perf"], y=["y"],
+                                   name="EMS")
 
 
 def ems_printed_controller(name: Literal["K1", "K2"]) -> control.StateSpace:
@@ -198,9 +201,8 @@ EMS_STRUCTURE = BlockStructure.of(complex_scalar("add"), complex_scalar("perf"))
 def ems_mu_peak(K: control.StateSpace, *, omega: np.ndarray | None = None,
                 G: control.StateSpace | None = None):
     """mu sweep of F_l(P, K) with the structure (3.22) (robust performance test (3.25))."""
-    P = ems_generalized_plant(G)
-    cl = lft_lower_ss(P, K, n_u=1, n_y=1)
-    A = ss_abcd(cl)[0]
+    cl = closed_loop(ems_generalized_plant(G), K)
+    A = abcd(cl)[0]
     if np.max(np.linalg.eigvals(A).real) >= 0:
         from gantry.errors import StabilizabilityError
         raise StabilizabilityError("The EMS closed loop is unstable; mu analysis needs a stable loop (Theorem 2.6).")
@@ -297,7 +299,7 @@ def ncf_stability_margin(Gs: control.StateSpace) -> float:
     proper G_s = (A, B, C): ``A'X + XA - XBB'X + C'C = 0`` and
     ``AZ + ZA' - ZC'CZ + BB' = 0``.
     """
-    A, B, C, D = ss_abcd(Gs)
+    A, B, C, D = abcd(Gs)
     if np.any(D):
         from gantry.errors import DimensionError
         raise DimensionError("ncf_stability_margin expects a strictly proper shaped plant (D = 0).")
@@ -423,7 +425,7 @@ def pantograph_box_stability(K: control.StateSpace, *, n_grid: int = 3,
 
     def abscissa(p: PantographParameters) -> float:
         cl = feedback_loop(pantograph_model(p), K, sign=-1.0)
-        return float(np.max(np.linalg.eigvals(ss_abcd(cl)[0]).real))
+        return float(np.max(np.linalg.eigvals(abcd(cl)[0]).real))
 
     for combo in itertools.product(levels, repeat=len(names)):
         p = replace(nominal, **{n: getattr(nominal, n) * (1 + var[n] * c) for n, c in zip(names, combo)})
@@ -462,7 +464,7 @@ def _root_rows(prefix: str, zc: np.ndarray, key: str) -> list[dict]:
 def ems_central_k1(*, gamma: float = 1.3, model: Literal["printed", "table"] = "printed"):
     """Central controller for (3.27) with the given model (default: printed (3.12))."""
     P = ems_generalized_plant(ems_model(model))
-    return central_controller(P, n_u=1, n_y=1, gamma=gamma)
+    return central_controller(P, gamma=gamma)
 
 
 def ems_gamma_reproducing_print() -> float:
@@ -474,8 +476,8 @@ def ems_gamma_reproducing_print() -> float:
     P = ems_generalized_plant()
 
     def f(g: float) -> float:
-        K = central_controller(P, n_u=1, n_y=1, gamma=g, verify=False).K
-        return float(np.max(np.abs(np.linalg.eigvals(ss_abcd(K)[0]).real))) - target
+        K = central_controller(P, gamma=g, verify=False).K
+        return float(np.max(np.abs(np.linalg.eigvals(abcd(K)[0]).real))) - target
 
     return float(brentq(f, 1.28, 1.32, xtol=1e-6))
 
@@ -494,12 +496,12 @@ def ems_k2_diagnostic(*, grid: np.ndarray | None = None):
     w = np.logspace(-1, 3, 200) if grid is None else grid
     K1 = ems_central_k1(gamma=1.3).K
     P = ems_generalized_plant()
-    sw = mu_sweep(lft_lower_ss(P, K1, n_u=1, n_y=1), EMS_STRUCTURE, w, lower=False)
+    sw = mu_sweep(closed_loop(P, K1), EMS_STRUCTURE, w, lower=False)
     shape = np.abs((1j * w + 176.6) / (1j * w + 15.75))
     g = float(np.exp(np.mean(np.log(sw.d_scales[:, 0] / shape))))
     D = control.ss(control.tf([g, g * 176.6], [1.0, 15.75]))
-    Ps = _scaled_plant(P, EMS_STRUCTURE, [D, None], 1, 1)
-    return central_controller(Ps, n_u=1, n_y=1, gamma=1.0), g
+    Ps = _scaled_plant(P, EMS_STRUCTURE, [D, None])
+    return central_controller(Ps, gamma=1.0), g
 
 
 def run_namerikawa_bench(*, include_box: bool = True, n_grid: int = 3) -> list[dict]:

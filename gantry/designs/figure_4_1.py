@@ -46,7 +46,7 @@ import scipy.linalg
 from gantry._validate import require_in_range, require_nonnegative, require_one_of, require_positive
 from gantry.designs.weights import G_I, W_z1, as_state_space
 from gantry.params import PROTOTYPE, GantryParameters
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 
 __all__ = ["LTIReading", "THESIS_READING", "REPRODUCING_READING", "READINGS", "lti_generalized_plant",
            "lti_blocks", "design_beam"]
@@ -232,7 +232,7 @@ def lti_blocks(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, ze
     import control  # lazily: python-control costs ~1 s to import
 
     from gantry.model.transmission import ideal_actuator
-    from gantry.synthesis.interconnect import gain_block, sum_block
+    from gantry.systems.connect import gain_block, sum_block
 
     for name, v in (("W_d1", W_d1), ("W_d2", W_d2), ("W_z2", W_z2), ("W_z3", W_z3)):
         require_nonnegative(name, v)
@@ -299,10 +299,12 @@ def lti_generalized_plant(params: GantryParameters = PROTOTYPE, *, omega: float 
         ``y = (r, eps)``; states ``beam_q0, beam_q1, beam_dq0, beam_dq1``,
         ``actuator_xT1, actuator_xT2``, ``G_I_x_I_1``, ``W_z1_x_Wz1_1, W_z1_x_Wz1_2``.
     """
-    from gantry.synthesis.interconnect import build_generalized_plant
+    from gantry.systems.connect import build_generalized_plant
 
     require_positive("omega", omega)
     blocks, z = lti_blocks(params, omega=omega, zeta=zeta, c_I=c_I, W_d1=W_d1, W_d2=W_d2, W_z2=W_z2,
                            W_z3=W_z3, x_H=x_H, N=N, reading=reading)
+    # python-control's (numerically linearized) interconnection: the LTI design's numbers are those of this
+    # algebra; the exact one differs in the last bit of four entries (gantry.systems.connect, docs/lti_design.md)
     return build_generalized_plant(blocks, w=["r", "d1", "d2"], u=["u_K"], z=z, y=["r", "eps"],
-                                   name="P_LTI")
+                                   name="P_LTI", algebra="python-control")

@@ -37,8 +37,9 @@ from gantry.designs.weights import G_I
 from gantry.errors import ParameterError, VerificationError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
-from gantry.synthesis.scaling import PlantScaling, balance_states, transform_plant
+from gantry.systems.plant import GeneralizedPlant
+from gantry.synthesis.scaling import PlantScaling, transform_plant
+from gantry.systems.balance import balance_states
 from gantry.synthesis.verify import VerificationReport, controller_ss, verify_controller
 
 __all__ = ["DesignCoordinates", "LTIDesign", "design_lti", "DEFAULT_LMI_OPTIONS", "THESIS_GAMMA_OPTIONS", "THESIS_GAMMA_KEY",

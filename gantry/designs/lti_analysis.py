@@ -35,40 +35,10 @@ import numpy as np
 from gantry._validate import require_one_of
 from gantry.errors import DimensionError
 from gantry.params import PROTOTYPE, GantryParameters
+from gantry.systems.freqresp import freqresp
 
-__all__ = ["freqresp", "SensitivityResponse", "sensitivity", "plot_sensitivity", "SpreadResult", "gamma_table",
+__all__ = ["SensitivityResponse", "sensitivity", "plot_sensitivity", "SpreadResult", "gamma_table",
            "singular_value_spread", "RobustStabilityRecord", "robust_stability", "loop_plant"]
-
-
-def freqresp(sys: Any, omega: np.ndarray) -> np.ndarray:
-    """Frequency response G(j omega) by direct solves; shape (len(omega), p, m).
-
-    Parameters
-    ----------
-    sys : control.StateSpace or tuple (A, B, C, D)
-        Continuous-time system.
-    omega : array_like
-        Frequencies [rad/s].
-    """
-    if isinstance(sys, tuple):
-        A, B, C, D = (np.atleast_2d(np.asarray(M, float)) for M in sys)
-    else:
-        A, B, C, D = (np.atleast_2d(np.asarray(M, float)) for M in (sys.A, sys.B, sys.C, sys.D))
-    w = np.asarray(omega, float).reshape(-1)
-    n = A.shape[0] if A.size else 0
-    out = np.empty((w.size, D.shape[0], D.shape[1]), dtype=complex)
-    if n == 0:
-        out[:] = D
-        return out
-    # Hessenberg-free but balanced: scale states to reduce round-off
-    from gantry.synthesis.scaling import balance_states
-
-    t = balance_states(A, B, C)
-    As, Bs, Cs = A * t[None, :] / t[:, None], B / t[:, None], C * t[None, :]
-    eye = np.eye(n)
-    for k, wk in enumerate(w):
-        out[k] = Cs @ np.linalg.solve(1j * wk * eye - As, Bs) + D
-    return out
 
 
 def loop_plant(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: int = 1,

@@ -51,7 +51,8 @@ def gs_sensitivity_figure(design_dir: str, params, design_id: str):
     the second-order S_d, T_d (4.7) (GS1)."""
     import matplotlib.pyplot as plt
 
-    from gantry.designs.lti_analysis import freqresp, loop_plant
+    from gantry.designs.lti_analysis import loop_plant
+    from gantry.systems.freqresp import freqresp
     from gantry.designs.weights import S_d, S_d_first_order, T_d
     from gantry.io.controller_store import load_design
     from gantry.robustness.gantry_uncertainty import stored_controller

@@ -27,8 +27,9 @@ from scipy.optimize import least_squares
 
 from gantry._validate import require_int_at_least
 from gantry.errors import ConfigError, DimensionError
-from gantry.robustness.glover_doyle import CentralController, gamma_optimal
-from gantry.robustness.lft import lft_lower_ss
+from gantry.robustness.glover_doyle import CentralController, central_controller, gamma_optimal
+from gantry.systems.lft import closed_loop
+from gantry.systems.plant import GeneralizedPlant
 from gantry.robustness.mu import MuSweep, mu_sweep
 from gantry.robustness.uncertainty import BlockStructure
 
@@ -148,8 +149,8 @@ def fit_d_scale(omega: Sequence[float], d: Sequence[float], *, order: int) -> DF
     return DFit(sys=sys, order=order, rms_log_error=err)
 
 
-def _scaled_plant(P: control.StateSpace, structure: BlockStructure, fits: list[control.StateSpace | None],
-                  n_u: int, n_y: int) -> control.StateSpace:
+def _scaled_plant(P: GeneralizedPlant, structure: BlockStructure,
+                  fits: list[control.StateSpace | None]) -> GeneralizedPlant:
     """diag(D_z(s), I_ny) P diag(D_w(s)^{-1}, I_nu)."""
     left, right = [], []
     for i, b in enumerate(structure.blocks):
@@ -158,29 +159,28 @@ def _scaled_plant(P: control.StateSpace, structure: BlockStructure, fits: list[c
             left.append(control.ss([], [], [], [[1.0]]) if f is None else f)
         for _ in range(b.n_w):
             right.append(control.ss([], [], [], [[1.0]]) if f is None else control.ss(control.tf(1, 1) / control.tf(f)))
-    for _ in range(n_y):
+    for _ in range(P.ny):
         left.append(control.ss([], [], [], [[1.0]]))
-    for _ in range(n_u):
+    for _ in range(P.nu):
         right.append(control.ss([], [], [], [[1.0]]))
     DL = control.append(*left)
     DR = control.append(*right)
-    Ps = DL * P * DR
-    return control.ss(Ps.A, Ps.B, Ps.C, Ps.D)
+    Ps = DL * P.sys * DR
+    sys = control.ss(Ps.A, Ps.B, Ps.C, Ps.D, inputs=list(P.w_names + P.u_names), outputs=list(P.z_names + P.y_names))
+    return GeneralizedPlant(sys, w=P.w_names, u=P.u_names, z=P.z_names, y=P.y_names, name=f"{P.name}_D")
 
 
-def dk_iteration(P: control.StateSpace, structure: BlockStructure, *, n_u: int, n_y: int,
+def dk_iteration(P: GeneralizedPlant, structure: BlockStructure, *,
                  omega: Sequence[float], d_order: int = 1, max_iter: int = 3, gamma_rtol: float = 1e-3,
                  K0: control.StateSpace | None = None) -> DKResult:
     """mu-synthesis by D-K iteration (Sec. 3.1.4).
 
     Parameters
     ----------
-    P : control.StateSpace
-        Generalized plant, inputs [w; u], outputs [z; y]; w/z ordered as ``structure``.
+    P : GeneralizedPlant
+        Generalized plant; its w and z ordered as ``structure``.
     structure : BlockStructure
         Uncertainty + performance blocks (e.g. (3.22)); scalar-scaled blocks only.
-    n_u, n_y : int
-        Control inputs and measurements.
     omega : array
         Frequency grid for the mu analysis and the D fits [rad/s].
     d_order : int
@@ -201,10 +201,10 @@ def dk_iteration(P: control.StateSpace, structure: BlockStructure, *, n_u: int, 
         if b.is_scalar and b.size > 1:
             raise ConfigError(
                 f"dk_iteration supports scalar D-scales only; block {b.name!r} is a repeated scalar of size {b.size}.")
-    if structure.n_z + n_y != P.noutputs or structure.n_w + n_u != P.ninputs:
+    if structure.n_z != P.nz or structure.n_w != P.nw:
         raise DimensionError(
-            f"Plant has {P.ninputs} inputs / {P.noutputs} outputs; structure needs w={structure.n_w}, "
-            f"z={structure.n_z} plus n_u={n_u}, n_y={n_y}.")
+            f"Plant has nw={P.nw} exogenous inputs / nz={P.nz} performance outputs; structure needs "
+            f"w={structure.n_w}, z={structure.n_z}.")
     w = np.asarray(omega, dtype=float)
     history: list[DKIteration] = []
     fits: list[control.StateSpace | None] = [None] * len(structure.blocks)
@@ -214,13 +214,12 @@ def dk_iteration(P: control.StateSpace, structure: BlockStructure, *, n_u: int, 
         if it == 0 and K0 is not None:
             K, gam = K0, float("nan")
         else:
-            Ps = _scaled_plant(P, structure, fits, n_u, n_y)
-            res: CentralController = gamma_optimal(Ps, n_u=n_u, n_y=n_y, rtol=gamma_rtol)
+            Ps = _scaled_plant(P, structure, fits)
+            res: CentralController = gamma_optimal(Ps, rtol=gamma_rtol)
             # back off 1 % from the optimum: the central controller at gamma_opt is ill-conditioned
-            from gantry.robustness.glover_doyle import central_controller
-            res = central_controller(Ps, n_u=n_u, n_y=n_y, gamma=res.gamma * 1.01)
+            res = central_controller(Ps, gamma=res.gamma * 1.01)
             K, gam = res.K, res.gamma
-        cl = lft_lower_ss(P, K, n_u=n_u, n_y=n_y)
+        cl = closed_loop(P, K)
         sw = mu_sweep(cl, structure, w, lower=False)
         history.append(DKIteration(gamma=gam, mu_peak=sw.peak_upper, omega_peak=sw.omega_peak,
                                    controller_order=K.nstates, d_fit_errors=fit_err))
@@ -239,6 +238,6 @@ def dk_iteration(P: control.StateSpace, structure: BlockStructure, *, n_u: int, 
             errs.append(f.rms_log_error)
         fits, fit_err = new_fits, tuple(errs)
     assert best is not None
-    cl = lft_lower_ss(P, best[1], n_u=n_u, n_y=n_y)
+    cl = closed_loop(P, best[1])
     final = mu_sweep(cl, structure, w, lower=True)
     return DKResult(K=best[1], mu=final, history=tuple(history))

@@ -65,7 +65,8 @@ from gantry._validate import require_in_range, require_int_at_least, require_non
 from gantry.errors import ConfigError, DimensionError, StabilizabilityError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.robustness.dk import fit_d_scale
-from gantry.robustness.lft import freqresp, lft_lower_ss, ss_abcd
+from gantry.systems.freqresp import freqresp
+from gantry.systems.lft import abcd, lft
 from gantry.robustness.mu import mu_sweep
 from gantry.robustness.uncertainty import BlockStructure, complex_full, real_scalar
 
@@ -202,7 +203,7 @@ def as_controller(obj, *, input_names: Sequence[str] | None = None) -> control.S
     2 -> (r, e_J), 3 -> (r, e_J, e_T) (the thesis's LTI/GS1-GS2 and GS3 controllers).
     """
     if isinstance(obj, control.StateSpace):
-        A, B, C, D = ss_abcd(obj)
+        A, B, C, D = abcd(obj)
         labels = list(getattr(obj, "input_labels", []))
     else:
         try:
@@ -245,7 +246,7 @@ def error_controller(K) -> tuple[control.StateSpace, tuple[int, ...]]:
             outs.append(1)
     if not cols:
         raise ConfigError(f"The controller has no error input e_J/e_T; inputs are {labels}.")
-    A, B, C, D = ss_abcd(K)
+    A, B, C, D = abcd(K)
     if C.shape[0] != 1:
         raise DimensionError(f"The position controller must have one output u_K; got {C.shape[0]}.")
     return control.ss(A, B[:, cols], C, D[:, cols]), tuple(outs)
@@ -286,9 +287,9 @@ def stored_controller(design) -> "control.StateSpace | Callable[[float], control
 def closed_loop_matrix(G: control.StateSpace, K: control.StateSpace) -> np.ndarray:
     """State matrix of the loop ``u_K = K_e (r - y)`` at r = 0 (states [x_G; x_K])."""
     Ke, outs = error_controller(K)
-    A, B, C, _ = ss_abcd(G)
+    A, B, C, _ = abcd(G)
     C = C[list(outs)]
-    Ak, Bk, Ck, Dk = ss_abcd(Ke)
+    Ak, Bk, Ck, Dk = abcd(Ke)
     return np.block([[A - B @ Dk @ C, B @ Ck], [-Bk @ C, Ak]])
 
 
@@ -613,7 +614,7 @@ def covering_weight(omega: np.ndarray, target: np.ndarray, *, order: int = 2) ->
 def _error_loop(G0: control.StateSpace, K: control.StateSpace):
     """K's error part K_e and G0's (A, B, C, D) restricted to the outputs whose errors K_e uses."""
     Ke, outs = error_controller(K)
-    A, B, C, D = ss_abcd(G0)
+    A, B, C, D = abcd(G0)
     return Ke, A, B, C[list(outs)], D[list(outs)]
 
 
@@ -625,7 +626,7 @@ def _additive_M(G0: control.StateSpace, K: control.StateSpace, W: control.StateS
     Pa = control.ss(A, np.hstack([np.zeros((A.shape[0], ny)), B]),
                     np.vstack([np.zeros((1, A.shape[0])), -C]),
                     np.block([[np.zeros((1, ny)), np.ones((1, 1))], [-np.eye(ny), -D]]))
-    cl = lft_lower_ss(Pa, Ke, n_u=1, n_y=ny)  # d -> u
+    cl = lft(Pa, Ke, nu=1, ny=ny)  # d -> u
     return cl * W if ny == 1 else cl * control.append(*([W] * ny))
 
 
@@ -636,7 +637,7 @@ def _multiplicative_M(G0: control.StateSpace, K: control.StateSpace, W: control.
     # P: inputs [d; u], outputs [u_out; e], e = -G0 (u + d)
     Pm = control.ss(A, np.hstack([B, B]), np.vstack([np.zeros((1, A.shape[0])), -C]),
                     np.block([[np.zeros((1, 1)), np.ones((1, 1))], [-D, -D]]))
-    return lft_lower_ss(Pm, Ke, n_u=1, n_y=ny) * W
+    return lft(Pm, Ke, nu=1, ny=ny) * W
 
 
 def _cover(kind: str, R0: np.ndarray, Rx: np.ndarray, outs: tuple[int, ...]) -> np.ndarray:

@@ -27,8 +27,8 @@ Typos of the printed text (checked by dimensions and against the 1988 paper)
 * (2.16): the lower-left D of K_a is ``D^21``, printed ``D^12``.
 
 The returned controller is verified: the closed loop is stable and its
-H-infinity norm (frequency-grid estimate refined by a Hamiltonian test) is
-below gamma; otherwise VerificationError.
+H-infinity norm (:func:`gantry.analysis.norms.hinf_norm`, Hamiltonian
+bisection) is below gamma; otherwise VerificationError.
 """
 
 from __future__ import annotations
@@ -41,7 +41,9 @@ import scipy.linalg as sla
 
 from gantry._validate import require_positive
 from gantry.errors import DimensionError, InfeasibleError, StabilizabilityError, VerificationError
-from gantry.robustness.lft import freqresp, lft_lower_ss, ss_abcd
+from gantry.analysis.norms import hinf_norm
+from gantry.systems.lft import closed_loop
+from gantry.systems.plant import GeneralizedPlant
 
 
 @dataclass(frozen=True)
@@ -128,61 +130,13 @@ def _normalize(A, B1, B2, C1, C2, D11, D12, D21, D22):
     return (A, B1n, B2n, C1n, C2n, D11n, D12n, D21n, D22n), (Theta_z, R_u, Theta_w, R_y)
 
 
-def hinf_norm(sys: control.StateSpace, *, omega: np.ndarray | None = None, tol: float = 1e-6) -> float:
-    """H-infinity norm of a stable system: frequency-grid peak refined by Hamiltonian bisection (2.9)."""
-    A, B, C, D = ss_abcd(sys)
-    if A.size and np.max(np.linalg.eigvals(A).real) >= 0:
-        return np.inf
-    if omega is None:
-        ev = np.abs(np.linalg.eigvals(A)) if A.size else np.array([1.0])
-        lo_w = max(1e-4, 0.1 * float(np.min(ev[ev > 0])) if np.any(ev > 0) else 1e-4)
-        hi_w = 10.0 * float(np.max(ev)) if A.size else 1.0
-        omega = np.concatenate([[0.0], np.logspace(np.log10(lo_w), np.log10(hi_w), 400),
-                                np.abs(np.linalg.eigvals(A).imag) if A.size else []])
-    R = freqresp(sys, omega)
-    lo = max(float(np.linalg.norm(D, 2)), max(float(np.linalg.norm(Rk, 2)) for Rk in R))
-    if A.size == 0:
-        return lo
-    # bisection with the Hamiltonian test: gamma > ||G|| iff H(gamma) has no imaginary eigenvalues
-    hi = 2.0 * lo + 1e-12
-    n = A.shape[0]
-
-    def has_imag(g: float) -> bool:
-        R_ = g * g * np.eye(D.shape[1]) - D.T @ D
-        S_ = g * g * np.eye(D.shape[0]) - D @ D.T
-        Ri = np.linalg.inv(R_)
-        Si = np.linalg.inv(S_)
-        H = np.block([[A + B @ Ri @ D.T @ C, g * B @ Ri @ B.T],
-                      [-g * C.T @ Si @ C, -(A + B @ Ri @ D.T @ C).T]])
-        ev = np.linalg.eigvals(H)
-        return bool(np.any(np.abs(ev.real) < 1e-8 * max(1.0, np.max(np.abs(ev)))))
-
-    while has_imag(hi):
-        hi *= 2.0
-        if hi > 1e12 * max(lo, 1e-300):
-            return np.inf
-    for _ in range(60):
-        if hi - lo <= tol * hi:
-            break
-        mid = 0.5 * (lo + hi)
-        if has_imag(mid):
-            lo = mid
-        else:
-            hi = mid
-    return hi
-
-
-def central_controller(P: control.StateSpace, *, n_u: int, n_y: int, gamma: float,
-                       verify: bool = True) -> CentralController:
+def central_controller(P: GeneralizedPlant, *, gamma: float, verify: bool = True) -> CentralController:
     """Central H-infinity controller K11 (2.28) for ``||F_l(P, K)||_inf < gamma`` (Theorem 2.2).
 
     Parameters
     ----------
-    P : control.StateSpace
-        Generalized plant with inputs [w; u] and outputs [z; y] (2.1)-(2.3); the
-        last ``n_u`` inputs are u and the last ``n_y`` outputs are y.
-    n_u, n_y : int
-        Numbers of control inputs and measurements.
+    P : GeneralizedPlant
+        Generalized plant (2.1)-(2.3) with its w, u, z, y groups.
     gamma : float
         Performance level, > 0.
     verify : bool
@@ -200,13 +154,11 @@ def central_controller(P: control.StateSpace, *, n_u: int, n_y: int, gamma: floa
         If assumption (A3) or (A4) fails.
     """
     gamma = require_positive("gamma", gamma)
-    A, B, C, D = ss_abcd(P)
+    if not isinstance(P, GeneralizedPlant):
+        raise DimensionError(f"central_controller: P must be a GeneralizedPlant; got {type(P).__name__}.")
+    A, B, C, D = P.packed()
     n = A.shape[0]
-    m1 = B.shape[1] - n_u
-    p1 = C.shape[0] - n_y
-    if m1 < 0 or p1 < 0:
-        raise DimensionError(f"Plant has {B.shape[1]} inputs / {C.shape[0]} outputs; n_u={n_u}, n_y={n_y} do not fit.")
-    m2, p2 = n_u, n_y
+    m1, p1, m2, p2 = P.nw, P.nz, P.nu, P.ny
     if m1 < p2 or p1 < m2:
         raise StabilizabilityError(f"Need m1 >= p2 and p1 >= m2; got m1={m1}, p2={p2}, p1={p1}, m2={m2}.")
     B1, B2 = B[:, :m1], B[:, m1:]
@@ -286,20 +238,19 @@ def central_controller(P: control.StateSpace, *, n_u: int, n_y: int, gamma: floa
         Dk2 = E @ Dk
         Ak, Bk, Ck, Dk = Ak2, Bk2, Ck2, Dk2
     # back to original signals: u = R_u u~, y~ = R_y y
-    K = control.ss(Ak, Bk @ R_y, R_u @ Ck, R_u @ Dk @ R_y)
+    K = control.ss(Ak, Bk @ R_y, R_u @ Ck, R_u @ Dk @ R_y, inputs=list(P.y_names), outputs=list(P.u_names))
     nrm = np.nan
     if verify:
-        cl = lft_lower_ss(P, K, n_u=n_u, n_y=n_y)
-        Acl = ss_abcd(cl)[0]
-        if np.max(np.linalg.eigvals(Acl).real) >= 0:
+        cl = closed_loop(P, K)
+        if cl.nstates and np.max(np.linalg.eigvals(np.asarray(cl.A)).real) >= 0:
             raise VerificationError(f"The central controller at gamma = {gamma:.6g} does not stabilize the plant.")
-        nrm = hinf_norm(cl)
+        nrm = hinf_norm(cl)[0]
         if not nrm < gamma * (1 + 1e-6):
             raise VerificationError(f"Closed-loop norm {nrm:.6g} is not below gamma = {gamma:.6g}.")
     return CentralController(K=K, gamma=gamma, X=X, Y=Y, rho_XY=rho, closed_loop_norm=float(nrm))
 
 
-def gamma_optimal(P: control.StateSpace, *, n_u: int, n_y: int, gamma_max: float = 1e6,
+def gamma_optimal(P: GeneralizedPlant, *, gamma_max: float = 1e6,
                   rtol: float = 1e-3) -> CentralController:
     """Smallest feasible gamma by bisection on Theorem 2.1, returning its central controller.
 
@@ -310,7 +261,7 @@ def gamma_optimal(P: control.StateSpace, *, n_u: int, n_y: int, gamma_max: float
     hi = gamma_max
     best = None
     try:
-        best = central_controller(P, n_u=n_u, n_y=n_y, gamma=hi)
+        best = central_controller(P, gamma=hi)
     except (InfeasibleError, VerificationError) as exc:
         raise InfeasibleError(f"No H-infinity controller with gamma <= {gamma_max:.6g}: {exc}") from None
     hi = min(hi, best.closed_loop_norm * 1.0001) if np.isfinite(best.closed_loop_norm) else hi
@@ -318,10 +269,10 @@ def gamma_optimal(P: control.StateSpace, *, n_u: int, n_y: int, gamma_max: float
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
         try:
-            best = central_controller(P, n_u=n_u, n_y=n_y, gamma=mid)
+            best = central_controller(P, gamma=mid)
             hi = mid
         except (InfeasibleError, VerificationError):
             lo = mid
     if best.gamma != hi:
-        best = central_controller(P, n_u=n_u, n_y=n_y, gamma=hi)
+        best = central_controller(P, gamma=hi)
     return best

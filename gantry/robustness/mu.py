@@ -44,7 +44,7 @@ import scipy.optimize as so
 
 from gantry._validate import require_int_at_least, require_one_of
 from gantry.errors import DimensionError, SolverError
-from gantry.robustness.lft import freqresp
+from gantry.systems.freqresp import freqresp
 from gantry.robustness.uncertainty import BlockStructure
 
 UpperMethod = Literal["fast", "lmi"]

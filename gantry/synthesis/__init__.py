@@ -5,10 +5,10 @@ The most used names are re-exported here::
     from gantry.synthesis import GeneralizedPlant, build_generalized_plant, hinf_lmi, hinf_riccati
 """
 
-from gantry.synthesis.interconnect import build_generalized_plant
+from gantry.systems.connect import build_generalized_plant
 from gantry.synthesis.lmi import hinf_lmi
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.riccati import hinf_riccati
 from gantry.synthesis.verify import HinfResult, verify_controller
 

@@ -51,8 +51,9 @@ import numpy as np
 from gantry.errors import (DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError,
                            VerificationError)
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
+from gantry.systems.balance import pow2
 from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss
 
 __all__ = ["hinf_lmi", "HinfResult", "LMISolution", "solve_lmi", "reconstruct_controller"]
@@ -417,9 +418,8 @@ def _rebalanced(scaling: PlantScaling, sol: LMISolution) -> PlantScaling | None:
     dx, dy = np.abs(np.diag(sol.X)), np.abs(np.diag(sol.Y))
     if np.any(dx <= 0) or np.any(dy <= 0) or not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy))):
         return None
-    from gantry.synthesis.scaling import _pow2
 
-    f = _pow2(np.clip((dy / dx) ** 0.25, 2.0 ** -8, 2.0 ** 8))
+    f = pow2(np.clip((dy / dx) ** 0.25, 2.0 ** -8, 2.0 ** 8))
     if np.all(f == 1.0):
         return None
     return PlantScaling(scaling.omega0, scaling.t * f, scaling.s_u, scaling.s_y, scaling.gamma0)
@@ -436,7 +436,6 @@ def _minimize_gamma(run: _Run) -> tuple[LMISolution, PlantScaling]:
     point of the unbounded problem within the bound is feasible for the
     bounded one), then (a)-(b) are repeated with the bound.
     """
-    from gantry.synthesis.scaling import _pow2
 
     opts = run.opts
 
@@ -462,7 +461,7 @@ def _minimize_gamma(run: _Run) -> tuple[LMISolution, PlantScaling]:
                 best = (sol, sc)
             if not opts.scale or (0.25 <= sol.gamma <= 4.0 and sol.status in _OK):
                 break
-            g_new = float(_pow2(sol.gamma * sc.gamma0))
+            g_new = float(pow2(sol.gamma * sc.gamma0))
             if g_new in tried:
                 break
             g0 = g_new
@@ -582,7 +581,6 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
         No reconstructed controller passed the independent checks.
     """
     from gantry._validate import require_positive
-    from gantry.synthesis.scaling import _pow2
 
     t0 = time.perf_counter()
     opts = SynthesisOptions() if options is None else options
@@ -608,7 +606,7 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
         deltas = [opts.backoff * 4.0 ** k for k in range(4)] if opts.backoff > 0 else [0.0, 0.01, 0.04, 0.16]
     else:
         gamma_opt = float(gamma)
-        scaling = run.scaling(float(_pow2(gamma)))
+        scaling = run.scaling(float(pow2(gamma)))
         try:
             sol1 = run.solve(scaling, mode="feasible", gamma_s=gamma / scaling.gamma0, bounded=False,
                              phase="fixed")

@@ -31,7 +31,7 @@ import numpy as np
 from gantry._validate import require_int_at_least, require_positive
 from gantry.errors import ConfigError, DimensionError, InfeasibleError, SolverError
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
 from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss, verify_controller
 

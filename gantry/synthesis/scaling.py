@@ -35,74 +35,14 @@ All factors are powers of 2 (exact in floating point).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from gantry.errors import DimensionError
-from gantry.synthesis.plant import GeneralizedPlant
-
-_MAX_LOG2 = 60  # |log2| bound on any single scale factor
-
-
-def _pow2(x: np.ndarray | float) -> np.ndarray:
-    """Round positive numbers to the nearest power of 2 (in log scale)."""
-    e = np.clip(np.round(np.log2(x)), -_MAX_LOG2, _MAX_LOG2)
-    return np.exp2(e)
-
-
-def balance_states(A: np.ndarray, B: np.ndarray, C: np.ndarray, *,
-                   max_sweeps: int = 100) -> np.ndarray:
-    """Diagonal state scaling ``t`` that balances ``[A B; C 0]``.
-
-    With ``T = diag(t)`` and ``x = T x_s`` the balanced matrices are
-    ``T^-1 A T``, ``T^-1 B``, ``C T``. For every state i the 2-norm of row i of
-    ``[A B]`` and of column i of ``[A; C]`` (diagonal of A excluded) are made
-    equal to within a factor 2 (Osborne's iteration; SLICOT TB01ID does the
-    same with 1-norms).
-
-    Parameters
-    ----------
-    A, B, C : ndarray
-        State-space matrices (n x n, n x m, p x n).
-    max_sweeps : int
-        Iteration limit.
-
-    Returns
-    -------
-    ndarray
-        The n diagonal entries of T, powers of 2.
-    """
-    A = np.array(A, dtype=float)
-    n = A.shape[0]
-    B = np.array(B, dtype=float).reshape(n, -1)
-    C = np.array(C, dtype=float).reshape(-1, n)
-    t = np.ones(n)
-    if n == 0:
-        return t
-    for _ in range(max_sweeps):
-        changed = False
-        for i in range(n):
-            col = math.sqrt(float(np.sum(A[:, i] ** 2) - A[i, i] ** 2 + np.sum(C[:, i] ** 2)))
-            row = math.sqrt(float(np.sum(A[i, :] ** 2) - A[i, i] ** 2 + np.sum(B[i, :] ** 2)))
-            if col <= 0.0 or row <= 0.0 or not (math.isfinite(col) and math.isfinite(row)):
-                continue
-            f = float(_pow2(math.sqrt(row / col)))
-            new_log = math.log2(t[i] * f)
-            if f == 1.0 or abs(new_log) > _MAX_LOG2:
-                continue
-            # only accept the step if it reduces row+col (guarantees termination)
-            if (col * f + row / f) < 0.95 * (col + row):
-                A[:, i] *= f
-                C[:, i] *= f
-                A[i, :] /= f
-                B[i, :] /= f
-                t[i] *= f
-                changed = True
-        if not changed:
-            break
-    return t
-
+from gantry.systems.balance import balance_states, pow2
+from gantry.systems.grid import Gridded
+from gantry.systems.plant import GeneralizedPlant
 
 def transform_plant(P: GeneralizedPlant, *, omega0: float, t: np.ndarray,
                     s_u: np.ndarray, s_y: np.ndarray, gamma0: float = 1.0) -> GeneralizedPlant:
@@ -143,10 +83,8 @@ def transform_plant(P: GeneralizedPlant, *, omega0: float, t: np.ndarray,
     D12 = P.D12 * s_u[None, :] / rg
     D21 = (1.0 / s_y)[:, None] * P.D21 / rg
     D22 = (1.0 / s_y)[:, None] * P.D22 * s_u[None, :]
-    return GeneralizedPlant(A=A, B1=B1, B2=B2, C1=C1, C2=C2, D11=D11, D12=D12,
-                            D21=D21, D22=D22, w_names=P.w_names, u_names=P.u_names,
-                            z_names=P.z_names, y_names=P.y_names, state_names=P.state_names,
-                            name=P.name + "_scaled")
+    return GeneralizedPlant.from_matrices(A, B1, B2, C1, C2, D11, D12, D21, D22, w=P.w_names, u=P.u_names,
+                                          z=P.z_names, y=P.y_names, states=P.state_names, name=P.name + "_scaled")
 
 
 @dataclass(frozen=True)
@@ -223,7 +161,7 @@ def auto_frequency(A: np.ndarray) -> float:
         return 1.0
     nz = mags[mags > 1e-9 * big]
     w0 = math.sqrt(float(np.min(nz)) * big)
-    return float(_pow2(w0))
+    return float(pow2(w0))
 
 
 def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None, gamma0: float = 1.0,
@@ -263,8 +201,8 @@ def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None, gamma0:
         Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y, gamma0=gamma0)
         cu = np.linalg.norm(np.vstack([Ps.B2, Ps.D12]), axis=0)
         ry = np.linalg.norm(np.hstack([Ps.C2, Ps.D21]), axis=1)
-        s_u = s_u * np.where(cu > 0, _pow2(1.0 / np.where(cu > 0, cu, 1.0)), 1.0)
-        s_y = s_y * np.where(ry > 0, _pow2(np.where(ry > 0, ry, 1.0)), 1.0)
+        s_u = s_u * np.where(cu > 0, pow2(1.0 / np.where(cu > 0, cu, 1.0)), 1.0)
+        s_y = s_y * np.where(ry > 0, pow2(np.where(ry > 0, ry, 1.0)), 1.0)
     if d12_floor > 0 and (P.nu or P.ny):
         # nearly singular D12 (e.g. W_z2 = 1e-10): raise u so that the D12 column is not lost
         # in rounding next to B2; likewise lower y for a nearly singular D21 row; then
@@ -275,10 +213,24 @@ def compute_scaling(P: GeneralizedPlant, *, omega0: float | None = None, gamma0:
         up = np.where((cd > 0) & (cd < d12_floor), d12_floor / np.where(cd > 0, cd, 1.0), 1.0)
         uy = np.where((rd > 0) & (rd < d12_floor), d12_floor / np.where(rd > 0, rd, 1.0), 1.0)
         if np.any(up > 1.0) or np.any(uy > 1.0):
-            s_u = s_u * _pow2(up)
-            s_y = s_y / _pow2(uy)
+            s_u = s_u * pow2(up)
+            s_y = s_y / pow2(uy)
             for _ in range(rounds):
                 Ps = transform_plant(P, omega0=w0, t=t, s_u=s_u, s_y=s_y, gamma0=gamma0)
                 A, B, C, _ = Ps.packed()
                 t = t * balance_states(A, B, C)
     return PlantScaling(w0, t, s_u, s_y, float(gamma0))
+
+
+def transform_gridded(plant: Gridded, scaling: PlantScaling) -> Gridded:
+    """A gridded plant (4.12) in the coordinates of a :class:`PlantScaling`.
+
+    Every sample (and the evaluator) is mapped by ``scaling.apply``; the rate
+    bounds become per scaled time unit (``theta_dot / omega0``, since
+    ``s = omega0 s_s``). One transform for all grid points keeps X(theta),
+    Y(theta) and their derivatives in common coordinates.
+    """
+    w0 = float(scaling.omega0)
+    params = tuple(replace(p, rate_bounds=tuple(float(r) / w0 for r in p.rate_bounds)) for p in plant.parameters)
+    return plant.map(scaling.apply).with_parameters(params)
+

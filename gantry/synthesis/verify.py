@@ -25,20 +25,8 @@ from gantry._validate import require_nonnegative, require_positive
 from gantry.analysis.norms import hinf_norm
 from gantry.errors import DimensionError, VerificationError
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
-
-
-def _k_abcd(K: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    if isinstance(K, (tuple, list)) and len(K) == 4:
-        Ak, Bk, Ck, Dk = K
-    else:
-        Ak, Bk, Ck, Dk = K.A, K.B, K.C, K.D
-    Dk = np.atleast_2d(np.asarray(Dk, dtype=float))
-    nk = np.asarray(Ak).shape[0] if np.asarray(Ak).size else 0
-    Ak = np.asarray(Ak, dtype=float).reshape(nk, nk)
-    Bk = np.asarray(Bk, dtype=float).reshape(nk, Dk.shape[1])
-    Ck = np.asarray(Ck, dtype=float).reshape(Dk.shape[0], nk)
-    return Ak, Bk, Ck, Dk
+from gantry.systems.lft import closed_loop_matrices, abcd
+from gantry.systems.plant import GeneralizedPlant
 
 
 def controller_ss(P: GeneralizedPlant, Ak, Bk, Ck, Dk, *, name: str = "K"):
@@ -66,7 +54,7 @@ def absorb_D22(Ak, Bk, Ck, Dk, D22: np.ndarray):
     VerificationError
         If ``I + D_K D22`` is singular (ill-posed loop).
     """
-    Ak, Bk, Ck, Dk = _k_abcd((Ak, Bk, Ck, Dk))
+    Ak, Bk, Ck, Dk = abcd((Ak, Bk, Ck, Dk))
     D22 = np.asarray(D22, dtype=float)
     if not np.any(D22):
         return Ak, Bk, Ck, Dk
@@ -80,42 +68,6 @@ def absorb_D22(Ak, Bk, Ck, Dk, D22: np.ndarray):
     A = Ak - Bk @ D22 @ C
     B = Bk - Bk @ D22 @ D
     return A, B, C, D
-
-
-def closed_loop_matrices(P: GeneralizedPlant, K: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(A_cl, B_cl, C_cl, D_cl) of the lower LFT of P and K, (4.3), with D22 handled.
-
-    With ``u = K y`` (positive feedback, (4.2)) and ``y = C2 x + D21 w + D22 u``,
-    ``u = Q (D_K C2 x + C_K x_K + D_K D21 w)``, ``Q = (I - D_K D22)^-1``;
-    for ``D22 = 0`` this is exactly (4.3).
-    """
-    Ak, Bk, Ck, Dk = _k_abcd(K)
-    if Dk.shape != (P.nu, P.ny):
-        raise DimensionError(f"controller must map ny={P.ny} measurements to nu={P.nu} controls; "
-                             f"got D_K of shape {Dk.shape}.")
-    Mw = np.eye(P.nu) - Dk @ P.D22
-    if np.linalg.cond(Mw) > 1e12:
-        raise VerificationError("I - D_K D22 is singular: the closed loop is ill-posed.")
-    Q = np.linalg.inv(Mw)
-    Ux = Q @ Dk @ P.C2
-    Uk = Q @ Ck
-    Uw = Q @ Dk @ P.D21
-    Acl = np.block([[P.A + P.B2 @ Ux, P.B2 @ Uk],
-                    [Bk @ (P.C2 + P.D22 @ Ux), Ak + Bk @ P.D22 @ Uk]])
-    Bcl = np.vstack([P.B1 + P.B2 @ Uw, Bk @ (P.D21 + P.D22 @ Uw)])
-    Ccl = np.hstack([P.C1 + P.D12 @ Ux, P.D12 @ Uk])
-    Dcl = P.D11 + P.D12 @ Uw
-    return Acl, Bcl, Ccl, Dcl
-
-
-def closed_loop(P: GeneralizedPlant, K: Any):
-    """Closed loop (4.3) from w to z as a ``control.StateSpace`` with inputs ``P.w_names``, outputs ``P.z_names``."""
-    import control
-
-    Acl, Bcl, Ccl, Dcl = closed_loop_matrices(P, K)
-    nk = Acl.shape[0] - P.n
-    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=list(P.w_names), outputs=list(P.z_names),
-                      states=list(P.state_names) + [f"xK{i + 1}" for i in range(nk)], name=f"{P.name}_cl")
 
 
 @dataclass(frozen=True)

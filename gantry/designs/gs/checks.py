@@ -9,7 +9,7 @@ when a check fails.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
@@ -20,19 +20,13 @@ from gantry.designs.gs.plants import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID,
 from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.lpv import LPVSynthesisResult
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.lft import closed_loop_matrices
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion
 
 __all__ = ["FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck", "FrozenBound", "final_controllers",
            "frozen_stability", "sampled_stability", "frozen_norms", "pole_region_check", "frozen_lower_bound",
-           "closed_loop_A", "lower_bound_failure", "LOWER_BOUND_TOL"]
-
-
-def closed_loop_A(P: dict[str, np.ndarray], K: tuple[np.ndarray, ...]) -> np.ndarray:
-    """A_cl of (4.3) for stacked plants (D22 = 0) and stacked controllers: (G, n + n_K, n + n_K)."""
-    A, B2, C2 = P["A"], P["B2"], P["C2"]
-    Ak, Bk, Ck, Dk = K
-    return np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
+           "lower_bound_failure", "LOWER_BOUND_TOL"]
 
 
 def final_controllers(synth: LPVSynthesisResult, weights: GSWeights, x_H: Sequence[float],
@@ -263,7 +257,7 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
     K = controllers if controllers is not None else final_controllers(synth, weights, xs, params=params,
                                                                       factorization=factorization)
     P = loop_stack(_loop_blocks(weights.kind == "GS3", params, N, actuator), xs)
-    worst = np.max(np.linalg.eigvals(closed_loop_A(P, K)).real, axis=1)
+    worst = np.max(np.linalg.eigvals(closed_loop_matrices(P, K)[0]).real, axis=1)
     return FrozenCheck(label=label or f"N={N}, {actuator} actuator", x_H=xs, max_real_pole=worst,
                        stable=bool(np.all(worst < 0)))
 
@@ -313,7 +307,7 @@ def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERI
     # ZOH plant (u held over T): the lower LFT with the discrete controller gives the transition matrix
     Ad, Bd = _zoh_stack(P["A"], P["B2"], T)
     Pd = dict(P, A=Ad, B2=Bd)
-    rho = np.max(np.abs(np.linalg.eigvals(closed_loop_A(Pd, interpolated_matrices(controller, xs)))), axis=1)
+    rho = np.max(np.abs(np.linalg.eigvals(closed_loop_matrices(Pd, interpolated_matrices(controller, xs))[0])), axis=1)
     return SampledCheck(label=label or f"N={N}, {actuator} actuator, T={T:g} s", x_H=xs, spectral_radius=rho,
                         stable=bool(np.all(rho < 1.0)))
 
@@ -323,7 +317,6 @@ def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence
                  tol: float = 0.01) -> FrozenNormCheck:
     """Closed-loop H-inf norm of the design plant with K(x_H, 0) at each x_H (:class:`FrozenNormCheck`)."""
     from gantry.analysis.norms import hinf_norm
-    from gantry.synthesis.verify import closed_loop_matrices
 
     xs = np.asarray(x_H, dtype=float)
     b = _blocks(weights, params, 1, "ideal")
@@ -343,7 +336,7 @@ def pole_region_check(synth: LPVSynthesisResult, weights: GSWeights, region: Pol
 
     def poles(xs: np.ndarray) -> np.ndarray:
         K = final_controllers(synth, weights, xs, params=params, factorization=factorization, with_G_I=False)
-        return np.linalg.eigvals(closed_loop_A(loop_stack(b, xs, performance=True), K))
+        return np.linalg.eigvals(closed_loop_matrices(loop_stack(b, xs, performance=True), K)[0])
 
     xs, xd = np.asarray(x_H, dtype=float), np.asarray(design_x_H, dtype=float)
     pd, pk = poles(xd), poles(xs)
@@ -376,7 +369,8 @@ def _regularized(P: GeneralizedPlant, eps: float) -> GeneralizedPlant:
         D21 = np.hstack([P.D21, _EPS_Y_PER_EPS_U * eps * np.eye(ny)])
         D11 = np.hstack([D11, np.zeros((nz + nu, ny))])
         w_names = w_names + tuple(f"w_eps{i + 1}" for i in range(ny))
-    return replace(P, B1=B1, C1=C1, D11=D11, D12=D12, D21=D21, w_names=w_names, z_names=z_names)
+    return GeneralizedPlant.from_matrices(P.A, B1, P.B2, C1, P.C2, D11, D12, D21, P.D22, w=w_names, u=P.u_names,
+                                          z=z_names, y=P.y_names, states=P.state_names, name=P.name)
 
 
 def frozen_lower_bound(weights: GSWeights, *, x_H: Sequence[float] = DESIGN_GRID,

@@ -44,8 +44,8 @@ from gantry._validate import require_int_at_least, require_one_of, require_posit
 from gantry.designs.lti import DesignCoordinates
 from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
-from gantry.synthesis.lpv_plant import GriddedLPVPlant, SchedulingParameter
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.grid import Gridded, SchedulingGrid, SchedulingParameter
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion
 from gantry.synthesis.scaling import PlantScaling
 
@@ -313,10 +313,9 @@ def _build(b: _Blocks, x_H: float, *, performance: bool = True) -> GeneralizedPl
             C2[k], D21[k] = sig
     states = ([f"xT{i + 1}" for i in range(nT)] + list(b.beam.state_names) + (["x_I"] if integ else [])
               + [f"x_Wz1_{i + 1}" for i in range(nW)])
-    return GeneralizedPlant(A=A, B1=B1, B2=B2, C1=C1, C2=C2, D11=D11, D12=D12, D21=D21,
-                            w_names=tuple(w_names), u_names=("u_K",), z_names=tuple(z_names),
-                            y_names=tuple(m[0] for m in meas), state_names=tuple(states),
-                            name=f"{kind}_plant")
+    return GeneralizedPlant.from_matrices(A, B1, B2, C1, C2, D11, D12, D21, w=tuple(w_names), u=("u_K",),
+                                          z=tuple(z_names), y=tuple(m[0] for m in meas), states=tuple(states),
+                                          name=f"{kind}_plant")
 
 
 def gs_plant(x_H: float, *, kind: str = "GS2", weights: GSWeights | None = None,
@@ -356,7 +355,7 @@ def physical_plant(x_H: float, *, tip: bool = False, params: GantryParameters = 
 def gs_lpv_plant(kind: str = "GS2", *, weights: GSWeights | None = None, params: GantryParameters = PROTOTYPE,
                  grid: Sequence[float] = DESIGN_GRID, rate_bounds: tuple[float, float] = RATE_BOUNDS,
                  bounds: tuple[float, float] = (0.18, 0.65), N: int = 1,
-                 actuator: str = "ideal") -> GriddedLPVPlant:
+                 actuator: str = "ideal") -> Gridded:
     """The GS design plant G(x_H) on the design grid (4.30), scheduled by ``x_H``, in SI units.
 
     :func:`design_gs` hands it to :func:`hinf_lpv` together with the common
@@ -365,7 +364,7 @@ def gs_lpv_plant(kind: str = "GS2", *, weights: GSWeights | None = None, params:
     weights = weights or gs_weights(kind)
     b = _blocks(weights, params, N, actuator)
     par = SchedulingParameter("x_H", bounds=tuple(bounds), rate_bounds=tuple(rate_bounds), unit="m")
-    return GriddedLPVPlant.from_function(lambda th: _build(b, th["x_H"]), [par], {"x_H": list(grid)})
+    return Gridded.sample(lambda th: _build(b, th["x_H"]), SchedulingGrid([par], {"x_H": list(grid)}))
 
 
 def design_scaling(weights: GSWeights, params: GantryParameters = PROTOTYPE, *,

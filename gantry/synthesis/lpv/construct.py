@@ -10,8 +10,8 @@ import numpy as np
 from gantry._validate import require_one_of
 from gantry.errors import ParameterError
 from gantry.synthesis.lpv.solution import LPVSolution, scale_stack
-from gantry.synthesis.lpv_plant import GriddedLPVPlant, PlantStack
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.grid import Gridded
+from gantry.systems.plant import GeneralizedPlant
 
 __all__ = ["FACTORIZATIONS", "ControllerMatrices", "construct_controller", "construct_controllers", "theta_dict"]
 
@@ -86,7 +86,7 @@ def _construct(v: Mapping[str, np.ndarray], Ps: Mapping[str, np.ndarray], factor
     return AK, BK, CK, Dh.copy(), np.linalg.cond(N), np.linalg.cond(M)
 
 
-def construct_controllers(solution: LPVSolution, plants: PlantStack | Mapping[str, np.ndarray],
+def construct_controllers(solution: LPVSolution, plants: Mapping[str, np.ndarray],
                           points: np.ndarray, rates: np.ndarray, *,
                           factorization: str = "N=I-XY,M=I") -> tuple[np.ndarray, ...]:
     """(4.17)-(4.21) at many (theta, theta_dot) at once: stacked (A_K, B_K, C_K, D_K, cond_N, cond_M).
@@ -106,7 +106,7 @@ def construct_controllers(solution: LPVSolution, plants: PlantStack | Mapping[st
     return AK * w0, BK * r, CK * r, DK, cN, cM
 
 
-def construct_controller(solution: LPVSolution, lpv: GriddedLPVPlant, theta: Mapping[str, float] | float,
+def construct_controller(solution: LPVSolution, lpv: Gridded, theta: Mapping[str, float] | float,
                          theta_dot: Mapping[str, float] | float = 0.0, *,
                          factorization: str = "N=I-XY,M=I",
                          plant: GeneralizedPlant | None = None) -> ControllerMatrices:

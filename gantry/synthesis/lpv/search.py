@@ -42,8 +42,9 @@ from gantry.synthesis.lpv.options import LPVSynthesisOptions
 from gantry.synthesis.lpv.solution import LPVSolution
 from gantry.synthesis.lpv.solve import DesignProblem, SolveReport, failed_report
 from gantry.synthesis.lpv.verify import LMIVerification, verify_lpv
-from gantry.synthesis.lpv_plant import GriddedLPVPlant, PlantStack
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.synthesis.scaling import balance_states, transform_gridded
+from gantry.systems.grid import Gridded
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion
 
 __all__ = ["SearchStep", "GammaSearch", "LPVSynthesisResult", "hinf_lpv"]
@@ -128,7 +129,7 @@ class LPVSynthesisResult:
         grid (the solver's claim; may lie above ``gamma``, see the module
         docstring); nan if it failed.
     solution : LPVSolution
-    plant : GriddedLPVPlant
+    plant : Gridded of GeneralizedPlant
         Final design grid (after refinement), in the coordinates the LMIs were
         posed in (``coordinates`` applied).
     solves : tuple of SolveReport
@@ -150,7 +151,7 @@ class LPVSynthesisResult:
     gamma: float
     gamma_opt: float
     solution: LPVSolution
-    plant: GriddedLPVPlant
+    plant: Gridded
     solves: tuple[SolveReport, ...]
     verification: LMIVerification | None
     design_points: np.ndarray
@@ -241,14 +242,14 @@ class LPVSynthesisResult:
 
 
 # ---------------------------------------------------------------- scaling
-def _auto_frequency(S: PlantStack) -> float:
+def _auto_frequency(S: Mapping[str, np.ndarray]) -> float:
     """Geometric mean of the smallest and largest relevant pole modulus over the grid, a power of 2.
 
     Poles below 1e-6 times the largest modulus (integrators, the near-integrator
     of W_z1 = S_d^-1 (4.31) at 4e-5 rad/s) are ignored: they would drag w0
     far below the band where the LMI data live.
     """
-    mags = np.abs(np.concatenate([np.linalg.eigvals(A) for A in S.A]))
+    mags = np.abs(np.concatenate([np.linalg.eigvals(A) for A in S["A"]]))
     big = float(mags.max(initial=0.0))
     if big <= 0.0 or not np.isfinite(big):
         return 1.0
@@ -256,18 +257,16 @@ def _auto_frequency(S: PlantStack) -> float:
     return float(np.exp2(np.round(np.log2(np.sqrt(nz.min() * big)))))
 
 
-def _state_scaling(S: PlantStack, w0: float) -> np.ndarray:
+def _state_scaling(S: Mapping[str, np.ndarray], w0: float) -> np.ndarray:
     """Diagonal state scaling common to all grid points: balance the frequency-scaled mean plant."""
-    from gantry.synthesis.scaling import balance_states
-
     r = np.sqrt(w0)
-    A = np.mean(S.A, axis=0) / w0
-    B = np.concatenate([np.mean(S.B1, axis=0), np.mean(S.B2, axis=0)], axis=1) / r
-    C = np.concatenate([np.mean(S.C1, axis=0), np.mean(S.C2, axis=0)], axis=0) / r
+    A = np.mean(S["A"], axis=0) / w0
+    B = np.concatenate([np.mean(S["B1"], axis=0), np.mean(S["B2"], axis=0)], axis=1) / r
+    C = np.concatenate([np.mean(S["C1"], axis=0), np.mean(S["C2"], axis=0)], axis=0) / r
     return np.asarray(balance_states(A, B, C), dtype=float)
 
 
-def _base_basis(options: LPVSynthesisOptions, plant: GriddedLPVPlant) -> Basis:
+def _base_basis(options: LPVSynthesisOptions, plant: Gridded) -> Basis:
     names = plant.names
     if isinstance(options.basis, Basis):
         if tuple(options.basis.parameter_names) != tuple(names):
@@ -308,7 +307,7 @@ class _Cert:
 class _Search:
     """State of one hinf_lpv call: the (growing) design grid, compiled problems, the log."""
 
-    def __init__(self, plant: GriddedLPVPlant, dense: GriddedLPVPlant | None, options: LPVSynthesisOptions,
+    def __init__(self, plant: Gridded, dense: Gridded | None, options: LPVSynthesisOptions,
                  w0: float, t: np.ndarray, region_scale: float, on_failure: str,
                  progress: Callable[[str], None] | None):
         self.design, self.dense, self.options = plant, dense, options
@@ -412,9 +411,9 @@ class _Search:
         invariant under them).
         """
         from gantry.analysis.norms import hinf_norm
-        from gantry.synthesis.verify import closed_loop_matrices
+        from gantry.systems.lft import closed_loop_matrices
 
-        plants = self.design.plants
+        plants = self.design.values
         S = {k: np.stack([getattr(P, k) for P in plants]) for k in ("A", "B1", "B2", "C1", "C2", "D11", "D12",
                                                                      "D21", "D22")}
         pts = self.design.points
@@ -456,7 +455,7 @@ def _variants(options: LPVSynthesisOptions, base: Basis) -> list[str]:
     return [PD, "Y constant", "X constant"]
 
 
-def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = None,
+def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
              verify_grid: Mapping[str, Sequence[float]] | None = None,
              on_failure: str = "refine", coordinates: Any = None, lower_bound: float | None = None,
              progress: Callable[[str], None] | None = None,
@@ -465,7 +464,7 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
 
     Parameters
     ----------
-    plant : GriddedLPVPlant
+    plant : Gridded of GeneralizedPlant
         Design grid Theta x Theta_d, e.g. x_H in {0.18, 0.2, ..., 0.65} and the
         rate bounds {-3.5, 3.5} m/s (4.30).
     options : LPVSynthesisOptions, optional
@@ -478,7 +477,7 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
         that gamma at once.
     coordinates : PlantScaling, optional
         One common norm-preserving transform applied to every grid plant
-        (:meth:`GriddedLPVPlant.transformed`) before the LMIs are posed; the
+        (:func:`~gantry.synthesis.scaling.transform_gridded`) before the LMIs are posed; the
         variable bound, residuals and dense-grid eigenvalues are then in these
         coordinates, and :meth:`LPVSynthesisResult.controller` maps the
         controller back to the plant's own units.
@@ -510,10 +509,10 @@ def hinf_lpv(plant: GriddedLPVPlant, *, options: LPVSynthesisOptions | None = No
         raise ParameterError(f"The 'lower_bound' parameter must be a finite number >= 0. Got {lower_bound!r}.")
     region_scale = 1.0 if coordinates is None else float(coordinates.omega0)
     if coordinates is not None:
-        plant = plant.transformed(coordinates)
+        plant = transform_gridded(plant, coordinates)
     S = plant.stacked()
     w0 = options.frequency_scale or _auto_frequency(S)
-    t = _state_scaling(S, w0) if options.state_scaling else np.ones(S.A.shape[1])
+    t = _state_scaling(S, w0) if options.state_scaling else np.ones(S["A"].shape[1])
     dense = plant.resample(verify_grid) if verify_grid is not None else None
     run = _Search(plant, dense, options, w0, t, region_scale, on_failure, progress)
     run.accept, run.coordinates = accept, coordinates

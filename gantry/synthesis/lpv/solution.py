@@ -10,21 +10,14 @@ import numpy as np
 from gantry.errors import DimensionError
 from gantry.synthesis.basis import Basis
 from gantry.synthesis.lpv.lmis import ahat_from_projection
-from gantry.synthesis.lpv_plant import PlantStack
 
-__all__ = ["LPVSolution", "scale_stack", "stack_dict"]
-
-_KEYS = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
+__all__ = ["LPVSolution", "scale_stack"]
 
 
-def stack_dict(S: PlantStack) -> dict[str, np.ndarray]:
-    """The matrices of a :class:`PlantStack` by name."""
-    return {k: getattr(S, k) for k in _KEYS}
-
-
-def scale_stack(S: PlantStack | Mapping[str, np.ndarray], w0: float, t: np.ndarray) -> dict[str, np.ndarray]:
-    """Scaled plant matrices: A_s = T^-1 A T / w0, B_s = T^-1 B / sqrt(w0), C_s = C T / sqrt(w0)."""
-    d = stack_dict(S) if isinstance(S, PlantStack) else dict(S)
+def scale_stack(S: Mapping[str, np.ndarray], w0: float, t: np.ndarray) -> dict[str, np.ndarray]:
+    """Scaled plant matrices (stacked, :meth:`Gridded.stacked`): A_s = T^-1 A T / w0, B_s = T^-1 B / sqrt(w0),
+    C_s = C T / sqrt(w0)."""
+    d = dict(S)
     r = np.sqrt(w0)
     ti = 1.0 / t
     return {

@@ -24,7 +24,7 @@ from gantry.synthesis.basis import Basis
 from gantry.synthesis.lpv.lmis import batched_eye, coupling, eliminated_blocks, lmi_blocks, sym
 from gantry.synthesis.lpv.options import LPVSynthesisOptions
 from gantry.synthesis.lpv.solution import LPVSolution, scale_stack
-from gantry.synthesis.lpv_plant import GriddedLPVPlant
+from gantry.systems.grid import Gridded
 from gantry.synthesis.pole_region import PoleRegion, closed_loop_lmi_matrices, region_lmis
 
 __all__ = ["SolveReport", "DesignProblem", "failed_report", "region_check"]
@@ -95,7 +95,7 @@ class DesignProblem:
 
     Parameters
     ----------
-    plant : GriddedLPVPlant
+    plant : Gridded of GeneralizedPlant
         Design grid (already in the design coordinates).
     options : LPVSynthesisOptions
     w0, t : float, ndarray
@@ -114,13 +114,13 @@ class DesignProblem:
         The design points at which the pole region is imposed (default: all).
     """
 
-    def __init__(self, plant: GriddedLPVPlant, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
+    def __init__(self, plant: Gridded, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
                  bases: tuple[Basis, Basis, Basis], *, fixed_gamma: bool, region_scale: float = 1.0,
                  variant: str = "X(theta), Y(theta)", region_points: np.ndarray | None = None):
         import cvxpy as cp
 
         S = plant.stacked()
-        if np.any(S.D22 != 0):
+        if np.any(S["D22"] != 0):
             raise DimensionError("hinf_lpv needs D22 = 0 (no direct feedthrough from u to y); got a nonzero D22.")
         self.options, self.w0, self.t, self.bases, self.variant = options, float(w0), np.asarray(t, float), bases, variant
         self.fixed_gamma = fixed_gamma
@@ -128,7 +128,7 @@ class DesignProblem:
         self.points = plant.points
         self.rates_s = plant.rate_vertices / self.w0
         G = self.points.shape[0]
-        n, nu, ny = S.A.shape[1], S.B2.shape[2], S.C2.shape[1]
+        n, nu, ny = S["A"].shape[1], S["B2"].shape[2], S["C2"].shape[1]
         self.dims = (n, nu, ny)
         bX, bY, bH = bases
         eliminated = options.ahat == "eliminated"

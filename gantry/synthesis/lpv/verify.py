@@ -10,7 +10,7 @@ import numpy as np
 from gantry.synthesis.lpv.lmis import batched_eye, coupling, lmi_blocks, sym
 from gantry.synthesis.lpv.solution import LPVSolution, scale_stack
 from gantry.synthesis.lpv.solve import region_check
-from gantry.synthesis.lpv_plant import GriddedLPVPlant
+from gantry.systems.grid import Gridded
 from gantry.synthesis.pole_region import PoleRegion
 
 __all__ = ["LMIVerification", "verify_lpv"]
@@ -79,14 +79,14 @@ class LMIVerification:
                 "seconds": self.elapsed}
 
 
-def verify_lpv(solution: LPVSolution, plant: GriddedLPVPlant, *, gamma: float | None = None,
+def verify_lpv(solution: LPVSolution, plant: Gridded, *, gamma: float | None = None,
                region: PoleRegion | None = None) -> LMIVerification:
     """Insert a solution into (4.15) on every point of ``plant``'s grid (batched ``eigvalsh``).
 
     Parameters
     ----------
     solution : LPVSolution
-    plant : GriddedLPVPlant
+    plant : Gridded of GeneralizedPlant
         The verification grid (e.g. x_H in 0.2:0.001:0.6) with its rate bounds,
         in the coordinates of the design (same transform as the design plant).
     gamma : float, optional
