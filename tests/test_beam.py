@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from gantry.errors import ParameterError
-from gantry.model.beam import LPVBeam, design_model, lpv_beam
+from gantry.blocks.loop import loop_model
+from gantry.model.beam import LPVBeam, lpv_beam
 from gantry.model.modes import beam_modes
 from gantry.params import PROTOTYPE
 
@@ -127,11 +128,11 @@ def test_output_rows(beam):
     np.testing.assert_allclose(beam.output_row("tip_velocity"), np.r_[np.zeros(n), beam.modes.W(0.8)])
 
 
-def test_design_model_is_actuator_then_beam():
+def test_design_model_loop_is_actuator_then_beam():
     # Section 3.3: series connection (A_T..) then (A_B, B_B, C_B) with N = 1 -> 6th order
     from gantry.model.transmission import ideal_actuator
 
-    P = design_model(0.5, outputs=("joint", "tip"))
+    P = loop_model(PROTOTYPE, x_H=0.5, outputs=("joint", "tip"))
     assert P.nstates == 6 and P.input_labels == ["u_K"] and P.output_labels == ["y_J", "y_T"]
     b = lpv_beam(PROTOTYPE, N=1).state_space(0.5, outputs=("joint", "tip"))
     act = ideal_actuator(PROTOTYPE.inner_loop)

@@ -8,7 +8,7 @@ import pytest
 
 from gantry.controllers.discretize import discretize, tustin, zoh
 from gantry.controllers.lti import DiscreteController, filter_input_channel, lti_controller
-from gantry.designs.weights import G_I
+from gantry.blocks.weights import G_I
 from gantry.errors import DimensionError, ParameterError
 
 

@@ -9,9 +9,10 @@ import pytest
 
 from gantry.errors import ConfigError, ParameterError
 from gantry.params import PROTOTYPE
+from gantry.blocks.loop import LoopParameters, evaluation_loop
 from gantry.robustness.gantry_uncertainty import (
-    LoopParameters, affine_lft, closed_loop_matrix, eigen_sweep_margin, gantry_robustness, head_position_margin,
-    loop_plant, parameter_margin, quantity_of_uncertainty, real_mu_rank_one, simulate_margin,
+    affine_lft, closed_loop_matrix, eigen_sweep_margin, gantry_robustness, head_position_margin,
+    parameter_margin, quantity_of_uncertainty, real_mu_rank_one, simulate_margin,
     closed_loop_function,
 )
 from gantry.systems.freqresp import freqresp
@@ -30,24 +31,13 @@ def k_margin(K_lti):
     return parameter_margin(K_lti, "k", omega=W_TEST)
 
 
-def test_loop_plant_matches_design_model_below_actuator_bandwidth():
-    # second model: gantry.model.beam.design_model (ideal actuator (3.6) + beam) equals the compensated
-    # belt drive (3.4)/(3.6) for a rigid load; with F_v = 0 they agree well below omega~ = 2000 rad/s
-    from gantry.model.beam import design_model
-
-    w = np.logspace(0, 1.5, 6)
-    G = freqresp(loop_plant(LoopParameters(F_v=0.0, N=5)), w)[:, 0, 0]
-    D = freqresp(design_model(0.5, N=5), w)[:, 0, 0]
-    assert np.allclose(G / D, 1.0, atol=1e-3)
-
-
 def test_affine_lft_reproduces_the_perturbed_loop(K_lti):
     # the LFT A0 + delta B C equals the loop rebuilt with k0 (1 + delta) (exact, (2.59))
     lp = LoopParameters()
     lft = affine_lft("k", closed_loop_function("k", lp, PROTOTYPE, K_lti), lp.k, lp.k)
     assert lft.rank == 1
     for d in (-0.4, 0.3, 1.7):
-        A = closed_loop_matrix(loop_plant(replace(lp, k=lp.k * (1 + d))), K_lti)
+        A = closed_loop_matrix(evaluation_loop(replace(lp, k=lp.k * (1 + d))), K_lti)
         assert np.allclose(lft.A(d), A, rtol=1e-9, atol=1e-6)
 
 
@@ -191,7 +181,7 @@ def test_cover_interconnections_match_frequency_domain_formulas(K_lti):
 
     from gantry.robustness.gantry_uncertainty import _additive_M, _multiplicative_M, error_controller
 
-    G = loop_plant()
+    G = evaluation_loop()
     W = control.ss(control.tf([1.0, 10.0], [1.0, 100.0]))
     w = np.array([3.0, 80.0, 700.0])
     Ke, outs = error_controller(K_lti)

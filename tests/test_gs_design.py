@@ -14,7 +14,8 @@ from gantry.errors import ParameterError
 
 def _dc_gain_weight_states(P, out: str, inp: str) -> float:
     """DC gain of the path through the W_z1 states only (r does not reach the beam with u = 0)."""
-    iw = [i for i, s in enumerate(P.state_names) if s.startswith("x_Wz1")]
+    iw = [i for i, s in enumerate(P.state_names) if s.startswith("W_z1_")]      # block W_z1's states
+    assert iw
     i, o = P.w_names.index(inp), P.z_names.index(out)
     A = P.A[np.ix_(iw, iw)]
     return float(P.D11[o, i] - P.C1[o, iw] @ np.linalg.solve(A, P.B1[iw, i]))

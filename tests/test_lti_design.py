@@ -10,9 +10,10 @@ import pytest
 from gantry.designs.figure_4_1 import (READINGS, REPRODUCING_READING, THESIS_READING, LTIReading, design_beam,
                                        lti_generalized_plant)
 from gantry.designs.lti import THESIS_GAMMA_OPTIONS, design_lti
-from gantry.designs.lti_analysis import (freqresp, loop_plant, robust_stability, sensitivity,
-                                         singular_value_spread)
-from gantry.designs.weights import G_I
+from gantry.blocks.loop import loop_model
+from gantry.designs.lti_analysis import robust_stability, sensitivity, singular_value_spread
+from gantry.systems.freqresp import freqresp
+from gantry.blocks.weights import G_I
 from gantry.errors import ParameterError
 
 # Riccati optimum (Glover-Doyle, slycot sb10fd bisection in a separate scratch script with
@@ -155,7 +156,7 @@ def test_plant_eps_channel_is_block_product():
     w = np.array([3.0, 300.0, 3000.0])
     sysP = (P.A, P.B2, P.C2[[1]], P.D22[[1]])
     got = freqresp(sysP, w)[:, 0, 0]
-    G = freqresp(loop_plant(x_H=0.5, N=1), w)[:, 0, 0]
+    G = freqresp(loop_model(x_H=0.5, N=1), w)[:, 0, 0]
     ref = -np.asarray(G_I(c_I=1000.0)(1j * w)).reshape(-1) * G
     np.testing.assert_allclose(got, ref, rtol=1e-8)
 

@@ -2,7 +2,7 @@
 
 References: the model's own eigenvalue problem (gantry.model.beam), Table 2.2
 (thesis fixture), an exact ZOH-discretized linear closed loop built
-independently from gantry.model.beam.design_model, an explicit RK4 run of the
+independently from the design-model loop of gantry.blocks.loop, an explicit RK4 run of the
 same model (second integrator), and the interpolation formula (4.28).
 """
 
@@ -62,10 +62,10 @@ def test_free_response_without_head_mass_is_table_2_2(thesis):
 
 
 def _linear_reference(res, ctrl, x_H):
-    """Exact ZOH closed loop of design_model (ideal actuator + 12th-order beam), no friction."""
-    from gantry.model.beam import design_model
+    """Exact ZOH closed loop of the design-model loop (ideal actuator + 12th-order beam), no friction."""
+    from gantry.blocks.loop import loop_model
 
-    P = design_model(x_H, N=5, outputs=("joint", "tip"))
+    P = loop_model(PROTOTYPE, x_H=x_H, N=5, outputs=("joint", "tip"))
     Ad, Bd = zoh(np.asarray(P.A), np.asarray(P.B), PROTOTYPE.sensors.T)
     C = np.asarray(P.C)
     x = np.zeros(Ad.shape[0])
@@ -97,11 +97,11 @@ def test_matches_exact_linear_closed_loop_and_converges_third_order(pid):
 
 
 def test_baseline_is_linearly_stable_at_every_head_position(pid):
-    # reference: spectral radius of the exact discrete closed loop (design_model, N = 5)
-    from gantry.model.beam import design_model
+    # reference: spectral radius of the exact discrete closed loop (design-model loop, N = 5)
+    from gantry.blocks.loop import loop_model
 
     for x_H in np.linspace(0.0, 0.8, 9):
-        P = design_model(float(x_H), N=5)
+        P = loop_model(PROTOTYPE, x_H=float(x_H), N=5)
         Ad, Bd = zoh(np.asarray(P.A), np.asarray(P.B), PROTOTYPE.sensors.T)
         C = np.asarray(P.C)
         Acl = np.block([[Ad - Bd @ pid.D[:, 1:2] @ C, Bd @ pid.C], [-pid.B[:, 1:2] @ C, pid.A]])

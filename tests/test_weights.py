@@ -1,11 +1,11 @@
-"""Tests of gantry.designs.weights: (4.7)-(4.9), (4.31)."""
+"""Tests of gantry.blocks.weights: (4.7)-(4.9), (4.31)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from gantry.designs import weights as wt
+from gantry.blocks import weights as wt
 from gantry.errors import ParameterError
 
 W = 1j * np.logspace(-2, 5, 57)

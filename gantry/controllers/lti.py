@@ -250,7 +250,7 @@ def filter_input_channel(K: control.StateSpace, F: control.StateSpace | control.
     import control  # lazily: python-control costs ~1 s to import
 
     if isinstance(F, control.TransferFunction):
-        from gantry.designs.weights import as_state_space
+        from gantry.blocks.weights import as_state_space
 
         F = as_state_space(F)
     if F.ninputs != 1 or F.noutputs != 1:

@@ -2,6 +2,6 @@
 
 LTI design (Section 4.1.2): :func:`gantry.designs.lti.design_lti`, the
 synthesis diagram :mod:`gantry.designs.figure_4_1`, weights
-:mod:`gantry.designs.weights`, analyses :mod:`gantry.designs.lti_analysis`.
+:mod:`gantry.blocks.weights`, analyses :mod:`gantry.designs.lti_analysis`.
 Submodules are imported on demand (``from gantry.designs.lti import design_lti``).
 """

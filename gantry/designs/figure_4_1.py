@@ -44,7 +44,7 @@ import numpy as np
 import scipy.linalg
 
 from gantry._validate import require_in_range, require_nonnegative, require_one_of, require_positive
-from gantry.designs.weights import G_I, W_z1, as_state_space
+from gantry.blocks.weights import G_I, W_z1, as_state_space
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.systems.plant import GeneralizedPlant
 
@@ -229,9 +229,7 @@ def lti_blocks(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, ze
     z : list of str
         Names of the performance outputs (``z1, z2, z3`` or ``z1, z2, z3, z3b``).
     """
-    import control  # lazily: python-control costs ~1 s to import
-
-    from gantry.model.transmission import ideal_actuator
+    from gantry.blocks.actuator import ideal_actuator_block
     from gantry.systems.connect import gain_block, sum_block
 
     for name, v in (("W_d1", W_d1), ("W_d2", W_d2), ("W_z2", W_z2), ("W_z3", W_z3)):
@@ -239,9 +237,7 @@ def lti_blocks(params: GantryParameters = PROTOTYPE, *, omega: float = 400.0, ze
     beam = design_beam(params, x_H=x_H, N=N, reading=reading)            # F_0 -> y_J, q_flex
     q_out = [o for o in beam.output_labels if o != "y_J"]
     z3 = ["z3"] if len(q_out) == 1 else ["z3", "z3b"]
-    act = ideal_actuator(params.inner_loop)                               # u_act -> u_B (3.6)
-    act = control.ss(act.A, act.B, act.C, act.D, inputs=["u_act"], outputs=["u_B"],
-                     states=["xT1", "xT2"], name="actuator")
+    act = ideal_actuator_block(params, input="u_act", output="u_B")      # u_act -> u_B (3.6)
     measured_noise = reading.d2_entry == "filtered_measurement"
     eps_name = "eps_true" if measured_noise else "eps"
     blocks = [

@@ -33,7 +33,7 @@ import numpy as np
 from gantry._validate import require_one_of, require_positive
 from gantry.controllers.lti import DiscreteController, filter_input_channel, lti_controller
 from gantry.designs.figure_4_1 import THESIS_READING, LTIReading, lti_generalized_plant
-from gantry.designs.weights import G_I
+from gantry.blocks.weights import G_I
 from gantry.errors import ParameterError, VerificationError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.options import SynthesisOptions

@@ -32,68 +32,12 @@ from typing import Any
 
 import numpy as np
 
-from gantry._validate import require_one_of
-from gantry.errors import DimensionError
 from gantry.params import PROTOTYPE, GantryParameters
+from gantry.blocks.loop import error_loop_matrix, loop_model
 from gantry.systems.freqresp import freqresp
 
 __all__ = ["SensitivityResponse", "sensitivity", "plot_sensitivity", "SpreadResult", "gamma_table",
-           "singular_value_spread", "RobustStabilityRecord", "robust_stability", "loop_plant"]
-
-
-def loop_plant(params: GantryParameters = PROTOTYPE, *, x_H: float = 0.5, N: int = 1,
-               actuator: str = "ideal", joint_damping: float = 0.0):
-    """Plant from u_K to y_J: actuator in series with the beam (Section 3.3).
-
-    Parameters
-    ----------
-    params : GantryParameters
-    x_H : float
-        Frozen head position [m].
-    N : int
-        Flexible modes (design: 1; simulation: 5).
-    actuator : {"ideal", "compensated"}
-        The ideal actuator (3.6) or the inner-loop compensator (3.5) closed
-        around the belt drive (2.23)-(2.24) (output: belt force F_t), reduced
-        to its minimal part (its rigid load states, unobservable from F_t and
-        duplicating the beam's rigid mode, are removed by ``control.minreal``).
-    joint_damping : float
-        Linear viscous friction c >= 0 at the joint, F_0 = u_B - c v_J [N s/m]
-        (the viscous part F_v of (2.16) is 100; the saturation that replaces
-        sgn(v) acts like c = F_c * 1e4 = 5e5 near standstill).
-
-    Returns
-    -------
-    tuple (A, B, C, D)
-        Input u_K [N], output y_J [m].
-    """
-    from gantry.model.beam import lpv_beam
-    from gantry.model.transmission import belt_drive, compensated_transmission, ideal_actuator
-
-    from gantry._validate import require_nonnegative
-
-    require_one_of("actuator", actuator, ("ideal", "compensated"))
-    c = require_nonnegative("joint_damping", joint_damping)
-    lb = lpv_beam(params, N)
-    beam = lb.state_space(x_H, inputs=("joint",), outputs=("joint",))
-    if actuator == "ideal":
-        act = ideal_actuator(params.inner_loop)
-    else:
-        import control
-
-        # the rigid load mass of the belt-drive model duplicates the beam's rigid mode and is
-        # unobservable from F_t (double pole at ~0): keep the minimal part u_K -> F_t only
-        act = control.minreal(compensated_transmission(params.inner_loop, belt_drive(params), outputs=("F_t",)),
-                              tol=1e-6, verbose=False)
-    Aa, Ba, Ca, Da = (np.asarray(M, float) for M in (act.A, act.B, act.C, act.D))
-    Ab, Bb, Cb = (np.asarray(M, float) for M in (beam.A, beam.B, beam.C))
-    if c > 0:
-        Ab = Ab - c * Bb @ lb.output_row("joint_velocity")[None, :]
-    na, nb = Aa.shape[0], Ab.shape[0]
-    A = np.block([[Aa, np.zeros((na, nb))], [Bb @ Ca, Ab]])
-    B = np.vstack([Ba, Bb @ Da])
-    C = np.hstack([np.zeros((1, na)), Cb])
-    return A, B, C, np.zeros((1, 1))
+           "singular_value_spread", "RobustStabilityRecord", "robust_stability"]
 
 
 @dataclass(frozen=True)
@@ -146,12 +90,12 @@ def sensitivity(design: Any, *, omega: np.ndarray | None = None, N: int = 1,
     actuator : {"ideal", "compensated"}
         Actuator model in the loop.
     """
-    from gantry.designs.weights import S_d, T_d
+    from gantry.blocks.weights import S_d, T_d
 
     w = np.logspace(0, 5, 400) if omega is None else np.asarray(omega, float).reshape(-1)
     p = design.parameters
     xh = p["x_H"] if x_H is None else x_H
-    G = freqresp(loop_plant(design.params, x_H=xh, N=N, actuator=actuator), w)[:, 0, 0]
+    G = freqresp(loop_model(design.params, x_H=xh, N=N, actuator=actuator), w)[:, 0, 0]
     K = freqresp(design.final_controller, w)  # (.., 1, 2): inputs [r, e_J]
     labels = list(design.final_controller.input_labels)
     K_r, K_e = K[:, 0, labels.index("r")], K[:, 0, labels.index("e_J")]
@@ -360,25 +304,13 @@ def _damping(poles: np.ndarray) -> float:
     return float(np.min(z))
 
 
-def _loop_matrices(Gp, K, e_col: int, r_col: int):
-    """Closed loop of plant (u_K -> y_J) with u = K [r, e_J], e_J = -y_J (r = 0)."""
-    Ap, Bp, Cp, Dp = Gp
-    Ak, Bk, Ck, Dk = K
-    if np.any(Dp):
-        raise DimensionError("loop plant must be strictly proper")
-    bke = Bk[:, [e_col]]
-    dke = Dk[:, [e_col]]
-    A = np.block([[Ap - Bp @ dke @ Cp, Bp @ Ck], [-bke @ Cp, Ak]])
-    return A
-
-
 def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
                      actuator: str = "compensated", T: float | None = None,
                      joint_damping: float = 0.0) -> RobustStabilityRecord:
     """Stability of the LTI controller for every frozen head position (Section 4.1.2).
 
     The final controller (inputs [r, e_J]) closes the loop e_J = r - y_J
-    around the actuator in series with the N-mode beam (:func:`loop_plant`);
+    around the actuator in series with the N-mode beam (:func:`gantry.blocks.loop.loop_model`);
     r does not affect stability. Checked: the continuous loop (continuous
     controller) and the sampled-data loop (plant discretized by ZOH at T, the
     ZOH controller of the design), i.e. what the simulator runs.
@@ -395,7 +327,7 @@ def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
     T : float, optional
         Sampling time; default that of ``design.zoh``.
     joint_damping : float
-        Viscous friction at the joint [N s/m] (see :func:`loop_plant`; default 0:
+        Viscous friction at the joint [N s/m] (see :func:`gantry.blocks.loop.loop_model`; default 0:
         friction excluded, as in the design model of Section 3.3).
 
     Returns
@@ -404,13 +336,10 @@ def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
     """
     from gantry.controllers.discretize import zoh
 
-    import control
-
     xs = np.round(np.arange(0.2, 0.6 + 1e-9, 0.01), 10) if x_H is None else np.asarray(x_H, float).reshape(-1)
     Ts = design.zoh.T if T is None else float(T)
     Kc = design.final_controller
     labels = list(Kc.input_labels)
-    e_col, r_col = labels.index("e_J"), labels.index("r")
     Kc_m = tuple(np.asarray(M, float) for M in (Kc.A, Kc.B, Kc.C, Kc.D))
     Kd = design.zoh if abs(design.zoh.T - Ts) < 1e-15 else None
     if Kd is None:
@@ -420,13 +349,12 @@ def robust_stability(design: Any, *, x_H: np.ndarray | None = None, N: int = 5,
     Kd_m = (Kd.A, Kd.B, Kd.C, Kd.D)
     mr, md, sr, sd, st = [], [], [], [], []
     for x in xs:
-        Gp = loop_plant(design.params, x_H=float(x), N=N, actuator=actuator, joint_damping=joint_damping)
-        poles = np.linalg.eigvals(_loop_matrices(Gp, Kc_m, e_col, r_col))
+        Gp = loop_model(design.params, x_H=float(x), N=N, actuator=actuator, joint_damping=joint_damping)
+        poles = np.linalg.eigvals(error_loop_matrix(Gp, Kc_m, labels))
         mr.append(float(np.max(poles.real)))
         md.append(_damping(poles))
-        Gd = zoh(control.ss(*Gp), Ts)
-        zp = np.linalg.eigvals(_loop_matrices(tuple(np.asarray(M, float) for M in (Gd.A, Gd.B, Gd.C, Gd.D)),
-                                              Kd_m, e_col, r_col))
+        Gd = zoh(Gp, Ts)
+        zp = np.linalg.eigvals(error_loop_matrix(Gd, Kd_m, labels))
         rho = float(np.max(np.abs(zp)))
         sr.append(rho)
         with np.errstate(divide="ignore"):

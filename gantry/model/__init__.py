@@ -8,7 +8,7 @@
 * :mod:`~gantry.model.motor`: current command (2.26)
 """
 
-from gantry.model.beam import LPVBeam, design_model, lpv_beam
+from gantry.model.beam import LPVBeam, lpv_beam
 from gantry.model.friction import friction_force, friction_force_params
 from gantry.model.head import HeadAxis, head_axis
 from gantry.model.modes import BeamModes, beam_modes, frequency_equation, frequency_roots
@@ -18,7 +18,7 @@ from gantry.model.transmission import (BeltDrive, belt_drive, compensated_transm
 
 __all__ = [
     "BeamModes", "beam_modes", "frequency_equation", "frequency_roots",
-    "LPVBeam", "lpv_beam", "design_model",
+    "LPVBeam", "lpv_beam",
     "BeltDrive", "belt_drive", "inner_loop_compensator", "ideal_actuator", "compensated_transmission",
     "friction_force", "friction_force_params",
     "HeadAxis", "head_axis",

@@ -32,7 +32,7 @@ from gantry.errors import ParameterError
 from gantry.model.modes import BeamModes, beam_modes
 from gantry.params import GantryParameters, PROTOTYPE
 
-__all__ = ["LPVBeam", "lpv_beam", "design_model"]
+__all__ = ["LPVBeam", "lpv_beam"]
 
 _POSITIONS = {"joint": "y_J", "tip": "y_T", "head": "y_H"}
 _VELOCITIES = {"joint_velocity": "v_J", "tip_velocity": "v_T", "head_velocity": "v_H"}
@@ -258,39 +258,3 @@ def lpv_beam(params: GantryParameters | None = None, N: int = 5) -> LPVBeam:
     if params is None:
         params = PROTOTYPE
     return LPVBeam(modes=beam_modes(params.beam, N), M_H=params.head.M_H)
-
-
-def design_model(x_H: float, *, params: GantryParameters | None = None, N: int = 1,
-                 outputs: Sequence[str] = ("joint",)) -> control.StateSpace:
-    """Overall design model (A_D, B_D, C_D, D_D) of Section 3.3 at a frozen x_H.
-
-    Series connection of the ideal actuator (3.6) (input ``u_K``, output
-    ``u_B`` = F_0) and the beam (2.22) with the joint force only (friction
-    excluded, B_f = W(0)). States: x_T (``xT1``, ``xT2``), then q, dq.
-
-    Parameters
-    ----------
-    x_H : float
-        Head position [m].
-    params : GantryParameters, optional
-        Default :data:`gantry.params.PROTOTYPE`.
-    N : int
-        Flexible modes (thesis design: 1, i.e. a 4th-order beam, 6th-order design model).
-    outputs : sequence of str
-        Beam outputs, e.g. ("joint",) or ("joint", "tip") (Section 3.3).
-    """
-    import control  # lazily: python-control costs ~1 s to import
-    from gantry.model.transmission import ideal_actuator
-
-    if params is None:
-        params = PROTOTYPE
-    beam = lpv_beam(params, N).state_space(x_H, inputs=("joint",), outputs=outputs)
-    act = ideal_actuator(params.inner_loop)
-    A_T, B_T, C_T = act.A, act.B, act.C
-    nT, nB = A_T.shape[0], beam.A.shape[0]
-    A = np.block([[A_T, np.zeros((nT, nB))], [beam.B @ C_T, beam.A]])
-    B = np.vstack([B_T, np.zeros((nB, 1))])
-    C = np.hstack([np.zeros((beam.C.shape[0], nT)), beam.C])
-    D = np.zeros((C.shape[0], 1))
-    return control.ss(A, B, C, D, inputs=["u_K"], outputs=list(beam.output_labels),
-                      states=["xT1", "xT2"] + list(beam.state_labels), name="design_model")

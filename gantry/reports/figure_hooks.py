@@ -51,9 +51,9 @@ def gs_sensitivity_figure(design_dir: str, params, design_id: str):
     the second-order S_d, T_d (4.7) (GS1)."""
     import matplotlib.pyplot as plt
 
-    from gantry.designs.lti_analysis import loop_plant
+    from gantry.blocks.loop import loop_model
     from gantry.systems.freqresp import freqresp
-    from gantry.designs.weights import S_d, S_d_first_order, T_d
+    from gantry.blocks.weights import S_d, S_d_first_order, T_d
     from gantry.io.controller_store import load_design
     from gantry.robustness.gantry_uncertainty import stored_controller
 
@@ -65,7 +65,7 @@ def gs_sensitivity_figure(design_dir: str, params, design_id: str):
     omega = float(wt.get("omega", 400.0))
     fig, ax = plt.subplots(figsize=(7, 3.6))
     for x_H in (0.2, 0.4, 0.6):
-        G = freqresp(loop_plant(params, x_H=x_H, N=1, actuator="ideal"), w)[:, 0, 0]
+        G = freqresp(loop_model(params, x_H=x_H, N=1, actuator="ideal"), w)[:, 0, 0]
         Kf = freqresp(K_at(x_H), w)
         labels = list(d.record["inputs"])
         K_e = Kf[:, 0, labels.index("e_J")]

@@ -8,7 +8,7 @@ side, with the exact answer for real parameters (a direct eigenvalue sweep).
 
 Evaluation loop (linear, frozen x_H)
 ------------------------------------
-:func:`loop_plant` couples, in physical coordinates,
+:func:`gantry.blocks.loop.evaluation_loop` couples, in physical coordinates,
 
 * the beam (2.17) with ``N`` flexible modes and the head mass
   (``M(x_H) = I + M_H W W^T``),
@@ -61,9 +61,10 @@ from typing import Callable, Literal, Mapping, Sequence
 import control
 import numpy as np
 
-from gantry._validate import require_in_range, require_int_at_least, require_nonnegative, require_positive
+from gantry._validate import require_nonnegative, require_positive
 from gantry.errors import ConfigError, DimensionError, StabilizabilityError
 from gantry.params import PROTOTYPE, GantryParameters
+from gantry.blocks.loop import LoopParameters, error_loop_matrix, evaluation_loop
 from gantry.robustness.dk import fit_d_scale
 from gantry.systems.freqresp import freqresp
 from gantry.systems.lft import abcd, lft
@@ -75,119 +76,6 @@ DEFAULT_OMEGA = np.logspace(0, 4.5, 300)
 
 X_H_RANGE = (0.2, 0.6)
 """Head-position range of the design envelope (Section 2.3) [m]."""
-
-
-# =========================================================================== evaluation plant
-@dataclass(frozen=True)
-class LoopParameters:
-    """Physical values of the evaluation loop that the analysis perturbs.
-
-    Attributes
-    ----------
-    k : float
-        Belt stiffness [N/m] (Table 2.1: 2.8e6).
-    F_v : float
-        Viscous friction coefficient, joint + tip [N s/m] (Table 2.1: 100).
-    M_H : float
-        Head mass [kg] (7.57).
-    x_H : float
-        Frozen head position [m].
-    N : int
-        Flexible modes of the beam (5 as the simulator; 1 as the design model).
-    friction_joint_fraction : float
-        Share of F_v acting at the joint guide (rest at the tip).
-    compensator_tracks_k : bool
-        False (default, the physical reading): the inner-loop compensator (3.5)
-        keeps its design for the nominal k of ``params``. True: it is redesigned
-        for the actual k, as :func:`gantry.simulation.simulate` does when given
-        parameters with another k (used to cross-check with the project simulator;
-        the loop is then not affine in k, so only exact sweeps apply).
-    """
-
-    k: float = PROTOTYPE.transmission.k
-    F_v: float = PROTOTYPE.friction.F_v
-    M_H: float = PROTOTYPE.head.M_H
-    x_H: float = 0.5
-    N: int = 5
-    friction_joint_fraction: float = 0.5
-    compensator_tracks_k: bool = False
-
-    def __post_init__(self) -> None:
-        require_positive("k", self.k)
-        require_nonnegative("F_v", self.F_v)
-        require_nonnegative("M_H", self.M_H)
-        require_in_range("x_H", self.x_H, 0.0, PROTOTYPE.beam.l)
-        require_int_at_least("N", self.N, 0)
-        require_in_range("friction_joint_fraction", self.friction_joint_fraction, 0.0, 1.0)
-
-
-def _matrices(lp: LoopParameters, params: GantryParameters, *, c_override: float | None = None
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from gantry.model.modes import beam_modes
-    from gantry.model.transmission import belt_drive, inner_loop_compensator
-
-    modes = beam_modes(params.beam, lp.N)
-    n = lp.N + 1
-    W0 = modes.W(0.0)
-    Wl = modes.W(params.beam.l)
-    w = modes.W(lp.x_H)
-    om = np.asarray(modes.omega, dtype=float)
-    ze = np.asarray(modes.zeta, dtype=float)
-    c = lp.M_H / (1.0 + lp.M_H * float(w @ w)) if c_override is None else c_override
-    Minv = np.eye(n) - c * np.outer(w, w)
-    drive0 = belt_drive(params)                    # nominal drive: the compensator's design data
-    if lp.compensator_tracks_k:
-        drive0 = replace(drive0, k=lp.k)
-    comp = inner_loop_compensator(params.inner_loop, drive0)
-    A_K, B_K, C_K, D_K = (np.asarray(M, dtype=float) for M in (comp.A, comp.B, comp.C, comp.D))
-    g, k0 = drive0.torque_gain, drive0.k
-    r1, J1 = params.transmission.r_1, params.transmission.J_1
-    fJ = lp.friction_joint_fraction * lp.F_v
-    fT = lp.F_v - fJ
-    nx = 2 * n + 3
-    iq, idq, iphi, idphi, ixk = slice(0, n), slice(n, 2 * n), 2 * n, 2 * n + 1, 2 * n + 2
-    # y~ = r1 phi - W0' q  (row over the state)
-    c_y = np.zeros(nx)
-    c_y[iq] = -W0
-    c_y[iphi] = r1
-    A = np.zeros((nx, nx))
-    B = np.zeros((nx, 1))
-    A[iq, idq] = np.eye(n)
-    A[iphi, idphi] = 1.0
-    # beam accelerations: Minv (-K q - C_d dq + W0 (F_t - fJ vJ) - Wl fT vT)
-    rhs = np.zeros((n, nx))
-    rhs[:, iq] = -np.diag(om ** 2)
-    rhs[:, idq] = -np.diag(2 * ze * om) - fJ * np.outer(W0, W0) - fT * np.outer(Wl, Wl)
-    rhs += lp.k * np.outer(W0, c_y)
-    A[idq] = Minv @ rhs
-    # compensator inputs: r~ = u_K/k0, e~ = r~ - y~ ;  u~ = C_K xK + D_K [r~; e~]; T1 = g u~
-    d_r, d_e = D_K[0, 0], D_K[0, 1]
-    b_r, b_e = B_K[0, 0], B_K[0, 1]
-    u_row = np.zeros(nx)
-    u_row[ixk] = C_K[0, 0]
-    u_row -= d_e * c_y
-    u_in = (d_r + d_e) / k0
-    A[idphi] = (-r1 * lp.k * c_y + g * u_row) / J1
-    B[idphi, 0] = g * u_in / J1
-    A[ixk] = -b_e * c_y
-    A[ixk, ixk] += A_K[0, 0]
-    B[ixk, 0] = (b_r + b_e) / k0
-    C = np.zeros((2, nx))
-    C[0, iq] = W0
-    C[1, iq] = Wl
-    return A, B, C
-
-
-def loop_plant(lp: LoopParameters = LoopParameters(), params: GantryParameters = PROTOTYPE) -> control.StateSpace:
-    """Linear evaluation plant from ``u_K`` [N] to ``[y_J, y_T]`` [m] (module docstring).
-
-    States: q_0..q_N, dq_0..dq_N, phi_1, dphi_1, xK.
-    """
-    A, B, C = _matrices(lp, params)
-    n = lp.N + 1
-    states = [f"q{i}" for i in range(n)] + [f"dq{i}" for i in range(n)] + ["phi_1", "dphi_1", "xK"]
-    return control.ss(A, B, C, np.zeros((2, 1)), inputs=["u_K"], outputs=["y_J", "y_T"], states=states,
-                      name="gantry_loop_plant")
 
 
 # =========================================================================== controller handling
@@ -284,13 +172,11 @@ def stored_controller(design) -> "control.StateSpace | Callable[[float], control
     return at
 
 
-def closed_loop_matrix(G: control.StateSpace, K: control.StateSpace) -> np.ndarray:
-    """State matrix of the loop ``u_K = K_e (r - y)`` at r = 0 (states [x_G; x_K])."""
-    Ke, outs = error_controller(K)
-    A, B, C, _ = abcd(G)
-    C = C[list(outs)]
-    Ak, Bk, Ck, Dk = abcd(Ke)
-    return np.block([[A - B @ Dk @ C, B @ Ck], [-Bk @ C, Ak]])
+def closed_loop_matrix(G: control.StateSpace, K) -> np.ndarray:
+    """State matrix of the loop ``u_K = K (r - y)`` at r = 0 (states [x_G; x_K]); see
+    :func:`gantry.blocks.loop.error_loop_matrix`."""
+    Kc = as_controller(K)
+    return error_loop_matrix(G, Kc, list(Kc.input_labels))
 
 
 def spectral_abscissa(A: np.ndarray) -> float:
@@ -501,30 +387,23 @@ def closed_loop_function(name: str, lp: LoopParameters, params: GantryParameters
                          ) -> Callable[[float], np.ndarray]:
     """v -> closed-loop state matrix with parameter ``name`` set to v (others from ``lp``).
 
-    ``name`` is a field of :class:`LoopParameters` ("k", "F_v", ...) or "c", the
+    ``name`` is a field of :class:`~gantry.blocks.loop.LoopParameters` ("k", "F_v", ...) or "c", the
     head-mass factor c = M_H/(1 + M_H |W(x_H)|^2). Used to extract the LFTs
     (:func:`affine_lft`) and for eigenvalue sweeps.
     """
     def f(v: float) -> np.ndarray:
         if name == "c":
-            A, B, C = _matrices(lp, params, c_override=v)
+            G = evaluation_loop(lp, params, head_factor=v)
+        elif name == "k":
+            # k may go through zero in the affine extrapolation: no validation
+            G = evaluation_loop(lp, params, k=v)
         else:
-            A, B, C = _matrices(replace(lp, **{name: v}) if name != "k" else _with_k(lp, v), params)
-        G = control.ss(A, B, C, np.zeros((2, 1)))
+            G = evaluation_loop(replace(lp, **{name: v}), params)
         return closed_loop_matrix(G, K)
     return f
 
 
 _a_of_param = closed_loop_function
-
-
-def _with_k(lp: LoopParameters, k: float) -> LoopParameters:
-    # k may go through zero in the affine extrapolation; bypass validation for the LFT extraction
-    obj = object.__new__(LoopParameters)
-    for f_ in ("F_v", "M_H", "x_H", "N", "friction_joint_fraction", "compensator_tracks_k"):
-        object.__setattr__(obj, f_, getattr(lp, f_))
-    object.__setattr__(obj, "k", k)
-    return obj
 
 
 def _fmt_pct(x: float) -> str:
@@ -665,14 +544,14 @@ def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: f
     a dense x grid and also searches the largest stable x interval in [0, l].
     """
     xs = np.linspace(x_range[0], x_range[1], n_x)
-    G0 = loop_plant(replace(lp, x_H=x_H0), params)
+    G0 = evaluation_loop(replace(lp, x_H=x_H0), params)
     R0 = freqresp(G0, omega)
     Ke, outs = error_controller(K_at(x_H0))
     if kind not in ("additive", "multiplicative"):
         raise ConfigError(f"The 'kind' parameter must be one of ['additive', 'multiplicative']. Got {kind!r} instead.")
     target = np.zeros(omega.size)
     for x in xs:
-        Rx = freqresp(loop_plant(replace(lp, x_H=float(x)), params), omega)
+        Rx = freqresp(evaluation_loop(replace(lp, x_H=float(x)), params), omega)
         target = np.maximum(target, _cover(kind, R0, Rx, outs))
     W = covering_weight(omega, target, order=order)
     if kind == "additive":
@@ -688,16 +567,16 @@ def head_position_margin(K_at: Callable[[float], control.StateSpace], *, x_H0: f
     decays = []
     dense = np.linspace(x_range[0], x_range[1], 41)
     for x in dense:
-        A = closed_loop_matrix(loop_plant(replace(lp, x_H=float(x)), params), K_at(float(x)))
+        A = closed_loop_matrix(evaluation_loop(replace(lp, x_H=float(x)), params), K_at(float(x)))
         decays.append(-spectral_abscissa(A))
     l = params.beam.l
     lo = hi = x_H0
     for x in np.linspace(x_H0, l, 33)[1:]:
-        if spectral_abscissa(closed_loop_matrix(loop_plant(replace(lp, x_H=float(x)), params), K_at(float(x)))) >= 0:
+        if spectral_abscissa(closed_loop_matrix(evaluation_loop(replace(lp, x_H=float(x)), params), K_at(float(x)))) >= 0:
             break
         hi = float(x)
     for x in np.linspace(x_H0, 0.0, 33)[1:]:
-        if spectral_abscissa(closed_loop_matrix(loop_plant(replace(lp, x_H=float(x)), params), K_at(float(x)))) >= 0:
+        if spectral_abscissa(closed_loop_matrix(evaluation_loop(replace(lp, x_H=float(x)), params), K_at(float(x)))) >= 0:
             break
         lo = float(x)
     stable = bool(min(decays) > 0)
@@ -725,8 +604,8 @@ def bending_modes_margin(K_at: Callable[[float], control.StateSpace], *, N_true:
     worst, wpk = 0.0, float(omega[0])
     decays = []
     for x in xs:
-        G1 = loop_plant(replace(lp, x_H=float(x), N=1), params)
-        GN = loop_plant(replace(lp, x_H=float(x), N=N_true), params)
+        G1 = evaluation_loop(replace(lp, x_H=float(x), N=1), params)
+        GN = evaluation_loop(replace(lp, x_H=float(x), N=N_true), params)
         Ke, outs = error_controller(K_at(float(x)))
         d = (freqresp(GN, omega) - freqresp(G1, omega))[:, list(outs), 0]
         W = covering_weight(omega, np.linalg.norm(d, axis=1), order=order)
@@ -883,7 +762,7 @@ def simulate_margin(K: control.StateSpace, delta_star: float, *, name: Literal["
     n = A_in.shape[0]
     nG = A_in.shape[0] - error_controller(K)[0].nstates
     C = np.zeros((1, n))
-    Gs = loop_plant(lp, params)
+    Gs = evaluation_loop(lp, params)
     C[0, :nG] = np.asarray(Gs.C)[0]
     x0 = np.random.default_rng(seed).standard_normal(n) * 1e-6
     t = np.linspace(0.0, t_end, 20001)
@@ -909,7 +788,7 @@ def exact_k_margin(K, *, lp: LoopParameters = LoopParameters(), params: GantryPa
     Kc = as_controller(K)
 
     def A_of(rel: float) -> np.ndarray:
-        return closed_loop_matrix(loop_plant(replace(lp, k=lp.k * (1 + rel)), params), Kc)
+        return closed_loop_matrix(evaluation_loop(replace(lp, k=lp.k * (1 + rel)), params), Kc)
 
     return (eigen_sweep_margin(lambda d: A_of(-d), delta_max=0.999999),
             eigen_sweep_margin(A_of, delta_max=delta_max))

@@ -23,7 +23,7 @@ import numpy as np
 
 from gantry._validate import require_nonnegative, require_positive
 from gantry.analysis.norms import hinf_norm
-from gantry.errors import DimensionError, VerificationError
+from gantry.errors import VerificationError
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.lft import closed_loop_matrices, abcd
 from gantry.systems.plant import GeneralizedPlant

@@ -3,7 +3,7 @@
 Generalized plants G(x_H) (4.12), scheduled by theta = x_H, built block by
 block from the design model of Section 3.3 (beam (2.22) with N = 1 flexible
 mode after the ideal actuator (3.6)) and the weights of
-:mod:`gantry.designs.weights`:
+:mod:`gantry.blocks.weights`:
 
 * GS1 (Figure 4.7): as the LTI design of Figure 4.1 but scheduled. Integrator
   filter G_I (4.8) on e_J, eps = G_I e_J, z1 = W_z1 eps with W_z1 (4.9),
@@ -41,13 +41,18 @@ from typing import Any, Sequence
 import numpy as np
 
 from gantry._validate import require_int_at_least, require_one_of, require_positive
+from gantry.blocks import weights as wmod
+from gantry.blocks.actuator import actuator_block
+from gantry.blocks.beam import beam_block
 from gantry.designs.lti import DesignCoordinates
 from gantry.errors import ParameterError
+from gantry.model.beam import lpv_beam
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.systems.grid import Gridded, SchedulingGrid, SchedulingParameter
 from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion
 from gantry.synthesis.scaling import PlantScaling
+from gantry.systems.connect import build_generalized_plant, gain_block, ss_block, sum_block
 
 __all__ = ["GSWeights", "gs_weights", "gs_plant", "gs_lpv_plant", "physical_plant", "design_scaling",
            "loop_stack", "DESIGN_GRID", "RATE_BOUNDS", "VERIFY_GRID", "CONTROLLER_GRID", "DESIGN_COORDINATES_X_H",
@@ -166,156 +171,89 @@ def gs_weights(kind: str, **overrides: Any) -> GSWeights:
 
 
 # ------------------------------------------------------------------ blocks
-def _ss_of(tf) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    from gantry.designs.weights import as_state_space
-
-    S = as_state_space(tf)
-    return tuple(np.asarray(M, dtype=float) for M in (S.A, S.B, S.C, S.D))  # type: ignore[return-value]
-
-
-def _actuator(params: GantryParameters, actuator: str):
-    from gantry.model import transmission as tr
-
-    require_one_of("actuator", actuator, ["ideal", "compensated"])
-    if actuator == "ideal":
-        S = tr.ideal_actuator(params.inner_loop)
-    else:
-        import control
-
-        S = tr.compensated_transmission(params.inner_loop, tr.belt_drive(params), outputs=("F_t",))
-        # the rigid load states (y, dy) are unobservable from F_t (marginal modes at 0): keep the
-        # minimal part, which is (3.4) plus the stable cancelled pole at -alpha~
-        S = control.minreal(S, tol=1e-7, verbose=False)
-    return tuple(np.asarray(M, dtype=float) for M in (S.A, S.B, S.C, S.D))
-
-
 @dataclass(frozen=True)
 class _Blocks:
-    """Constant blocks of a GS plant, built once per design."""
+    """The constant blocks of a GS plant (actuator, W_z1, G_I), built once per design; the beam is built per x_H."""
 
     weights: GSWeights
     beam: Any
-    act: tuple[np.ndarray, ...]
-    W: tuple[np.ndarray, ...]
+    act: Any
+    W: Any
+    G_I: Any
     N: int
 
 
 def _blocks(weights: GSWeights, params: GantryParameters, N: int, actuator: str) -> _Blocks:
-    from gantry.designs import weights as wmod
-    from gantry.model.beam import lpv_beam
-
     if weights.kind == "GS1":
         Wtf = wmod.W_z1(omega=weights.omega, zeta=weights.zeta, c_I=weights.c_I)
+        G_I = wmod.as_state_space(wmod.G_I(c_I=weights.c_I), name="G_I", inputs="e_J", outputs="eps", states="x_I")
     else:
         Wtf = wmod.W_z1_first_order(omega=weights.omega)
-    return _Blocks(weights=weights, beam=lpv_beam(params, N), act=_actuator(params, actuator),
-                   W=_ss_of(Wtf), N=N)
+        G_I = None
+    return _Blocks(weights=weights, beam=lpv_beam(params, N), act=actuator_block(params, actuator),
+                   W=wmod.as_state_space(Wtf, name="W_z1", states="x_Wz1"), G_I=G_I, N=N)
 
 
 def _build(b: _Blocks, x_H: float, *, performance: bool = True) -> GeneralizedPlant:
-    """Assemble the generalized plant of Figure 4.7 / 4.8 at x_H (module docstring)."""
+    """The generalized plant of Figure 4.7 / 4.8 at x_H from named blocks (module docstring).
+
+    ``performance=False``: the unweighted loop of :func:`physical_plant` (w = [r, d1], no z).
+    """
     wt = b.weights
     kind = wt.kind
-    A_T, B_T, C_T, D_T = b.act
-    A_B = b.beam.A_B(x_H)
-    B_B = b.beam.B_B(x_H, ("joint",))
-    C_J = b.beam.C_B(None, ("joint",))
-    C_Tp = b.beam.C_B(None, ("tip",))
-    A_W, B_W, C_W, D_W = b.W
     tip = kind == "GS3"
     integ = kind == "GS1" and performance
-    nT, nB = A_T.shape[0], A_B.shape[0]
-    nI = 1 if integ else 0
-    nW = A_W.shape[0] if performance else 0
-    n = nT + nB + nI + nW
-    sT, sB = slice(0, nT), slice(nT, nT + nB)
-    sI = slice(nT + nB, nT + nB + nI)
-    sW = slice(nT + nB + nI, n)
-    # exogenous inputs
-    if tip and not wt.shared_d2:
-        w_names = ["r", "d1", "d2_J", "d2_T"]
-    else:
-        w_names = ["r", "d1", "d2"]
     if not performance:
-        w_names = ["r", "d1"]
-    iw = {k: i for i, k in enumerate(w_names)}
-    nw = len(w_names)
-    A = np.zeros((n, n))
-    B1 = np.zeros((n, nw))
-    B2 = np.zeros((n, 1))
-    A[sT, sT] = A_T
-    B2[sT] = B_T
-    A[sB, sB] = A_B
-    A[sB, sT] = B_B @ C_T
-    B2[sB] = B_B @ D_T
-    B1[sB, iw["d1"]] = B_B[:, 0] * wt.W_d1
-
-    def pos_error(C_row: np.ndarray, d2_key: str | None) -> tuple[np.ndarray, np.ndarray]:
-        ex = np.zeros(n)
-        ex[sB] = -C_row.ravel()
-        ew = np.zeros(nw)
-        ew[iw["r"]] = 1.0
-        if d2_key is not None and d2_key in iw:
-            ew[iw[d2_key]] = -wt.W_d2
-        return ex, ew
-
-    d2J = "d2_J" if "d2_J" in iw else "d2"
-    d2T = "d2_T" if "d2_T" in iw else "d2"
-    eJ = pos_error(C_J, d2J)
-    eT = pos_error(C_Tp, d2T) if tip else None
-    if integ:
-        A[sI, :] = eJ[0]
-        B1[sI, :] = eJ[1]
-        eps = (eJ[0].copy(), eJ[1].copy())
-        eps[0][sI] += wt.c_I
-        s_in, meas = eps, [("r", None), ("eps", eps)]
-    elif tip:
-        m1, m2 = wt.W_z1_mix
-        s_in = (m1 * eJ[0] + m2 * eT[0], m1 * eJ[1] + m2 * eT[1])
-        meas = [("r", None), ("e_J", eJ), ("e_T", eT)]
+        w = ["r", "d1"]
+    elif tip and not wt.shared_d2:
+        w = ["r", "d1", "d2_J", "d2_T"]
     else:
-        s_in = eJ
-        meas = [("r", None), ("e_J", eJ)]
-    z_rows_x, z_rows_w, z_rows_u, z_names = [], [], [], []
-    if performance:
-        A[sW, sW] = A_W
-        A[sW, :] += B_W @ s_in[0][None, :]
-        B1[sW, :] += B_W @ s_in[1][None, :]
-        zx = np.zeros(n)
-        zx[sW] = C_W.ravel()
-        zx += D_W[0, 0] * s_in[0]
-        z_rows_x.append(zx)
-        z_rows_w.append(D_W[0, 0] * s_in[1])
-        z_rows_u.append(np.zeros(1))
-        z_names.append("z1")
-        if wt.W_z2 is not None:
-            z_rows_x.append(np.zeros(n))
-            z_rows_w.append(np.zeros(nw))
-            z_rows_u.append(np.array([wt.W_z2]))
-            z_names.append("z2")
-    nq = b.N + 1
-    for i in range(1, nq):
-        zx = np.zeros(n)
-        zx[nT + i] = wt.W_z3 * (b.beam.modes.c[i, 3] if wt.q_flex == "q1_k_normalized" else 1.0)
-        z_rows_x.append(zx)
-        z_rows_w.append(np.zeros(nw))
-        z_rows_u.append(np.zeros(1))
-        z_names.append("z3" if b.N == 1 else f"z3_{i}")
-    C1 = np.vstack(z_rows_x)
-    D11 = np.vstack(z_rows_w)
-    D12 = np.vstack(z_rows_u)
-    C2 = np.zeros((len(meas), n))
-    D21 = np.zeros((len(meas), nw))
-    for k, (name, sig) in enumerate(meas):
-        if sig is None:
-            D21[k, iw["r"]] = 1.0
+        w = ["r", "d1", "d2"]
+    flexible = ("q1_k_normalized" if wt.q_flex == "q1_k_normalized" else "q1") if performance else None
+    beam = beam_block(b.beam, x_H, inputs=("joint",), outputs=("joint", "tip") if tip else ("joint",),
+                      flexible=flexible)
+    blocks = [b.act, beam]
+    if integ:
+        blocks.append(b.G_I)                                                    # eps = G_I e_J (4.8)
+    blocks += [gain_block(wt.W_d1, inputs="d1", outputs="f_d1", name="W_d1"),  # force at the joint
+               sum_block(["u_B", "f_d1"], "F_0", name="sum_F")]
+    for err, pos, noise in (("e_J", "y_J", "d2_J" if "d2_J" in w else "d2"), ("e_T", "y_T", "d2_T" if "d2_T" in w else "d2")):
+        if err == "e_T" and not tip:
+            continue
+        if noise in w:
+            blocks += [gain_block(wt.W_d2, inputs=noise, outputs=f"n_{err}", name=f"W_d2_{err}"),
+                       sum_block(["r", f"-{pos}", f"-n_{err}"], err, name=f"sum_{err}")]
         else:
-            C2[k], D21[k] = sig
-    states = ([f"xT{i + 1}" for i in range(nT)] + list(b.beam.state_names) + (["x_I"] if integ else [])
-              + [f"x_Wz1_{i + 1}" for i in range(nW)])
-    return GeneralizedPlant.from_matrices(A, B1, B2, C1, C2, D11, D12, D21, w=tuple(w_names), u=("u_K",),
-                                          z=tuple(z_names), y=tuple(m[0] for m in meas), states=tuple(states),
-                                          name=f"{kind}_plant")
+            blocks.append(sum_block(["r", f"-{pos}"], err, name=f"sum_{err}"))
+    if integ:
+        y = ["r", "eps"]
+    elif tip:
+        y = ["r", "e_J", "e_T"]
+    else:
+        y = ["r", "e_J"]
+    z: list[str] = []
+    if performance:
+        if integ:
+            s_in = "eps"
+        elif tip:
+            s_in = "e_mix"
+            blocks.append(gain_block(np.array([list(wt.W_z1_mix)]), inputs=["e_J", "e_T"], outputs="e_mix",
+                                     name="mix"))                              # (4.34)
+        else:
+            s_in = "e_J"
+        blocks.append(ss_block(b.W.A, b.W.B, b.W.C, b.W.D, inputs=s_in, outputs="z1", states="x_Wz1", name="W_z1"))
+        z.append("z1")
+        if wt.W_z2 is not None:
+            blocks.append(gain_block(wt.W_z2, inputs="u_K", outputs="z2", name="W_z2"))
+            z.append("z2")
+        z3 = ["z3"] if b.N == 1 else [f"z3_{i}" for i in range(1, b.N + 1)]
+        blocks += [gain_block(wt.W_z3, inputs=f"q{i}", outputs=name, name=f"W_z3_{i}")
+                   for i, name in enumerate(z3, start=1)]
+        z += z3
+    # states in block order: actuator, beam, [G_I], W_z1
+    order = [b.act, beam] + ([b.G_I] if integ else []) + [x for x in blocks if x.name == "W_z1"]
+    rest = [x for x in blocks if all(x is not o for o in order)]
+    return build_generalized_plant(order + rest, w=w, u=["u_K"], z=z, y=y, name=f"{kind}_plant")
 
 
 def gs_plant(x_H: float, *, kind: str = "GS2", weights: GSWeights | None = None,
