@@ -47,7 +47,7 @@ TARGET_MCAP = 0.10      # MCAP serialization below 10 % of simulate()
 def gs2_controller():
     """The GS2 design of experiments/gs2.yaml, from the design cache under results/ (designed if missing)."""
     from gantry.io.controller_store import load_design, position_controller
-    from gantry.io.experiment import load_experiment
+    from gantry.io.experiment_loader import load_experiment
     from gantry.runner.designs import design_dirs, run_designs
     from gantry.runner.options import RunOptions
 

@@ -74,7 +74,7 @@ def main() -> None:
         helps = [_gantry(["--help"], env) for _ in range(args.repeat)]
         med = statistics.median(helps)
         print(f"gantry --help: median {med:5.3f} s of {args.repeat} {_verdict('help', med)}")
-    probe = ("import sys, time; t = time.perf_counter(); from gantry.io.experiment import load_experiment; "
+    probe = ("import sys, time; t = time.perf_counter(); from gantry.io.experiment_loader import load_experiment; "
              "load_experiment('experiments/thesis.yaml'); "
              "print(f'{time.perf_counter() - t:.2f}', 'control' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, check=True, capture_output=True, text=True)

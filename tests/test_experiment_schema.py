@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import Experiment, load_experiment
+from gantry.io.experiment import Experiment
+from gantry.io.experiment_loader import load_experiment
 
 ROOT = Path(__file__).resolve().parent.parent
 BUNDLED = sorted((ROOT / "experiments").glob("*.yaml"))

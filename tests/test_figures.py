@@ -7,7 +7,8 @@ import pickle
 import numpy as np
 
 from gantry.reports.figure_hooks import response_jobs
-from gantry.reports.figures import (FigureJob, draw_figure, figure_is_current, figure_jobs, figure_key,
+from gantry.reports.figure_job import FigureJob
+from gantry.reports.figures import (draw_figure, figure_is_current, figure_jobs, figure_key,
                                     settling_bars_figure)
 from gantry.reports.writer import TableSpec
 

@@ -134,7 +134,7 @@ def test_sensitivity_respects_hinf_bound(design):
 
 
 def test_plot_sensitivity(design, tmp_path):
-    from gantry.designs.lti_analysis import plot_sensitivity
+    from gantry.reports.figure_hooks import plot_sensitivity
 
     p = plot_sensitivity(design, tmp_path / "fig_4_2.png")
     assert p.exists() and p.stat().st_size > 1000

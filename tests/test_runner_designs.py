@@ -64,7 +64,7 @@ def test_design_cache_hit(lti_designs):
 
 def test_design_work_of_experiment_and_sweeps_is_one_list_longest_first(tmp_path):
     # gantry run schedules the thesis's 5 designs and the beam-mass sweep's 7 GS2 designs in one pass
-    from gantry.io.experiment import load_experiment
+    from gantry.io.experiment_loader import load_experiment
     from gantry.runner.designs import DESIGN_COST, design_work
     from gantry.runner.sweeps import derived_experiments
 

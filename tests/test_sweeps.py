@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import load_experiment
+from gantry.io.experiment_loader import load_experiment
 from gantry.runner.sweeps import derived_experiments
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -2,7 +2,7 @@
 
 * :func:`sensitivity` -- S, T and the reference-to-output map of the loop
   with the design model, beside the desired S_d, T_d of (4.7) (the Figure 4.2
-  analogue); :func:`plot_sensitivity` draws it.
+  analogue); :func:`gantry.reports.figure_hooks.plot_sensitivity` draws it.
 * :func:`singular_value_spread` -- the model-mismatch measure of Section
   4.1.2 that motivates x_H = 0.5 m:
 
@@ -25,9 +25,7 @@ be inaccurate for the badly scaled generalized plant).
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -36,7 +34,7 @@ from gantry.params import PROTOTYPE, GantryParameters
 from gantry.blocks.loop import error_loop_matrix, loop_model
 from gantry.systems.freqresp import freqresp
 
-__all__ = ["SensitivityResponse", "sensitivity", "plot_sensitivity", "SpreadResult", "gamma_table",
+__all__ = ["SensitivityResponse", "sensitivity", "SpreadResult", "gamma_table",
            "singular_value_spread", "RobustStabilityRecord", "robust_stability"]
 
 
@@ -107,52 +105,6 @@ def sensitivity(design: Any, *, omega: np.ndarray | None = None, N: int = 1,
     Sd = np.asarray(S_d(omega=p["omega"], zeta=p["zeta"])(s)).reshape(-1)
     Td = np.asarray(T_d(omega=p["omega"], zeta=p["zeta"])(s)).reshape(-1)
     return SensitivityResponse(omega=w, S=S, T=T, T_ry=T_ry, E_ry=1.0 - T_ry, S_d=Sd, T_d=Td)
-
-
-def plot_sensitivity(design: Any, path: str | Path, *, omega: np.ndarray | None = None) -> Path:
-    """Bode magnitude plot of S, T, 1 - T_ry of the design beside S_d, T_d (Figure 4.2 analogue).
-
-    Parameters
-    ----------
-    design : LTIDesign
-    path : str or Path
-        Output file (format from the suffix, e.g. ``.png``, ``.pdf``); written atomically.
-    omega : array_like, optional
-        Frequencies [rad/s].
-
-    Returns
-    -------
-    Path
-    """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    from gantry.io.results import atomic_write_bytes
-
-    r = sensitivity(design, omega=omega)
-    db = lambda x: 20 * np.log10(np.maximum(np.abs(x), 1e-300))  # noqa: E731
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.semilogx(r.omega, db(r.S_d), "k-", lw=1, label="S_d (4.7)")
-    ax.semilogx(r.omega, db(r.T_d), "k--", lw=1, label="T_d (4.7)")
-    ax.semilogx(r.omega, db(r.S), "C0-", label="S = 1/(1 + G K_e)")
-    ax.semilogx(r.omega, db(r.T), "C1--", label="T = G K_e/(1 + G K_e)")
-    ax.semilogx(r.omega, db(r.E_ry), "C2:", label="e_J / r = 1 - T_ry")
-    ax.set_xlabel("frequency [rad/s]")
-    ax.set_ylabel("magnitude [dB]")
-    ax.set_ylim(-100, 20)
-    ax.grid(True, which="both", alpha=0.3)
-    from gantry.designs.lti import thesis_lti_values
-
-    ax.set_title(f"LTI design, x_H = {design.parameters['x_H']} m, gamma = {design.gamma:.3g} "
-                 f"(thesis {thesis_lti_values()['gamma']})")
-    ax.legend(loc="lower right", fontsize=8)
-    buf = io.BytesIO()
-    suffix = Path(path).suffix.lstrip(".") or "png"
-    fig.savefig(buf, format=suffix, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return atomic_write_bytes(path, buf.getvalue())
 
 
 @dataclass(frozen=True)

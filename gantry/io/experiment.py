@@ -12,8 +12,8 @@ finite, names that become folders (experiment name, design ids, sweep names)
 must be safe path components, and sizes are bounded (:mod:`gantry.io.limits`).
 What needs the resolved model (head positions on the beam, profile
 feasibility, sweep paths, ...) is checked right after the schema by
-:func:`gantry.io.experiment_checks.check_experiment`; :func:`load_experiment`
-runs both, before any design runs. Every error names the file, the line, the
+:func:`gantry.io.experiment_checks.check_experiment`;
+:func:`gantry.io.experiment_loader.load_experiment` runs both, before any design runs. Every error names the file, the line, the
 field and what is allowed, e.g.::
 
     experiments/lti.yaml:12: designs.0.weights.omega: Input should be greater than 0 (got -400)
@@ -23,16 +23,12 @@ from __future__ import annotations
 
 import json
 import re
-from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag,
                       ValidationError, ValidationInfo, field_validator, model_validator)
 
-from gantry.errors import ConfigError
 from gantry.io import limits as L
-from gantry.io.locations import Source
-from gantry.io.yaml_lines import load_yaml_with_lines
 
 
 def _as_tuple(v: Any) -> Any:
@@ -521,85 +517,6 @@ def validation_problems(exc: ValidationError, data: Any) -> list[tuple[tuple[Any
         quiet = kind in ("missing", "extra_forbidden", "value_error") or isinstance(got, (dict, list))
         out.append((_data_path(data, tuple(err.get("loc", ()))), msg + ("" if quiet else f" (got {_short(got)})")))
     return out
-
-
-def format_validation_error(source: Source, exc: ValidationError, data: Any) -> str:
-    """One ``file:line: field: message (got ...)`` line per pydantic error (lines from ``source``)."""
-    msgs = [source.message(loc, msg) for loc, msg in validation_problems(exc, data)]
-    seen: set[str] = set()
-    return "\n".join(m for m in msgs if not (m in seen or seen.add(m)))
-
-
-def load_experiment(path: str | Path) -> Experiment:
-    """Load and validate an experiment file (YAML); includes are merged; nothing is run or written.
-
-    The schema is checked first, then everything that can be checked without
-    designing (:func:`gantry.io.experiment_checks.check_experiment`).
-
-    Raises
-    ------
-    ConfigError
-        With a message naming the file, the line, the field and what is allowed.
-    """
-    from gantry.io.experiment_checks import check_experiment
-
-    exp, source = _load(Path(path), ())
-    check_experiment(exp, source)
-    return exp
-
-
-def _load(path: Path, chain: tuple[Path, ...]) -> tuple[Experiment, Source]:
-    """Schema-validate one file and merge its includes (``chain``: the files that include it)."""
-    data, lines = load_yaml_with_lines(path)
-    source = Source(path, lines)
-    if not isinstance(data, dict):
-        what = "an empty file" if data is None else type(data).__name__
-        raise ConfigError(f"{path}:{lines.get((), 1)}: (top level): an experiment file must be a YAML mapping of "
-                          f"fields (name: ..., designs: ...); got {what}.")
-    try:
-        exp = Experiment.model_validate(data)
-    except ValidationError as exc:
-        raise ConfigError(format_validation_error(source, exc, data)) from None
-    source.designs = [(source, i) for i in range(len(exp.designs))]
-    if exp.include:
-        exp = _merge_includes(path, exp, source, chain + (path.resolve(),))
-    return exp, source
-
-
-def _merge_includes(path: Path, exp: Experiment, source: Source, chain: tuple[Path, ...]) -> Experiment:
-    """Merge the designs of the included files (by id; a clash with different settings is an error)."""
-    from gantry.io.limits import MAX_INCLUDE_DEPTH
-
-    designs = list(exp.designs)
-    for i, inc in enumerate(exp.include):
-        loc = ("include", i)
-        target = path.parent / inc
-        try:
-            resolved = target.resolve()
-        except (OSError, RuntimeError) as exc:
-            raise ConfigError(source.message(loc, f"cannot resolve included file {str(target)!r} ({exc})")) from None
-        if resolved in chain:
-            cycle = " -> ".join(str(p) for p in chain[chain.index(resolved):] + (resolved,))
-            raise ConfigError(source.message(loc, f"include cycle: {cycle}"))
-        if len(chain) >= MAX_INCLUDE_DEPTH:
-            raise ConfigError(source.message(loc, f"includes nested deeper than {MAX_INCLUDE_DEPTH} files "
-                                                  f"(gantry.io.limits.MAX_INCLUDE_DEPTH): "
-                                                  + " -> ".join(str(p) for p in chain + (resolved,))))
-        if not resolved.is_file():
-            raise ConfigError(source.message(loc, f"included file {str(target)!r} does not exist or is not a file"))
-        sub, sub_source = _load(resolved, chain)
-        known = {d.id: k for k, d in enumerate(designs)}
-        for j, d in enumerate(sub.designs):
-            k = known.get(d.id)
-            if k is None:
-                designs.append(d)
-                source.designs.append(sub_source.designs[j])
-            elif designs[k] != d:
-                first = source.message(("designs", k, "id"), "first definition")
-                raise ConfigError(sub_source.message(("designs", j, "id"),
-                                                     f"design id {d.id!r} defined twice with different settings "
-                                                     f"(included by {path}; {first})"))
-    return exp.model_copy(update={"designs": designs, "include": []})
 
 
 def resolved_dict(exp: Experiment) -> dict[str, Any]:

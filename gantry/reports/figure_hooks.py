@@ -1,7 +1,9 @@
 """Figures that need stored designs or simulation traces.
 
 * ``sensitivity`` -- Figure 4.2 analogue for every stored LTI design: S, T of
-  the loop with the design model beside the desired S_d, T_d (4.7).
+  the loop with the design model beside the desired S_d, T_d (4.7)
+  (:func:`plot_sensitivity`, also for a live design), and Figure 4.9 analogues
+  of the GS designs.
 * ``responses`` -- Figures 4.3/4.4 style: joint, tip and head position errors
   zoomed to a few tens of um around the +-10 um corridor, one panel per
   simulated scenario (from the decimated traces ``scenarios/<id>.traces.npz``).
@@ -9,13 +11,16 @@
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 
 from gantry.errors import ConfigError
+from gantry.reports.figure_job import FigureJob
 
 KNOWN = ("4.19", "4.20", "5.2", "sensitivity", "responses")
 
@@ -29,11 +34,57 @@ def _design_inputs(design_dir: Path) -> tuple[str, ...]:
     return (str(design_dir / "record.json"), str(design_dir / "controller.npz"))
 
 
+def plot_sensitivity(design: Any, path: str | Path, *, omega: np.ndarray | None = None) -> Path:
+    """Bode magnitude plot of S, T, 1 - T_ry of the design beside S_d, T_d (Figure 4.2 analogue).
+
+    Parameters
+    ----------
+    design : LTIDesign
+        Or any object with its ``parameters``, ``params``, ``final_controller`` and ``gamma``.
+    path : str or Path
+        Output file (format from the suffix, e.g. ``.png``, ``.pdf``); written atomically.
+    omega : array_like, optional
+        Frequencies [rad/s].
+
+    Returns
+    -------
+    Path
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from gantry.designs.lti import thesis_lti_values
+    from gantry.designs.lti_analysis import sensitivity
+    from gantry.io.results import atomic_write_bytes
+
+    r = sensitivity(design, omega=omega)
+    db = lambda x: 20 * np.log10(np.maximum(np.abs(x), 1e-300))  # noqa: E731
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.semilogx(r.omega, db(r.S_d), "k-", lw=1, label="S_d (4.7)")
+    ax.semilogx(r.omega, db(r.T_d), "k--", lw=1, label="T_d (4.7)")
+    ax.semilogx(r.omega, db(r.S), "C0-", label="S = 1/(1 + G K_e)")
+    ax.semilogx(r.omega, db(r.T), "C1--", label="T = G K_e/(1 + G K_e)")
+    ax.semilogx(r.omega, db(r.E_ry), "C2:", label="e_J / r = 1 - T_ry")
+    ax.set_xlabel("frequency [rad/s]")
+    ax.set_ylabel("magnitude [dB]")
+    ax.set_ylim(-100, 20)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title(f"LTI design, x_H = {design.parameters['x_H']} m, gamma = {design.gamma:.3g} "
+                 f"(thesis {thesis_lti_values()['gamma']})")
+    ax.legend(loc="lower right", fontsize=8)
+    buf = io.BytesIO()
+    suffix = Path(path).suffix.lstrip(".") or "png"
+    fig.savefig(buf, format=suffix, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
 def lti_sensitivity_files(design_dir: str, params, png: Path, svg: Path) -> None:
     """Figure 4.2 analogue of a stored LTI design: S, T of the loop with the design model beside S_d, T_d (4.7)."""
     import control
 
-    from gantry.designs.lti_analysis import plot_sensitivity
     from gantry.io.controller_store import load_design
 
     d = load_design(design_dir)
@@ -93,8 +144,6 @@ def gs_sensitivity_figure(design_dir: str, params, design_id: str):
 
 def sensitivity_jobs(out: Path, experiment) -> list:
     """Figure 4.2 analogues of the stored LTI designs, then Figure 4.9 analogues of the GS designs."""
-    from gantry.reports.figures import FigureJob
-
     params = experiment.model.parameters()
     rows = _design_rows(out)
     lti, gs = [], []
@@ -138,8 +187,6 @@ def response_page_figure(rows: list[dict], traces: list[str]):
 
 def response_jobs(out: Path) -> list:
     """One page of four scenarios each (from the decimated traces ``scenarios/<id>.traces.npz``)."""
-    from gantry.reports.figures import FigureJob
-
     idx = out / "scenarios" / "index.json"
     if not idx.exists():
         return []

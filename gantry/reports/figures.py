@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import hashlib
 import io
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
+
+from gantry.reports import figure_hooks
+from gantry.reports.figure_job import FigureJob
 
 
 def _plt():
@@ -27,32 +29,6 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
-
-
-@dataclass(frozen=True)
-class FigureJob:
-    """One report figure: ``draw(*args)`` returns a matplotlib Figure saved as ``figures/<stem>.png/.svg``.
-
-    Attributes
-    ----------
-    stem, caption : str
-        File stem and the caption in report.md.
-    draw : callable
-        A module-level function (picklable by reference).
-    args : tuple
-        Its picklable arguments.
-    inputs : tuple of str
-        Files the figure is drawn from; their contents enter the cache key (``.npz``: the arrays).
-    writes_files : bool
-        ``draw(*args, png_path, svg_path)`` writes the two files itself instead of returning a Figure.
-    """
-
-    stem: str
-    caption: str
-    draw: Callable[..., Any]
-    args: tuple = ()
-    inputs: tuple[str, ...] = ()
-    writes_files: bool = False
 
 
 def _file_digest(path: str) -> bytes:
@@ -196,8 +172,6 @@ def figure_jobs(name: str, *, out: Path, tables: dict[str, Any], experiment) -> 
             jobs.append(FigureJob("fig_5_2", "Figure 5.2 style: settling time vs beam mass", beam_study_figure,
                                   (tables["5.3"].rows,)))
         return jobs
-    from gantry.reports import figure_hooks
-
     return figure_hooks.jobs(name, out=out, experiment=experiment)
 
 

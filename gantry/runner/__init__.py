@@ -7,7 +7,7 @@ resolved experiment, versions, solver versions, git commit and wall times in
 ``run.json``.
 
 Before any work, the experiment is loaded and fully validated
-(:func:`gantry.io.experiment.load_experiment`), the results folder is checked
+(:func:`gantry.io.experiment_loader.load_experiment`), the results folder is checked
 (:meth:`RunOptions.prepare`) and temporary files left by killed runs are
 removed (:func:`gantry.io.results.clean_stray_temporaries`); a bad input
 therefore writes nothing. docs/reliability.md describes what a user sees in
@@ -22,7 +22,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
-from gantry.io.experiment import Experiment, load_experiment, resolved_dict
+from gantry.io.experiment import Experiment, resolved_dict
+from gantry.io.experiment_loader import load_experiment
 from gantry.io.results import clean_stray_temporaries, inside, write_json
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions

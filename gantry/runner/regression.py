@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import load_experiment
+from gantry.io.experiment_loader import load_experiment
 from gantry.io.results import write_json
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from gantry.io.controller_store import load_design
-from gantry.io.experiment import load_experiment
+from gantry.io.experiment_loader import load_experiment
 from gantry.io.results import write_csv, write_json
 from gantry.provenance import provenance
 from gantry.reports.writer import TableSpec
