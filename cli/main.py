@@ -1,7 +1,7 @@
 """The ``gantry`` command line: a thin layer over :mod:`gantry.runner`.
 
 Each command parses arguments, loads and validates the experiment, calls one
-library function and prints its summary. Only this module prints or exits.
+library function and prints its summary (:mod:`cli.render`). Only cli/ prints or exits.
 Messages print literally (text in brackets is never read as console markup).
 
 Exit codes (stable, for scripts):
@@ -92,17 +92,25 @@ def _runner():
     return runner
 
 
+def _render():
+    from cli import render
+
+    return render
+
+
 def _options(jobs: int, executor: str, scheduler: Optional[str], results: Path, force: bool = False):
     r = _runner()
+    from cli.render import RichProgress
+
     return _run(r.RunOptions, jobs=jobs, executor=executor, scheduler=scheduler, results_root=results, force=force,
-                console=console)
+                progress=RichProgress(console))
 
 
 def _stage(name: str, experiment: Optional[Path], opts) -> None:
     """Run one runner stage on the experiment and print its summary."""
     r = _runner()
     summary = _run(getattr(r, name), _experiment_path(experiment), opts)
-    _run(r.print_summary, summary, console)
+    _run(_render().print_summary, summary, console)
 
 
 @app.command()
@@ -155,7 +163,7 @@ def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] =
     r = _runner()
     outcome = _run(r.check, _experiment_path(experiment), _options(jobs, "local", None, results),
                    baseline=baseline, update=update)
-    _run(r.print_summary, outcome, console)
+    _run(_render().print_summary, outcome, console)
     if not outcome.get("passed", False):
         raise typer.Exit(EXIT_CHECK)
 
@@ -171,7 +179,7 @@ def bench_namerikawa(results: Path = ResultsOpt) -> None:
     """Namerikawa (1996) benchmark plants: computed vs printed values."""
     r = _runner()
     summary = _run(r.bench_namerikawa, _options(1, "local", None, results))
-    _run(r.print_summary, summary, console)
+    _run(_render().print_summary, summary, console)
 
 
 def main() -> None:  # pragma: no cover - console entry

@@ -140,30 +140,3 @@ def _flatten(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
         else:
             out.append((key, v))
     return out
-
-
-def print_tables(tables: Sequence[TableSpec], console) -> None:
-    """Print the tables to a rich console, readable in a terminal.
-
-    A computed column ``x`` and its reference ``x_thesis`` share one cell,
-    ``computed (thesis)``; ``_diff`` columns are left to the files.
-    """
-    from rich.markup import escape
-    from rich.table import Table
-
-    for t in tables:
-        tab = Table(title=escape(f"Table {t.id}: {t.title}"), title_justify="left", show_lines=False)
-        cols = [c for c in t.display_columns if not c.endswith("_diff")]
-        shown = [c for c in cols if not (c.endswith("_thesis") and c[:-7] in cols)]
-        for c in shown:
-            label = f"{c} (thesis)" if f"{c}_thesis" in cols else c
-            tab.add_column(escape(label), justify="right", overflow="fold")
-        for row in t.rows:
-            cells = []
-            for c in shown:
-                cell = fmt(row.get(c))
-                if f"{c}_thesis" in cols:
-                    cell += f" ({fmt(row.get(c + '_thesis'))})"
-                cells.append(cell)
-            tab.add_row(*(escape(c) for c in cells))
-        console.print(tab)

@@ -2,7 +2,8 @@
 
 Each function takes an experiment file and :class:`RunOptions`, does its work
 through the library, writes results under ``results/<experiment name>/`` and
-returns a summary dict (the CLI prints it). Every result directory records the
+returns a typed summary (:class:`gantry.runner.summary.StageSummary`; the CLI
+renders it, the runner never prints). Every result directory records the
 resolved experiment, versions, solver versions, git commit and wall times in
 ``run.json``.
 
@@ -27,9 +28,10 @@ from gantry.io.experiment_loader import load_experiment
 from gantry.io.results import clean_stray_temporaries, inside, write_json
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
+from gantry.runner.summary import StageSummary
 
 __all__ = ["RunOptions", "design", "simulate", "sweep", "report", "run", "check", "robustness", "bench_namerikawa",
-           "validate", "print_summary"]
+           "validate", "StageSummary"]
 
 
 def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall: float,
@@ -61,7 +63,7 @@ def prepare(exp: Experiment, opts: RunOptions) -> None:
 
 
 def _stage(stage: str, path: str | Path, opts: RunOptions | None,
-           work: Callable[[Experiment, RunOptions], dict[str, Any]], exp: Experiment | None = None) -> dict[str, Any]:
+           work: Callable[[Experiment, RunOptions], dict[str, Any]], exp: Experiment | None = None) -> StageSummary:
     """Load the experiment (unless given), run one stage's ``work``, record its wall time in run.json."""
     opts = opts or RunOptions()
     path = Path(path)
@@ -75,14 +77,14 @@ def _stage(stage: str, path: str | Path, opts: RunOptions | None,
             "wall_time_s": wall}
 
 
-def design(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
+def design(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> StageSummary:
     """Synthesize, verify and store every design of the experiment (cached)."""
     from gantry.runner.designs import run_designs
 
     return _stage("design", path, opts, lambda exp, o: {"designs": run_designs(exp, o)}, exp)
 
 
-def simulate(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
+def simulate(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> StageSummary:
     """Run every scenario of the experiment; write MCAP logs and settling times."""
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
@@ -94,14 +96,14 @@ def simulate(path: str | Path, opts: RunOptions | None = None, *, exp: Experimen
     return _stage("simulate", path, opts, work, exp)
 
 
-def report(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
+def report(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> StageSummary:
     """Write report.md, tables.json, CSV tables and figures for the experiment."""
     from gantry.runner.reporting import write_experiment_report
 
     return _stage("report", path, opts, write_experiment_report, exp)
 
 
-def sweep(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> dict[str, Any]:
+def sweep(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment | None = None) -> StageSummary:
     """Run the experiment's parameter sweeps (through the executor: local processes or Dask)."""
     from gantry.runner.sweeps import run_sweeps
 
@@ -109,7 +111,7 @@ def sweep(path: str | Path, opts: RunOptions | None = None, *, exp: Experiment |
                   lambda exp, o: {"sweeps": {k: len(v) for k, v in run_sweeps(exp, o).items()}}, exp)
 
 
-def validate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+def validate(path: str | Path, opts: RunOptions | None = None) -> StageSummary:
     """Load and check the experiment (and the results folder) without running or writing anything."""
     from gantry.io.motion_specs import beam_profile, head_case, scenario_id
 
@@ -130,7 +132,7 @@ def validate(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]
             "would_write": str(opts.out_dir(exp.name))}
 
 
-def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+def run(path: str | Path, opts: RunOptions | None = None) -> StageSummary:
     """design + simulate + sweeps + report (the experiment is loaded and validated once, before any of them).
 
     The designs of the experiment and of its sweeps run first, through one executor and longest
@@ -160,21 +162,21 @@ def run(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
 
 
 def check(path: str | Path, opts: RunOptions | None = None, *, baseline: str | Path | None = None,
-          update: bool = False) -> dict[str, Any]:
+          update: bool = False) -> StageSummary:
     """Rerun designs and scenarios and compare with the committed baseline."""
     from gantry.runner.regression import run_check
 
     return run_check(Path(path), opts or RunOptions(), baseline=baseline, update=update)
 
 
-def robustness(path: str | Path, opts: RunOptions | None = None) -> dict[str, Any]:
+def robustness(path: str | Path, opts: RunOptions | None = None) -> StageSummary:
     """Structured-singular-value robustness analysis of the experiment's controllers."""
     from gantry.runner.robust import run_robustness
 
     return run_robustness(Path(path), opts or RunOptions())
 
 
-def bench_namerikawa(opts: RunOptions | None = None) -> dict[str, Any]:
+def bench_namerikawa(opts: RunOptions | None = None) -> StageSummary:
     """Namerikawa (1996) benchmarks; writes results/bench/namerikawa.json."""
     from gantry.bench.namerikawa import run_namerikawa_bench
 
@@ -188,46 +190,3 @@ def bench_namerikawa(opts: RunOptions | None = None) -> dict[str, Any]:
     return {"stage": "bench", "out": str(out),
             "_tables": [TableSpec("namerikawa", "Namerikawa (1996) benchmarks: computed vs printed", rows,
                                   ["quantity", "computed", "printed"])]}
-
-
-def print_summary(summary: dict[str, Any], console) -> None:
-    """Print a stage summary (and its tables) to a rich console; names and messages print literally."""
-    from rich.text import Text
-
-    from gantry.reports.writer import fmt, print_tables
-
-    def say(*parts: str | tuple[str, str]) -> None:
-        console.print(Text.assemble(*parts), highlight=False)
-
-    if summary.get("_tables"):
-        print_tables(summary["_tables"], console)
-    for d in summary.get("designs", []) or []:
-        if d.get("verified_norm") is not None:
-            check = f"verified = {fmt(d.get('verified_norm'))}"
-        else:
-            check = (f"dense max eig = {fmt(d.get('dense_max_eig'))}, frozen max norm = "
-                     f"{fmt(d.get('frozen_norm_max'))}, 10 kHz rho = {fmt(d.get('sampled_max_spectral_radius'))}")
-        say(f"design {d['id']:<8} {d['type']:<4} gamma = {fmt(d.get('gamma'))}"
-            f" (thesis {fmt(d.get('gamma_thesis'))}), {check}{' [cached]' if d.get('cached') else ''}")
-    for s in summary.get("scenarios", []) or []:
-        st = s.get("settling", {})
-        def cell(k):
-            v = st.get(k, {})
-            return fmt(v.get("time_ms")) if v.get("settled") else "not settled"
-        say(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
-    if summary.get("stage") == "validate":
-        say(("valid: ", "green"), f"experiment {summary['experiment']}: {summary['n_designs']} designs, "
-            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values; results would go "
-            f"to {summary['would_write']}")
-    if "passed" in summary:
-        if summary.get("updated"):
-            say(("baseline written", "green"), f": {summary['updated']} ({summary.get('n_produced', 0)} values)")
-        else:
-            say(("check passed", "green") if summary["passed"] else ("check FAILED", "red"),
-                f" ({summary.get('n_compared', 0)} of {summary.get('n_produced', 0)} values compared"
-                f" with {summary.get('baseline')})")
-        for f in summary.get("failures", []):
-            say(f"  {f}")
-    if summary.get("out_dir"):
-        say(f"results in {summary['out_dir']}" +
-            (f" ({summary['wall_time_s']:.1f} s)" if "wall_time_s" in summary else ""))

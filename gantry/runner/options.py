@@ -5,10 +5,10 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from gantry.errors import ConfigError
 from gantry.io.results import inside
+from gantry.runner.progress import ProgressReporter
 
 #: Most worker processes (``--jobs``); more than the machine's cores only costs memory.
 JOBS_MAX = 256
@@ -31,8 +31,9 @@ class RunOptions:
         cached in ``results_root/cache/``. Every output path stays inside it (:func:`gantry.io.results.inside`).
     force : bool
         Redo cached designs.
-    console : rich.console.Console or None
-        Where progress bars go; None disables progress output.
+    progress : ProgressReporter or None
+        Where progress bars and notices go (:class:`gantry.runner.progress.ProgressReporter`; the CLI
+        passes one that draws on the terminal); None: silent. The runner itself never prints.
 
     Raises
     ------
@@ -45,7 +46,7 @@ class RunOptions:
     scheduler: str | None = None
     results_root: Path = Path("results")
     force: bool = False
-    console: Any = None
+    progress: ProgressReporter | None = None
 
     def __post_init__(self) -> None:
         from gantry.executor import EXECUTORS

@@ -1,49 +1,63 @@
-"""Progress bars and notices for long work (rich), silent when no console is given.
+"""Progress of long work, reported to whoever runs it: the runner never prints.
 
-Text is printed literally: rich markup in a name or a message (``[low, high]``)
-is never interpreted.
+The runner reports through a :class:`ProgressReporter` given in
+:attr:`gantry.runner.options.RunOptions.progress`: a bar per batch of work
+(designs, scenarios, sweep values) and notices (e.g. a corrupt cache entry
+being redone). The CLI passes one that draws on the terminal
+(:class:`cli.render.RichProgress`); a script may pass its own, or None for
+silence.
 """
 
 from __future__ import annotations
 
-from contextlib import contextmanager
-from typing import Iterator
+from contextlib import AbstractContextManager, contextmanager
+from typing import Any, Callable, Iterable, Iterator, Protocol
+
+__all__ = ["Bar", "ProgressReporter", "progress_bar", "notice", "map_items"]
+
+
+class Bar(Protocol):
+    """One progress bar: ``advance(n)`` after n more items are done."""
+
+    def advance(self, n: int = 1) -> None: ...
+
+
+class ProgressReporter(Protocol):
+    """Where the runner reports progress (module docstring).
+
+    ``bar(description, total)`` is a context manager yielding a :class:`Bar`;
+    ``notice(text)`` tells the user something while the work goes on. Text is
+    meant literally (a name such as ``[low, high]`` is not markup).
+    """
+
+    def bar(self, description: str, total: int) -> AbstractContextManager[Bar]: ...
+
+    def notice(self, text: str) -> None: ...
 
 
 class _Null:
-    def advance(self, n: int = 1) -> None:  # noqa: D401 - trivial
+    def advance(self, n: int = 1) -> None:
         pass
 
 
-class _Bar:
-    def __init__(self, progress, task) -> None:
-        self._p, self._t = progress, task
-
-    def advance(self, n: int = 1) -> None:
-        self._p.advance(self._t, n)
-
-
 @contextmanager
-def progress_bar(console, description: str, total: int) -> Iterator[_Bar | _Null]:
-    """A rich progress bar on ``console`` (no-op if console is None)."""
-    if console is None:
+def progress_bar(reporter: ProgressReporter | None, description: str, total: int) -> Iterator[Bar]:
+    """The reporter's bar for ``total`` items (a no-op bar if ``reporter`` is None)."""
+    if reporter is None:
         yield _Null()
         return
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    with Progress(TextColumn("{task.description}", markup=False), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=console, transient=False) as prog:
-        task = prog.add_task(description, total=total)
-        yield _Bar(prog, task)
+    with reporter.bar(description, total) as bar:
+        yield bar
 
 
-def notice(opts, text: str) -> None:
+def notice(opts: Any, text: str) -> None:
     """Tell the user something while the work goes on (e.g. a corrupt cache entry being redone)."""
-    if opts.console is not None:
-        opts.console.print(text, markup=False, highlight=False)
+    if opts.progress is not None:
+        opts.progress.notice(text)
 
 
-def map_items(opts, fn, items, description: str, *, isolate: bool = False) -> list:
+def map_items(opts: Any, fn: Callable[[Any], Any], items: Iterable[Any], description: str, *,
+              isolate: bool = False) -> list:
     """Map ``fn`` over ``items`` with the run's executor (local processes or Dask), showing progress.
 
     ``isolate``: run the items in worker processes even with one job, so that Ctrl-C ends them at once
@@ -55,7 +69,7 @@ def map_items(opts, fn, items, description: str, *, isolate: bool = False) -> li
     ex = make_executor(opts.executor, jobs=min(opts.jobs, max(1, len(items))), scheduler=opts.scheduler,
                        isolate=isolate)
     try:
-        with progress_bar(opts.console, description, len(items)) as bar:
+        with progress_bar(opts.progress, description, len(items)) as bar:
             return ex.map(fn, items, on_done=lambda i: bar.advance())
     finally:
         ex.close()

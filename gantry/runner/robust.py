@@ -52,10 +52,7 @@ def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
     write_json(out / "robustness.json", {"controllers": [r.to_record() for r in results], "failed": failed,
                                           "provenance": provenance(experiment=str(path))})
     write_csv(out / "robustness.csv", rows)
-    for res in results:
-        if opts.console is not None:
-            for line in res.summary_lines():
-                opts.console.print(line, highlight=False, markup=False)
     return {"stage": "robustness", "experiment": exp.name, "out_dir": str(out),
+            "lines": [line for res in results for line in res.summary_lines()],
             "_tables": [TableSpec("robustness", "Robustness margins: mu bound vs exact real-parameter sweep", rows,
                                   ["controller", "uncertainty", "mu", "exact", "conservatism"])]}

@@ -45,7 +45,7 @@ def run_sweeps(exp: Experiment, opts: RunOptions) -> dict[str, list[dict[str, An
     """Run every sweep of ``exp``; return {sweep name: rows}."""
     results: dict[str, list[dict[str, Any]]] = {}
     for sweep in exp.sweeps:
-        inner = replace(opts, jobs=1, console=None, executor="local", scheduler=None)
+        inner = replace(opts, jobs=1, progress=None, executor="local", scheduler=None)
         items = [(v, e, sweep, inner) for v, e in derived_experiments(exp, sweep)]
         rows = map_items(opts, _sweep_item, items, f"sweep {sweep.name}")
         write_json(inside(opts.out_dir(exp.name) / "sweeps", f"{sweep.name}.json"),

@@ -1,0 +1,113 @@
+"""Rendering for the terminal: progress bars, stage summaries and tables (rich). Only cli/ prints.
+
+Text prints literally: rich markup in a name or a message (``[low, high]``) is never interpreted.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Any, Iterator, Sequence
+
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+from rich.text import Text
+
+from gantry.reports.writer import TableSpec, fmt
+from gantry.runner.summary import StageSummary
+
+__all__ = ["RichProgress", "print_summary", "print_tables"]
+
+
+class _Bar:
+    def __init__(self, progress: Any, task: Any) -> None:
+        self._p, self._t = progress, task
+
+    def advance(self, n: int = 1) -> None:
+        self._p.advance(self._t, n)
+
+
+class RichProgress:
+    """A :class:`gantry.runner.progress.ProgressReporter` drawing on a rich console."""
+
+    def __init__(self, console: Console) -> None:
+        self.console = console
+
+    @contextmanager
+    def bar(self, description: str, total: int) -> Iterator[_Bar]:
+        """A progress bar for ``total`` items."""
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        with Progress(TextColumn("{task.description}", markup=False), BarColumn(), MofNCompleteColumn(),
+                      TimeElapsedColumn(), console=self.console, transient=False) as prog:
+            yield _Bar(prog, prog.add_task(description, total=total))
+
+    def notice(self, text: str) -> None:
+        """Print a notice literally."""
+        self.console.print(text, markup=False, highlight=False)
+
+
+def print_tables(tables: Sequence[TableSpec], console: Console) -> None:
+    """Print the tables to a rich console, readable in a terminal.
+
+    A computed column ``x`` and its reference ``x_thesis`` share one cell,
+    ``computed (thesis)``; ``_diff`` columns are left to the files.
+    """
+    for t in tables:
+        tab = Table(title=escape(f"Table {t.id}: {t.title}"), title_justify="left", show_lines=False)
+        cols = [c for c in t.display_columns if not c.endswith("_diff")]
+        shown = [c for c in cols if not (c.endswith("_thesis") and c[:-7] in cols)]
+        for c in shown:
+            label = f"{c} (thesis)" if f"{c}_thesis" in cols else c
+            tab.add_column(escape(label), justify="right", overflow="fold")
+        for row in t.rows:
+            cells = []
+            for c in shown:
+                cell = fmt(row.get(c))
+                if f"{c}_thesis" in cols:
+                    cell += f" ({fmt(row.get(c + '_thesis'))})"
+                cells.append(cell)
+            tab.add_row(*(escape(c) for c in cells))
+        console.print(tab)
+
+
+def print_summary(summary: StageSummary, console: Console) -> None:
+    """Print a stage summary (and its tables) to a rich console; names and messages print literally."""
+    def say(*parts: str | tuple[str, str]) -> None:
+        console.print(Text.assemble(*parts), highlight=False)
+
+    for line in summary.get("lines", []) or []:
+        console.print(line, highlight=False, markup=False)
+    if summary.get("_tables"):
+        print_tables(summary["_tables"], console)
+    for d in summary.get("designs", []) or []:
+        if d.get("verified_norm") is not None:
+            check = f"verified = {fmt(d.get('verified_norm'))}"
+        else:
+            check = (f"dense max eig = {fmt(d.get('dense_max_eig'))}, frozen max norm = "
+                     f"{fmt(d.get('frozen_norm_max'))}, 10 kHz rho = {fmt(d.get('sampled_max_spectral_radius'))}")
+        say(f"design {d['id']:<8} {d['type']:<4} gamma = {fmt(d.get('gamma'))}"
+            f" (thesis {fmt(d.get('gamma_thesis'))}), {check}{' [cached]' if d.get('cached') else ''}")
+    for s in summary.get("scenarios", []) or []:
+        st = s.get("settling", {})
+
+        def cell(k: str) -> str:
+            v = st.get(k, {})
+            return fmt(v.get("time_ms")) if v.get("settled") else "not settled"
+        say(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
+    if summary.get("stage") == "validate":
+        say(("valid: ", "green"), f"experiment {summary['experiment']}: {summary['n_designs']} designs, "
+            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values; results would go "
+            f"to {summary['would_write']}")
+    if "passed" in summary:
+        if summary.get("updated"):
+            say(("baseline written", "green"), f": {summary['updated']} ({summary.get('n_produced', 0)} values)")
+        else:
+            say(("check passed", "green") if summary["passed"] else ("check FAILED", "red"),
+                f" ({summary.get('n_compared', 0)} of {summary.get('n_produced', 0)} values compared"
+                f" with {summary.get('baseline')})")
+        for f in summary.get("failures", []):
+            say(f"  {f}")
+    if summary.get("out_dir"):
+        say(f"results in {summary['out_dir']}" +
+            (f" ({summary['wall_time_s']:.1f} s)" if "wall_time_s" in summary else ""))

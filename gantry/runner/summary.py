@@ -1,0 +1,96 @@
+"""What the runner returns: one summary per stage, typed (the CLI renders it; the runner never prints).
+
+A summary is a :class:`StageSummary` mapping: the keys a stage fills are listed
+below, the others are absent. ``designs`` and ``scenarios`` are the rows of
+the stored results (:class:`DesignRow`, :class:`ScenarioRow`); ``_tables``
+are the tables to show (:class:`gantry.reports.writer.TableSpec`), and
+``lines`` are text lines to show as they are (e.g. the robustness margins).
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypedDict
+
+__all__ = ["DesignRow", "ScenarioRow", "StageSummary"]
+
+
+class DesignRow(TypedDict, total=False):
+    """One stored design (:func:`gantry.runner.designs.summary_row`): gamma and its checks."""
+
+    id: str
+    type: str
+    gamma: float | None
+    gamma_thesis: float | None
+    gamma_opt: float | None
+    gamma_bracket_low: float | None
+    verified_norm: float | None
+    dense_max_eig: float | None
+    closed_loop_stable: bool | None
+    solver_status: str | None
+    variable_bound: float | None
+    frozen_norm_max: float | None
+    frozen_lower_bound: float | None
+    sampled_max_spectral_radius: float | None
+    max_pole_modulus: float | None
+    cached: bool
+    cache_note: str | None
+    wall_time_s: float | None
+
+
+class ScenarioRow(TypedDict, total=False):
+    """One simulated scenario: its id, settling times per position and the files written."""
+
+    id: str
+    settling: dict[str, dict[str, Any]]
+
+
+class StageSummary(TypedDict, total=False):
+    """The summary of one runner stage (module docstring).
+
+    Attributes
+    ----------
+    stage : str
+        "validate", "design", "simulate", "sweep", "report", "run", "check", "robustness" or "bench".
+    experiment, out_dir : str
+        The experiment's name and results folder.
+    wall_time_s : float
+        Wall time of the stage [s].
+    designs, scenarios : list
+        Rows of the designs and scenarios (design, simulate, run, check).
+    sweeps : dict of str to int
+        Values run per sweep.
+    tables, report : list of str, str
+        Table ids and the report file (report, run).
+    valid, n_designs, n_scenario_runs, n_sweep_values, would_write
+        What ``validate`` found and where results would go.
+    passed, failures, n_compared, n_produced, baseline, updated
+        The regression check: whether it passed, what moved, the baseline file (or the one written).
+    out : str
+        The file a benchmark wrote.
+    lines : list of str
+        Text to show as it is.
+    """
+
+    stage: str
+    experiment: str
+    out_dir: str
+    wall_time_s: float
+    designs: list[DesignRow]
+    scenarios: list[ScenarioRow]
+    sweeps: dict[str, int]
+    tables: list[str]
+    report: str
+    _tables: list[Any]
+    valid: bool
+    n_designs: int
+    n_scenario_runs: int
+    n_sweep_values: int
+    would_write: str
+    passed: bool
+    failures: list[str]
+    n_compared: int
+    n_produced: int
+    baseline: str
+    updated: str
+    out: str
+    lines: list[str]

@@ -1,0 +1,85 @@
+"""Progress reporting (gantry.runner.progress): the runner reports to a reporter it is given and never prints.
+
+References: the items themselves (one bar of len(items), advanced once per item; a notice passed through
+verbatim) and the source tree (no call of ``print`` or write to sys.stdout / sys.stderr in gantry/, the
+rendering lives in cli/; import-linter's forbidden contract keeps rich and typer out of gantry/).
+"""
+
+from __future__ import annotations
+
+import ast
+from contextlib import contextmanager
+from pathlib import Path
+
+from gantry.runner.options import RunOptions
+from gantry.runner.progress import map_items, notice
+
+GANTRY = Path(__file__).resolve().parent.parent / "gantry"
+
+
+class _Recorder:
+    """A ProgressReporter that records what it is told."""
+
+    def __init__(self) -> None:
+        self.bars: list[tuple[str, int]] = []
+        self.advanced = 0
+        self.notices: list[str] = []
+
+    @contextmanager
+    def bar(self, description: str, total: int):
+        self.bars.append((description, total))
+        rec = self
+
+        class _B:
+            def advance(self, n: int = 1) -> None:
+                rec.advanced += n
+        yield _B()
+
+    def notice(self, text: str) -> None:
+        self.notices.append(text)
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_map_items_reports_one_bar_advanced_once_per_item():
+    rec = _Recorder()
+    out = map_items(RunOptions(progress=rec), _square, range(5), "squares [0, 4]")
+    assert out == [0, 1, 4, 9, 16]
+    assert rec.bars == [("squares [0, 4]", 5)] and rec.advanced == 5
+
+
+def test_notice_reaches_the_reporter_verbatim_and_is_silent_without_one():
+    rec = _Recorder()
+    notice(RunOptions(progress=rec), "cache entry [x] corrupt: redone")
+    assert rec.notices == ["cache entry [x] corrupt: redone"]
+    notice(RunOptions(), "nobody listens")           # no reporter: nothing happens, nothing raises
+    assert map_items(RunOptions(), _square, [3], "one") == [9]
+
+
+def _printing_calls(source: str, name: str) -> list[str]:
+    tree = ast.parse(source)
+    hits = []
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.Call):
+            continue
+        f = node.func
+        if isinstance(f, ast.Name) and f.id in ("print", "breakpoint"):
+            hits.append(f"{name}:{node.lineno}: {f.id}()")
+        elif (isinstance(f, ast.Attribute) and f.attr in ("write", "print")
+              and isinstance(f.value, ast.Attribute) and f.value.attr in ("stdout", "stderr")):
+            hits.append(f"{name}:{node.lineno}: {ast.unparse(f)}()")
+    return hits
+
+
+def test_the_library_never_prints():
+    files = sorted(GANTRY.rglob("*.py"))
+    assert len(files) > 50
+    hits = [h for p in files for h in _printing_calls(p.read_text(encoding="utf-8"), str(p.relative_to(GANTRY)))]
+    assert hits == [], "only cli/ prints; the library returns typed results: " + "; ".join(hits)
+
+
+def test_the_print_finder_finds_prints():
+    src = "import sys\ndef f():\n    print('x')\n    sys.stderr.write('y')\n    log.print('not stdout')\n"
+    assert _printing_calls(src, "m.py") == ["m.py:3: print()", "m.py:4: sys.stderr.write()"]
