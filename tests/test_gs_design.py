@@ -137,6 +137,28 @@ def test_gs2_frozen_loops_meet_gamma(gs2):
     assert rec["passed"] and rec["points"] == 41 and rec["max_norm"] <= gs2.gamma * 1.01
 
 
+def test_gs2_checks_are_one_record_and_the_worst_frozen_norm_agrees_with_slicot(gs2):
+    # design_checks: the same Check record as the LTI result; each one passed, and the largest frozen
+    # norm against a second algorithm (SLICOT AB13DD via control.linfnorm) at its x_H, relative 1e-3
+    import control
+
+    from gantry.designs.gs import design_checks
+    from gantry.systems.lft import closed_loop_matrices
+
+    checks = design_checks(gs2)
+    names = [c.name for c in checks]
+    # the dense verification checks (4.15) and the coupling (the region LMIs are imposed and checked at the
+    # design points; the frozen poles against the region are the last check)
+    assert names[:2] == ["lmi_4_15", "coupling"] and names[-2:] == ["frozen_norm", "pole_region"]
+    assert sum(n.startswith("frozen_stability") for n in names) == 2 and sum(n.startswith("sampled") for n in names) == 2
+    assert all(c.passed for c in checks), [c for c in checks if not c.passed]
+    fn = checks[names.index("frozen_norm")]
+    x = float(gs2.frozen_norm.x_H[int(np.argmax(gs2.frozen_norm.norm))])
+    K = gs2.continuous_controller(x, 0.0)
+    ref = float(control.linfnorm(control.ss(*closed_loop_matrices(gs_plant(x, kind="GS2"), K)))[0])
+    assert fn.value == pytest.approx(ref, rel=1e-3) and fn.value <= fn.limit
+
+
 def test_gs2_certified_gamma_beside_thesis(gs2, thesis):
     # issue 11: the certified gamma within 15 % of the thesis's 9.52 or below it, and not below the
     # frozen lower bound (docs/gs_design.md)

@@ -133,6 +133,21 @@ def test_sensitivity_respects_hinf_bound(design):
     assert abs(r.S[0]) < 1e-3 and abs(abs(r.T[0]) - 1) < 1e-3
 
 
+def test_design_checks_pass_and_the_norm_agrees_with_slicot(design):
+    # the Check records of the LTI result; the verified norm against a second algorithm (SLICOT AB13DD via
+    # python-control's linfnorm; gantry's own is a Hamiltonian bisection), relative 1e-3
+    import control
+
+    from gantry.systems.lft import closed_loop_matrices
+
+    by = {c.name: c for c in design.checks}
+    assert list(by) == ["closed_loop_stable", "hinf_norm"] and all(c.passed for c in design.checks)
+    assert by["closed_loop_stable"].value < 0 and by["hinf_norm"].value == design.verified_norm
+    assert by["hinf_norm"].limit == pytest.approx(1.02 * design.gamma)
+    ref = float(control.linfnorm(control.ss(*closed_loop_matrices(design.plant, design.controller)))[0])
+    assert by["hinf_norm"].value == pytest.approx(ref, rel=1e-3)
+
+
 def test_plot_sensitivity(design, tmp_path):
     from gantry.reports.figure_hooks import plot_sensitivity
 

@@ -40,6 +40,7 @@ from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, transform_plant
 from gantry.systems.balance import balance_states
+from gantry.synthesis.checks import Check
 from gantry.synthesis.verify import VerificationReport, controller_ss, verify_controller
 
 __all__ = ["DesignCoordinates", "LTIDesign", "design_lti", "DEFAULT_LMI_OPTIONS", "THESIS_GAMMA_OPTIONS", "THESIS_GAMMA_KEY",
@@ -157,6 +158,13 @@ class LTIDesign:
     def verified_norm(self) -> float:
         """Closed-loop H-inf norm of ``controller`` with ``plant`` (Hamiltonian bisection)."""
         return float(self.verification.hinf_norm)
+
+    @property
+    def checks(self) -> list[Check]:
+        """The checks of the design (:class:`~gantry.synthesis.checks.Check`): the independent verification
+        of ``controller`` on ``plant`` in SI units (closed-loop stability (4.3), H-inf norm against
+        (1 + tol) gamma)."""
+        return list(self.verification.checks)
 
     @property
     def controller_order(self) -> int:

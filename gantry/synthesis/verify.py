@@ -24,6 +24,7 @@ import numpy as np
 from gantry._validate import require_nonnegative, require_positive
 from gantry.analysis.norms import hinf_norm
 from gantry.errors import VerificationError
+from gantry.synthesis.checks import Check
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.lft import closed_loop_matrices, abcd
 from gantry.systems.plant import GeneralizedPlant
@@ -94,6 +95,10 @@ class VerificationReport:
         Condition number of the reconstruction (nan if not given).
     passed : bool
     failures : tuple of str
+    max_cond : float
+        The bound on ``reconstruction_cond`` that was checked (nan: none).
+    pole_region_margin : float
+        :meth:`~gantry.synthesis.pole_region.PoleRegion.margin` of the poles (nan: no region checked).
     """
 
     closed_loop_poles: np.ndarray
@@ -106,6 +111,31 @@ class VerificationReport:
     reconstruction_cond: float = math.nan
     passed: bool = True
     failures: tuple[str, ...] = field(default_factory=tuple)
+    max_cond: float = math.nan
+    pole_region_margin: float = math.nan
+
+    @property
+    def checks(self) -> list[Check]:
+        """The checks of this report as :class:`~gantry.synthesis.checks.Check` records.
+
+        Closed-loop stability (4.3), the independent H-inf norm against (1 + tol) gamma, and, where they
+        were asked for, the pole region (its :meth:`~gantry.synthesis.pole_region.PoleRegion.margin`,
+        >= 0 inside) and the reconstruction condition number.
+        """
+        out = [Check("closed_loop_stable", bool(self.closed_loop_stable), float(self.max_real_pole), 0.0,
+                     "largest real part of the closed-loop poles (4.3) < 0"),
+               Check("hinf_norm", bool(self.closed_loop_stable and self.hinf_norm <= (1.0 + self.tol) * self.gamma),
+                     float(self.hinf_norm), (1.0 + self.tol) * float(self.gamma),
+                     f"closed-loop H-inf norm (Hamiltonian bisection) <= (1 + {self.tol:g}) gamma")]
+        if not math.isnan(self.pole_region_margin):
+            out.append(Check("pole_region", not any("pole region" in f for f in self.failures),
+                             float(self.pole_region_margin), 0.0,
+                             "margin of the closed-loop poles in the pole region >= 0 (relative 1e-6)"))
+        if not math.isnan(self.max_cond):
+            out.append(Check("reconstruction_cond", bool(self.reconstruction_cond <= self.max_cond),
+                             float(self.reconstruction_cond), float(self.max_cond),
+                             "condition number of the controller reconstruction <= max_cond"))
+        return out
 
     def to_record(self) -> dict:
         """JSON-able dict."""
@@ -147,7 +177,9 @@ def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 
         if not norm <= (1.0 + tol) * gamma:
             failures.append(f"closed-loop H-inf norm {norm:.6g} exceeds (1 + {tol:g}) * gamma = "
                             f"{(1.0 + tol) * gamma:.6g}")
+    region_margin = math.nan
     if pole_region is not None and poles.size:
+        region_margin = float(pole_region.margin(poles))
         inside = pole_region.contains(poles, rtol=1e-6)
         if not np.all(inside):
             failures.append(f"{int(np.sum(~inside))} closed-loop pole(s) outside the pole region "
@@ -158,7 +190,9 @@ def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 
     return VerificationReport(closed_loop_poles=poles, closed_loop_stable=stable, max_real_pole=max_re,
                               hinf_norm=float(norm), peak_frequency=float(w_pk), gamma=float(gamma),
                               tol=float(tol), reconstruction_cond=rc, passed=not failures,
-                              failures=tuple(failures))
+                              failures=tuple(failures),
+                              max_cond=math.nan if max_cond is None or reconstruction_cond is None else float(max_cond),
+                              pole_region_margin=region_margin)
 
 
 def verify_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 0.02,

@@ -6,7 +6,7 @@
 * :mod:`~gantry.designs.gs.design`: :func:`design_gs`, from weights to verified, interpolated controllers.
 """
 
-from gantry.designs.gs.checks import (FrozenBound, FrozenCheck, FrozenNormCheck, PoleRegionCheck, SampledCheck,
+from gantry.designs.gs.checks import (FrozenBound, design_checks, FrozenCheck, FrozenNormCheck, PoleRegionCheck, SampledCheck,
                                       final_controllers, frozen_lower_bound, frozen_norms, frozen_stability,
                                       interpolated_matrices, pole_region_check, sampled_stability)
 from gantry.designs.gs.design import GSDesign, default_gs_options, design_gs, final_controller
@@ -14,7 +14,7 @@ from gantry.designs.gs.plants import (CONTROLLER_GRID, DEFAULT_POLE_REGION, DEFA
                                       DESIGN_GRID, KINDS, RATE_BOUNDS, VERIFY_GRID, GSWeights, design_scaling,
                                       gs_lpv_plant, gs_plant, gs_weights, physical_plant)
 
-__all__ = ["GSWeights", "GSDesign", "FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck",
+__all__ = ["GSWeights", "GSDesign", "design_checks", "FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck",
            "FrozenBound", "gs_weights", "gs_plant", "gs_lpv_plant", "physical_plant", "design_scaling",
            "design_gs", "default_gs_options", "final_controller", "final_controllers", "frozen_stability",
            "sampled_stability", "frozen_norms", "pole_region_check", "frozen_lower_bound", "interpolated_matrices",

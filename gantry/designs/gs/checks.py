@@ -19,12 +19,13 @@ from gantry.designs.gs.plants import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID,
                                       _loop_blocks, design_scaling, loop_stack)
 from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
+from gantry.synthesis.checks import Check
 from gantry.synthesis.lpv import LPVSynthesisResult
 from gantry.systems.lft import closed_loop_matrices
 from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion
 
-__all__ = ["FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck", "FrozenBound", "final_controllers",
+__all__ = ["design_checks", "FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck", "FrozenBound", "final_controllers",
            "frozen_stability", "sampled_stability", "frozen_norms", "pole_region_check", "frozen_lower_bound",
            "lower_bound_failure", "LOWER_BOUND_TOL"]
 
@@ -87,6 +88,12 @@ class FrozenCheck:
         return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_max_real_pole": v,
                 "points": int(self.x_H.size)}
 
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the worst largest real part against 0."""
+        x, v = _worst(self.x_H, self.max_real_pole)
+        return Check(f"frozen_stability ({self.label})", bool(self.stable), v, 0.0,
+                     f"max Re(pole) < 0 over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
+
 
 @dataclass(frozen=True)
 class SampledCheck:
@@ -113,6 +120,12 @@ class SampledCheck:
         return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_spectral_radius": v,
                 "points": int(self.x_H.size)}
 
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the worst spectral radius against 1."""
+        x, v = _worst(self.x_H, self.spectral_radius)
+        return Check(f"sampled_stability ({self.label})", bool(self.stable), v, 1.0,
+                     f"spectral radius < 1 over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
+
 
 @dataclass(frozen=True)
 class FrozenNormCheck:
@@ -137,6 +150,13 @@ class FrozenNormCheck:
         x, v = _worst(self.x_H, self.norm)
         return {"passed": self.passed, "gamma": self.gamma, "max_norm": v, "worst_x_H": x, "tol": self.tol,
                 "points": int(self.x_H.size), "method": "Hamiltonian bisection (Bruinsma-Steinbuch)"}
+
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the largest frozen norm against (1 + tol) gamma."""
+        x, v = _worst(self.x_H, self.norm)
+        return Check("frozen_norm", bool(self.passed), v, (1.0 + self.tol) * self.gamma,
+                     f"frozen H-inf norm (Hamiltonian bisection) <= (1 + {self.tol:g}) gamma over "
+                     f"{self.x_H.size} x_H; worst at x_H = {x:g} m")
 
 
 @dataclass(frozen=True)
@@ -182,6 +202,12 @@ class PoleRegionCheck:
                 "design_points_min_margin": float(np.min(self.design_margin)),
                 "dense_min_margin": v, "dense_worst_x_H": x, "dense_fraction_inside": self.dense_inside,
                 "max_pole_modulus": float(np.max(self.max_modulus)), "points": int(self.x_H.size)}
+
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the smallest margin at the design points against 0."""
+        return Check("pole_region", bool(self.passed), float(np.min(self.design_margin)), 0.0,
+                     f"pole-region margin >= 0 (relative {self.rtol:g}) at the {self.design_x_H.size} design "
+                     f"points; {100 * self.dense_inside:.0f} % of the dense grid inside")
 
 
 @dataclass(frozen=True)
@@ -433,3 +459,31 @@ def lower_bound_failure(gamma: float, bound: FrozenBound | None) -> str | None:
         return (f"certified gamma {gamma:.4g} is below the frozen lower bound {bound.lower_bound:.4g} "
                 f"(tolerance {tol:.1%}): a bug, no LPV controller can beat a frozen point")
     return None
+
+
+def design_checks(design: Any) -> list[Check]:
+    """The checks of a GS design (:class:`~gantry.designs.gs.design.GSDesign`) as
+    :class:`~gantry.synthesis.checks.Check` records, the same record as the LTI design's
+    (:attr:`gantry.designs.lti.LTIDesign.checks`).
+
+    In order: the dense-grid verification of (4.15) at the certified gamma (largest LMI eigenvalue < 0,
+    [X I; I Y] > 0, pole-region LMIs), the frozen closed-loop stability (each model), the 10 kHz
+    sampled-data stability, the independent frozen H-inf norms, the frozen poles in the pole region.
+    """
+    out: list[Check] = []
+    v = design.synthesis.verification
+    if v is not None:
+        where = f"{len(v.points)} points x {len(v.rates)} rate vertices"
+        out.append(Check("lmi_4_15", bool(float(v.worst_lmi) < 0.0), float(v.worst_lmi), 0.0,
+                         f"largest eigenvalue of the LMI (4.15) < 0 at gamma = {v.gamma:.6g}, {where}"))
+        out.append(Check("coupling", bool(float(v.worst_coupling) > 0.0), float(v.worst_coupling), 0.0,
+                         f"smallest eigenvalue of [X I; I Y] > 0, {len(v.points)} points"))
+        if v.worst_region is not None:
+            out.append(Check("pole_region_lmi", bool(float(v.worst_region) < 0.0), float(v.worst_region), 0.0,
+                             f"largest eigenvalue of the pole-region LMIs < 0, {len(v.points)} points"))
+    out += [c.check() for c in design.frozen_checks]
+    out += [c.check() for c in design.sampled_checks]
+    for c in (design.frozen_norm, design.pole_region):
+        if c is not None:
+            out.append(c.check())
+    return out
