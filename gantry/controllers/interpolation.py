@@ -39,6 +39,7 @@ import numpy as np
 
 from gantry._validate import require_finite, require_int_at_least, require_one_of, require_positive
 from gantry.errors import DimensionError, GantryWarning, ParameterError
+from gantry.systems.grid import blend, grid_weights  # (4.24)-(4.28): the one implementation
 
 __all__ = ["InterpolatedController", "build_interpolated_controller", "interpolation_error", "grid_array_shapes",
            "InterpolationErrorRecord"]
@@ -73,34 +74,6 @@ def grid_array_shapes(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray
     if D.shape != (q, 2, nu, ny):
         raise DimensionError(f"{pre}D must have shape ({q}, 2, {nu}, {ny}); got {D.shape}.")
     return nk, ny, nu
-
-
-def grid_weights(theta_grid: np.ndarray, rate_bounds: Sequence[float], theta: float,
-                 theta_dot: float) -> tuple[int, float, float]:
-    """(kappa - 1, eta, eta_d) of (4.24)-(4.26) on a uniform grid, clamped to it.
-
-    kappa is 0-based; theta outside [theta_1, theta_q] gives the border cell with
-    eta in {0, 1}, and eta_d is clamped to [0, 1]. Callers decide beforehand
-    whether out-of-range values are an error, a warning or (the simulator) counted.
-    (The thesis's (4.26) prints theta(t) in the numerator; theta_dot is meant.)
-    """
-    g = theta_grid
-    q = len(g)
-    lo, hi = rate_bounds
-    dth = (g[-1] - g[0]) / (q - 1)
-    kappa = int(np.floor((theta - g[0]) / dth))           # (4.24), 0-based
-    kappa = min(max(kappa, 0), q - 2)
-    eta = (theta - g[kappa]) / (g[kappa + 1] - g[kappa])  # (4.25)
-    eta = min(max(eta, 0.0), 1.0)
-    eta_d = (theta_dot - lo) / (hi - lo)                  # (4.26), with theta_dot
-    eta_d = min(max(eta_d, 0.0), 1.0)
-    return kappa, float(eta), float(eta_d)
-
-
-def blend(M: np.ndarray, kappa: int, eta: float, eta_d: float) -> np.ndarray:
-    """The two-dimensional interpolation (4.28) of the grid of matrices ``M[i, j]`` (shape (q, 2, ...))."""
-    return ((1 - eta_d) * ((1 - eta) * M[kappa, 0] + eta * M[kappa + 1, 0])
-            + eta_d * ((1 - eta) * M[kappa, 1] + eta * M[kappa + 1, 1]))
 
 
 @dataclass(frozen=True, eq=False)

@@ -82,9 +82,10 @@ def _check_inputs(inputs: tuple[str, ...], ny: int) -> tuple[str, ...]:
 
 
 # One implementation each, shared with the controller package: the initial state of
-# Section 4.1.2 and the ZOH discretization (3.14).
+# Section 4.1.2, the ZOH discretization (3.14) and the interpolation (4.24)-(4.28).
 from gantry.controllers.discretize import zoh_matrices as zoh  # noqa: E402
-from gantry.controllers.interpolation import blend, grid_array_shapes, grid_weights  # noqa: E402
+from gantry.controllers.interpolation import grid_array_shapes  # noqa: E402
+from gantry.systems.grid import blend, grid_weights  # noqa: E402
 from gantry.controllers.lti import steady_initial_state  # noqa: E402
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from gantry._validate import require_nonnegative, require_positive
 from gantry.analysis.norms import hinf_norm
 from gantry.errors import VerificationError
-from gantry.synthesis.checks import Check
+from gantry.synthesis.checks import Check, _json_float
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.lft import closed_loop_matrices, abcd
 from gantry.systems.plant import GeneralizedPlant
@@ -147,11 +147,6 @@ class VerificationReport:
                 "gamma": float(self.gamma), "tol": float(self.tol),
                 "reconstruction_cond": _json_float(self.reconstruction_cond),
                 "passed": bool(self.passed), "failures": list(self.failures)}
-
-
-def _json_float(x: float) -> float | str:
-    x = float(x)
-    return x if math.isfinite(x) else str(x)
 
 
 def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 0.02,

@@ -1,0 +1,88 @@
+"""One vocabulary (issue 13): each concept is defined in exactly one module of gantry and imported from there.
+
+Reference: the source tree itself (every top-level class and function definition of gantry/, by AST),
+against the table below. A second definition of a concept anywhere in gantry/ fails, and so does a
+concept that moved without the table (and docs/architecture.md) following it.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+from collections import defaultdict
+from pathlib import Path
+
+import pytest
+
+GANTRY = Path(__file__).resolve().parent.parent / "gantry"
+
+#: concept -> the one module that defines it
+CONCEPTS = {
+    # systems and blocks
+    "GeneralizedPlant": "gantry.systems.plant",
+    "SchedulingParameter": "gantry.systems.grid",
+    "SchedulingGrid": "gantry.systems.grid",
+    "Gridded": "gantry.systems.grid",
+    "build_generalized_plant": "gantry.systems.connect",
+    "closed_loop": "gantry.systems.lft",
+    "closed_loop_matrices": "gantry.systems.lft",
+    "lft": "gantry.systems.lft",
+    "freqresp": "gantry.systems.freqresp",
+    "balance_states": "gantry.systems.balance",
+    "grid_weights": "gantry.systems.grid",          # (4.24)-(4.26)
+    "blend": "gantry.systems.grid",                 # (4.28)
+    "beam_block": "gantry.blocks.beam",
+    "actuator_block": "gantry.blocks.actuator",
+    "loop_model": "gantry.blocks.loop",
+    "evaluation_loop": "gantry.blocks.loop",
+    "LoopParameters": "gantry.blocks.loop",
+    # synthesis, checks, norms
+    "SynthesisOptions": "gantry.synthesis.options",
+    "PlantScaling": "gantry.synthesis.scaling",
+    "HinfResult": "gantry.synthesis.verify",
+    "VerificationReport": "gantry.synthesis.verify",
+    "LPVSynthesisResult": "gantry.synthesis.lpv.search",
+    "Check": "gantry.synthesis.checks",
+    "hinf_norm": "gantry.analysis.norms",
+    # designs and results
+    "LTIDesign": "gantry.designs.lti",
+    "GSDesign": "gantry.designs.gs.design",
+    "StoredDesign": "gantry.io.controller_store",
+    "SimulationResult": "gantry.simulation.simulator",
+    "SettlingResult": "gantry.analysis.settling",
+    # application
+    "load_experiment": "gantry.io.experiment_loader",
+    "RunOptions": "gantry.runner.options",
+    "ProgressReporter": "gantry.runner.progress",
+    "StageSummary": "gantry.runner.summary",
+    "TableSpec": "gantry.reports.writer",
+    "FigureJob": "gantry.reports.figure_job",
+}
+
+
+def _definitions(root: Path = GANTRY) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = defaultdict(list)
+    for p in sorted(root.rglob("*.py")):
+        mod = ".".join((root.name,) + p.relative_to(root).with_suffix("").parts)
+        for node in ast.parse(p.read_text(encoding="utf-8")).body:
+            if isinstance(node, (ast.ClassDef, ast.FunctionDef)):
+                out[node.name].append(mod.removesuffix(".__init__"))
+    return out
+
+
+DEFS = _definitions()
+
+
+@pytest.mark.parametrize("name, module", sorted(CONCEPTS.items()))
+def test_each_concept_is_defined_once_and_imported_from_there(name, module):
+    assert DEFS.get(name) == [module], f"{name}: defined in {DEFS.get(name)}, expected only in {module}"
+    assert getattr(importlib.import_module(module), name).__module__ == module
+
+
+def test_the_scan_sees_a_second_definition(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("class Plant:\n    pass\n")
+    (pkg / "sub" / "copy.py").write_text("def helper():\n    class Plant: ...\nclass Plant:\n    pass\n")
+    defs = _definitions(pkg)
+    assert defs["Plant"] == ["pkg", "pkg.sub.copy"] and defs["helper"] == ["pkg.sub.copy"]
