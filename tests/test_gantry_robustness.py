@@ -22,8 +22,9 @@ W_TEST = np.logspace(0, 4.5, 120)
 
 @pytest.fixture(scope="module")
 def K_lti():
-    lti = pytest.importorskip("gantry.designs.lti")
-    return lti.design_lti().final_controller
+    from gantry.designs.lti import design_lti
+
+    return design_lti().final_controller
 
 
 @pytest.fixture(scope="module")

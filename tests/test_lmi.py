@@ -294,11 +294,12 @@ def test_verified_norms_agree_with_slicot_ab13dd(lmi_vs_riccati):
         assert r.verified_norm == pytest.approx(float(ref), rel=1e-6), P.name
 
 
-def test_thesis_figure_4_1_plant_if_available():
+def test_thesis_figure_4_1_plant():
     # integration: the singular (W_z2 = 1e-10) Figure 4.1 plant of gantry.designs with default options.
     # Property (analytic): a smaller variable bound cannot give a smaller gamma.
-    fig = pytest.importorskip("gantry.designs.figure_4_1")
-    P = fig.lti_generalized_plant()
+    from gantry.designs.figure_4_1 import lti_generalized_plant
+
+    P = lti_generalized_plant()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SolverAccuracyWarning)
         r_def = hinf_lmi(P)

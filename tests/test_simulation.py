@@ -369,8 +369,9 @@ def test_too_coarse_internal_step_rejected(pid):
 
 
 def test_interpolated_controller_of_the_gs_module_matches_4_28():
-    # second implementation of (4.24)-(4.28): gantry.controllers.interpolation
-    interp = pytest.importorskip("gantry.controllers.interpolation")
+    # the simulator's ScheduledGrid made from the GS module's controller object reproduces its matrices
+    # (the formula (4.24)-(4.28) itself, gantry.systems.grid, is checked by hand in tests/test_interpolation.py)
+    from gantry.controllers import interpolation as interp
     from gantry.simulation.controller import as_position_controller
 
     def fn(th, thd):  # a continuous controller whose matrices depend on (theta, theta_dot)
@@ -392,7 +393,8 @@ def test_interpolated_controller_of_the_gs_module_matches_4_28():
 
 def test_simulating_an_interpolated_controller_object(pid):
     # the GS module's controller object goes straight into a Scenario; constant matrices -> LTI result
-    interp = pytest.importorskip("gantry.controllers.interpolation")
+    from gantry.controllers import interpolation as interp
+
     ic = interp.build_interpolated_controller(lambda th, thd: (pid.A, pid.B, pid.C, pid.D),
                                               theta_grid=np.linspace(0.2, 0.6, 5), rate_bounds=(-3.5, 3.5),
                                               T=pid.T, method="continuous", input_names=("r", "e_J"))
