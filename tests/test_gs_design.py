@@ -14,7 +14,8 @@ from gantry.errors import ParameterError
 
 def _dc_gain_weight_states(P, out: str, inp: str) -> float:
     """DC gain of the path through the W_z1 states only (r does not reach the beam with u = 0)."""
-    iw = [i for i, s in enumerate(P.state_names) if s.startswith("x_Wz1")]
+    iw = [i for i, s in enumerate(P.state_names) if s.startswith("W_z1_")]      # block W_z1's states
+    assert iw
     i, o = P.w_names.index(inp), P.z_names.index(out)
     A = P.A[np.ix_(iw, iw)]
     return float(P.D11[o, i] - P.C1[o, iw] @ np.linalg.solve(A, P.B1[iw, i]))
@@ -123,7 +124,7 @@ def test_gs2_frozen_loops_meet_gamma(gs2):
     # independent: Hamiltonian H-inf norm of frozen closed loops (design plant, theta_dot = 0) <= gamma,
     # and >= the frozen Riccati optimum at that point (no controller beats it; eps-regularized estimate)
     from gantry.analysis.norms import hinf_norm
-    from gantry.synthesis.verify import closed_loop_matrices
+    from gantry.systems.lft import closed_loop_matrices
 
     lb = gs2.lower_bound
     for x in (0.2, 0.3, 0.6):
@@ -134,6 +135,28 @@ def test_gs2_frozen_loops_meet_gamma(gs2):
         assert norm >= lb.gamma[k] * (1 - 0.02 - 2 * lb.eps_gap)
     rec = gs2.record()["frozen_norm"]
     assert rec["passed"] and rec["points"] == 41 and rec["max_norm"] <= gs2.gamma * 1.01
+
+
+def test_gs2_checks_are_one_record_and_the_worst_frozen_norm_agrees_with_slicot(gs2):
+    # design_checks: the same Check record as the LTI result; each one passed, and the largest frozen
+    # norm against a second algorithm (SLICOT AB13DD via control.linfnorm) at its x_H, relative 1e-3
+    import control
+
+    from gantry.designs.gs import design_checks
+    from gantry.systems.lft import closed_loop_matrices
+
+    checks = design_checks(gs2)
+    names = [c.name for c in checks]
+    # the dense verification checks (4.15) and the coupling (the region LMIs are imposed and checked at the
+    # design points; the frozen poles against the region are the last check)
+    assert names[:2] == ["lmi_4_15", "coupling"] and names[-2:] == ["frozen_norm", "pole_region"]
+    assert sum(n.startswith("frozen_stability") for n in names) == 2 and sum(n.startswith("sampled") for n in names) == 2
+    assert all(c.passed for c in checks), [c for c in checks if not c.passed]
+    fn = checks[names.index("frozen_norm")]
+    x = float(gs2.frozen_norm.x_H[int(np.argmax(gs2.frozen_norm.norm))])
+    K = gs2.continuous_controller(x, 0.0)
+    ref = float(control.linfnorm(control.ss(*closed_loop_matrices(gs_plant(x, kind="GS2"), K)))[0])
+    assert fn.value == pytest.approx(ref, rel=1e-3) and fn.value <= fn.limit
 
 
 def test_gs2_certified_gamma_beside_thesis(gs2, thesis):
@@ -201,9 +224,10 @@ def test_lower_bound_check_fires_below_the_frozen_optimum():
 
 def test_scaled_lpv_plant_rates_are_per_scaled_time():
     from gantry.designs.gs import design_scaling
+    from gantry.synthesis.scaling import transform_gridded
 
     sc = design_scaling(gs_weights("GS2"))
-    lpv = gs_lpv_plant("GS2").transformed(sc)   # what hinf_lpv(..., coordinates=sc) solves on
+    lpv = transform_gridded(gs_lpv_plant("GS2"), sc)   # what hinf_lpv(..., coordinates=sc) solves on
     assert sc.omega0 == 1e3
     assert lpv.parameter("x_H").rate_bounds == pytest.approx((-3.5e-3, 3.5e-3))
     # norm-preserving: the w -> z block is unchanged, G_s,zw(j w / omega0) = G_zw(j w)

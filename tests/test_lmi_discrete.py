@@ -14,7 +14,7 @@ from gantry.analysis.norms import bilinear_to_continuous, hinf_norm_discrete
 from gantry.controllers.discretize import zoh_matrices
 from gantry.errors import StabilizabilityError
 from gantry.synthesis.lmi_discrete import check_discrete_controller, hinf_lmi_discrete
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 
 T = 0.2
 
@@ -27,8 +27,8 @@ def _regular_discrete_plant() -> GeneralizedPlant:
     B2 = np.array([[0], [0], [0], [1]], dtype=float)
     C1 = np.array([[1, 0, 0, 0], [0, 0, 0, 0]], dtype=float)
     Ad, Bd = zoh_matrices(A, np.hstack([B1, B2]), T)
-    return GeneralizedPlant(A=Ad, B1=Bd[:, :2], B2=Bd[:, 2:], C1=C1, C2=np.array([[0, 0, 1.0, 0]]),
-                            D12=np.array([[0], [0.1]]), D21=np.array([[0, 0.1]]), name="two-mass-zoh")
+    return GeneralizedPlant.from_matrices(A=Ad, B1=Bd[:, :2], B2=Bd[:, 2:], C1=C1, C2=np.array([[0, 0, 1.0, 0]]),
+                                          D12=np.array([[0], [0.1]]), D21=np.array([[0, 0.1]]), name="two-mass-zoh")
 
 
 def _sb10dd_optimum(P: GeneralizedPlant) -> float:
@@ -89,8 +89,8 @@ def test_discrete_norm_matches_a_dense_frequency_sweep():
 def test_unstabilizable_discrete_plant_is_refused():
     P = _regular_discrete_plant()
     A = np.block([[P.A, np.zeros((4, 1))], [np.zeros((1, 4)), np.array([[1.2]])]])   # an unreachable mode at z = 1.2
-    bad = GeneralizedPlant(A=A, B1=np.vstack([P.B1, [[0, 0]]]), B2=np.vstack([P.B2, [[0]]]),
-                           C1=np.hstack([P.C1, [[0], [0]]]), C2=np.hstack([P.C2, [[1.0]]]), D12=P.D12, D21=P.D21,
-                           name="bad")
+    bad = GeneralizedPlant.from_matrices(A=A, B1=np.vstack([P.B1, [[0, 0]]]), B2=np.vstack([P.B2, [[0]]]),
+                                         C1=np.hstack([P.C1, [[0], [0]]]), C2=np.hstack([P.C2, [[1.0]]]),
+                                         D12=P.D12, D21=P.D21, name="bad")
     with pytest.raises(StabilizabilityError, match="not stabilizable"):
         hinf_lmi_discrete(bad, T=T)

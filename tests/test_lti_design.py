@@ -10,9 +10,10 @@ import pytest
 from gantry.designs.figure_4_1 import (READINGS, REPRODUCING_READING, THESIS_READING, LTIReading, design_beam,
                                        lti_generalized_plant)
 from gantry.designs.lti import THESIS_GAMMA_OPTIONS, design_lti
-from gantry.designs.lti_analysis import (freqresp, loop_plant, robust_stability, sensitivity,
-                                         singular_value_spread)
-from gantry.designs.weights import G_I
+from gantry.blocks.loop import loop_model
+from gantry.designs.lti_analysis import robust_stability, sensitivity, singular_value_spread
+from gantry.systems.freqresp import freqresp
+from gantry.blocks.weights import G_I
 from gantry.errors import ParameterError
 
 # Riccati optimum (Glover-Doyle, slycot sb10fd bisection in a separate scratch script with
@@ -132,8 +133,23 @@ def test_sensitivity_respects_hinf_bound(design):
     assert abs(r.S[0]) < 1e-3 and abs(abs(r.T[0]) - 1) < 1e-3
 
 
+def test_design_checks_pass_and_the_norm_agrees_with_slicot(design):
+    # the Check records of the LTI result; the verified norm against a second algorithm (SLICOT AB13DD via
+    # python-control's linfnorm; gantry's own is a Hamiltonian bisection), relative 1e-3
+    import control
+
+    from gantry.systems.lft import closed_loop_matrices
+
+    by = {c.name: c for c in design.checks}
+    assert list(by) == ["closed_loop_stable", "hinf_norm"] and all(c.passed for c in design.checks)
+    assert by["closed_loop_stable"].value < 0 and by["hinf_norm"].value == design.verified_norm
+    assert by["hinf_norm"].limit == pytest.approx(1.02 * design.gamma)
+    ref = float(control.linfnorm(control.ss(*closed_loop_matrices(design.plant, design.controller)))[0])
+    assert by["hinf_norm"].value == pytest.approx(ref, rel=1e-3)
+
+
 def test_plot_sensitivity(design, tmp_path):
-    from gantry.designs.lti_analysis import plot_sensitivity
+    from gantry.reports.figure_hooks import plot_sensitivity
 
     p = plot_sensitivity(design, tmp_path / "fig_4_2.png")
     assert p.exists() and p.stat().st_size > 1000
@@ -155,7 +171,7 @@ def test_plant_eps_channel_is_block_product():
     w = np.array([3.0, 300.0, 3000.0])
     sysP = (P.A, P.B2, P.C2[[1]], P.D22[[1]])
     got = freqresp(sysP, w)[:, 0, 0]
-    G = freqresp(loop_plant(x_H=0.5, N=1), w)[:, 0, 0]
+    G = freqresp(loop_model(x_H=0.5, N=1), w)[:, 0, 0]
     ref = -np.asarray(G_I(c_I=1000.0)(1j * w)).reshape(-1) * G
     np.testing.assert_allclose(got, ref, rtol=1e-8)
 

@@ -18,7 +18,7 @@ from gantry.designs.lti_discrete import design_lti_discrete, discrete_loop_norm
 from gantry.errors import SolverAccuracyWarning
 from gantry.params import PROTOTYPE
 from gantry.simulation.linear_loop import sampled_loop_matrix
-from gantry.synthesis.verify import closed_loop_matrices
+from gantry.systems.lft import closed_loop_matrices
 
 T = 1e-3
 

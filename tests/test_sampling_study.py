@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import load_experiment
+from gantry.io.experiment_loader import load_experiment
 from gantry.runner import RunOptions, run
 
 from small_experiments import LTI_DESIGN

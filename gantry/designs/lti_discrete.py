@@ -41,7 +41,7 @@ from gantry.designs.lti import DesignCoordinates
 from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling
 
 __all__ = ["discrete_lti_plant", "design_lti_discrete", "DiscreteLTIDesign", "DISCRETE_LMI_OPTIONS",
@@ -80,7 +80,7 @@ def discrete_lti_plant(params: GantryParameters = PROTOTYPE, *, T: float, omega:
     """
     import control
 
-    from gantry.synthesis.interconnect import build_generalized_plant
+    from gantry.systems.connect import build_generalized_plant
 
     T = require_positive("T", T)
     if measurement not in ("eps", "e_J"):
@@ -107,7 +107,7 @@ def discrete_lti_plant(params: GantryParameters = PROTOTYPE, *, T: float, omega:
 def discrete_loop_norm(Pd: GeneralizedPlant, K: Any) -> tuple[float, float]:
     """(discrete H-inf norm, spectral radius) of the closed loop (4.3) of the discrete plant with a discrete K."""
     from gantry.analysis.norms import hinf_norm_discrete
-    from gantry.synthesis.verify import closed_loop_matrices
+    from gantry.systems.lft import closed_loop_matrices
 
     cl = closed_loop_matrices(Pd, K)
     rho = float(np.max(np.abs(np.linalg.eigvals(cl[0]))))
@@ -129,7 +129,7 @@ def final_loop_norm(Pe: GeneralizedPlant, K_final: Any, *, T: float) -> tuple[fl
     import scipy.linalg
 
     from gantry.analysis.norms import hinf_norm_discrete
-    from gantry.synthesis.verify import closed_loop_matrices
+    from gantry.systems.lft import closed_loop_matrices
 
     A, B, C, D = closed_loop_matrices(Pe, K_final)
     weights = [i for i, name in enumerate(Pe.state_names) if name.startswith(("G_I", "W_z1"))]

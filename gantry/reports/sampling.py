@@ -22,6 +22,7 @@ otherwise the one that settles, or settles earlier, is better.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Iterable
 
 #: Two settling times within max(SAME_MS, SAME_REL x the later one) [ms] count as the same performance.
@@ -196,3 +197,12 @@ def thesis_remark(rows: list[dict[str, Any]], *, actuator: str = "compensated", 
                          f"{e['verdict']}{extra}")
     return {"same_at_T": same, "lower_rates": lower, "holds_same": holds_same, "holds_better": holds_better,
             "verdict": verdict, "text": "\n".join(lines)}
+
+
+def load_study(out_dir: Path) -> dict[str, Any] | None:
+    """The sampling study's index, ``<out_dir>/sampling/index.json`` written by
+    :func:`gantry.runner.sampling.run_sampling` (None if the study has not run)."""
+    import json
+
+    p = Path(out_dir) / "sampling" / "index.json"
+    return json.loads(p.read_text()) if p.exists() else None

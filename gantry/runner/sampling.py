@@ -348,11 +348,3 @@ def run_sampling(exp: Experiment, opts: RunOptions) -> dict[str, Any]:
     write_json(index, {"study": exp.sampling.model_dump(mode="json"), "prewarp_rad_s": prewarp,
                        "rows": rows, "designs": comparison})
     return {"runs": len(rows), "index": str(index)}
-
-
-def load_study(out_dir: Path) -> dict[str, Any] | None:
-    """The study's index (None if the study has not run)."""
-    import json
-
-    p = Path(out_dir) / "sampling" / "index.json"
-    return json.loads(p.read_text()) if p.exists() else None

@@ -335,7 +335,7 @@ def _tclaims(params, ctx) -> TableSpec:
 
 
 def _sampling_study(ctx) -> dict[str, Any]:
-    from gantry.runner.sampling import load_study
+    from gantry.reports.sampling import load_study
 
     return load_study(ctx["out_dir"]) or {"rows": [], "designs": [], "study": {}}
 

@@ -69,9 +69,10 @@ from gantry.analysis.norms import hinf_norm_discrete
 from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
 from gantry.synthesis.lmi import LMISolution, _bound_cons, _check_status, _solve, _sym, reconstruct_controller
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
-from gantry.synthesis.verify import HinfResult, absorb_D22, closed_loop_matrices
+from gantry.synthesis.verify import HinfResult, absorb_D22
+from gantry.systems.lft import closed_loop_matrices
 
 __all__ = ["hinf_lmi_discrete", "check_discrete_controller", "DiscreteVerificationReport", "discrete_lmi_matrix"]
 
@@ -299,7 +300,7 @@ def hinf_lmi_discrete(P: GeneralizedPlant, *, T: float, options: SynthesisOption
     import control
 
     from gantry._validate import require_positive
-    from gantry.synthesis.scaling import _pow2
+    from gantry.systems.balance import pow2
 
     t0 = time.perf_counter()
     T = require_positive("T", T)
@@ -346,7 +347,7 @@ def hinf_lmi_discrete(P: GeneralizedPlant, *, T: float, options: SynthesisOption
             best = (sol, sc)
         if not opts.scale or 0.25 <= sol.gamma <= 4.0:
             break
-        g_new = float(_pow2(sol.gamma * sc.gamma0))
+        g_new = float(pow2(sol.gamma * sc.gamma0))
         if g_new == g0:
             break
         g0 = g_new

@@ -23,22 +23,11 @@ import numpy as np
 
 from gantry._validate import require_nonnegative, require_positive
 from gantry.analysis.norms import hinf_norm
-from gantry.errors import DimensionError, VerificationError
+from gantry.errors import VerificationError
+from gantry.synthesis.checks import Check, _json_float
 from gantry.synthesis.options import SynthesisOptions
-from gantry.synthesis.plant import GeneralizedPlant
-
-
-def _k_abcd(K: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    if isinstance(K, (tuple, list)) and len(K) == 4:
-        Ak, Bk, Ck, Dk = K
-    else:
-        Ak, Bk, Ck, Dk = K.A, K.B, K.C, K.D
-    Dk = np.atleast_2d(np.asarray(Dk, dtype=float))
-    nk = np.asarray(Ak).shape[0] if np.asarray(Ak).size else 0
-    Ak = np.asarray(Ak, dtype=float).reshape(nk, nk)
-    Bk = np.asarray(Bk, dtype=float).reshape(nk, Dk.shape[1])
-    Ck = np.asarray(Ck, dtype=float).reshape(Dk.shape[0], nk)
-    return Ak, Bk, Ck, Dk
+from gantry.systems.lft import closed_loop_matrices, abcd
+from gantry.systems.plant import GeneralizedPlant
 
 
 def controller_ss(P: GeneralizedPlant, Ak, Bk, Ck, Dk, *, name: str = "K"):
@@ -66,7 +55,7 @@ def absorb_D22(Ak, Bk, Ck, Dk, D22: np.ndarray):
     VerificationError
         If ``I + D_K D22`` is singular (ill-posed loop).
     """
-    Ak, Bk, Ck, Dk = _k_abcd((Ak, Bk, Ck, Dk))
+    Ak, Bk, Ck, Dk = abcd((Ak, Bk, Ck, Dk))
     D22 = np.asarray(D22, dtype=float)
     if not np.any(D22):
         return Ak, Bk, Ck, Dk
@@ -80,42 +69,6 @@ def absorb_D22(Ak, Bk, Ck, Dk, D22: np.ndarray):
     A = Ak - Bk @ D22 @ C
     B = Bk - Bk @ D22 @ D
     return A, B, C, D
-
-
-def closed_loop_matrices(P: GeneralizedPlant, K: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(A_cl, B_cl, C_cl, D_cl) of the lower LFT of P and K, (4.3), with D22 handled.
-
-    With ``u = K y`` (positive feedback, (4.2)) and ``y = C2 x + D21 w + D22 u``,
-    ``u = Q (D_K C2 x + C_K x_K + D_K D21 w)``, ``Q = (I - D_K D22)^-1``;
-    for ``D22 = 0`` this is exactly (4.3).
-    """
-    Ak, Bk, Ck, Dk = _k_abcd(K)
-    if Dk.shape != (P.nu, P.ny):
-        raise DimensionError(f"controller must map ny={P.ny} measurements to nu={P.nu} controls; "
-                             f"got D_K of shape {Dk.shape}.")
-    Mw = np.eye(P.nu) - Dk @ P.D22
-    if np.linalg.cond(Mw) > 1e12:
-        raise VerificationError("I - D_K D22 is singular: the closed loop is ill-posed.")
-    Q = np.linalg.inv(Mw)
-    Ux = Q @ Dk @ P.C2
-    Uk = Q @ Ck
-    Uw = Q @ Dk @ P.D21
-    Acl = np.block([[P.A + P.B2 @ Ux, P.B2 @ Uk],
-                    [Bk @ (P.C2 + P.D22 @ Ux), Ak + Bk @ P.D22 @ Uk]])
-    Bcl = np.vstack([P.B1 + P.B2 @ Uw, Bk @ (P.D21 + P.D22 @ Uw)])
-    Ccl = np.hstack([P.C1 + P.D12 @ Ux, P.D12 @ Uk])
-    Dcl = P.D11 + P.D12 @ Uw
-    return Acl, Bcl, Ccl, Dcl
-
-
-def closed_loop(P: GeneralizedPlant, K: Any):
-    """Closed loop (4.3) from w to z as a ``control.StateSpace`` with inputs ``P.w_names``, outputs ``P.z_names``."""
-    import control
-
-    Acl, Bcl, Ccl, Dcl = closed_loop_matrices(P, K)
-    nk = Acl.shape[0] - P.n
-    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=list(P.w_names), outputs=list(P.z_names),
-                      states=list(P.state_names) + [f"xK{i + 1}" for i in range(nk)], name=f"{P.name}_cl")
 
 
 @dataclass(frozen=True)
@@ -142,6 +95,10 @@ class VerificationReport:
         Condition number of the reconstruction (nan if not given).
     passed : bool
     failures : tuple of str
+    max_cond : float
+        The bound on ``reconstruction_cond`` that was checked (nan: none).
+    pole_region_margin : float
+        :meth:`~gantry.synthesis.pole_region.PoleRegion.margin` of the poles (nan: no region checked).
     """
 
     closed_loop_poles: np.ndarray
@@ -154,6 +111,31 @@ class VerificationReport:
     reconstruction_cond: float = math.nan
     passed: bool = True
     failures: tuple[str, ...] = field(default_factory=tuple)
+    max_cond: float = math.nan
+    pole_region_margin: float = math.nan
+
+    @property
+    def checks(self) -> list[Check]:
+        """The checks of this report as :class:`~gantry.synthesis.checks.Check` records.
+
+        Closed-loop stability (4.3), the independent H-inf norm against (1 + tol) gamma, and, where they
+        were asked for, the pole region (its :meth:`~gantry.synthesis.pole_region.PoleRegion.margin`,
+        >= 0 inside) and the reconstruction condition number.
+        """
+        out = [Check("closed_loop_stable", bool(self.closed_loop_stable), float(self.max_real_pole), 0.0,
+                     "largest real part of the closed-loop poles (4.3) < 0"),
+               Check("hinf_norm", bool(self.closed_loop_stable and self.hinf_norm <= (1.0 + self.tol) * self.gamma),
+                     float(self.hinf_norm), (1.0 + self.tol) * float(self.gamma),
+                     f"closed-loop H-inf norm (Hamiltonian bisection) <= (1 + {self.tol:g}) gamma")]
+        if not math.isnan(self.pole_region_margin):
+            out.append(Check("pole_region", not any("pole region" in f for f in self.failures),
+                             float(self.pole_region_margin), 0.0,
+                             "margin of the closed-loop poles in the pole region >= 0 (relative 1e-6)"))
+        if not math.isnan(self.max_cond):
+            out.append(Check("reconstruction_cond", bool(self.reconstruction_cond <= self.max_cond),
+                             float(self.reconstruction_cond), float(self.max_cond),
+                             "condition number of the controller reconstruction <= max_cond"))
+        return out
 
     def to_record(self) -> dict:
         """JSON-able dict."""
@@ -165,11 +147,6 @@ class VerificationReport:
                 "gamma": float(self.gamma), "tol": float(self.tol),
                 "reconstruction_cond": _json_float(self.reconstruction_cond),
                 "passed": bool(self.passed), "failures": list(self.failures)}
-
-
-def _json_float(x: float) -> float | str:
-    x = float(x)
-    return x if math.isfinite(x) else str(x)
 
 
 def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 0.02,
@@ -195,7 +172,9 @@ def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 
         if not norm <= (1.0 + tol) * gamma:
             failures.append(f"closed-loop H-inf norm {norm:.6g} exceeds (1 + {tol:g}) * gamma = "
                             f"{(1.0 + tol) * gamma:.6g}")
+    region_margin = math.nan
     if pole_region is not None and poles.size:
+        region_margin = float(pole_region.margin(poles))
         inside = pole_region.contains(poles, rtol=1e-6)
         if not np.all(inside):
             failures.append(f"{int(np.sum(~inside))} closed-loop pole(s) outside the pole region "
@@ -206,7 +185,9 @@ def check_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 
     return VerificationReport(closed_loop_poles=poles, closed_loop_stable=stable, max_real_pole=max_re,
                               hinf_norm=float(norm), peak_frequency=float(w_pk), gamma=float(gamma),
                               tol=float(tol), reconstruction_cond=rc, passed=not failures,
-                              failures=tuple(failures))
+                              failures=tuple(failures),
+                              max_cond=math.nan if max_cond is None or reconstruction_cond is None else float(max_cond),
+                              pole_region_margin=region_margin)
 
 
 def verify_controller(P: GeneralizedPlant, K: Any, *, gamma: float, tol: float = 0.02,

@@ -9,7 +9,7 @@ when a check fails.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
@@ -19,20 +19,16 @@ from gantry.designs.gs.plants import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID,
                                       _loop_blocks, design_scaling, loop_stack)
 from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
+from gantry.synthesis.checks import Check
 from gantry.synthesis.lpv import LPVSynthesisResult
-from gantry.synthesis.plant import GeneralizedPlant
+from gantry.systems.lft import closed_loop_matrices
+from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion
+from gantry.systems.grid import blend, grid_weights  # (4.24)-(4.28): the one implementation
 
-__all__ = ["FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck", "FrozenBound", "final_controllers",
+__all__ = ["design_checks", "FrozenCheck", "SampledCheck", "FrozenNormCheck", "PoleRegionCheck", "FrozenBound", "final_controllers",
            "frozen_stability", "sampled_stability", "frozen_norms", "pole_region_check", "frozen_lower_bound",
-           "closed_loop_A", "lower_bound_failure", "LOWER_BOUND_TOL"]
-
-
-def closed_loop_A(P: dict[str, np.ndarray], K: tuple[np.ndarray, ...]) -> np.ndarray:
-    """A_cl of (4.3) for stacked plants (D22 = 0) and stacked controllers: (G, n + n_K, n + n_K)."""
-    A, B2, C2 = P["A"], P["B2"], P["C2"]
-    Ak, Bk, Ck, Dk = K
-    return np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
+           "lower_bound_failure", "LOWER_BOUND_TOL"]
 
 
 def final_controllers(synth: LPVSynthesisResult, weights: GSWeights, x_H: Sequence[float],
@@ -93,6 +89,12 @@ class FrozenCheck:
         return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_max_real_pole": v,
                 "points": int(self.x_H.size)}
 
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the worst largest real part against 0."""
+        x, v = _worst(self.x_H, self.max_real_pole)
+        return Check(f"frozen_stability ({self.label})", bool(self.stable), v, 0.0,
+                     f"max Re(pole) < 0 over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
+
 
 @dataclass(frozen=True)
 class SampledCheck:
@@ -119,6 +121,12 @@ class SampledCheck:
         return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_spectral_radius": v,
                 "points": int(self.x_H.size)}
 
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the worst spectral radius against 1."""
+        x, v = _worst(self.x_H, self.spectral_radius)
+        return Check(f"sampled_stability ({self.label})", bool(self.stable), v, 1.0,
+                     f"spectral radius < 1 over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
+
 
 @dataclass(frozen=True)
 class FrozenNormCheck:
@@ -143,6 +151,13 @@ class FrozenNormCheck:
         x, v = _worst(self.x_H, self.norm)
         return {"passed": self.passed, "gamma": self.gamma, "max_norm": v, "worst_x_H": x, "tol": self.tol,
                 "points": int(self.x_H.size), "method": "Hamiltonian bisection (Bruinsma-Steinbuch)"}
+
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the largest frozen norm against (1 + tol) gamma."""
+        x, v = _worst(self.x_H, self.norm)
+        return Check("frozen_norm", bool(self.passed), v, (1.0 + self.tol) * self.gamma,
+                     f"frozen H-inf norm (Hamiltonian bisection) <= (1 + {self.tol:g}) gamma over "
+                     f"{self.x_H.size} x_H; worst at x_H = {x:g} m")
 
 
 @dataclass(frozen=True)
@@ -188,6 +203,12 @@ class PoleRegionCheck:
                 "design_points_min_margin": float(np.min(self.design_margin)),
                 "dense_min_margin": v, "dense_worst_x_H": x, "dense_fraction_inside": self.dense_inside,
                 "max_pole_modulus": float(np.max(self.max_modulus)), "points": int(self.x_H.size)}
+
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the smallest margin at the design points against 0."""
+        return Check("pole_region", bool(self.passed), float(np.min(self.design_margin)), 0.0,
+                     f"pole-region margin >= 0 (relative {self.rtol:g}) at the {self.design_x_H.size} design "
+                     f"points; {100 * self.dense_inside:.0f} % of the dense grid inside")
 
 
 @dataclass(frozen=True)
@@ -263,7 +284,7 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
     K = controllers if controllers is not None else final_controllers(synth, weights, xs, params=params,
                                                                       factorization=factorization)
     P = loop_stack(_loop_blocks(weights.kind == "GS3", params, N, actuator), xs)
-    worst = np.max(np.linalg.eigvals(closed_loop_A(P, K)).real, axis=1)
+    worst = np.max(np.linalg.eigvals(closed_loop_matrices(P, K)[0]).real, axis=1)
     return FrozenCheck(label=label or f"N={N}, {actuator} actuator", x_H=xs, max_real_pole=worst,
                        stable=bool(np.all(worst < 0)))
 
@@ -285,16 +306,8 @@ def interpolated_matrices(controller: Any, x_H: np.ndarray, x_H_dot: float = 0.0
     x = np.asarray(x_H, dtype=float)
     if np.any(x < g[0] - 1e-12) or np.any(x > g[-1] + 1e-12):
         raise ParameterError(f"x_H must lie in the controller grid [{g[0]}, {g[-1]}]; got [{x.min()}, {x.max()}].")
-    dth = (g[-1] - g[0]) / (g.size - 1)
-    k = np.clip(np.floor((x - g[0]) / dth).astype(int), 0, g.size - 2)           # (4.24), 0-based
-    eta = np.clip((x - g[k]) / (g[k + 1] - g[k]), 0.0, 1.0)[:, None, None]      # (4.25)
-    ed = float(np.clip((x_H_dot - lo) / (hi - lo), 0.0, 1.0))                    # (4.26)
-
-    def blend(M: np.ndarray) -> np.ndarray:                                       # (4.28)
-        return ((1 - ed) * ((1 - eta) * M[k, 0] + eta * M[k + 1, 0])
-                + ed * ((1 - eta) * M[k, 1] + eta * M[k + 1, 1]))
-
-    return tuple(blend(np.asarray(getattr(controller, m))) for m in "ABCD")
+    k, eta, ed = grid_weights(g, (lo, hi), x, float(x_H_dot))                    # (4.24)-(4.26)
+    return tuple(blend(np.asarray(getattr(controller, m)), k, eta, ed) for m in "ABCD")   # (4.28)
 
 
 def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERIFY_GRID,
@@ -313,7 +326,7 @@ def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERI
     # ZOH plant (u held over T): the lower LFT with the discrete controller gives the transition matrix
     Ad, Bd = _zoh_stack(P["A"], P["B2"], T)
     Pd = dict(P, A=Ad, B2=Bd)
-    rho = np.max(np.abs(np.linalg.eigvals(closed_loop_A(Pd, interpolated_matrices(controller, xs)))), axis=1)
+    rho = np.max(np.abs(np.linalg.eigvals(closed_loop_matrices(Pd, interpolated_matrices(controller, xs))[0])), axis=1)
     return SampledCheck(label=label or f"N={N}, {actuator} actuator, T={T:g} s", x_H=xs, spectral_radius=rho,
                         stable=bool(np.all(rho < 1.0)))
 
@@ -323,7 +336,6 @@ def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence
                  tol: float = 0.01) -> FrozenNormCheck:
     """Closed-loop H-inf norm of the design plant with K(x_H, 0) at each x_H (:class:`FrozenNormCheck`)."""
     from gantry.analysis.norms import hinf_norm
-    from gantry.synthesis.verify import closed_loop_matrices
 
     xs = np.asarray(x_H, dtype=float)
     b = _blocks(weights, params, 1, "ideal")
@@ -343,7 +355,7 @@ def pole_region_check(synth: LPVSynthesisResult, weights: GSWeights, region: Pol
 
     def poles(xs: np.ndarray) -> np.ndarray:
         K = final_controllers(synth, weights, xs, params=params, factorization=factorization, with_G_I=False)
-        return np.linalg.eigvals(closed_loop_A(loop_stack(b, xs, performance=True), K))
+        return np.linalg.eigvals(closed_loop_matrices(loop_stack(b, xs, performance=True), K)[0])
 
     xs, xd = np.asarray(x_H, dtype=float), np.asarray(design_x_H, dtype=float)
     pd, pk = poles(xd), poles(xs)
@@ -376,7 +388,8 @@ def _regularized(P: GeneralizedPlant, eps: float) -> GeneralizedPlant:
         D21 = np.hstack([P.D21, _EPS_Y_PER_EPS_U * eps * np.eye(ny)])
         D11 = np.hstack([D11, np.zeros((nz + nu, ny))])
         w_names = w_names + tuple(f"w_eps{i + 1}" for i in range(ny))
-    return replace(P, B1=B1, C1=C1, D11=D11, D12=D12, D21=D21, w_names=w_names, z_names=z_names)
+    return GeneralizedPlant.from_matrices(P.A, B1, P.B2, C1, P.C2, D11, D12, D21, P.D22, w=w_names, u=P.u_names,
+                                          z=z_names, y=P.y_names, states=P.state_names, name=P.name)
 
 
 def frozen_lower_bound(weights: GSWeights, *, x_H: Sequence[float] = DESIGN_GRID,
@@ -439,3 +452,31 @@ def lower_bound_failure(gamma: float, bound: FrozenBound | None) -> str | None:
         return (f"certified gamma {gamma:.4g} is below the frozen lower bound {bound.lower_bound:.4g} "
                 f"(tolerance {tol:.1%}): a bug, no LPV controller can beat a frozen point")
     return None
+
+
+def design_checks(design: Any) -> list[Check]:
+    """The checks of a GS design (:class:`~gantry.designs.gs.design.GSDesign`) as
+    :class:`~gantry.synthesis.checks.Check` records, the same record as the LTI design's
+    (:attr:`gantry.designs.lti.LTIDesign.checks`).
+
+    In order: the dense-grid verification of (4.15) at the certified gamma (largest LMI eigenvalue < 0,
+    [X I; I Y] > 0, pole-region LMIs), the frozen closed-loop stability (each model), the 10 kHz
+    sampled-data stability, the independent frozen H-inf norms, the frozen poles in the pole region.
+    """
+    out: list[Check] = []
+    v = design.synthesis.verification
+    if v is not None:
+        where = f"{len(v.points)} points x {len(v.rates)} rate vertices"
+        out.append(Check("lmi_4_15", bool(float(v.worst_lmi) < 0.0), float(v.worst_lmi), 0.0,
+                         f"largest eigenvalue of the LMI (4.15) < 0 at gamma = {v.gamma:.6g}, {where}"))
+        out.append(Check("coupling", bool(float(v.worst_coupling) > 0.0), float(v.worst_coupling), 0.0,
+                         f"smallest eigenvalue of [X I; I Y] > 0, {len(v.points)} points"))
+        if v.worst_region is not None:
+            out.append(Check("pole_region_lmi", bool(float(v.worst_region) < 0.0), float(v.worst_region), 0.0,
+                             f"largest eigenvalue of the pole-region LMIs < 0, {len(v.points)} points"))
+    out += [c.check() for c in design.frozen_checks]
+    out += [c.check() for c in design.sampled_checks]
+    for c in (design.frozen_norm, design.pole_region):
+        if c is not None:
+            out.append(c.check())
+    return out
