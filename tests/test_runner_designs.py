@@ -79,3 +79,34 @@ def test_design_work_of_experiment_and_sweeps_is_one_list_longest_first(tmp_path
     assert costs == sorted(costs, reverse=True)
     assert len({cache for _, _, cache in items}) == 12      # the sweep's beams have their own cache keys
     assert design_work([exp], RunOptions(results_root=tmp_path, force=True))[0][0].type == "GS1"
+
+
+def test_optional_design_that_fails_is_reported_not_fatal(tmp_path):
+    # an optional design whose LMIs are infeasible (a pole region no controller reaches: Re s < -5e4 rad/s
+    # inside |s| < 6e4) is recorded with its reason; the run goes on and the other designs are stored
+    (tmp_path / "o.yaml").write_text(
+        "name: opt\ndescription: optional design\n"
+        f"include: [{ROOT / 'experiments' / 'lti.yaml'}]\n"
+        "designs:\n  - {id: LTI-fast, type: LTI, optional: true, "
+        "synthesis: {pole_region: {min_decay: 50000, max_modulus: 60000}}}\n"
+        "scenarios: []\ntables: [gamma]\n")
+    out = tmp_path / "res"
+    summary = design(tmp_path / "o.yaml", RunOptions(results_root=out))
+    rows = {d["id"]: d for d in summary["designs"]}
+    assert rows["LTI-fast"]["gamma"] is None and "infeasible" in rows["LTI-fast"]["error"]
+    assert rows["LTI"]["gamma"] == pytest.approx(2.97, rel=0.01)
+    index = json.loads((out / "opt" / "designs" / "index.json").read_text())
+    assert {d["id"] for d in index} == {"LTI", "LTI-1.67", "LTI-fast"}
+    assert not (out / "opt" / "designs" / "LTI-fast").exists()      # nothing stored for the failed design
+
+
+def test_optional_design_cannot_be_simulated(tmp_path):
+    from gantry.errors import ConfigError
+    from gantry.io.experiment import load_experiment
+
+    (tmp_path / "o.yaml").write_text(
+        "name: opt\ndescription: optional design\n"
+        "designs:\n  - {id: A, type: LTI, optional: true}\n"
+        "scenarios:\n  - controllers: [A]\n    profiles: [{distance_mm: 10, type: smooth}]\n    heads: [moving]\n")
+    with pytest.raises(ConfigError, match="optional"):
+        load_experiment(tmp_path / "o.yaml")

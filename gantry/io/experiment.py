@@ -271,6 +271,9 @@ class DesignSpec(_Strict):
 
     id: SafeName
     type: Literal["LTI", "GS1", "GS2", "GS3"]
+    optional: bool = Field(False, description="A synthesis or check failure of this design is recorded and reported "
+                                              "(design index, tables) instead of ending the run; its scenarios "
+                                              "must not be simulated. Not part of the design cache key.")
     weights: Weights = Weights()
     x_H: Annotated[float, Field(ge=0)] = Field(0.5, description="LTI design head position [m].")
     design_grid: Annotated[list[float] | None, Field(min_length=2, max_length=L.DESIGN_GRID_MAX),

@@ -229,10 +229,13 @@ def _controllers(loc: tuple[Any, ...], controllers: Any, specs: dict[str, Design
     if controllers == "all":
         if not specs:
             add(loc + ("controllers",), "'all', but the experiment defines no designs")
-        return list(specs)
+        return [c for c in specs if not specs[c].optional]
     known = []
     for j, c in enumerate(controllers):
-        if c in specs:
+        if c in specs and specs[c].optional:
+            add(loc + ("controllers", j), f"design {c!r} is optional (it may fail and is then only reported); "
+                                          "an optional design cannot be simulated")
+        elif c in specs:
             known.append(c)
         else:
             add(loc + ("controllers", j), f"unknown design id {c!r}; defined: {list(specs)}")

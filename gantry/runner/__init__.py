@@ -214,6 +214,9 @@ def print_summary(summary: dict[str, Any], console) -> None:
     if summary.get("_tables"):
         print_tables(summary["_tables"], console)
     for d in summary.get("designs", []) or []:
+        if d.get("error"):
+            say(f"design {d['id']:<8} {d['type']:<4} failed (optional design, reported): {d['error']}")
+            continue
         if d.get("verified_norm") is not None:
             check = f"verified = {fmt(d.get('verified_norm'))}"
         else:

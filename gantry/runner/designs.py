@@ -38,7 +38,7 @@ def design_key(spec: DesignSpec, params) -> str:
 
     from gantry.provenance import source_fingerprint
 
-    blob = json.dumps({"spec": spec.model_dump(mode="json"), "params": dataclasses.asdict(params),
+    blob = json.dumps({"spec": spec.model_dump(mode="json", exclude={"optional"}), "params": dataclasses.asdict(params),
                        "version": gantry.__version__, "source": source_fingerprint()},
                       sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
@@ -150,7 +150,7 @@ def design_work(experiments: list[Experiment], opts: RunOptions, notes: dict[str
                 continue
             stored, note = _cached(d, cache, opts)
             if stored is None and known_failure(cache, opts) is None:
-                items[str(cache)] = (d, params, str(cache)) + ((True,) if tolerate_failures else ())
+                items[str(cache)] = (d, params, str(cache)) + ((True,) if tolerate_failures or d.optional else ())
                 if note and notes is not None:
                     notes[str(cache)] = note
     return sorted(items.values(), key=lambda it: -_cost(it[0]))
@@ -181,6 +181,11 @@ def run_designs(exp: Experiment, opts: RunOptions, *, designed: set[str] | None 
     rows = []
     for d in exp.designs:
         failed = known_failure(dirs[d.id], opts)
+        if failed is not None and d.optional:
+            rows.append({"id": d.id, "type": d.type, "gamma": None,
+                         "gamma_thesis": thesis_tables()["designs"].get(d.type, {}).get("gamma"),
+                         "error": failed, "cached": str(dirs[d.id]) not in fresh})
+            continue
         if failed is not None:
             from gantry.errors import VerificationError
 

@@ -95,6 +95,15 @@ def _load_index(out_dir: Path, name: str) -> list[dict[str, Any]]:
     return json.loads(p.read_text())
 
 
+def _reason(error: str) -> str:
+    """A design failure's reason for a table cell: without the cache-file preamble and the unset region fields."""
+    err = str(error)
+    for cls in ("VerificationError: ", "InfeasibleError: ", "SolverError: "):
+        err = err.split(cls, 1)[-1]
+    return err.replace(", 'min_decay': None, 'max_decay': None, 'max_angle_deg': None, "
+                       "'disk_center': None, 'disk_radius': None", "")[:300]
+
+
 def _tgamma(params, ctx) -> TableSpec:
     designs = _load_index(ctx["out_dir"], "designs/index.json")
     ref = thesis_tables()["designs"]
@@ -105,11 +114,14 @@ def _tgamma(params, ctx) -> TableSpec:
         r = {"controller": d["id"], "type": d["type"], "gamma": d.get("gamma"),
              "gamma_thesis": ref.get(d["type"], {}).get("gamma")}
         r.update({k: d.get(k) for k in keys})
+        if d.get("error"):
+            r["design_error"] = _reason(d["error"])
         rows.append(r)
     return TableSpec("gamma", "L2-gain bounds of the designs", rows,
                      ["controller", "type", "gamma", "gamma_thesis", "gamma_bracket_low", "frozen_lower_bound",
                       "gamma_opt", "verified_norm", "frozen_norm_max", "dense_max_eig",
-                      "sampled_max_spectral_radius", "max_pole_modulus", "variable_bound", "solver_status"],
+                      "sampled_max_spectral_radius", "max_pole_modulus", "variable_bound", "solver_status"]
+                     + (["design_error"] if any("design_error" in r for r in rows) else []),
                      notes="gamma: the bound certified by our LMI solution (GS: the smallest gamma of the "
                            "bisection whose solution passed the dense-grid check of (4.15) and whose interpolated "
                            "10 kHz controller is stable; gamma_bracket_low: the largest gamma not achieved; "
@@ -232,11 +244,7 @@ def _t53(params, ctx) -> TableSpec:
             vals = [row.get(k) for k in ("joint_ms", "tip_ms", "head_y_ms")]
             row["worst_ms"] = max(vals) if vals and None not in vals else None
             if r.get("error"):
-                err = str(r["error"])
-                for cls in ("VerificationError: ", "InfeasibleError: ", "SolverError: "):
-                    err = err.split(cls, 1)[-1]          # the reason, without the cache-file preamble
-                row["design_error"] = err.replace(", 'min_decay': None, 'max_decay': None, 'max_angle_deg': None, "
-                                                  "'disk_center': None, 'disk_radius': None", "")[:300]
+                row["design_error"] = _reason(r["error"])
             rows.append(row)
     settled = [r for r in rows if r.get("worst_ms") is not None]
     best = min(settled, key=lambda r: r["worst_ms"])["beam_mass_pct"] if settled else None
@@ -295,16 +303,29 @@ GS_CLAIMS = (
 
 
 def _tclaims(params, ctx) -> TableSpec:
-    """The thesis's GS-synthesis statements, each with the computed numbers of its designs."""
+    """The thesis's GS-synthesis statements, each with the computed numbers of its designs.
+
+    A design that failed (optional designs of experiments/gs_claims.yaml) has no gamma: it is shown with
+    its failure and counts as worse than any certified gamma.
+    """
     designs = {d["id"]: d for d in _load_index(ctx["out_dir"], "designs/index.json")}
     settle: dict[str, float | None] = {}
+    final: dict[str, float | None] = {}
     for sc in _load_index(ctx["out_dir"], "scenarios/index.json"):
         if sc.get("head") == "moving" and float(sc.get("distance_mm", 0)) == 500 and sc.get("type") == "smooth":
             st = [sc["settling"][p] for p in ("joint", "tip")]
             settle[sc["controller"]] = max(x["time_ms"] for x in st) if all(x["settled"] for x in st) else None
+            final[sc["controller"]] = sc.get("metrics", {}).get("final_error_um")
 
-    def gam(i: str) -> float | None:
-        return (designs.get(i) or {}).get("gamma")
+    def gam(i: str) -> float:
+        g = (designs.get(i) or {}).get("gamma")
+        return float("inf") if g is None else float(g)
+
+    def cell(i: str) -> str:
+        d = designs[i]
+        if d.get("gamma") is not None:
+            return f"{d['gamma']:.3f}"
+        return "failed: " + _reason(d.get("error", "no gamma"))
 
     rows = []
     for name, statement, ref, variants, criterion in GS_CLAIMS:
@@ -315,23 +336,28 @@ def _tclaims(params, ctx) -> TableSpec:
         t = {i: settle.get(i) for i in ids}
         verdict = "-"
         if name == "parameter-dependent X, Y":
-            verdict = "holds" if all(g[ref] < g[v] for v in variants) else "does not hold"
+            verdict = ("not measured" if g[ref] == float("inf") else
+                       "holds" if all(g[ref] < g[v] for v in variants) else "does not hold")
         elif name == "affine basis (4.29)":
             verdict = "holds" if g[ref] <= 1.05 * g[variants[0]] else "does not hold"
         elif name in ("z2 not used", "D_K = 0"):
             a, b = t[ref], t[variants[0]]
-            verdict = ("not measured" if (a is None and b is None) else
+            verdict = ("not measured (neither settles)" if (a is None and b is None) else
                        "holds" if (a is not None and (b is None or a <= b + 1.0)) else "does not hold")
         rows.append({"claim": name, "thesis": statement, "designs": ", ".join(ids),
-                     "gamma": ", ".join("-" if g[i] is None else f"{g[i]:.3f}" for i in ids),
-                     "settling_ms": ", ".join("not settled" if t[i] is None else f"{t[i]:.0f}" for i in ids),
+                     "gamma": "; ".join(cell(i) for i in ids),
+                     "settling_ms": ", ".join("-" if i not in settle else "not settled" if t[i] is None
+                                              else f"{t[i]:.0f}" for i in ids),
+                     "final_error_um": ", ".join("-" if final.get(i) is None else f"{final[i]:.1f}" for i in ids),
                      "criterion": criterion, "verdict": verdict})
     return TableSpec("gs_claims", "The thesis's statements on the GS synthesis, checked", rows,
-                     ["claim", "thesis", "designs", "gamma", "settling_ms", "criterion", "verdict"],
+                     ["claim", "thesis", "designs", "gamma", "settling_ms", "final_error_um", "criterion", "verdict"],
                      notes="Each row compares the reference design (first id) with its variants, all with the same "
                            "weights, grid (4.30), pole region and certified bisection (docs/gs_design.md): gamma is "
-                           "the certified L2-gain bound of each, settling_ms the worse of joint and tip +-10 um "
-                           "settling of the 0.5 m smooth move with moving head (where simulated).")
+                           "the certified L2-gain bound of each (failed: no certified gamma, with the search's "
+                           "reason), settling_ms the worse of joint and tip +-10 um settling of the 0.5 m smooth "
+                           "move with moving head (where simulated, '-' where not), final_error_um the joint's "
+                           "distance to the destination over the last 50 ms of that run.")
 
 
 def _sampling_study(ctx) -> dict[str, Any]:
