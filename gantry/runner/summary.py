@@ -35,6 +35,7 @@ class DesignRow(TypedDict, total=False):
     cached: bool
     cache_note: str | None
     wall_time_s: float | None
+    error: str | None            # an optional design that failed: its reason (no gamma, nothing stored)
 
 
 class ScenarioRow(TypedDict, total=False):
