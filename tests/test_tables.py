@@ -35,3 +35,33 @@ def test_head_tables_carry_thesis_values(tmp_path, thesis):
     _write_run(tmp_path, [{"id": "GS2", "type": "GS2"}], [_scen("GS2", "4.1", 400.0, head="moving")])
     (row,) = TABLES["4.1"](None, {"out_dir": tmp_path}).rows
     assert row["joint_ms_thesis"] == thesis["table_4_1"]["GS2"]["moving"][0] == 363
+
+
+def test_gs_claims_verdicts_from_gammas_failures_and_final_errors(tmp_path):
+    # synthetic designs/scenarios: the verdicts follow the criteria of GS_CLAIMS, a failed variant counts
+    # as worse than any certified gamma, and where neither loop settles the final error decides
+    import json
+
+    from gantry.runner.tables import TABLES
+
+    (tmp_path / "designs").mkdir()
+    (tmp_path / "scenarios").mkdir()
+    designs = [{"id": "GS2", "type": "GS2", "gamma": 5.0}, {"id": "GS2-Yconst", "type": "GS2", "gamma": 5.8},
+               {"id": "GS2-Xconst", "type": "GS2", "gamma": None, "error": "VerificationError: none up to 68"},
+               {"id": "GS2-affine", "type": "GS2", "gamma": 5.1}, {"id": "GS2-z2", "type": "GS2", "gamma": 6.2},
+               {"id": "GS2-Dfree", "type": "GS2", "gamma": 4.5}, {"id": "GS2-q1k", "type": "GS2", "gamma": 3.0}]
+    (tmp_path / "designs" / "index.json").write_text(json.dumps(designs))
+
+    def scen(c, settled_ms, final_um):
+        st = {"settled": settled_ms is not None, "time_ms": settled_ms}
+        return {"controller": c, "head": "moving", "distance_mm": 500, "type": "smooth",
+                "settling": {"joint": st, "tip": st}, "metrics": {"final_error_um": final_um}}
+    (tmp_path / "scenarios" / "index.json").write_text(json.dumps(
+        [scen("GS2", None, 26.0), scen("GS2-z2", None, -104.0), scen("GS2-Dfree", 400.0, 1.0)]))
+    rows = {r["claim"]: r for r in TABLES["gs_claims"](None, {"out_dir": tmp_path}).rows}
+    assert rows["parameter-dependent X, Y"]["verdict"] == "holds"
+    assert "failed: none up to 68" in rows["parameter-dependent X, Y"]["gamma"]
+    assert rows["affine basis (4.29)"]["verdict"] == "holds"              # 5.1 <= 1.05 * 5.0
+    assert rows["z2 not used"]["verdict"].startswith("holds by the final error")   # 26 um vs |-104| um
+    assert rows["D_K = 0"]["verdict"] == "does not hold"                   # D free settles, D_K = 0 does not
+    assert rows["q_flex reading"]["verdict"] == "-"

@@ -294,9 +294,9 @@ GS_CLAIMS = (
      "(Section 4.2.3; gantry's default is quadratic)", "GS2-affine", ("GS2",), "affine gamma within 5 % of the "
      "quadratic one"),
     ("z2 not used", "use of z2 results in bad performance due to early termination of the LMI optimization "
-     "process (GS design 1)", "GS2", ("GS2-z2",), "settling (0.5 m, moving head) no later without z2"),
+     "process (GS design 1)", "GS2", ("GS2-z2",), "settling (0.5 m, moving head) no later without z2; if neither settles, final error no larger"),
     ("D_K = 0", "D_K was set to be the zero matrix in advance, because the results improved considerably "
-     "(GS design 1)", "GS2", ("GS2-Dfree",), "settling (0.5 m, moving head) no later with D_K = 0"),
+     "(GS design 1)", "GS2", ("GS2-Dfree",), "settling (0.5 m, moving head) no later with D_K = 0; if neither settles, final error no larger"),
     ("q_flex reading", "(reading of the lost Figure 4.8; the LTI gamma 1.67 is reproduced with c_14 q_1)",
      "GS2", ("GS2-q1k",), "(no claim: the two readings side by side)"),
 )
@@ -342,8 +342,14 @@ def _tclaims(params, ctx) -> TableSpec:
             verdict = "holds" if g[ref] <= 1.05 * g[variants[0]] else "does not hold"
         elif name in ("z2 not used", "D_K = 0"):
             a, b = t[ref], t[variants[0]]
-            verdict = ("not measured (neither settles)" if (a is None and b is None) else
-                       "holds" if (a is not None and (b is None or a <= b + 1.0)) else "does not hold")
+            fa, fb = final.get(ref), final.get(variants[0])
+            if a is None and b is None:      # neither settles: the one that ends nearer the destination
+                verdict = ("not measured" if fa is None or fb is None else
+                           f"holds by the final error (neither settles; {abs(fa):.0f} vs {abs(fb):.0f} um)"
+                           if abs(fa) <= abs(fb) else
+                           f"does not hold by the final error (neither settles; {abs(fa):.0f} vs {abs(fb):.0f} um)")
+            else:
+                verdict = "holds" if (a is not None and (b is None or a <= b + 1.0)) else "does not hold"
         rows.append({"claim": name, "thesis": statement, "designs": ", ".join(ids),
                      "gamma": "; ".join(cell(i) for i in ids),
                      "settling_ms": ", ".join("-" if i not in settle else "not settled" if t[i] is None
