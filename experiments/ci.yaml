@@ -1,6 +1,6 @@
 # CI regression subset (`gantry check experiments/ci.yaml`, run by .ci/run): designs are redone
 # from scratch and the settling times / gammas compared with results/baseline/ci.json
-# (settling times to 1 ms, gammas to 1 %).
+# (settling times to 1 ms, gammas to 1 %, final joint errors to 1 um).
 name: ci
 description: Regression subset for CI.
 include: [lti.yaml, gs2.yaml]

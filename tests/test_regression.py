@@ -129,14 +129,14 @@ def test_check_cli_fails_on_nothing_and_passes_after_update(small):
     root, check = small
     (root / "base.json").write_text("{}")
     code, out = check()
-    assert code == 1 and "check FAILED (0 of 5 values compared" in out
-    assert "the baseline covers 0 of the 5 values this experiment produces" in out
+    assert code == 1 and "check FAILED (0 of 6 values compared" in out
+    assert "the baseline covers 0 of the 6 values this experiment produces" in out
     code, out = check("--update")
     assert code == 0 and "baseline written" in out
     written = json.loads((root / "base.json").read_text())
     assert set(written["scenarios"]) == {"LTI-10mm-smooth-moving"} and set(written["designs"]) == {"LTI"}
     code, out = check()
-    assert code == 0 and "check passed (5 of 5 values compared" in out
+    assert code == 0 and "check passed (6 of 6 values compared" in out
     # a settled value turned into "not settled" in the baseline: fails
     edited = json.loads((root / "base.json").read_text())
     edited["scenarios"]["LTI-10mm-smooth-moving"]["joint_ms"] = None
@@ -146,3 +146,21 @@ def test_check_cli_fails_on_nothing_and_passes_after_update(small):
     (root / "base.json").write_text("[1, 2]")
     code, out = check()
     assert code == 2 and "must be a JSON object" in out
+
+
+def test_final_joint_error_is_compared_where_the_baseline_has_it():
+    # a loop that does not settle is still regressed: by its final joint error (1 um tolerance)
+    base = {"designs": {}, "scenarios": {"s": {"joint_ms": None, "final_error_um": 26.1}}}
+    now = {"designs": {}, "scenarios": {"s": {"joint_ms": None, "final_error_um": 26.6}}}
+    failures, n = compare(base, now, settling_tol_ms=1.0, gamma_rtol=0.01, final_error_tol_um=1.0)
+    assert failures == [] and n == 2
+    now["scenarios"]["s"]["final_error_um"] = 27.3
+    failures, _ = compare(base, now, settling_tol_ms=1.0, gamma_rtol=0.01, final_error_tol_um=1.0)
+    assert len(failures) == 1 and "final_error_um" in failures[0]
+    # produced now but not in the baseline: the baseline no longer covers every value
+    failures, _ = compare({"designs": {}, "scenarios": {"s": {"joint_ms": None}}}, now,
+                          settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert any("covers 1 of the 2" in f for f in failures)
+    rows = current_values([], [{"id": "s", "settling": {"joint": {"settled": False, "time_ms": None}},
+                                "metrics": {"final_error_um": 26.1}}])
+    assert rows["scenarios"]["s"] == {"joint_ms": None, "final_error_um": 26.1}

@@ -503,6 +503,8 @@ class SamplingSpec(_Strict):
 class CheckSpec(_Strict):
     settling_tol_ms: PositiveFloat = 1.0
     gamma_rtol: PositiveFloat = 0.01
+    final_error_tol_um: PositiveFloat = Field(
+        1.0, description="Tolerance on a scenario's final joint error (where the baseline has one) [um].")
     baseline: str | None = Field(None, description="Baseline file (default results/baseline/<name>.json).")
 
 

@@ -9,8 +9,10 @@ experiment or ``--baseline`` names another file) holds::
 
 The check fails (exit 1) when
 
-* a settling time moves by more than ``check.settling_tol_ms`` (default 1 ms)
-  or a gamma by more than ``check.gamma_rtol`` (default 1 %);
+* a settling time moves by more than ``check.settling_tol_ms`` (default 1 ms),
+  a gamma by more than ``check.gamma_rtol`` (default 1 %), or a scenario's final
+  joint error ``final_error_um`` (where the baseline has it: the regression of a
+  loop that does not settle) by more than ``check.final_error_tol_um`` (1 um);
 * a value settled before and not now, or the reverse (``null`` = not settled);
 * a design, scenario or value is in the baseline but not produced now, or
   produced now but not in the baseline -- so the check compares every value
@@ -36,6 +38,8 @@ from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
 
 SETTLING_KEYS = ("joint_ms", "tip_ms", "head_y_ms", "head_x_ms")
+#: Mean joint distance to the destination over the last 50 ms [um] (ScenarioMetrics.final_error).
+FINAL_KEY = "final_error_um"
 
 
 def current_values(designs: list[dict[str, Any]], scenarios: list[dict[str, Any]]) -> dict[str, Any]:
@@ -49,6 +53,9 @@ def current_values(designs: list[dict[str, Any]], scenarios: list[dict[str, Any]
             st = s.get("settling", {}).get(part)
             if st is not None:
                 vals[f"{part}_ms"] = st["time_ms"] if st["settled"] else None
+        final = s.get("metrics", {}).get(FINAL_KEY)
+        if final is not None:
+            vals[FINAL_KEY] = final
         out["scenarios"][s["id"]] = vals
     return out
 
@@ -56,7 +63,19 @@ def current_values(designs: list[dict[str, Any]], scenarios: list[dict[str, Any]
 def count_values(values: dict[str, Any]) -> int:
     """Number of values (gammas and settling times) in a current-values or baseline record."""
     return len(values.get("designs", {})) + sum(
-        len([k for k in v if k in SETTLING_KEYS]) for v in values.get("scenarios", {}).values())
+        len([k for k in v if k in SETTLING_KEYS or k == FINAL_KEY]) for v in values.get("scenarios", {}).values())
+
+
+def _final_failures(sid: str, ref: dict[str, Any], cur: dict[str, Any], tol_um: float) -> list[str]:
+    """The final joint error, compared where the baseline has it (older baselines do not)."""
+    if FINAL_KEY not in ref:
+        return []
+    v0, v1 = ref[FINAL_KEY], cur.get(FINAL_KEY)
+    if v1 is None:
+        return [f"scenario {sid}: {FINAL_KEY} in the baseline but not produced now"]
+    if v0 is None or abs(v1 - v0) > tol_um:
+        return [f"scenario {sid}: {FINAL_KEY} {v1:.2f} um vs baseline {v0} um (tolerance {tol_um} um)"]
+    return []
 
 
 def _number_or_null(v: Any) -> bool:
@@ -83,7 +102,7 @@ def read_baseline(path: Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ConfigError(f"baseline file {path}: must be a JSON object with 'designs' and 'scenarios'; "
                           f"got {type(data).__name__}.")
-    for group, keys in (("designs", ("gamma",)), ("scenarios", SETTLING_KEYS)):
+    for group, keys in (("designs", ("gamma",)), ("scenarios", SETTLING_KEYS + (FINAL_KEY,))):
         entries = data.get(group, {})
         if not isinstance(entries, dict):
             raise ConfigError(f"baseline file {path}: '{group}' must be an object; got {type(entries).__name__}.")
@@ -102,7 +121,7 @@ def _fmt(v: float | None) -> str:
 
 
 def compare(baseline: dict[str, Any], now: dict[str, Any], *, settling_tol_ms: float,
-            gamma_rtol: float) -> tuple[list[str], int]:
+            gamma_rtol: float, final_error_tol_um: float = 1.0) -> tuple[list[str], int]:
     """Return (failure messages, number of values compared); see the module docstring for what fails."""
     failures: list[str] = []
     n = 0
@@ -144,6 +163,9 @@ def compare(baseline: dict[str, Any], now: dict[str, Any], *, settling_tol_ms: f
             elif v0 is not None and abs(v1 - v0) > settling_tol_ms:
                 failures.append(f"scenario {sid}: {key} {v1:.2f} ms vs baseline {v0:.2f} ms "
                                 f"(tolerance {settling_tol_ms} ms)")
+        if FINAL_KEY in ref:
+            n += 1
+        failures += _final_failures(sid, ref, cur, final_error_tol_um)
     produced = count_values(now)
     if n < produced:
         failures.append(f"the baseline covers {n} of the {produced} values this experiment produces")
@@ -185,6 +207,7 @@ def run_check(path: Path, opts: RunOptions, *, baseline: str | Path | None = Non
         write_json(base_path, {**now, "provenance": provenance(experiment=str(path))})
         return {"passed": True, "updated": str(base_path), "n_compared": 0, "n_produced": produced,
                 "failures": [], "designs": designs, "scenarios": scenarios}
-    failures, n = compare(ref, now, settling_tol_ms=exp.check.settling_tol_ms, gamma_rtol=exp.check.gamma_rtol)
+    failures, n = compare(ref, now, settling_tol_ms=exp.check.settling_tol_ms, gamma_rtol=exp.check.gamma_rtol,
+                          final_error_tol_um=exp.check.final_error_tol_um)
     return {"passed": not failures, "failures": failures, "n_compared": n, "n_produced": produced,
             "baseline": str(base_path), "designs": designs, "scenarios": scenarios}
