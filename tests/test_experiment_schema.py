@@ -67,3 +67,15 @@ def test_include_merges_designs(tmp_path):
     assert [d.id for d in exp.designs] == ["L"]
     assert exp.tables == ["3.1"]  # only designs are merged
     assert exp.scenarios[0].controllers == ["L"]
+
+
+def test_pole_region_spec_refuses_an_empty_region_with_its_field(tmp_path):
+    # the schema uses PoleRegion's own checks: Re s < -5e3 inside |s| < 3e3 is empty
+    from gantry.errors import ConfigError
+    from gantry.io.experiment_loader import load_experiment
+
+    (tmp_path / "e.yaml").write_text(
+        "name: e\ndescription: d\ndesigns:\n"
+        "  - {id: A, type: LTI, synthesis: {pole_region: {max_modulus: 3000, min_decay: 5000}}}\n")
+    with pytest.raises(ConfigError, match=r"(?s)pole_region.*min_decay 5000 >= max_modulus 3000"):
+        load_experiment(tmp_path / "e.yaml")

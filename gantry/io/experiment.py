@@ -28,6 +28,7 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag,
                       ValidationError, ValidationInfo, field_validator, model_validator)
 
+from gantry.errors import ParameterError
 from gantry.io import limits as L
 
 
@@ -193,9 +194,10 @@ class PoleRegionSpec(_Strict):
         if all(v is None for v in (self.max_modulus, self.min_decay, self.max_decay, self.max_angle_deg)):
             raise ValueError("give at least one of max_modulus, min_decay, max_decay, max_angle_deg "
                              "(or pole_region: off)")
-        for hi in ("max_modulus", "max_decay"):
-            if self.min_decay is not None and getattr(self, hi) is not None and self.min_decay >= getattr(self, hi):
-                raise ValueError(f"the region is empty: min_decay {self.min_decay} >= {hi} {getattr(self, hi)}")
+        try:
+            self.region()              # PoleRegion's own checks (an empty intersection, ...), in one place
+        except ParameterError as exc:
+            raise ValueError(str(exc)) from None
         return self
 
     def region(self):

@@ -44,7 +44,7 @@ import math
 import time
 import warnings
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -495,10 +495,14 @@ def _minimize_gamma(run: _Run) -> tuple[LMISolution, PlantScaling]:
     return best
 
 
-def _controller_from(run: _Run, scaling: PlantScaling, sol: LMISolution, gamma_b: float, entry: dict):
-    """Reconstruct, unscale, absorb D22 and check one LMI solution; return (K, cond, report) or None."""
-    P, opts = run.P, run.opts
-    Ps = scaling.apply(run.P0)
+def reconstruct_and_check(P: GeneralizedPlant, Ps: GeneralizedPlant, scaling: PlantScaling, sol: LMISolution,
+                          entry: dict, check: Callable[[tuple[np.ndarray, ...], float], Any]):
+    """Reconstruct (in the scaled plant ``Ps``), unscale, absorb D22 and check one LMI solution.
+
+    ``check(K, reconstruction_cond)`` returns a report with ``hinf_norm``, ``passed`` and ``failures``
+    (:func:`~gantry.synthesis.verify.check_controller` or its discrete twin). What happens is written
+    into the solve's log ``entry``. Returns (K, cond, report), or None if any step fails.
+    """
     Ks, cond = reconstruct_controller(Ps, sol)
     entry["reconstruction_cond"] = cond
     if Ks is None:
@@ -506,18 +510,26 @@ def _controller_from(run: _Run, scaling: PlantScaling, sol: LMISolution, gamma_b
         return None
     Ak, Bk, Ck, Dk = scaling.unscale_controller(*Ks)
     try:
-        Ak, Bk, Ck, Dk = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
+        K = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
     except VerificationError as exc:
         entry["error"] = str(exc)
         return None
-    rep = check_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma_b, tol=opts.verify_tol,
-                           reconstruction_cond=cond, max_cond=opts.max_cond, pole_region=opts.pole_region)
+    rep = check(K, cond)
     entry["verified_norm"] = rep.hinf_norm
     entry["passed"] = rep.passed
     if not rep.passed:
         entry["error"] = "; ".join(rep.failures)
         return None
-    return (Ak, Bk, Ck, Dk), cond, rep
+    return K, cond, rep
+
+
+def _controller_from(run: _Run, scaling: PlantScaling, sol: LMISolution, gamma_b: float, entry: dict):
+    """Reconstruct, unscale, absorb D22 and check one LMI solution; return (K, cond, report) or None."""
+    opts = run.opts
+    return reconstruct_and_check(
+        run.P, scaling.apply(run.P0), scaling, sol, entry,
+        lambda K, cond: check_controller(run.P, K, gamma=gamma_b, tol=opts.verify_tol, reconstruction_cond=cond,
+                                         max_cond=opts.max_cond, pole_region=opts.pole_region))
 
 
 def _backoff(run: _Run, scaling: PlantScaling, sol1: LMISolution, gamma_b: float):

@@ -67,11 +67,11 @@ import numpy as np
 
 from gantry.analysis.norms import hinf_norm_discrete
 from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
-from gantry.synthesis.lmi import LMISolution, _bound_cons, _check_status, _solve, _sym, reconstruct_controller
+from gantry.synthesis.lmi import LMISolution, _bound_cons, _check_status, _solve, _sym, reconstruct_and_check
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
-from gantry.synthesis.verify import HinfResult, absorb_D22
+from gantry.synthesis.verify import HinfResult
 from gantry.systems.lft import closed_loop_matrices
 
 __all__ = ["hinf_lmi_discrete", "check_discrete_controller", "DiscreteVerificationReport", "discrete_lmi_matrix"]
@@ -247,24 +247,14 @@ def _norm_XY(sol: LMISolution) -> float:
 
 def _controller(P: GeneralizedPlant, P0s: GeneralizedPlant, scaling: PlantScaling, sol: LMISolution,
                 gamma: float, opts: SynthesisOptions, entry: dict):
-    Ks, cond = reconstruct_controller(P0s, sol)
-    entry["reconstruction_cond"] = cond
-    if Ks is None:
-        entry["error"] = "I - XY singular"
-        return None
-    Ak, Bk, Ck, Dk = scaling.unscale_controller(*Ks)
-    try:
-        Ak, Bk, Ck, Dk = absorb_D22(Ak, Bk, Ck, Dk, P.D22)
-    except VerificationError as exc:
-        entry["error"] = str(exc)
-        return None
-    rep = check_discrete_controller(P, (Ak, Bk, Ck, Dk), gamma=gamma, tol=opts.verify_tol, reconstruction_cond=cond,
-                                    max_cond=opts.max_cond)
-    entry.update({"verified_norm": rep.hinf_norm, "spectral_radius": rep.spectral_radius, "passed": rep.passed})
-    if not rep.passed:
-        entry["error"] = "; ".join(rep.failures)
-        return None
-    return (Ak, Bk, Ck, Dk), cond, rep
+    """:func:`~gantry.synthesis.lmi.reconstruct_and_check` with the discrete check (and its spectral radius)."""
+    def check(K, cond):
+        rep = check_discrete_controller(P, K, gamma=gamma, tol=opts.verify_tol, reconstruction_cond=cond,
+                                        max_cond=opts.max_cond)
+        entry["spectral_radius"] = rep.spectral_radius
+        return rep
+
+    return reconstruct_and_check(P, P0s, scaling, sol, entry, check)
 
 
 def hinf_lmi_discrete(P: GeneralizedPlant, *, T: float, options: SynthesisOptions | None = None) -> HinfResult:

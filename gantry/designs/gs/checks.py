@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, ClassVar, Sequence
 
 import numpy as np
 import scipy.linalg
@@ -65,8 +65,33 @@ def _worst(x: np.ndarray, v: np.ndarray, fn=np.argmax) -> tuple[float, float]:
     return float(x[k]), float(v[k])
 
 
+class _StabilityOverGrid:
+    """What :class:`FrozenCheck` and :class:`SampledCheck` share: a stability measure per frozen x_H
+    (the field named ``_measure``), its worst point, and the limit it must stay below."""
+
+    _measure: ClassVar[str]
+    _limit: ClassVar[float]
+    _name: ClassVar[str]
+    _condition: ClassVar[str]
+
+    def _worst_point(self) -> tuple[float, float]:
+        return _worst(self.x_H, getattr(self, self._measure))
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-able summary."""
+        x, v = self._worst_point()
+        return {"label": self.label, "stable": self.stable, "worst_x_H": x, f"worst_{self._measure}": v,
+                "points": int(self.x_H.size)}
+
+    def check(self) -> Check:
+        """As a :class:`~gantry.synthesis.checks.Check`: the worst value against the limit."""
+        x, v = self._worst_point()
+        return Check(f"{self._name} ({self.label})", bool(self.stable), v, self._limit,
+                     f"{self._condition} over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
+
+
 @dataclass(frozen=True)
-class FrozenCheck:
+class FrozenCheck(_StabilityOverGrid):
     """Frozen-parameter closed-loop stability over a grid of x_H (theta_dot = 0).
 
     Attributes
@@ -83,21 +108,14 @@ class FrozenCheck:
     max_real_pole: np.ndarray
     stable: bool
 
-    def to_record(self) -> dict[str, Any]:
-        """JSON-able summary."""
-        x, v = _worst(self.x_H, self.max_real_pole)
-        return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_max_real_pole": v,
-                "points": int(self.x_H.size)}
-
-    def check(self) -> Check:
-        """As a :class:`~gantry.synthesis.checks.Check`: the worst largest real part against 0."""
-        x, v = _worst(self.x_H, self.max_real_pole)
-        return Check(f"frozen_stability ({self.label})", bool(self.stable), v, 0.0,
-                     f"max Re(pole) < 0 over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
+    _measure: ClassVar[str] = "max_real_pole"
+    _limit: ClassVar[float] = 0.0
+    _name: ClassVar[str] = "frozen_stability"
+    _condition: ClassVar[str] = "max Re(pole) < 0"
 
 
 @dataclass(frozen=True)
-class SampledCheck:
+class SampledCheck(_StabilityOverGrid):
     """Sampled-data stability of the 10 kHz loop over x_H (theta_dot = 0).
 
     The plant (u_K -> y) is discretized by ZOH at T (the D/A converter holds
@@ -115,17 +133,10 @@ class SampledCheck:
     spectral_radius: np.ndarray
     stable: bool
 
-    def to_record(self) -> dict[str, Any]:
-        """JSON-able summary."""
-        x, v = _worst(self.x_H, self.spectral_radius)
-        return {"label": self.label, "stable": self.stable, "worst_x_H": x, "worst_spectral_radius": v,
-                "points": int(self.x_H.size)}
-
-    def check(self) -> Check:
-        """As a :class:`~gantry.synthesis.checks.Check`: the worst spectral radius against 1."""
-        x, v = _worst(self.x_H, self.spectral_radius)
-        return Check(f"sampled_stability ({self.label})", bool(self.stable), v, 1.0,
-                     f"spectral radius < 1 over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
+    _measure: ClassVar[str] = "spectral_radius"
+    _limit: ClassVar[float] = 1.0
+    _name: ClassVar[str] = "sampled_stability"
+    _condition: ClassVar[str] = "spectral radius < 1"
 
 
 @dataclass(frozen=True)
