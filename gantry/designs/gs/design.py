@@ -229,11 +229,19 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
             theta_grid=grid, rate_bounds=rate_bounds, T=T, method=method,
             input_names=("r", "e_J", "e_T") if kind == "GS3" else ("r", "e_J"), output_names=("u_K",))
 
+    def sampled_checks(c) -> list[SampledCheck]:
+        return [sampled_stability(c, kind=kind, x_H=dense, params=params, N=N, actuator=act,
+                                  label=f"{lab}, {method.upper()} T = {T:g} s") for N, act, lab in _MODELS]
+
+    accepted: dict[str, Any] = {}      # the last accepted candidate: its controller and 10 kHz checks
+
     def implementable(s: LPVSynthesisResult) -> str | None:
         """The acceptance test of a candidate: its interpolated 10 kHz controller stabilizes both loop models."""
         c = interpolated(s)
-        bad = [lab for N, act, lab in _MODELS
-               if not sampled_stability(c, kind=kind, x_H=dense, params=params, N=N, actuator=act).stable]
+        done = sampled_checks(c)
+        bad = [chk.label for chk in done if not chk.stable]
+        if not bad:
+            accepted.update(solution=s.solution, controller=c, sampled=done)
         return f"10 kHz loop unstable ({'; '.join(bad)})" if bad else None
 
     t1 = time.perf_counter()
@@ -243,7 +251,9 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
                      accept=implementable if sampled_accept else None)
     timings["synthesis"] = time.perf_counter() - t1
     t1 = time.perf_counter()
-    ctrl = interpolated(synth) if controllers else None
+    # the certified result is an accepted candidate: its controller and 10 kHz checks are not redone
+    reuse = accepted.get("solution") is synth.solution
+    ctrl = (accepted["controller"] if reuse else interpolated(synth)) if controllers else None
     timings["controllers"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     frozen: list[FrozenCheck] = []
@@ -256,9 +266,7 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
             frozen.append(frozen_stability(synth, wt, x_H=dense, params=params, N=N, actuator=act, label=lab,
                                            controllers=K))
         if ctrl is not None and ctrl.method != "continuous":
-            for N, act, lab in models:
-                sampled.append(sampled_stability(ctrl, kind=kind, x_H=dense, params=params, N=N, actuator=act,
-                                                 label=f"{lab}, {method.upper()} T = {T:g} s"))
+            sampled = accepted["sampled"] if reuse else sampled_checks(ctrl)
         fnorm = frozen_norms(synth, wt, x_H=grid, params=params, factorization=factorization)
         if options.pole_region is not None:
             region = pole_region_check(synth, wt, options.pole_region, x_H=dense, design_x_H=design_grid,
