@@ -42,8 +42,6 @@ def test_gamma_beside_thesis(design, thesis):
     # reported beside the thesis's 1.67; asserted against our reading's band, and against
     # the Riccati optimum (a bounded LMI cannot beat the unconstrained optimum)
     g_thesis = thesis["designs"]["LTI"]["gamma"]
-    print(f"LTI gamma_opt = {design.gamma_opt:.4f} (thesis {g_thesis}), Riccati optimum "
-          f"{RICCATI_REF[1e-10]}")
     assert LMI_BAND[0] <= design.gamma_opt <= LMI_BAND[1]
     assert design.gamma_opt >= RICCATI_REF[1e-10] * (1 - 2e-3)
     rec = design.record()
@@ -57,7 +55,6 @@ def test_reproducing_reading_gives_thesis_gamma(thesis):
         warnings.simplefilter("ignore")
         d = design_lti(reading=REPRODUCING_READING, options=THESIS_GAMMA_OPTIONS)
     g_thesis = thesis["designs"]["LTI"]["gamma"]
-    print(f"reproducing reading: gamma_opt = {d.gamma_opt:.4f} (thesis {g_thesis})")
     assert abs(d.gamma_opt / g_thesis - 1) < 0.02
     assert d.verified_norm <= 1.02 * d.gamma
     # documented finding (docs/lti_design.md): this controller destabilizes the 2nd bending mode of the
@@ -193,7 +190,6 @@ def test_coupled_basis_same_physics():
 def test_spread_minimizer_near_thesis_choice():
     # Section 4.1.2: the spread is "minimal for chi ~ 0.5"; our relative measure's minimizer
     rec = singular_value_spread(chi=np.round(np.arange(0.2, 0.61, 0.04), 10))
-    print("spread argmin (absolute, relative):", rec.argmin_chi, rec.argmin_chi_relative)
     assert 0.44 <= rec.argmin_chi_relative <= 0.56
 
 

@@ -165,8 +165,6 @@ def test_moving_head_run_reports_everything(pid, thesis):
     assert m.joint.settled and m.tip.settled
     assert m.joint.time_ms > 1e3 * thesis_profile(25, "smooth").duration
     assert set(res.units) == set(res.signals)
-    print(f"\nbaseline PID, 25 mm smooth, moving head: joint {m.joint.time_ms:.1f} ms, tip {m.tip.time_ms:.1f} ms "
-          f"(thesis LTI {thesis['table_4_3']['LTI']['25']} ms); head x {m.head_x.time_ms:.1f} ms")
 
 
 def test_head_x_settling_beside_thesis(pid, thesis):
@@ -177,7 +175,9 @@ def test_head_x_settling_beside_thesis(pid, thesis):
     assert m.head_x.settled
     # cannot settle before the reference arrives (ideal positioning time 280 ms)
     assert m.head_x.time_ms > 1e3 * head_profile().duration - 10.0
-    print(f"\nhead x settling {m.head_x.time_ms:.1f} ms (thesis {thesis['head_settling_ms_0_4m']} ms)")
+    # thesis Figure 4.6: 342 ms with its earlier (unpublished) x-axis controller; gantry's is its own, so only
+    # the order of magnitude is comparable (Table head of report.md): within a factor 1.5
+    assert thesis["head_settling_ms_0_4m"] / 1.5 <= m.head_x.time_ms <= 1.5 * thesis["head_settling_ms_0_4m"]
 
 
 def test_interpolated_gs_with_constant_grid_equals_lti(pid):
@@ -271,32 +271,46 @@ def test_compensated_inner_loop_tracks_ideal_actuator():
 
 
 def _lti_controller():
-    try:
-        from gantry.designs.lti import design_lti
-    except ImportError:  # pragma: no cover - depends on the LTI helper's module
-        return None
+    from gantry.designs.lti import design_lti
+
     return DiscreteLTI.from_object(design_lti().zoh)
 
 
-def test_lti_smooth_500_moving_head_settles(thesis):
-    # Table 4.1, LTI, moving head: thesis (experiment) 372 / 371 ms
-    ctrl = _lti_controller()
-    if ctrl is None:
-        pytest.skip("gantry.designs.lti not available")
-    # horizon 1.5 s: the error must stay in the corridor for >= 0.3 s after settling
+@pytest.fixture(scope="module")
+def lti_500_moving():
+    """Table 4.1, LTI (literal reading of Figure 4.1), 0.5 m smooth move, moving head, 1.5 s, with the
+    runner's simulation settings (stiction, half of the friction at each end; docs/simulation.md) under
+    which report.md compares with the thesis."""
+    from gantry.runner.scenarios import simulation_parameters
+
     sc = Scenario(name="lti-500-moving", beam_profile=thesis_profile(500, "smooth"), horizon=1.5,
-                  controller=ctrl, head_profile=head_profile())
+                  controller=_lti_controller(), head_profile=head_profile(), friction=FrictionSplit.rails())
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GantryWarning)
-        res = simulate(sc)
-    m = res.metrics
-    assert m.joint.settled and m.tip.settled
-    assert m.joint.margin_ms > 300.0 and m.tip.margin_ms > 300.0
+        return simulate(sc, params=simulation_parameters(PROTOTYPE, "stiction")).metrics
+
+
+def test_lti_smooth_500_moving_head_settles(lti_500_moving, thesis):
+    # Table 4.1, LTI, moving head: thesis (experiment) 372 / 371 ms; simulated within 10 % (README,
+    # docs/lti_design.md: the literal reading settles 5 % later than the prototype)
+    # (tip: the thesis's method, the steady tip-joint offset removed, Section 4.1.3)
+    m = lti_500_moving
+    tip = m.tip_offset_removed
+    assert m.joint.settled and tip.settled
+    # horizon 1.5 s: the error must stay in the corridor for >= 0.3 s after settling
+    assert m.joint.margin_ms > 300.0 and tip.margin_ms > 300.0
     assert m.joint.time_ms > 1e3 * thesis_profile(500, "smooth").duration - 10.0
     j, t = thesis["table_4_1"]["LTI"]["moving"]
-    print(f"\nLTI 0.5 m smooth, moving head: joint {m.joint.time_ms:.1f} ms (thesis {j}), "
-          f"tip {m.tip.time_ms:.1f} ms (thesis {t}); peak error {1e3 * m.peak_error_motion:.2f} mm "
-          f"(thesis ~17.5 mm); limit active {m.limit_samples} samples")
+    assert m.joint.time_ms == pytest.approx(j, rel=0.10)
+    assert tip.time_ms == pytest.approx(t, rel=0.10)
+
+
+@pytest.mark.xfail(strict=True, reason="peak error 29.8 mm against the thesis's about 17.5 mm (Section 4.3): the "
+                                       "literal Figure 4.1 reading (gamma 2.97) is softer than the thesis's "
+                                       "controller; LTI-1.67 gives 18.0 mm (report.md, Table 4.1)")
+def test_lti_500_moving_peak_error_beside_thesis(lti_500_moving):
+    # the thesis gives the peak error only in the text ("about 17.5 mm", Section 4.3)
+    assert 1e3 * lti_500_moving.peak_error_motion == pytest.approx(17.5, rel=0.15)
 
 
 def test_response_figures_render(pid, tmp_path):
@@ -426,8 +440,6 @@ def test_stiction_holds_the_stopped_beam_the_thesis_slope_lets_it_creep():
     from gantry.runner.scenarios import STICTION_SAT_SLOPE, simulation_parameters
 
     ctrl = _lti_controller()
-    if ctrl is None:
-        pytest.skip("gantry.designs.lti not available")
     assert simulation_parameters(PROTOTYPE, "thesis") is PROTOTYPE
     stick = simulation_parameters(PROTOTYPE, "stiction")
     assert stick.friction.sat_slope == STICTION_SAT_SLOPE == 1e8 and PROTOTYPE.friction.sat_slope == 1e4
