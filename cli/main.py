@@ -169,6 +169,19 @@ def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] =
 
 
 @app.command()
+def tune(experiment: Path = typer.Argument(..., help="Experiment YAML file with a tune: section."),
+         trials: Optional[int] = typer.Option(None, "--trials", min=1,
+                                              help="Budget: trials the study holds when done (default: tune.trials)."),
+         restart: bool = typer.Option(False, "--restart", help="Delete the stored study and start anew."),
+         jobs: int = JobsOpt, results: Path = ResultsOpt, executor: str = ExecutorOpt,
+         scheduler: Optional[str] = SchedulerOpt) -> None:
+    """Tune a design's weights against closed-loop simulations (Optuna); resumes an interrupted study."""
+    r = _runner()
+    summary = _run(r.tune, experiment, _options(jobs, executor, scheduler, results), trials=trials, restart=restart)
+    _run(_render().print_summary, summary, console)
+
+
+@app.command()
 def robustness(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt) -> None:
     """Structured-singular-value robustness margins of the experiment's controllers."""
     _stage("robustness", experiment, _options(jobs, "local", None, results))

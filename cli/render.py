@@ -104,6 +104,24 @@ def print_summary(summary: StageSummary, console: Console) -> None:
             f"{summary.get('n_sampling_runs', 0)} sampling-study runs; results would go to {summary['would_write']}")
     if summary.get("sampling"):
         say(f"sampling study: {summary['sampling']['runs']} runs -> {summary['sampling']['index']}")
+    if summary.get("stage") == "tune":
+        st = summary.get("states", {})
+        say(f"tuning {summary['tuned_design']} (from {summary['base_design']}): {summary['trials']} trials "
+            f"({summary['new_trials']} new, {summary['resumed_interrupted']} interrupted ones asked again): "
+            f"{st.get('complete', 0)} complete, {st.get('pruned', 0)} pruned, {st.get('failed', 0)} failed")
+        for r in summary.get("trial_rows", []):
+            vals = ", ".join(f"{k.split('.')[-1]} = {v:g}" for k, v in r["values"].items())
+            val = "-" if r["value"] is None else f"{r['value']:.1f} ms"
+            say(f"  trial {r['number']:>3} {r['state']:<8} {val:>10}  {vals}"
+                + (f"  gamma {fmt(r['gamma'])}" if r.get("gamma") is not None else "")
+                + (f"  ({r['reason']})" if r.get("reason") else ""))
+        best = summary.get("best")
+        if best is None:
+            say(("no trial completed", "red"), ": no tuned design")
+        else:
+            say(("best", "green"), f": trial {best['number']}, objective {best['value']:.1f} ms, "
+                + ", ".join(f"{k} = {v:g}" for k, v in best["values"].items())
+                + f"; snippet {summary['files'].get('tuned.yaml')}")
     if "passed" in summary:
         if summary.get("updated"):
             say(("baseline written", "green"), f": {summary['updated']} ({summary.get('n_produced', 0)} values)")

@@ -224,6 +224,15 @@ class SynthesisSpec(_Strict):
         None, description="GS: basis of X, Y and the hat variables; null = quadratic (the thesis's (4.29) is affine).")
     dhat_free: bool | None = Field(None, description="GS: D_hat free instead of D_hat = 0 (thesis); null = 0.")
     backoff: NonNegFloat | None = Field(None, description="Back-off solve at (1 + backoff) * gamma_opt; null = default.")
+    bisection_rtol: Annotated[float, Field(gt=0, le=1)] | None = Field(
+        None, description="GS: the bisection stops when certified / lower - 1 <= this; null = 0.02 (docs/gs_design.md). "
+                          "A coarser value (e.g. 0.08, used by the tuning studies) costs up to that much gamma "
+                          "and saves solves.")
+    special_cases: bool | None = Field(
+        None, description="GS: also solve the constant-X and constant-Y special cases at the bracket's low end; "
+                          "null = yes.")
+    region_steps: Annotated[int, Field(ge=0, le=20)] | None = Field(
+        None, description="GS: bisection solves with the pole region after its first certified gamma; null = 2.")
     domain: Literal["continuous", "discrete"] = Field(
         "continuous", description="continuous: synthesize a continuous controller and discretize it at "
                                   "discretization.T (Section 4.1.2); discrete (LTI only): discretize the generalized "
@@ -511,7 +520,8 @@ class CheckSpec(_Strict):
 
 
 TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head",
-                  "gs_claims", "sampling", "sampling_summary", "sampling_limit", "sampling_designs"]
+                  "gs_claims", "sampling", "sampling_summary", "sampling_limit", "sampling_designs", "section_4_3",
+                  "gs_vs_lti", "tuned_weights"]
 #: Figure names (gantry.reports.figures.make_figure; "settling_0_5m" and "settling_distance" are the
 #: long names of "4.19" and "4.20").
 FigureId = Literal["4.19", "settling_0_5m", "4.20", "settling_distance", "5.2", "sensitivity", "sampling",

@@ -25,6 +25,9 @@ designing, and reports it with the file, line and field
   feasible as for scenarios, and the study's runs stay within
   :data:`~gantry.io.limits.SCENARIO_RUNS_MAX`; the "sampling" tables and figure
   need a study.
+* the tuning study (``tune:``, :mod:`gantry.io.tune_spec`): its design exists, the tuned weights are
+  used by that design type, the tuned id is new, and the tuned design at both ends of every range
+  passes the design checks above; its runs pass the scenario checks (as a scenario of the tuned design).
 """
 
 from __future__ import annotations
@@ -79,6 +82,7 @@ def _check(exp: Experiment, add: Add) -> None:
         _check_design(("designs", k), d, params, add, simulated=d.id in simulated)
     _check_scenarios(exp, params, add)
     _check_sampling(exp, params, add)
+    _check_tune(exp, params, add)
 
 
 def _parameters(exp: Experiment, add: Add):
@@ -118,7 +122,8 @@ def _check_design(loc: tuple[Any, ...], d: DesignSpec, params, add: Add, *, simu
         for name in ("design_grid", "rate_bounds", "controller_grid", "parameter_dependence", "d2"):
             if getattr(d, name) != _default(name):
                 add(loc + (name,), "only used by GS designs (this design is LTI)")
-        for name in ("feasibility_radius", "gamma_search", "basis", "dhat_free"):
+        for name in ("feasibility_radius", "gamma_search", "basis", "dhat_free", "bisection_rtol", "special_cases",
+                     "region_steps"):
             if getattr(d.synthesis, name) is not None:
                 add(loc + ("synthesis", name), "only used by GS designs (this design is LTI)")
     else:
@@ -368,3 +373,45 @@ def _check_sampling(exp: Experiment, params, add: Add) -> None:
     runs = sp.n_runs(len(exp.designs))
     if runs > L.SCENARIO_RUNS_MAX:
         add(loc, f"expands to {runs} simulated runs; at most {L.SCENARIO_RUNS_MAX} (gantry.io.limits.SCENARIO_RUNS_MAX)")
+
+
+def _check_tune(exp: Experiment, params, add: Add) -> None:
+    tune = getattr(exp, "tune", None)   # only a TuningExperiment has the section
+    if tune is None:
+        return
+    loc = ("tune",)
+    specs = {d.id: d for d in exp.designs}
+    base = specs.get(tune.design)
+    if base is None:
+        add(loc + ("design",), f"no design {tune.design!r} in this experiment; designs: {sorted(specs)}")
+        return
+    if tune.tuned_id in specs:
+        add(loc + ("id",), f"the tuned design's id {tune.tuned_id!r} is already a design of this experiment; "
+                           "choose a new id")
+        return
+    used = WEIGHTS_USED[base.type]
+    for i, p in enumerate(tune.parameters):
+        name = p.path.split(".", 1)[1]
+        if name not in used:
+            add(loc + ("parameters", i, "path"), f"{name!r} is not a weight of {base.type} designs; allowed: "
+                                                 f"{sorted(used)}")
+            return
+        if name == "W_z1_mix":
+            add(loc + ("parameters", i, "path"), "W_z1_mix is a pair; tune scalar weights only")
+            return
+    def remap(prefix: tuple[Any, ...], at: tuple[Any, ...]) -> Add:
+        return lambda l, msg: add(at + tuple(l[len(prefix):]), msg)
+
+    for end in ("low", "high"):
+        w = base.weights.model_copy(update={p.path.split(".", 1)[1]: float(getattr(p, end)) for p in tune.parameters})
+        spec = base.model_copy(update={"id": tune.tuned_id, "weights": w, "optional": False})
+        _check_design(("designs", 0), spec, params, remap(("designs", 0), loc + ("parameters",)), simulated=True)
+    data = tune.scenarios.model_dump(mode="json", exclude_none=True)
+    try:
+        sc = ScenarioSpec.model_validate({**data, "controllers": [tune.tuned_id]})
+    except ValidationError as exc:   # pragma: no cover - the same fields were validated by the schema
+        for l, msg in validation_problems(exc, data):
+            add(loc + ("scenarios",) + tuple(l), msg)
+        return
+    derived = exp.model_copy(update={"designs": [spec], "scenarios": [sc]})
+    _check_scenarios(derived, params, remap(("scenarios", 0), loc + ("scenarios",)))

@@ -13,6 +13,7 @@ from pydantic import ValidationError
 
 from gantry.errors import ConfigError
 from gantry.io.experiment import Experiment, validation_problems
+from gantry.io.tune_spec import TuningExperiment
 from gantry.io.experiment_checks import check_experiment
 from gantry.io.limits import MAX_INCLUDE_DEPTH
 from gantry.io.locations import Source
@@ -53,7 +54,7 @@ def _load(path: Path, chain: tuple[Path, ...]) -> tuple[Experiment, Source]:
         raise ConfigError(f"{path}:{lines.get((), 1)}: (top level): an experiment file must be a YAML mapping of "
                           f"fields (name: ..., designs: ...); got {what}.")
     try:
-        exp = Experiment.model_validate(data)
+        exp = TuningExperiment.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_validation_error(source, exc, data)) from None
     source.designs = [(source, i) for i in range(len(exp.designs))]

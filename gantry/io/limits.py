@@ -67,3 +67,5 @@ DELAY_SAMPLES_MAX = 1
 STABILITY_POINTS_MAX = 401
 #: Most values of one sweep (the beam study has 7).
 SWEEP_VALUES_MAX = 1000
+#: Trials of one tuning study (gantry tune): each is a full design plus its simulations (minutes for GS).
+TUNE_TRIALS_MAX = 1000

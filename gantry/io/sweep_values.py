@@ -60,6 +60,7 @@ def sweep_base(exp: Experiment, sweep: SweepSpec) -> dict[str, Any]:
     base["tables"] = []
     base["figures"] = []
     base["sampling"] = None   # a sweep re-runs designs and scenarios, not the sampling study
+    base.pop("tune", None)    # nor a tuning study (gantry.io.tune_spec.TuningExperiment)
     return base
 
 

@@ -31,7 +31,7 @@ from gantry.runner.options import RunOptions
 from gantry.runner.summary import StageSummary
 
 __all__ = ["RunOptions", "design", "simulate", "sweep", "report", "run", "check", "robustness", "bench_namerikawa",
-           "validate", "StageSummary"]
+           "validate", "tune", "StageSummary"]
 
 
 def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall: float,
@@ -172,6 +172,15 @@ def run(path: str | Path, opts: RunOptions | None = None) -> StageSummary:
     return {"stage": "run", "experiment": r["experiment"], "designs": d["designs"], "scenarios": s["scenarios"],
             "tables": r.get("tables"), "report": r.get("report"), "out_dir": r.get("out_dir"),
             "wall_time_s": time.perf_counter() - t0, "_tables": r.get("_tables")}
+
+
+def tune(path: str | Path, opts: RunOptions | None = None, *, trials: int | None = None,
+         restart: bool = False) -> StageSummary:
+    """Run (or resume) the experiment's weight-tuning study (``tune:`` section, docs/tuning.md)."""
+    from gantry.runner.tuning import run_tune
+
+    return _stage("tune", path, opts, lambda exp, o: run_tune(exp, o, experiment_file=str(path), trials=trials,
+                                                              restart=restart))
 
 
 def check(path: str | Path, opts: RunOptions | None = None, *, baseline: str | Path | None = None,

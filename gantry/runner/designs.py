@@ -121,6 +121,22 @@ def _cached(spec: DesignSpec, directory: Path, opts: RunOptions) -> tuple[Stored
         return None, note
 
 
+def design_or_load(spec: DesignSpec, params, cache_dir: str | Path, opts: RunOptions
+                   ) -> tuple[StoredDesign | None, str | None, bool]:
+    """(stored design, failure, cached) of one design, in this process: the intact cache entry, or a
+    new design stored there; a design that fails its synthesis or a check gives (None, reason, ...),
+    and the failure is recorded beside the entry (:func:`failure_file`), so it is not redone."""
+    cache = Path(cache_dir)
+    stored, _ = _cached(spec, cache, opts)
+    if stored is not None:
+        return stored, None, True
+    failed = known_failure(cache, opts)
+    if failed is None:
+        _work((spec, params, str(cache), True))
+        failed = known_failure(cache, opts)
+    return (None, failed, False) if failed is not None else (load_design(cache), None, False)
+
+
 #: Relative cost of a design by type (wall time in s on the 2-core reference machine): only used to
 #: start the longest designs first.
 DESIGN_COST = {"GS1": 120.0, "GS3": 45.0, "GS2": 15.0, "LTI-discrete": 7.0, "LTI": 2.0}

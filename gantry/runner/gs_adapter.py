@@ -28,7 +28,8 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
         w["W_z1_mix"] = tuple(w["W_z1_mix"])
     syn = spec.synthesis
     changes: dict = {"pole_region": syn.region_or_default(DEFAULT_POLE_REGION)}
-    for key in ("variable_bound", "feasibility_radius", "backoff", "gamma_search", "basis", "dhat_free"):
+    for key in ("variable_bound", "feasibility_radius", "backoff", "gamma_search", "basis", "dhat_free",
+                "bisection_rtol", "special_cases", "region_steps"):
         if getattr(syn, key) is not None:
             changes[key] = getattr(syn, key)
     if spec.parameter_dependence == "X_const":

@@ -51,7 +51,7 @@ class StageSummary(TypedDict, total=False):
     Attributes
     ----------
     stage : str
-        "validate", "design", "simulate", "sweep", "report", "run", "check", "robustness" or "bench".
+        "validate", "design", "simulate", "sweep", "report", "run", "check", "robustness", "tune" or "bench".
     experiment, out_dir : str
         The experiment's name and results folder.
     wall_time_s : float
@@ -70,6 +70,10 @@ class StageSummary(TypedDict, total=False):
         The regression check: whether it passed, what moved, the baseline file (or the one written).
     out : str
         The file a benchmark wrote.
+    tune_folder, tuned_design, base_design, trials, new_trials, resumed_interrupted, states, best, files, trial_rows
+        A tuning study (:func:`gantry.runner.tuning.run_tune`): its folder, the tuned and base design ids, the
+        trials it holds (new this call, interrupted ones asked again), trials per state, the best complete
+        trial (None if none), the files written, one row per trial.
     lines : list of str
         Text to show as it is.
     """
@@ -98,4 +102,14 @@ class StageSummary(TypedDict, total=False):
     baseline: str
     updated: str
     out: str
+    tune_folder: str
+    tuned_design: str
+    base_design: str
+    trials: int
+    new_trials: int
+    resumed_interrupted: int
+    states: dict[str, int]
+    best: dict[str, Any] | None
+    files: dict[str, str]
+    trial_rows: list[dict[str, Any]]
     lines: list[str]

@@ -433,6 +433,9 @@ TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
         "to which it settles at every T of the study (empty: not even at the smallest T)."),
     "sampling_designs": _tsampling_designs,
     "gs_claims": _tclaims,
+    "section_4_3": lambda params, ctx: _lazy("gantry.runner.section_4_3", "section_4_3_table")(params, ctx),
+    "gs_vs_lti": lambda params, ctx: _lazy("gantry.runner.section_4_3", "gs_vs_lti_table")(params, ctx),
+    "tuned_weights": lambda params, ctx: _lazy("gantry.runner.tuning.tables", "tuned_weights_table")(params, ctx),
     "head": _thead,
     "5.3": _t53,
     "2.2": _t22,
@@ -449,6 +452,13 @@ TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
     "4.4": _settling_table("4.4", "+-10 um settling times [ms], bang-bang motions of varying distance, moving head",
                            "distance_mm"),
 }
+
+
+def _lazy(module: str, name: str) -> Callable[..., TableSpec]:
+    """A table builder of another module (imported when the table is built: those modules import this one)."""
+    import importlib
+
+    return getattr(importlib.import_module(module), name)
 
 
 def build_tables(table_ids, params, ctx) -> list[TableSpec]:

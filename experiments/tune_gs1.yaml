@@ -1,0 +1,25 @@
+# The weight-tuning loop (docs/tuning.md) for GS design 1: W_d1, omega and W_z3 against the objective of
+# tune_gs2.yaml, with the coarser search of the tuning designs. A GS1 design takes 10-35 min on 2 cores
+# (docs/gs_design.md): the budget is small.
+name: tune_gs1
+description: Tuning study of the GS1 weights against closed-loop settling times (gantry tune).
+designs:
+  - id: GS1
+    type: GS1
+    weights: {omega: 450, zeta: 0.9, c_I: 1100, W_d1: 2000, W_d2: 0.3, W_z3: 5}
+    design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
+    rate_bounds: [-3.5, 3.5]
+    controller_grid: {start: 0.2, stop: 0.6, q: 41}
+    synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
+tune:
+  design: GS1
+  id: GS1-tuned
+  parameters:
+    - {path: weights.W_d1, low: 2.0e3, high: 2.0e5, log: true}
+    - {path: weights.omega, low: 200.0, high: 1200.0, log: true}
+    - {path: weights.W_z3, low: 2.0, high: 15.0, log: true}
+  start:   # the thesis's weights first
+    - {weights.W_d1: 2000.0, weights.omega: 450.0, weights.W_z3: 5.0}
+  trials: 8
+  startup_trials: 3
+  seed: 1

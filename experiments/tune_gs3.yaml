@@ -1,0 +1,26 @@
+# The weight-tuning loop (docs/tuning.md) for GS design 3: W_d1, omega and W_z3 against the objective of
+# tune_gs2.yaml, with the coarser search of the tuning designs (bisection to 5 %, no special cases, one
+# pole-region step). GS3's structure as experiments/gs3.yaml (z2 = 1e-5 u_K, one noise per sensor).
+name: tune_gs3
+description: Tuning study of the GS3 weights against closed-loop settling times (gantry tune).
+designs:
+  - id: GS3
+    type: GS3
+    weights: {omega: 450, W_d1: 2000, W_d2: 0.1, W_z3: 4, W_z1_mix: [0.75, 0.25], W_z2: 1.0e-5}
+    d2: per_sensor
+    design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
+    rate_bounds: [-3.5, 3.5]
+    controller_grid: {start: 0.2, stop: 0.6, q: 41}
+    synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
+tune:
+  design: GS3
+  id: GS3-tuned
+  parameters:
+    - {path: weights.W_d1, low: 2.0e3, high: 2.0e5, log: true}
+    - {path: weights.omega, low: 200.0, high: 1200.0, log: true}
+    - {path: weights.W_z3, low: 2.0, high: 15.0, log: true}
+  start:   # the thesis's weights first
+    - {weights.W_d1: 2000.0, weights.omega: 450.0, weights.W_z3: 4.0}
+  trials: 12
+  startup_trials: 4
+  seed: 1

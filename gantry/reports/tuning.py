@@ -1,0 +1,94 @@
+"""Figures of a tuning study: convergence (objective per trial, best so far) and slices (objective vs each weight).
+
+Drawn with :class:`matplotlib.figure.Figure` (no pyplot, no global backend), written atomically.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from gantry.io.results import atomic_write_bytes
+
+__all__ = ["convergence_figure", "slice_figure"]
+
+_MARK = {"complete": ("o", "C0", "complete"), "pruned": ("x", "C1", "pruned (first run unsettled)"),
+         "failed": ("v", "C3", "failed (design did not pass its checks)")}
+
+
+def _save(fig: Any, path: Path) -> Path:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
+def _plotted(rows: Sequence[Mapping[str, Any]], ceiling: float) -> list[tuple[Mapping[str, Any], float]]:
+    """(row, y) of every trial: failed trials (no value) are drawn at the top of the axis."""
+    return [(r, float(r["value"]) if r.get("value") is not None else ceiling) for r in rows
+            if r.get("state") in _MARK]
+
+
+def _ceiling(rows: Sequence[Mapping[str, Any]]) -> float:
+    vals = [float(r["value"]) for r in rows if r.get("value") is not None]
+    return 1.1 * max(vals) if vals else 1.0
+
+
+def convergence_figure(rows: Sequence[Mapping[str, Any]], path: Path, *, title: str,
+                       reference_ms: float | None = None) -> Path:
+    """Objective of each trial and the best complete trial so far; ``reference_ms``: a horizontal line
+    (e.g. the thesis's measured settling time of the worst objective run)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 4.0))
+    ax = fig.add_subplot()
+    top = _ceiling(rows)
+    for state, (marker, color, label) in _MARK.items():
+        pts = [(r["number"], y) for r, y in _plotted(rows, top) if r["state"] == state]
+        if pts:
+            ax.scatter([p[0] for p in pts], [p[1] for p in pts], marker=marker, color=color, label=label, zorder=3)
+    best, xs, ys = None, [], []
+    for r in sorted(rows, key=lambda r: r["number"]):
+        if r.get("state") == "complete" and (best is None or r["value"] < best):
+            best = float(r["value"])
+        if best is not None:
+            xs.append(r["number"])
+            ys.append(best)
+    if xs:
+        ax.step(xs, ys, where="post", color="k", label="best so far")
+    if reference_ms is not None:
+        ax.axhline(reference_ms, color="0.5", ls="--", label=f"thesis {reference_ms:g} ms")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("objective [ms]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def slice_figure(rows: Sequence[Mapping[str, Any]], parameters: Sequence[tuple[str, bool]], path: Path, *,
+                 title: str) -> Path:
+    """Objective against each tuned weight (``parameters``: (path, log scale)), one panel each."""
+    from matplotlib.figure import Figure
+
+    n = max(1, len(parameters))
+    fig = Figure(figsize=(3.6 * n, 3.6))
+    top = _ceiling(rows)
+    for k, (name, log) in enumerate(parameters):
+        ax = fig.add_subplot(1, n, k + 1)
+        for state, (marker, color, label) in _MARK.items():
+            pts = [(r["values"][name], y) for r, y in _plotted(rows, top) if r["state"] == state and
+                   name in (r.get("values") or {})]
+            if pts:
+                ax.scatter([p[0] for p in pts], [p[1] for p in pts], marker=marker, color=color, label=label)
+        if log:
+            ax.set_xscale("log")
+        ax.set_xlabel(name)
+        if k == 0:
+            ax.set_ylabel("objective [ms]")
+            ax.legend(fontsize=7)
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)

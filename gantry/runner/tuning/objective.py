@@ -1,0 +1,48 @@
+"""The number a tuning trial is judged by (docs/tuning.md, "Objective").
+
+A trial designs one controller and simulates the objective's runs (every
+profile x head case of ``tune.scenarios``). Each run gets a value in ms:
+
+* settled in every measure (joint, and tip with the steady offset removed,
+  as the thesis's tables): the largest of those settling times;
+* not settled in some measure: ``unsettled_penalty_ms`` plus 1 ms per um of
+  the run's final joint error (the mean distance to the target over the last
+  50 ms), at most ``unsettled_penalty_ms`` more, so that the sampler can still
+  rank two trials that both leave the joint stuck by friction (the failure of
+  the thesis-weight GS designs in this simulator, docs/gs_design.md
+  "Settling") while a diverging loop does not dwarf every other value;
+
+plus ``peak_error_weight`` ms per mm of the largest joint error during the
+move. The trial's value is the maximum (default) or the mean over its runs.
+A trial whose design fails a verification check has no value: it is a failed
+trial with its reason, never a result.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, Sequence
+
+from gantry.io.tune_spec import TuneObjective
+
+__all__ = ["run_value", "trial_value", "MEASURE_KEYS"]
+
+#: Settling-time key of each objective measure in :meth:`ScenarioMetrics.as_dict`.
+MEASURE_KEYS = {"joint": "joint_settling_ms", "tip": "tip_offset_removed_settling_ms"}
+
+
+def run_value(metrics: Mapping[str, Any], objective: TuneObjective) -> float:
+    """Value of one simulated run [ms] (module docstring) from its ``ScenarioMetrics.as_dict()``."""
+    times = [metrics.get(MEASURE_KEYS[m]) for m in objective.measures]
+    if all(t is not None for t in times):
+        value = float(max(times))
+    else:
+        stuck = min(abs(float(metrics.get("final_error_um") or 0.0)), objective.unsettled_penalty_ms)
+        value = objective.unsettled_penalty_ms + stuck
+    return value + objective.peak_error_weight * float(metrics.get("peak_error_motion_mm") or 0.0)
+
+
+def trial_value(values: Sequence[float], objective: TuneObjective) -> float:
+    """Value of a trial from its runs' values: their maximum or mean (``objective.reduce``)."""
+    if not values:
+        raise ValueError("a trial needs at least one run")
+    return float(max(values)) if objective.reduce == "max" else float(sum(values) / len(values))

@@ -1,0 +1,198 @@
+"""The tuning study: Optuna's ask/tell loop over trials run by the executor (docs/tuning.md).
+
+The study lives in ``results/<experiment>/tune/study.db`` (SQLite, Optuna's
+RDB storage), so an interrupted tuning resumes: trials that finished are kept;
+trials that were running when it stopped are marked failed ("interrupted",
+not counted in the budget) and their weights are asked again first. Trials
+run in batches of ``--jobs`` through the run's executor (local worker
+processes, or Dask), each in its own process so that Ctrl-C ends it at once;
+the TPE sampler is told a batch's results before it proposes the next batch
+("constant liar" for the trials still running).
+
+The stored study records the settings it was made with (the tune section, the
+base design, the model and the simulation settings); a study made with other
+settings is an error, not silently continued (``--restart`` starts anew).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator
+
+from gantry.errors import ConfigError
+from gantry.io.experiment import DesignSpec, Experiment, ScenarioSpec
+from gantry.io.results import inside
+from gantry.io.tune_spec import TuneParameter, TuneSpec
+from gantry.runner.options import RunOptions
+from gantry.runner.progress import progress_bar
+from gantry.runner.tuning.trial import TrialJob, run_trial
+
+__all__ = ["tune_folder", "trial_spec", "trial_experiment", "round_value", "run_study", "study_settings"]
+
+#: Optuna state of each trial outcome.
+_STATE = {"complete": "COMPLETE", "pruned": "PRUNED", "failed": "FAIL"}
+
+
+def tune_folder(exp: Experiment, opts: RunOptions) -> Path:
+    """``results/<experiment>/tune``: the study, the trials table, the figures and the snippet."""
+    return inside(opts.out_dir(exp.name), "tune")
+
+
+def round_value(value: float, digits: int) -> float:
+    """``value`` rounded to ``digits`` significant digits (the value a trial designs with)."""
+    if value == 0 or not math.isfinite(value):
+        return float(value)
+    return float(f"{value:.{digits - 1}e}")
+
+
+def base_design(exp: Experiment, tune: TuneSpec) -> DesignSpec:
+    """The design of ``exp`` that ``tune`` tunes."""
+    for d in exp.designs:
+        if d.id == tune.design:
+            return d
+    raise ConfigError(f"experiment {exp.name}: tune.design {tune.design!r} is not a design of the experiment; "
+                      f"designs: {[d.id for d in exp.designs]}.")
+
+
+def trial_spec(base: DesignSpec, tune: TuneSpec, values: dict[str, float]) -> DesignSpec:
+    """The tuned design with ``values`` (path -> value) set: id ``tune.tuned_id``, not optional."""
+    weights = base.weights.model_copy(update={p.split(".", 1)[1]: float(v) for p, v in values.items()})
+    return base.model_copy(update={"id": tune.tuned_id, "optional": False, "weights": weights})
+
+
+def objective_scenarios(tune: TuneSpec) -> ScenarioSpec:
+    """The objective's runs as a scenario spec of the tuned design."""
+    data = tune.scenarios.model_dump(mode="json", exclude_none=True)
+    return ScenarioSpec.model_validate({**data, "controllers": [tune.tuned_id]})
+
+
+def trial_experiment(exp: Experiment, tune: TuneSpec, values: dict[str, float]) -> Experiment:
+    """A derived experiment: the trial's design and the objective's runs only, without MCAP logs."""
+    spec = trial_spec(base_design(exp, tune), tune, values)
+    return exp.model_copy(update={"designs": [spec], "scenarios": [objective_scenarios(tune)],
+                                  "simulation": exp.simulation.model_copy(update={"mcap": False}),
+                                  "sweeps": [], "sampling": None, "tables": [], "figures": [], "tune": None})
+
+
+def study_settings(exp: Experiment, tune: TuneSpec) -> dict[str, Any]:
+    """What a stored study must have been made with to be continued (module docstring)."""
+    base = base_design(exp, tune)
+    return json.loads(json.dumps({
+        "tune": tune.model_dump(mode="json", exclude={"trials"}),
+        "base_design": base.model_dump(mode="json", exclude={"optional"}),
+        "model": exp.model.model_dump(mode="json"), "simulation": exp.simulation.model_dump(mode="json"),
+    }, sort_keys=True))
+
+
+@contextmanager
+def _quiet_optuna() -> Iterator[Any]:
+    """Optuna without its own log lines and experimental-feature warnings (the runner never prints)."""
+    import optuna
+
+    level = optuna.logging.get_verbosity()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            yield optuna
+    finally:
+        optuna.logging.set_verbosity(level)
+
+
+def _distribution(optuna: Any, p: TuneParameter) -> Any:
+    return optuna.distributions.FloatDistribution(p.low, p.high, log=p.log)
+
+
+def _sampler(optuna: Any, tune: TuneSpec, n_done: int) -> Any:
+    # the sampler's random state is not stored with the study: a resumed study seeds it with the seed and
+    # the number of stored trials, so that a given interruption point always continues the same way
+    seed = tune.seed + n_done
+    if tune.sampler == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=tune.startup_trials, constant_liar=True)
+
+
+def _counted(t: Any) -> bool:
+    """A finished trial that counts in the budget (not one marked interrupted)."""
+    return t.state.is_finished() and not t.user_attrs.get("interrupted", False)
+
+
+def run_study(exp: Experiment, tune: TuneSpec, opts: RunOptions, *, trials: int | None = None,
+              restart: bool = False) -> tuple[Any, Path, dict[str, int]]:
+    """Run (or continue) the study until it holds ``trials`` counted trials (default ``tune.trials``).
+
+    Returns the Optuna study, its folder and counts {"new", "resumed_interrupted", "total"}.
+    """
+    from gantry.executor import make_executor
+
+    budget = int(trials if trials is not None else tune.trials)
+    if budget < 1:
+        raise ConfigError(f"--trials must be >= 1; got {budget}.")
+    folder = tune_folder(exp, opts)
+    folder.mkdir(parents=True, exist_ok=True)
+    db = folder / "study.db"
+    if restart:
+        db.unlink(missing_ok=True)
+    settings = study_settings(exp, tune)
+    dists = {p.path: p for p in tune.parameters}
+    counts = {"new": 0, "resumed_interrupted": 0}
+    with _quiet_optuna() as optuna:
+        storage = optuna.storages.RDBStorage(f"sqlite:///{db}")
+        study = optuna.create_study(study_name=exp.name, storage=storage, direction="minimize", load_if_exists=True)
+        stored = study.user_attrs.get("settings")
+        if stored is None:
+            study.set_user_attr("settings", settings)
+            for point in tune.start:     # the start points, once, when the study is made
+                study.enqueue_trial(dict(point), skip_if_exists=False)
+        elif stored != settings:
+            raise ConfigError(f"{db}: this study was made with other settings (tune section, base design "
+                              f"{tune.design!r}, model or simulation); rerun with --restart to start a new study, "
+                              f"or restore the settings.")
+        # trials left running by an interrupted tuning: failed, not counted, asked again first
+        for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+            storage.set_trial_user_attr(t._trial_id, "interrupted", True)
+            study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+            study.enqueue_trial(t.params, skip_if_exists=False)
+            counts["resumed_interrupted"] += 1
+        done = sum(_counted(t) for t in study.get_trials(deepcopy=False))
+        study.sampler = _sampler(optuna, tune, done)
+        ex = make_executor(opts.executor, jobs=opts.jobs, scheduler=opts.scheduler, isolate=True)
+        try:
+            with progress_bar(opts.progress, f"tuning {tune.tuned_id}: {budget} trials", budget) as bar:
+                bar.advance(min(done, budget))
+                while done < budget:
+                    batch = [study.ask({p.path: _distribution(optuna, p) for p in dists.values()})
+                             for _ in range(min(opts.jobs, budget - done))]
+                    jobs = []
+                    for tr in batch:
+                        values = {path: round_value(tr.params[path], dists[path].digits) for path in dists}
+                        tr.set_user_attr("values", values)
+                        jobs.append(TrialJob(number=tr.number, values=values,
+                                             experiment=trial_experiment(exp, tune, values),
+                                             results_root=str(opts.results_root), objective=tune.objective))
+                    outcomes = ex.map(run_trial, jobs, on_done=lambda i: bar.advance())
+                    for tr, res in zip(batch, outcomes):
+                        _tell(optuna, study, tr, res)
+                    done += len(batch)
+                    counts["new"] += len(batch)
+        finally:
+            ex.close()
+    counts["total"] = done
+    return study, folder, counts
+
+
+def _tell(optuna: Any, study: Any, trial: Any, outcome: dict[str, Any]) -> None:
+    """Record a trial's outcome in the study (its attributes, then its state and value)."""
+    trial.set_user_attr("outcome", json.loads(json.dumps(outcome, default=str)))
+    trial.set_user_attr("reason", outcome.get("reason"))
+    state = _STATE[outcome["state"]]
+    if state == "COMPLETE":
+        study.tell(trial, outcome["value"])
+        return
+    if state == "PRUNED" and outcome.get("value") is not None:
+        trial.report(float(outcome["value"]), step=0)
+    study.tell(trial, state=getattr(optuna.trial.TrialState, state))
