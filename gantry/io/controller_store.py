@@ -42,12 +42,17 @@ import shutil
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gantry.errors import ConfigError, CorruptDesignError
 from gantry.io.results import file_mode, make_temp_dir, to_json
+
+if TYPE_CHECKING:
+    import control
+
+    from gantry.systems.grid import Gridded
 
 METHODS = ("zoh", "tustin")
 #: The matrices of a design synthesized in discrete time (kind "LTI-discrete").
@@ -62,17 +67,85 @@ _REQUIRED["GS"] = _REQUIRED["LTI"] + ("theta_grid", "rate_pair")
 _REQUIRED["LTI-discrete"] = tuple(f"{DISCRETE}_{m}" for m in "ABCD")
 
 
+#: Names of the two scheduling variables of a GS controller (4.22)-(4.28): head position and velocity.
+SCHEDULING = ("x_H", "x_H_dot")
+
+
 @dataclass(frozen=True)
 class StoredDesign:
-    """A design loaded from disk."""
+    """A synthesized, verified controller: the record and matrices of a stored design.
 
-    path: Path
+    The one controller type of the public API: :func:`load_design` returns it for a design folder,
+    :func:`gantry.design` for a design computed in memory (``path`` None). An LTI controller is
+    the one-point case of a GS controller.
+
+    Attributes
+    ----------
+    path : Path or None
+        The design folder (None for a design not stored).
+    record : dict
+        The verification record (see the module docstring).
+    arrays : dict of ndarray
+        The controller matrices (see the module docstring).
+
+    Examples
+    --------
+    ``K.to_statespace()`` is the controller as a ``control.StateSpace`` with named signals,
+    discrete with ``dt = T`` (ZOH (3.14), the matrices the simulator uses) or continuous
+    (``method="cont"``); for a GS design ``K.at(x_H, x_H_dot)`` is the interpolated controller
+    (4.28) there and ``K.grid()`` the whole grid K_{i,j} (4.23).
+    """
+
+    path: Path | None
     record: dict[str, Any]
     arrays: dict[str, np.ndarray]
 
     @property
     def kind(self) -> str:
+        """"LTI", "GS" or "LTI-discrete"."""
         return self.record["kind"]
+
+    @property
+    def id(self) -> str:
+        """The design id of the experiment (e.g. ``"LTI"``, ``"GS2"``)."""
+        return str(self.record.get("id", self.kind))
+
+    @property
+    def system_name(self) -> str:
+        """The id as a python-control system name (which allows no '.': ``"LTI-1.67"`` -> ``"LTI-1_67"``);
+        the grid controller K_{i,j} of :meth:`grid` is ``<name>_<i>_<j>`` (0-based)."""
+        return self.id.replace(".", "_")
+
+    @property
+    def gamma(self) -> float | None:
+        """The certified L2-gain bound gamma of the synthesis (None if not recorded)."""
+        g = self.record.get("gamma")
+        return None if g is None else float(g)
+
+    @property
+    def T(self) -> float:
+        """Sampling time of the stored discrete matrices [s]."""
+        return float(self.record["T"])
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        """Controller input names, e.g. ``("r", "e_J")``."""
+        return tuple(self.record["inputs"])
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        """Controller output names (``("u_K",)``)."""
+        return tuple(self.record["outputs"])
+
+    @property
+    def scheduled(self) -> bool:
+        """True for a gain-scheduled (GS) design."""
+        return self.kind == "GS"
+
+    @property
+    def default_method(self) -> str:
+        """``"zoh"`` (``"disc"`` for a design synthesized in discrete time)."""
+        return DISCRETE if self.kind == "LTI-discrete" else "zoh"
 
     def matrices(self, method: str = "zoh") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(A, B, C, D) of the discrete (``zoh``/``tustin``), continuous (``cont``) or discrete-designed
@@ -81,6 +154,109 @@ class StoredDesign:
         if method not in allowed:
             raise ConfigError(f"discretization method {method!r} for a {self.kind} design; allowed: {list(allowed)}.")
         return tuple(self.arrays[f"{method}_{m}"] for m in "ABCD")  # type: ignore[return-value]
+
+    def dt(self, method: str | None = None) -> float:
+        """Sampling time of ``method``'s matrices: ``T`` [s], or 0 for the continuous controller (``"cont"``)."""
+        return 0.0 if (method or self.default_method) == "cont" else self.T
+
+    def scheduling_range(self) -> dict[str, tuple[float, float]]:
+        """Where a GS controller is defined: ``{"x_H": (theta_1, theta_q), "x_H_dot": (theta_d1, theta_d2)}``
+        ((4.22), (4.26)); empty for an LTI design."""
+        if not self.scheduled:
+            return {}
+        th, rt = self.arrays["theta_grid"], self.arrays["rate_pair"]
+        return {"x_H": (float(th[0]), float(th[-1])), "x_H_dot": (float(rt[0]), float(rt[-1]))}
+
+    def to_statespace(self, method: str | None = None, *, x_H: float | None = None,
+                      x_H_dot: float = 0.0) -> "control.StateSpace":
+        """The controller as a ``control.StateSpace`` with named inputs and outputs.
+
+        Parameters
+        ----------
+        method : {"zoh", "tustin", "cont"} or "disc", optional
+            Discrete matrices (ZOH (3.14) or trapezoidal, ``dt = T``), the continuous controller
+            (``dt = 0``), or the matrices of a design synthesized in discrete time (``"disc"``, the
+            only one it has). Default :attr:`default_method`.
+        x_H, x_H_dot : float, keyword-only
+            Head position [m] and velocity [m/s] of a GS controller: its matrices are interpolated
+            there by (4.24)-(4.28) (required for a GS design, inside :meth:`scheduling_range`).
+            An LTI controller is the same at every head position.
+
+        Raises
+        ------
+        ConfigError
+            An unknown method, a GS design without ``x_H``, or a point outside the controller grid.
+        """
+        method = method or self.default_method
+        A, B, C, D = self.matrices(method)
+        if self.scheduled:
+            if x_H is None:
+                rng = self.scheduling_range()
+                raise ConfigError(f"design {self.id} is gain-scheduled: give the head position, "
+                                  f"to_statespace(x_H=..., x_H_dot=...) with x_H in {list(rng['x_H'])} m and "
+                                  f"x_H_dot in {list(rng['x_H_dot'])} m/s, or take the whole grid with .grid().")
+            A, B, C, D = self._interpolate((A, B, C, D), x_H, x_H_dot)
+        return _statespace((A, B, C, D), self.dt(method), self.inputs, self.outputs, self.system_name)
+
+    def at(self, x_H: float, x_H_dot: float = 0.0, *, method: str | None = None) -> "control.StateSpace":
+        """The controller at head position ``x_H`` [m] and velocity ``x_H_dot`` [m/s] (4.28), as a StateSpace.
+
+        For an LTI design this is :meth:`to_statespace` (the same controller everywhere).
+        """
+        return self.to_statespace(method, x_H=x_H, x_H_dot=x_H_dot)
+
+    def grid(self, method: str | None = None) -> "Gridded[control.StateSpace]":
+        """The whole controller grid K_{i,j} (4.23): a :class:`~gantry.systems.grid.Gridded` StateSpace on
+        ``x_H`` (the grid theta_1 ... theta_q, rate bounds (theta_d1, theta_d2)) x ``x_H_dot`` (the two rate
+        vertices; its own rate is not bounded by the design and is recorded as (0, 0)); ``.at(x_H=..,
+        x_H_dot=..)`` addresses one grid controller by name.
+
+        Raises
+        ------
+        ConfigError
+            For an LTI design, which has no grid (use :meth:`to_statespace`).
+        """
+        from gantry.systems.grid import Gridded, SchedulingGrid, SchedulingParameter
+
+        if not self.scheduled:
+            raise ConfigError(f"design {self.id} is {self.kind}: it has no controller grid; use .to_statespace().")
+        method = method or self.default_method
+        mats = self.matrices(method)
+        th, rt = self.arrays["theta_grid"], self.arrays["rate_pair"]
+        params = (SchedulingParameter("x_H", (float(th[0]), float(th[-1])), (float(rt[0]), float(rt[1])), "m"),
+                  SchedulingParameter("x_H_dot", (float(rt[0]), float(rt[1])), (0.0, 0.0), "m/s"))
+        sg = SchedulingGrid(params, {"x_H": th, "x_H_dot": rt})
+        values = [_statespace(tuple(M[i, j] for M in mats), self.dt(method), self.inputs, self.outputs,
+                              f"{self.system_name}_{i}_{j}")
+                  for i in range(th.size) for j in range(rt.size)]
+        return Gridded(sg, values)
+
+    def position_controller(self, *, method: str | None = None, T: float | None = None,
+                            prewarp: float | None = None):
+        """The simulator's controller object for this design (:func:`position_controller`)."""
+        return position_controller(self, method=method or self.default_method, T=T, prewarp=prewarp)
+
+    def _interpolate(self, mats: tuple[np.ndarray, ...], x_H: float, x_H_dot: float) -> tuple[np.ndarray, ...]:
+        from gantry.systems.grid import blend, grid_weights
+
+        for var, value in zip(SCHEDULING, (x_H, x_H_dot)):
+            lo, hi = self.scheduling_range()[var]
+            v = float(value)
+            if not (np.isfinite(v) and lo - 1e-12 <= v <= hi + 1e-12):
+                raise ConfigError(f"design {self.id}: {var} = {value!r} is outside the controller grid "
+                                  f"[{lo:g}, {hi:g}]; allowed: values in that range (no extrapolation).")
+        i, eta, eta_d = grid_weights(self.arrays["theta_grid"], self.arrays["rate_pair"], x_H, x_H_dot)
+        return tuple(blend(M, i, eta, eta_d) for M in mats)
+
+
+def _statespace(mats: tuple[np.ndarray, ...], dt: float, inputs: tuple[str, ...], outputs: tuple[str, ...],
+                name: str) -> "control.StateSpace":
+    """A named ``control.StateSpace`` (python-control is imported here, when a StateSpace is asked for: it
+    costs a few tenths of a second that loading and simulating a design do not need)."""
+    import control
+
+    A, B, C, D = (np.array(M, dtype=float) for M in mats)
+    return control.ss(A, B, C, D, dt, inputs=list(inputs), outputs=list(outputs), name=name)
 
 
 def arrays_digest(arrays: dict[str, np.ndarray]) -> str:

@@ -295,12 +295,16 @@ class ScheduledGrid:
 def as_position_controller(obj: object, *, inputs: tuple[str, ...] | None = None) -> PositionController:
     """Return ``obj`` if it implements :class:`PositionController`, else wrap it.
 
-    Objects with discrete ``A, B, C, D, T`` are wrapped in :class:`DiscreteLTI`.
+    Objects with discrete ``A, B, C, D, T`` are wrapped in :class:`DiscreteLTI`; an object with a
+    ``position_controller()`` method (a stored design, :class:`gantry.io.controller_store.StoredDesign`)
+    gives its own.
     """
     if isinstance(obj, (DiscreteLTI, ScheduledGrid)):
         return obj
     if isinstance(obj, PositionController):
         return obj
+    if callable(getattr(obj, "position_controller", None)):
+        return as_position_controller(obj.position_controller(), inputs=inputs)
     if all(hasattr(obj, a) for a in ("A", "B", "C", "D", "T")):
         A = np.asarray(getattr(obj, "A"))
         if A.ndim == 2:
