@@ -7,15 +7,16 @@ The loader sits above both modules, so that the schema does not import its check
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from pydantic import ValidationError
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import Experiment, validation_problems
+from gantry.io.experiment import Experiment, resolved_dict, validation_problems
 from gantry.io.experiment_checks import check_experiment
 from gantry.io.limits import MAX_INCLUDE_DEPTH
 from gantry.io.locations import Source
+from gantry.io.overrides import Override, apply_overrides, culprit, parse_override
 from gantry.io.yaml_lines import load_yaml_with_lines
 
 __all__ = ["load_experiment", "format_validation_error"]
@@ -28,20 +29,48 @@ def format_validation_error(source: Source, exc: ValidationError, data: Any) -> 
     return "\n".join(m for m in msgs if not (m in seen or seen.add(m)))
 
 
-def load_experiment(path: str | Path) -> Experiment:
+def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experiment:
     """Load and validate an experiment file (YAML); includes are merged; nothing is run or written.
 
     The schema is checked first, then everything that can be checked without
     designing (:func:`gantry.io.experiment_checks.check_experiment`).
 
+    Parameters
+    ----------
+    path : path-like
+        The experiment file.
+    overrides : sequence of str
+        ``KEY=VALUE`` field overrides (``--set``, :mod:`gantry.io.overrides`), applied to the
+        resolved experiment before it is validated (again) and checked.
+
     Raises
     ------
     ConfigError
-        With a message naming the file, the line, the field and what is allowed.
+        With a message naming the file, the line, the field and what is allowed (and the
+        override, if one made the experiment invalid).
     """
     exp, source = _load(Path(path), ())
+    if overrides:
+        return _overridden(exp, source, [parse_override(o) for o in overrides])
     check_experiment(exp, source)
     return exp
+
+
+def _overridden(exp: Experiment, source: Source, overrides: list[Override]) -> Experiment:
+    """``exp`` with the overrides applied, schema-validated and checked; errors name the override."""
+    data = resolved_dict(exp)
+    paths = apply_overrides(data, overrides)
+    try:
+        new = Experiment.model_validate(data)
+    except ValidationError as exc:
+        msgs = [f"{source.path}: {culprit(loc, overrides, paths)}: {'.'.join(map(str, loc)) or '(top level)'}: {msg}"
+                for loc, msg in validation_problems(exc, data)]
+        raise ConfigError("\n".join(dict.fromkeys(msgs))) from None
+    try:
+        check_experiment(new, source)
+    except ConfigError as exc:
+        raise ConfigError(f"{exc}\n(with {', '.join(f'--set {o.text}' for o in overrides)})") from None
+    return new
 
 
 def _load(path: Path, chain: tuple[Path, ...]) -> tuple[Experiment, Source]:

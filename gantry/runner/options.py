@@ -34,6 +34,9 @@ class RunOptions:
     progress : ProgressReporter or None
         Where progress bars and notices go (:class:`gantry.runner.progress.ProgressReporter`; the CLI
         passes one that draws on the terminal); None: silent. The runner itself never prints.
+    overrides : tuple of str
+        ``KEY=VALUE`` experiment-field overrides (``--set``, :mod:`gantry.io.overrides`), applied when
+        the experiment loads and recorded in run.json.
 
     Raises
     ------
@@ -47,6 +50,7 @@ class RunOptions:
     results_root: Path = Path("results")
     force: bool = False
     progress: ProgressReporter | None = None
+    overrides: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         from gantry.executor import EXECUTORS
@@ -59,6 +63,7 @@ class RunOptions:
         if isinstance(self.jobs, bool) or not isinstance(self.jobs, int) or not 1 <= self.jobs <= JOBS_MAX:
             raise ConfigError(f"--jobs must be an integer in [1, {JOBS_MAX}]; got {self.jobs!r}.")
         self.results_root = Path(self.results_root)
+        self.overrides = tuple(self.overrides)
 
     def out_dir(self, name: str) -> Path:
         """``results_root/<name>`` (a safe name that stays inside the results root)."""

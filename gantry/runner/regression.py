@@ -188,7 +188,7 @@ def run_check(path: Path, opts: RunOptions, *, baseline: str | Path | None = Non
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 
-    exp = load_experiment(path)
+    exp = load_experiment(path, opts.overrides)
     if not exp.designs and not exp.scenarios:
         raise ConfigError(f"{path}: nothing to check: the experiment has no designs and no scenarios.")
     base_path = baseline_path(path, exp, opts, baseline)

@@ -27,7 +27,7 @@ def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
     from gantry.runner import prepare
     from gantry.runner.designs import design_dirs, run_designs
 
-    exp = load_experiment(path)
+    exp = load_experiment(path, opts.overrides)
     prepare(exp, opts)
     params = exp.model.parameters()
     run_designs(exp, opts)
