@@ -1,37 +1,42 @@
-"""The ``gantry`` command line: a thin layer over :mod:`gantry.runner`.
+"""The gantry command line: a thin Typer layer over gantry.runner.
 
 Each command parses arguments, loads and validates the experiment, calls one
-library function and prints its summary (:mod:`cli.render`). Only cli/ prints or exits.
+library function and prints its summary (cli/render.py). Only cli/ prints or exits.
 Messages print literally (text in brackets is never read as console markup).
-
-Exit codes (stable, for scripts):
-
-==== =====================================================================
-0    success
-1    ``gantry check``: a settling time or gamma moved beyond its tolerance
-2    bad input: experiment file, field or parameter (message names it)
-3    synthesis failed: infeasible, solver failure, or a failed verification
-4    simulation failed
-70   internal error (a bug: please report it with the traceback)
-130  interrupted (Ctrl-C); nothing half-written is left, a rerun redoes the rest
-==== =====================================================================
+The help texts below are what a user reads: plain words, no markup.
 """
 
 from __future__ import annotations
 
 import sys
+from enum import Enum
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 from rich.console import Console
 from rich.text import Text
 
-from gantry import errors
+from gantry import __version__, errors
 
-app = typer.Typer(add_completion=False, no_args_is_help=False, help=__doc__.split("\n\n")[0],
-                  pretty_exceptions_enable=False)
-bench_app = typer.Typer(add_completion=False, help="Benchmarks against other published results.")
+HELP = """Reproduce J. M. Rieber's 2001 thesis on H-infinity and gain-scheduled control of a flexible
+gantry-robot beam: design the controllers by LMI optimization and verify them, simulate the
+closed loop of the 12th-order beam with friction and the 10 kHz controller, and write the
+settling-time tables beside the thesis's numbers.
+
+An experiment file (YAML, experiments/) says what to design, simulate and report; without one,
+experiments/default.yaml is used. Results go to results/<experiment name>/.
+"""
+
+EXIT_CODES = """Exit codes: 0 success; 1 gantry check found a moved value; 2 bad input (the message names the
+file, field and what is allowed); 3 synthesis or verification failed; 4 simulation failed;
+70 internal error (a bug, please report it with the traceback); 130 interrupted (nothing
+half-written is left, a rerun redoes the rest)."""
+
+app = typer.Typer(add_completion=True, no_args_is_help=False, help=HELP, epilog=EXIT_CODES,
+                  pretty_exceptions_enable=False, rich_markup_mode=None)
+bench_app = typer.Typer(add_completion=False, help="Benchmarks against other published results.",
+                        rich_markup_mode=None)
 app.add_typer(bench_app, name="bench")
 
 console = Console(width=None if sys.stdout.isatty() else 160)
@@ -41,6 +46,30 @@ DEFAULT_EXPERIMENT = Path("experiments/default.yaml")
 
 EXIT_OK, EXIT_CHECK, EXIT_INPUT, EXIT_SYNTHESIS, EXIT_SIMULATION, EXIT_INTERNAL = 0, 1, 2, 3, 4, 70
 EXIT_INTERRUPTED = 130
+
+
+class Executor(str, Enum):
+    """Where scenarios and sweeps run (the names of gantry.executor.EXECUTORS)."""
+
+    local = "local"
+    dask = "dask"
+
+
+class ExportFormat(str, Enum):
+    """File formats of gantry export (gantry.io.export.FORMATS)."""
+
+    mat = "mat"
+    json = "json"
+    npz = "npz"
+
+
+class ExportMethod(str, Enum):
+    """Which controller matrices gantry export writes."""
+
+    zoh = "zoh"
+    tustin = "tustin"
+    cont = "cont"
+    disc = "disc"
 
 
 def _exit_code(exc: BaseException) -> int:
@@ -82,8 +111,24 @@ ExperimentArg = typer.Argument(None, help="Experiment YAML file (default: experi
 JobsOpt = typer.Option(1, "--jobs", "-j", min=1, help="Parallel worker processes.")
 ForceOpt = typer.Option(False, "--force", help="Redo cached designs.")
 ResultsOpt = typer.Option(Path("results"), "--results", help="Results root directory.")
-ExecutorOpt = typer.Option("local", "--executor", help="Executor for scenarios and sweeps: local or dask.")
+ExecutorOpt = typer.Option(Executor.local, "--executor", help="Where scenarios and sweeps run: on this machine "
+                                                              "(local) or on a Dask cluster (dask).")
 SchedulerOpt = typer.Option(None, "--scheduler", help="Dask scheduler address (with --executor dask).")
+SetOpt = typer.Option(None, "--set", metavar="KEY=VALUE",
+                      help="Change one field of the experiment, e.g. --set designs.GS2.weights.W_d1=2e4 (repeatable; "
+                           "checked like the file, recorded in run.json, part of the design cache key).")
+
+
+def _version(value: bool) -> None:
+    if value:
+        console.print(f"gantry {__version__}", highlight=False, markup=False)
+        raise typer.Exit(EXIT_OK)
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="Print the gantry version and exit.")) -> None:
+    """The gantry command line (the text is HELP above)."""
 
 
 def _runner():
@@ -98,12 +143,13 @@ def _render():
     return render
 
 
-def _options(jobs: int, executor: str, scheduler: Optional[str], results: Path, force: bool = False):
+def _options(jobs: int, executor: Executor | str, scheduler: Optional[str], results: Path, force: bool = False,
+             overrides: Optional[List[str]] = None):
     r = _runner()
     from cli.render import RichProgress
 
-    return _run(r.RunOptions, jobs=jobs, executor=executor, scheduler=scheduler, results_root=results, force=force,
-                progress=RichProgress(console))
+    return _run(r.RunOptions, jobs=jobs, executor=Executor(executor).value, scheduler=scheduler, results_root=results,
+                force=force, progress=RichProgress(console), overrides=tuple(overrides or ()))
 
 
 def _stage(name: str, experiment: Optional[Path], opts) -> None:
@@ -114,54 +160,60 @@ def _stage(name: str, experiment: Optional[Path], opts) -> None:
 
 
 @app.command()
-def validate(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt) -> None:
+def validate(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt,
+             overrides: Optional[List[str]] = SetOpt) -> None:
     """Check the experiment file (schema, limits, feasibility) without running or writing anything."""
-    _stage("validate", experiment, _options(1, "local", None, results))
+    _stage("validate", experiment, _options(1, "local", None, results, overrides=overrides))
 
 
 @app.command()
 def design(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
-           results: Path = ResultsOpt, executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
-    """Synthesize, verify and store the experiment's controllers."""
-    _stage("design", experiment, _options(jobs, executor, scheduler, results, force))
+           results: Path = ResultsOpt, executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
+           overrides: Optional[List[str]] = SetOpt) -> None:
+    """Synthesize, verify and store the experiment's controllers (cached by a hash of their inputs)."""
+    _stage("design", experiment, _options(jobs, executor, scheduler, results, force, overrides))
 
 
 @app.command()
 def simulate(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
-             results: Path = ResultsOpt, executor: str = ExecutorOpt,
-             scheduler: Optional[str] = SchedulerOpt) -> None:
-    """Run the experiment's closed-loop scenarios; write MCAP logs and settling times."""
-    _stage("simulate", experiment, _options(jobs, executor, scheduler, results, force))
+             results: Path = ResultsOpt, executor: Executor = ExecutorOpt,
+             scheduler: Optional[str] = SchedulerOpt, overrides: Optional[List[str]] = SetOpt) -> None:
+    """Run the experiment's closed-loop scenarios and its sampling study; write MCAP logs and settling times."""
+    _stage("simulate", experiment, _options(jobs, executor, scheduler, results, force, overrides))
 
 
 @app.command()
-def report(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt) -> None:
+def report(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt,
+           overrides: Optional[List[str]] = SetOpt) -> None:
     """Write report.md, tables.json, CSV tables and figures; print the tables."""
-    _stage("report", experiment, _options(jobs, "local", None, results))
+    _stage("report", experiment, _options(jobs, "local", None, results, overrides=overrides))
 
 
 @app.command()
 def sweep(experiment: Optional[Path] = ExperimentArg, jobs: int = JobsOpt, results: Path = ResultsOpt,
-          executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
-    """Run the experiment's parameter sweeps (local processes or Dask)."""
-    _stage("sweep", experiment, _options(jobs, executor, scheduler, results))
+          executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
+          overrides: Optional[List[str]] = SetOpt) -> None:
+    """Run the experiment's parameter sweeps (each value a derived experiment; local processes or Dask)."""
+    _stage("sweep", experiment, _options(jobs, executor, scheduler, results, overrides=overrides))
 
 
 @app.command()
 def run(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
-        results: Path = ResultsOpt, executor: str = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt) -> None:
-    """design + simulate + report."""
-    _stage("run", experiment, _options(jobs, executor, scheduler, results, force))
+        results: Path = ResultsOpt, executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
+        overrides: Optional[List[str]] = SetOpt) -> None:
+    """Everything: design, simulate (with the sampling study), the parameter sweeps, then report."""
+    _stage("run", experiment, _options(jobs, executor, scheduler, results, force, overrides))
 
 
 @app.command()
 def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] = typer.Option(
         None, "--baseline", help="Baseline JSON (default results/baseline/<name>.json)."),
         jobs: int = JobsOpt, results: Path = ResultsOpt,
-        update: bool = typer.Option(False, "--update", help="Write the current values as the new baseline.")) -> None:
-    """Rerun and compare settling times and gammas with the committed baseline."""
+        update: bool = typer.Option(False, "--update", help="Write the current values as the new baseline."),
+        overrides: Optional[List[str]] = SetOpt) -> None:
+    """Rerun and compare settling times and gammas with the committed baseline (exit 1 if one moved)."""
     r = _runner()
-    outcome = _run(r.check, _experiment_path(experiment), _options(jobs, "local", None, results),
+    outcome = _run(r.check, _experiment_path(experiment), _options(jobs, "local", None, results, overrides=overrides),
                    baseline=baseline, update=update)
     _run(_render().print_summary, outcome, console)
     if not outcome.get("passed", False):
@@ -169,9 +221,32 @@ def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] =
 
 
 @app.command()
-def robustness(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt) -> None:
+def robustness(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt,
+               overrides: Optional[List[str]] = SetOpt) -> None:
     """Structured-singular-value robustness margins of the experiment's controllers."""
-    _stage("robustness", experiment, _options(jobs, "local", None, results))
+    _stage("robustness", experiment, _options(jobs, "local", None, results, overrides=overrides))
+
+
+@app.command()
+def export(design: Path = typer.Argument(..., show_default=False,
+                                             help="A stored design folder, e.g. results/default/designs/LTI, or an "
+                                                  "experiment file with --design."),
+           fmt: ExportFormat = typer.Option(ExportFormat.mat, "--format", "-f",
+                                            help="mat (MATLAB / LPVTools struct K), json or npz."),
+           design_id: Optional[str] = typer.Option(None, "--design", help="Design id, when DESIGN is an "
+                                                                          "experiment file."),
+           output: Optional[Path] = typer.Option(None, "--output", "-o",
+                                                 help="Output file (default: next to the design folder, "
+                                                      "<folder>.<format>)."),
+           method: Optional[ExportMethod] = typer.Option(None, "--method", help="Which matrices: zoh (default, "
+                                                         "the 10 kHz controller), tustin, cont (continuous) or disc "
+                                                         "(a design synthesized in discrete time)."),
+           results: Path = ResultsOpt) -> None:
+    """Write a stored controller as a MATLAB, JSON or NumPy file (matrices over the grid, names, gamma, checks)."""
+    r = _runner()
+    out = _run(r.export, design, fmt.value, design_id=design_id, output=output,
+               method=None if method is None else method.value, opts=_options(1, "local", None, results))
+    console.print(Text(f"wrote {out}"), soft_wrap=True, highlight=False)
 
 
 @bench_app.command("namerikawa")

@@ -31,7 +31,7 @@ from gantry.runner.options import RunOptions
 from gantry.runner.summary import StageSummary
 
 __all__ = ["RunOptions", "design", "simulate", "sweep", "report", "run", "check", "robustness", "bench_namerikawa",
-           "validate", "StageSummary"]
+           "validate", "export", "StageSummary"]
 
 
 def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall: float,
@@ -48,6 +48,7 @@ def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall:
             rec = {}
     rec["experiment_file"] = str(path)
     rec["experiment"] = resolved_dict(exp)
+    rec["overrides"] = list(opts.overrides)
     rec["provenance"] = provenance()
     rec.setdefault("wall_times_s", {})[stage] = round(wall, 3)
     if extra:
@@ -67,7 +68,7 @@ def _stage(stage: str, path: str | Path, opts: RunOptions | None,
     """Load the experiment (unless given), run one stage's ``work``, record its wall time in run.json."""
     opts = opts or RunOptions()
     path = Path(path)
-    exp = exp if exp is not None else load_experiment(path)
+    exp = exp if exp is not None else load_experiment(path, opts.overrides)
     prepare(exp, opts)
     t0 = time.perf_counter()
     summary = work(exp, opts)
@@ -121,7 +122,7 @@ def validate(path: str | Path, opts: RunOptions | None = None) -> StageSummary:
     from gantry.io.motion_specs import beam_profile, head_case, scenario_id
 
     opts = opts or RunOptions()
-    exp = load_experiment(path)
+    exp = load_experiment(path, opts.overrides)
     params = exp.model.parameters()
     ids = set()
     for sc in exp.scenarios:
@@ -146,7 +147,7 @@ def run(path: str | Path, opts: RunOptions | None = None) -> StageSummary:
     """
     opts = opts or RunOptions()
     t0 = time.perf_counter()
-    exp = load_experiment(path)
+    exp = load_experiment(path, opts.overrides)
     again = replace(opts, force=False)  # the designs are (re)done once, first: later stages load them
 
     def designs(e: Experiment, o: RunOptions) -> dict[str, Any]:
@@ -203,3 +204,39 @@ def bench_namerikawa(opts: RunOptions | None = None) -> StageSummary:
     return {"stage": "bench", "out": str(out),
             "_tables": [TableSpec("namerikawa", "Namerikawa (1996) benchmarks: computed vs printed", rows,
                                   ["quantity", "computed", "printed"])]}
+
+
+def export(path: str | Path, fmt: str, *, design_id: str | None = None, output: str | Path | None = None,
+           method: str | None = None, opts: RunOptions | None = None) -> Path:
+    """``gantry export``: write a stored design as .mat / .json / .npz (:mod:`gantry.io.export`); return the file.
+
+    ``path`` is a design folder, or an experiment file with ``design_id`` (its folder
+    ``results/<experiment>/designs/<id>``, made by ``gantry design``). Default output: next to the
+    design folder, ``<folder>.<fmt>``.
+
+    Raises
+    ------
+    ConfigError
+        A missing or corrupt design, an experiment file without ``design_id`` (or a folder with one), an
+        unknown format or method.
+    """
+    from gantry.errors import ConfigError
+    from gantry.io.controller_store import load_design
+    from gantry.io.export import default_export_path, export_design
+
+    opts = opts or RunOptions()
+    path = Path(path)
+    if path.suffix.lower() in (".yaml", ".yml") and path.is_file():
+        exp = load_experiment(path, opts.overrides)
+        ids = [d.id for d in exp.designs]
+        if design_id not in ids:
+            raise ConfigError(f"{path}: --design {design_id!r}: give the id of one of its designs; allowed: {ids}.")
+        folder = opts.out_dir(exp.name) / "designs" / design_id
+        if not folder.is_dir():
+            raise ConfigError(f"{path}: design {design_id} is not stored in {folder}; run 'gantry design {path}' first.")
+        path = folder
+    elif design_id is not None:
+        raise ConfigError(f"--design {design_id!r} is for an experiment file; {path} is taken as a design folder.")
+    design = load_design(path)
+    return export_design(design, output if output is not None else default_export_path(design, fmt), fmt,
+                         method=method)
