@@ -19,7 +19,7 @@ struct ``K``:
     ``names`` (``{'x_H', 'x_H_dot'}``; empty for LTI), one vector per name (``x_H``: theta_1 ...
     theta_q [m]; ``x_H_dot``: theta_d1, theta_d2 [m/s]), ``shape`` ([q, 2]) and ``points`` (N x 2).
 ``rate_bounds``
-    ``x_H``: [theta_d1, theta_d2] [m/s], the rate bounds of the synthesis (4.13) (empty for LTI).
+    ``x_H``: (theta_d1, theta_d2) in m/s, the rate bounds of the synthesis (4.13) (empty for LTI).
 ``gamma, gamma_thesis, checks``
     The certified L2 gain, the thesis's printed value, and the scalar checks of the record
     (verified norm, closed-loop stability, solver status, dense-grid LMI eigenvalue, frozen and

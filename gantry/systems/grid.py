@@ -294,6 +294,8 @@ class Gridded(Generic[T]):
         ``evaluator({name: value}) -> value`` at any theta inside the bounds (used by
         :meth:`evaluate` and :meth:`resample`), e.g. the plant at a frozen x_H.
 
+    Notes
+    -----
     A gridded generalized plant (all values :class:`~gantry.systems.plant.GeneralizedPlant`)
     must have the same dimensions and signal names at every point.
     """
