@@ -124,3 +124,24 @@ def test_cli_export_writes_next_to_the_design(gs_design, tmp_path):
     assert bad.exit_code == 2 and "record.json is missing" in bad.output
     wrong = CliRunner().invoke(app, ["export", str(gs_design.path), "--format", "xls"])
     assert wrong.exit_code == 2 and "'xls' is not one of" in wrong.output
+
+
+def test_cli_export_from_an_experiment_and_design_id(lti_design, tmp_path):
+    from small_experiments import small_lti
+
+    from cli.main import app
+    from gantry.io.controller_store import save_design
+
+    exp = tmp_path / "ex.yaml"
+    exp.write_text(small_lti("ex"))
+    save_design(tmp_path / "r" / "ex" / "designs" / "LTI", lti_design.record, lti_design.arrays)
+    out = tmp_path / "K.json"
+    res = CliRunner().invoke(app, ["export", str(exp), "--design", "LTI", "--results", str(tmp_path / "r"),
+                                   "--format", "json", "-o", str(out), "--method", "tustin"])
+    assert res.exit_code == 0, res.output
+    f = _read(out, "json")
+    assert relative_response_error(_rebuild(f, 0.4, 0.0), lti_design.to_statespace("tustin")) < 1e-9
+    missing = CliRunner().invoke(app, ["export", str(exp), "--results", str(tmp_path / "r")])
+    assert missing.exit_code == 2 and "--design None: give the id of one of its designs; allowed: ['LTI']" in missing.output
+    unstored = CliRunner().invoke(app, ["export", str(exp), "--design", "LTI", "--results", str(tmp_path / "other")])
+    assert unstored.exit_code == 2 and "run 'gantry design" in unstored.output
