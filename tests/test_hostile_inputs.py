@@ -228,7 +228,8 @@ CASES = [
     Case("pct-and-absolute", {"exp.yaml": "name: x\nmodel:\n  beam: {beam_mass_pct: 50, rho_A: 5}\n"},
          r"exp\.yaml:3: model\.beam\.beam_mass_pct: give either beam_mass_pct or rho_A, not both"),
     # ---- options and the results folder
-    Case("unknown-executor", {"exp.yaml": "name: x\n"}, r"--executor 'slurm': unknown executor; allowed: 'local', 'dask'",
+    Case("unknown-executor", {"exp.yaml": "name: x\n"},
+         r"Invalid value for '--executor'.*'slurm' is not one of 'local', 'dask'",
          args=("run", "exp.yaml", "--results", "results", "--executor", "slurm")),
     Case("scheduler-without-dask", {"exp.yaml": "name: x\n"}, r"--scheduler is only valid with --executor dask",
          args=("run", "exp.yaml", "--results", "results", "--scheduler", "tcp://x:1")),
