@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from gantry.io.mcap_log import TOPICS, read_mcap, write_mcap
+from gantry.io.mcap_log import FOXGLOVE_TOPICS, TOPICS, read_mcap, write_mcap
 from gantry.motion.profile import head_profile, thesis_profile
 from gantry.simulation import Scenario, simulate
 from gantry.simulation.baseline import baseline_pid
@@ -21,25 +21,32 @@ def result():
     return simulate(sc)
 
 
+NS = "/mcap-test/baseline-PID"       # the scenario name does not start with the controller: kept whole
+ORIGIN = 1_765_000_000_123_456_789   # 2025-12-06, ns since the Unix epoch
+
+
 def test_channels_counts_and_times(result, tmp_path):
-    path = write_mcap(result, tmp_path / "run.mcap", metadata={"experiment": "unit-test"}, decimation=10)
+    path = write_mcap(result, tmp_path / "run.mcap", metadata={"experiment": "unit-test"}, decimation=10,
+                      start_time_ns=ORIGIN)
     assert path.exists()
     assert not list(tmp_path.glob(".*.tmp"))            # atomic: no temporary file left
     messages, meta = read_mcap(path)
     n_expected = len(range(0, result.t.size, 10))        # 1 kHz from 10 kHz
-    assert set(messages) == set(TOPICS)
+    assert set(messages) == {f"{NS}/{topic}" for topic in TOPICS}
     for topic, msgs in messages.items():
         assert len(msgs) == n_expected, topic
-        # log_time is the simulation time in ns
-        assert msgs[3]["log_time_ns"] == round(result.t[30] * 1e9)
+        # log_time is the run start plus the simulation time in ns
+        assert msgs[3]["log_time_ns"] == ORIGIN + round(result.t[30] * 1e9)
     # values are the traces at the decimated samples, exactly (doubles)
-    np.testing.assert_array_equal([m["e"] for m in messages["/joint"]], result["e_J"][::10])
-    np.testing.assert_array_equal([m["theta"] for m in messages["/scheduling"]], result["theta"][::10])
+    np.testing.assert_array_equal([m["e"] for m in messages[f"{NS}/y_axis/joint"]], result["e_J"][::10])
+    np.testing.assert_array_equal([m["theta"] for m in messages[f"{NS}/y_axis/scheduling"]], result["theta"][::10])
     g = meta["gantry"]
     assert g["controller_id"] == "baseline-PID" and g["scenario"] == "mcap-test"
     assert g["experiment"] == "unit-test"
     assert "numpy" in json.loads(g["versions"]) and g["git_commit"]
     assert meta["gantry.units"]["y_J"] == "m"
+    assert g["log_time_origin_ns"] == str(ORIGIN) and g["log_time_origin_utc"] == "2025-12-06T05:46:40.123457+00:00"
+    assert g["topic_namespace"] == NS
 
 
 def _protobuf_classes(summary):
@@ -72,7 +79,7 @@ def test_protobuf_schemas_and_messages_decode_with_google_protobuf(result, tmp_p
             decoded.setdefault(channel.topic, []).append(classes[channel.id].FromString(message.data))
     k = np.arange(0, result.t.size, result.scenario.log_decimation)
     for topic, fields in TOPICS.items():
-        msgs = decoded[topic]
+        msgs = decoded[f"{NS}/{topic}"]
         assert len(msgs) == k.size, topic
         np.testing.assert_array_equal([m.t for m in msgs], result.t[k])            # exact: doubles, no text
         for field, trace in fields.items():
@@ -88,21 +95,26 @@ def test_container_is_indexed_and_valid(result, tmp_path, monkeypatch):
     from gantry.io import _mcap_bulk
 
     monkeypatch.setattr(_mcap_bulk, "CHUNK_SIZE", 100_000)            # several chunks, the last one partial
-    path = write_mcap(result, tmp_path / "full.mcap", decimation=1)
+    path = write_mcap(result, tmp_path / "full.mcap", decimation=1, start_time_ns=ORIGIN)
     n = result.t.size
+    n_scene = len(range(0, n, 50))                                    # 200 Hz from 10 kHz
     with open(path, "rb") as fh:
         reader = make_reader(fh)
         summary = reader.get_summary()
         stats = summary.statistics
-        assert stats.message_count == n * len(TOPICS) and stats.chunk_count == len(summary.chunk_indexes) > 1
-        assert set(stats.channel_message_counts.values()) == {n}
-        assert stats.message_start_time == 0 and stats.message_end_time == round(result.t[-1] * 1e9)
+        topics = {c.id: c.topic for c in summary.channels.values()}
+        counts = {topics[i]: c for i, c in stats.channel_message_counts.items()}
+        n_log = counts[f"{NS}/log"]
+        n_all = n * len(TOPICS) + 2 * n_scene + n_log
+        assert stats.message_count == n_all and stats.chunk_count == len(summary.chunk_indexes) > 1
+        assert {counts[f"{NS}/{t}"] for t in TOPICS} == {n}
+        assert counts[f"{NS}/scene"] == counts[f"{NS}/transforms"] == n_scene and n_log >= 3
+        assert stats.message_start_time == ORIGIN and stats.message_end_time == ORIGIN + round(result.t[-1] * 1e9)
         indexed = [(c.topic, m.log_time, m.sequence, m.data) for _s, c, m in reader.iter_messages()]
     with open(path, "rb") as fh:
         records = list(StreamReader(fh, validate_crcs=True).records)   # raises on a CRC mismatch
     streamed = [r for r in records if type(r).__name__ == "Message"]
-    assert len(streamed) == len(indexed) == n * len(TOPICS)
-    topics = {c.id: c.topic for c in summary.channels.values()}
+    assert len(streamed) == len(indexed) == n_all
     assert [(topics[m.channel_id], m.log_time, m.sequence, m.data) for m in streamed] == indexed
     times = [t for _, t, _, _ in indexed]
     assert times == sorted(times)                               # written in log-time order
@@ -121,8 +133,11 @@ def test_container_is_indexed_and_valid(result, tmp_path, monkeypatch):
                 assert int.from_bytes(data[offset + 9:offset + 11], "little") == rec.channel_id
                 assert int.from_bytes(data[offset + 15:offset + 23], "little") == log_time
                 n_checked += 1
-    assert n_checked == n * len(TOPICS)
-    assert indexed[len(TOPICS)][2] == 1                          # sequence = control sample index
+    assert n_checked == n_all
+    seq = [s for topic, _t, s, _d in indexed if topic == f"{NS}/y_axis/joint"]
+    assert seq == list(range(n))                                 # sequence = control sample index
+    seq = [s for topic, _t, s, _d in indexed if topic == f"{NS}/scene"]
+    assert seq == list(range(0, n, 50))
 
 
 def test_reads_json_logs_written_before_protobuf(tmp_path):
@@ -144,7 +159,10 @@ def test_reads_json_logs_written_before_protobuf(tmp_path):
 
 def test_default_decimation_from_scenario(result, tmp_path):
     messages, _ = read_mcap(write_mcap(result, tmp_path / "d.mcap"))
-    assert len(messages["/reference"]) == len(range(0, result.t.size, result.scenario.log_decimation))
+    assert len(messages[f"{NS}/y_axis/reference"]) == len(range(0, result.t.size, result.scenario.log_decimation))
+    # without a given origin the log times start at the wall-clock start of the simulation
+    first = messages[f"{NS}/y_axis/reference"][0]["log_time_ns"]
+    assert first == result.info["started_utc_ns"] > 1_577_836_800 * 10**9      # after 2020-01-01
 
 
 def test_bad_options(result, tmp_path):
@@ -154,3 +172,7 @@ def test_bad_options(result, tmp_path):
         write_mcap(result, tmp_path / "x.mcap", compression="gzip")
     with pytest.raises(ParameterError, match="decimation"):
         write_mcap(result, tmp_path / "x.mcap", decimation=0)
+    with pytest.raises(ConfigError, match="scene_rate_hz"):
+        write_mcap(result, tmp_path / "x.mcap", scene_rate_hz=0.0)
+    with pytest.raises(ConfigError, match="exaggeration"):
+        write_mcap(result, tmp_path / "x.mcap", exaggeration=-1.0)

@@ -2,10 +2,14 @@
 
 The ``mcap`` package's ``Writer`` takes one message per Python call, which
 costs more than a simulation produces its samples. Here every channel's
-messages share one byte template with the doubles at fixed offsets, and the
+messages share one byte template with the values (doubles, and 5-byte varints
+for the time stamps of the Foxglove messages) at fixed offsets, and the
 message records (the template repeated, the per-message fields written
 through strided views), their message indexes and the chunks are assembled
-with numpy; the
+with numpy. Channels sampled at the same times form a :class:`ChannelGroup`
+(one row of records per sample); groups at other rates (the 3-D scene) and
+:class:`SparseChannel` s of individually serialized messages (log lines) are
+merged into the chunks in log-time order, one slice copy per run of rows. The
 other records (header, schemas, channels, chunk envelope, chunk index,
 statistics, metadata, summary offsets, footer) are serialized by the
 ``mcap.records`` classes, so the container follows the MCAP specification
@@ -13,8 +17,8 @@ statistics, metadata, summary offsets, footer) are serialized by the
 envelope is packed here, to spare copies of its data): chunked, indexed,
 CRCs on, summary with repeated schemas and channels.
 
-Messages are written sample-major (for each sample, every channel in order),
-i.e. in log-time order.
+Messages are written in log-time order; at equal times, group by group in
+the given order and, within a group, channel by channel.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
+from mcap.opcode import Opcode
 
 #: uncompressed bytes per chunk (the mcap Writer's default)
 CHUNK_SIZE = 1024 * 1024
@@ -41,7 +46,7 @@ assert _MESSAGE_HEADER.itemsize == 31    # packed, as in the specification: opco
 
 @dataclass(frozen=True)
 class BulkChannel:
-    """One channel and all its messages: a fixed byte template with doubles filled in.
+    """One channel and all its messages: a fixed byte template with values filled in.
 
     Attributes
     ----------
@@ -52,11 +57,16 @@ class BulkChannel:
     schema_data : bytes
         The schema (e.g. a serialized FileDescriptorSet).
     template : bytes
-        The bytes of one message with every double zero (all messages have this length).
+        The bytes of one message with every value zero (all messages have this length).
     value_offsets : sequence of int
         Byte offset in the message of each little-endian double.
     values : ndarray, shape (n, len(value_offsets))
         Message i gets ``values[i, j]`` at ``value_offsets[j]``.
+    varint_offsets : sequence of int
+        Byte offset of each 5-byte varint field (protobuf integers written with a fixed width of 5
+        bytes, continuation bits set on the first four: values below 2**35).
+    varints : ndarray of int, shape (n, len(varint_offsets))
+        Message i gets ``varints[i, j]`` at ``varint_offsets[j]``.
     """
 
     topic: str
@@ -67,11 +77,67 @@ class BulkChannel:
     template: bytes
     value_offsets: tuple[int, ...]
     values: np.ndarray
+    varint_offsets: tuple[int, ...] = ()
+    varints: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class ChannelGroup:
+    """Channels that have one message at every time of ``log_time_ns`` (e.g. all topics at the log rate).
+
+    Attributes
+    ----------
+    channels : list of BulkChannel
+        Each with ``n`` rows of values.
+    log_time_ns, sequence : ndarray of int, shape (n,)
+        Log time (also used as publish time) and sequence number of message i of every channel.
+    """
+
+    channels: list[BulkChannel]
+    log_time_ns: np.ndarray
+    sequence: np.ndarray
+
+
+@dataclass(frozen=True)
+class SparseChannel:
+    """A channel of few, individually serialized messages (e.g. log lines).
+
+    Attributes
+    ----------
+    topic, message_encoding, schema_name, schema_encoding, schema_data
+        As for :class:`BulkChannel`.
+    log_time_ns : ndarray of int, shape (m,)
+        Log (and publish) time of each message, ascending.
+    messages : list of bytes
+        The serialized messages.
+    """
+
+    topic: str
+    message_encoding: str
+    schema_name: str
+    schema_encoding: str
+    schema_data: bytes
+    log_time_ns: np.ndarray
+    messages: list[bytes]
 
 
 def _column(rows: np.ndarray, offset: int, dtype: str) -> np.ndarray:
     """A (possibly unaligned) strided view of one little-endian field at ``offset`` in every row of ``rows``."""
     return np.ndarray(shape=(rows.shape[0],), dtype=dtype, buffer=rows, offset=offset, strides=(rows.shape[1],))
+
+
+_VARINT5_SHIFT = np.arange(0, 35, 7, dtype=np.uint64)
+_VARINT5_MORE = np.array([0x80, 0x80, 0x80, 0x80, 0], dtype=np.uint64)
+
+
+def _write_varints5(rows: np.ndarray, offsets: tuple[int, ...], values: np.ndarray) -> None:
+    """Write ``values[:, j]`` (< 2**35) as 5-byte protobuf varints at ``offsets[j]`` of every row."""
+    v = np.asarray(values, dtype=np.uint64).reshape(rows.shape[0], len(offsets))
+    if v.size and int(v.max()) >= 1 << 35:
+        raise ValueError("5-byte varint fields hold values below 2**35")
+    enc = ((v[:, :, None] >> _VARINT5_SHIFT) & np.uint64(0x7F)) | _VARINT5_MORE        # (n, k, 5)
+    cols = (np.asarray(offsets, dtype=np.int64)[:, None] + np.arange(5)).ravel()
+    rows[:, cols] = enc.reshape(rows.shape[0], -1).astype(np.uint8)
 
 
 def _compress(data, compression: str):
@@ -86,32 +152,88 @@ def _compress(data, compression: str):
     return data
 
 
-def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: np.ndarray, *,
+@dataclass
+class _Rows:
+    """The message records of one group, back to back: row i is ``data[start[i]:start[i] + size[i]]``;
+    ``members`` lists (channel id, offset of its record in a row)."""
+
+    data: np.ndarray
+    start: np.ndarray
+    size: np.ndarray
+    times: np.ndarray
+    members: list[tuple[int, int]]
+
+
+def _header_template(channel_id: int, payload: int) -> bytes:
+    head = np.zeros(1, dtype=_MESSAGE_HEADER)
+    head["opcode"] = int(Opcode.MESSAGE)
+    head["length"] = _MESSAGE_HEADER.itemsize + payload - 9   # the record length counts neither opcode nor length
+    head["channel_id"] = channel_id
+    return head.tobytes()
+
+
+def _group_rows(group: ChannelGroup, first_id: int) -> _Rows:
+    """Every sample's records of ``group`` (channel ids from ``first_id``): one row of fixed size per sample."""
+    channels = group.channels
+    n = int(np.asarray(group.log_time_ns).size)
+    log_time_ns = np.asarray(group.log_time_ns, dtype=np.uint64)
+    sizes = [_MESSAGE_HEADER.itemsize + len(c.template) for c in channels]
+    starts = [int(x) for x in np.concatenate([[0], np.cumsum(sizes)])[:-1]]
+    block = int(sum(sizes))
+    template = b"".join(_header_template(first_id + i, len(c.template)) + c.template for i, c in enumerate(channels))
+    rows = np.empty((n, block), dtype=np.uint8)
+    rows[:] = np.frombuffer(template, dtype=np.uint8)
+    sequence = np.asarray(group.sequence, dtype=np.uint32)
+    for c, head in zip(channels, starts):
+        _column(rows, head + 11, "<u4")[:] = sequence     # header: opcode 0, length 1, channel id 9
+        _column(rows, head + 15, "<u8")[:] = log_time_ns  # log time
+        _column(rows, head + 23, "<u8")[:] = log_time_ns  # publish time
+        body = head + _MESSAGE_HEADER.itemsize
+        values = np.asarray(c.values, dtype=np.float64).reshape(n, -1)
+        for j, off in enumerate(c.value_offsets):
+            _column(rows, body + off, "<f8")[:] = values[:, j]
+        if c.varint_offsets:
+            _write_varints5(rows, tuple(body + off for off in c.varint_offsets), c.varints)
+    return _Rows(data=rows.reshape(-1), start=np.arange(n, dtype=np.int64) * block,
+                 size=np.full(n, block, dtype=np.int64), times=log_time_ns,
+                 members=[(first_id + i, h) for i, h in enumerate(starts)])
+
+
+def _sparse_rows(ch: SparseChannel, channel_id: int) -> _Rows:
+    """The records of a sparse channel, one row per message."""
+    times = np.asarray(ch.log_time_ns, dtype=np.uint64)
+    opcode = int(Opcode.MESSAGE)
+    recs = [struct.pack("<BQHIQQ", opcode, _MESSAGE_HEADER.itemsize - 9 + len(msg), channel_id, k, t, t) + bytes(msg)
+            for k, (t, msg) in enumerate(zip(times.tolist(), ch.messages))]
+    size = np.array([len(r) for r in recs], dtype=np.int64)
+    start = np.concatenate([[0], np.cumsum(size)])[:-1].astype(np.int64)
+    return _Rows(data=np.frombuffer(b"".join(recs), dtype=np.uint8), start=start, size=size, times=times,
+                 members=[(channel_id, 0)])
+
+
+def mcap_bytes(groups: list[ChannelGroup], *, sparse: list[SparseChannel] = (),
                metadata: Mapping[str, Mapping[str, str]], compression: str = "zstd",
                library: str = "gantry") -> bytearray:
-    """Serialize ``channels`` (message i of every channel at ``log_time_ns[i]``) and ``metadata`` as MCAP.
+    """Serialize the channels of ``groups`` and ``sparse`` and ``metadata`` as MCAP, messages in log-time order.
 
     Parameters
     ----------
-    channels : list of BulkChannel
-        Channel ids are 1, 2, ... and schema ids 1, 2, ... in list order.
-    log_time_ns, sequence : ndarray of int, shape (n,)
-        Log time (also used as publish time) and sequence number of sample i.
-    metadata : mapping of str -> mapping of str -> str
+    groups : list of ChannelGroup
+        Channel ids are 1, 2, ... and schema ids 1, 2, ... in order (groups first, then ``sparse``).
+    sparse : list of SparseChannel, keyword-only
+        Channels of individually serialized messages.
+    metadata : mapping of str -> mapping of str -> str, keyword-only
         Metadata records by name.
-    compression : {"zstd", "lz4", "none"}
+    compression : {"zstd", "lz4", "none"}, keyword-only
         Chunk compression.
-    library : str
+    library : str, keyword-only
         The header's library field.
     """
     from mcap.data_stream import RecordBuilder
-    from mcap.opcode import Opcode
     from mcap.records import (Channel, ChunkIndex, DataEnd, Footer, Header, Metadata, MetadataIndex, Schema,
                               Statistics, SummaryOffset)
     from mcap.writer import MCAP0_MAGIC
 
-    n = int(log_time_ns.size)
-    log_time_ns = np.asarray(log_time_ns, dtype=np.uint64)
     out = bytearray(MCAP0_MAGIC)
     rb = RecordBuilder()
 
@@ -119,44 +241,62 @@ def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: n
         out.extend(rb.end())
 
     Header(profile="", library=library).write(rb)
+    all_channels = [c for g in groups for c in g.channels] + list(sparse)
     schemas = [Schema(id=i + 1, name=c.schema_name, encoding=c.schema_encoding, data=c.schema_data)
-               for i, c in enumerate(channels)]
+               for i, c in enumerate(all_channels)]
     chans = [Channel(id=i + 1, topic=c.topic, message_encoding=c.message_encoding, schema_id=i + 1, metadata={})
-             for i, c in enumerate(channels)]
+             for i, c in enumerate(all_channels)]
     for rec in schemas + chans:
         rec.write(rb)
     flush()
 
-    # ---- every sample's records back to back: one row of `block` bytes per sample
-    sizes = [_MESSAGE_HEADER.itemsize + len(c.template) for c in channels]
-    starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.uint64)[:-1]
-    block = int(sum(sizes))
-    template = bytearray()
-    for i, c in enumerate(channels):
-        head = np.zeros(1, dtype=_MESSAGE_HEADER)
-        head["opcode"] = int(Opcode.MESSAGE)
-        head["length"] = sizes[i] - 9          # the record length counts neither opcode nor length
-        head["channel_id"] = i + 1
-        template += head.tobytes() + c.template
-    rows = np.empty((n, block), dtype=np.uint8)
-    rows[:] = np.frombuffer(bytes(template), dtype=np.uint8)
-    sequence = np.asarray(sequence, dtype=np.uint32)
-    for i, c in enumerate(channels):
-        head = int(starts[i])
-        _column(rows, head + 11, "<u4")[:] = sequence     # header: opcode 0, length 1, channel id 9
-        _column(rows, head + 15, "<u8")[:] = log_time_ns  # log time
-        _column(rows, head + 23, "<u8")[:] = log_time_ns  # publish time
-        values = np.asarray(c.values, dtype=np.float64).reshape(n, -1)
-        for j, off in enumerate(c.value_offsets):
-            _column(rows, head + _MESSAGE_HEADER.itemsize + off, "<f8")[:] = values[:, j]
+    # ---- the records of every group, then merged in log-time order (ties: group order)
+    parts: list[_Rows] = []
+    next_id = 1
+    for g in groups:
+        parts.append(_group_rows(g, next_id))
+        next_id += len(g.channels)
+    for ch in sparse:
+        parts.append(_sparse_rows(ch, next_id))
+        next_id += 1
+    gid = np.concatenate([np.full(p.times.size, k, dtype=np.int64) for k, p in enumerate(parts)])
+    rid = np.concatenate([np.arange(p.times.size, dtype=np.int64) for p in parts])
+    times = np.concatenate([p.times for p in parts]).astype(np.uint64)
+    order = np.lexsort((gid, times))
+    gid, rid, times = gid[order], rid[order], times[order]
+    sizes = np.concatenate([p.size for p in parts])[order]
+    pos = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)     # byte offset of each row, all chunks
+    total = int(pos[-1])
+    # chunk k holds the rows starting in [k CHUNK_SIZE, (k + 1) CHUNK_SIZE) (at least one row per chunk)
+    chunk_of = pos[:-1] // CHUNK_SIZE
+    bounds = np.flatnonzero(np.diff(chunk_of)) + 1
+    row_bounds = np.concatenate([[0], bounds, [gid.size]]) if gid.size else np.zeros(1, dtype=np.int64)
+    # byte offset (in the concatenation of all chunks' records) of row i of part k
+    row_offset = [np.empty(p.times.size, dtype=np.int64) for p in parts]
+    for k in range(len(parts)):
+        sel = gid == k
+        row_offset[k][rid[sel]] = pos[:-1][sel]
+    # runs of consecutive rows of one part: copied with one slice each
+    brk = np.flatnonzero((np.diff(gid) != 0) | (np.diff(rid) != 1)) + 1 if gid.size else np.zeros(0, dtype=np.int64)
+    run_starts = np.union1d(np.concatenate([[0], brk]), row_bounds[:-1]).astype(np.int64) if gid.size else brk
 
     chunk_indexes = []
-    per_chunk = max(1, CHUNK_SIZE // max(block, 1))
-    for s0 in range(0, n, per_chunk):
-        s1 = min(n, s0 + per_chunk)
-        records = memoryview(rows[s0:s1]).cast("B")
+    msg_counts = {c.id: 0 for c in chans}
+    for s0, s1 in zip(row_bounds[:-1], row_bounds[1:]):
+        s0, s1 = int(s0), int(s1)
+        base = int(pos[s0])
+        rs = run_starts[(run_starts >= s0) & (run_starts < s1)]
+        if rs.size == 1:      # one run (e.g. a single group): its rows as they are, no copy
+            p = parts[int(gid[s0])]
+            i0, i1 = int(rid[s0]), int(rid[s1 - 1])
+            records = memoryview(p.data[int(p.start[i0]):int(p.start[i1] + p.size[i1])])
+        else:
+            last = np.append(rs[1:], s1) - 1
+            pieces = [parts[g].data[parts[g].start[a]:parts[g].start[b] + parts[g].size[b]]
+                      for g, a, b in zip(gid[rs].tolist(), rid[rs].tolist(), rid[last].tolist())]
+            records = memoryview(np.concatenate(pieces))
         data = _compress(records, compression)
-        t0, t1 = int(log_time_ns[s0]), int(log_time_ns[s1 - 1])
+        t0, t1 = int(times[s0:s1].min()), int(times[s0:s1].max())
         chunk_start = len(out)
         # the Chunk record of the specification, written here to spare copies of its records:
         # start time, end time, uncompressed size, uncompressed CRC, compression, records length, records
@@ -168,22 +308,32 @@ def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: n
         chunk_length = len(out) - chunk_start
         # message index records of this chunk: (log time, offset in the uncompressed records) per channel
         index_start = len(out)
-        m = s1 - s0
-        index = np.empty(len(channels), dtype=np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel_id", "<u2"),
-                                                        ("records_length", "<u4"), ("entries", _INDEX_ENTRY, (m,))]))
-        index["opcode"] = int(Opcode.MESSAGE_INDEX)
-        index["length"] = 2 + 4 + 16 * m
-        index["channel_id"] = np.arange(1, len(channels) + 1)
-        index["records_length"] = 16 * m
-        index["entries"]["log_time"] = log_time_ns[s0:s1]
-        index["entries"]["offset"] = (np.arange(m, dtype=np.uint64) * np.uint64(block))[None, :] + starts[:, None]
-        offsets = {i + 1: index_start + i * index.itemsize for i in range(len(channels))}
-        out.extend(index.tobytes())
+        offsets = {}
+        for k, p in enumerate(parts):
+            sel = rid[s0:s1][gid[s0:s1] == k]
+            if sel.size == 0:
+                continue
+            a, b = int(sel[0]), int(sel[-1]) + 1          # the part's rows in this chunk are consecutive
+            m = b - a
+            for cid, coff in p.members:
+                index = np.empty(1, dtype=np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel_id", "<u2"),
+                                                    ("records_length", "<u4"), ("entries", _INDEX_ENTRY, (m,))]))
+                index["opcode"] = int(Opcode.MESSAGE_INDEX)
+                index["length"] = 2 + 4 + 16 * m
+                index["channel_id"] = cid
+                index["records_length"] = 16 * m
+                index["entries"]["log_time"] = p.times[a:b]
+                index["entries"]["offset"] = (row_offset[k][a:b] - base + coff).astype(np.uint64)
+                offsets[cid] = len(out)
+                out.extend(index.tobytes())
+                msg_counts[cid] += m
         chunk_indexes.append(ChunkIndex(
             message_start_time=t0, message_end_time=t1, chunk_start_offset=chunk_start, chunk_length=chunk_length,
-            message_index_offsets=offsets, message_index_length=len(out) - index_start,
+            message_index_offsets=dict(sorted(offsets.items())), message_index_length=len(out) - index_start,
             compression="" if compression == "none" else compression, compressed_size=len(data),
             uncompressed_size=len(records)))
+    n_messages = sum(msg_counts.values())
+    assert total == sum(int(p.size.sum()) for p in parts)
 
     metadata_indexes = []
     for name, data_map in metadata.items():
@@ -197,11 +347,11 @@ def mcap_bytes(channels: list[BulkChannel], log_time_ns: np.ndarray, sequence: n
     # ---- summary section: repeated schemas and channels, statistics, chunk and metadata indexes
     summary_start = len(out)
     groups = []
-    stats = Statistics(message_count=n * len(channels), schema_count=len(schemas), channel_count=len(chans),
+    stats = Statistics(message_count=n_messages, schema_count=len(schemas), channel_count=len(chans),
                        attachment_count=0, metadata_count=len(metadata_indexes), chunk_count=len(chunk_indexes),
-                       message_start_time=int(log_time_ns[0]) if n else 0,
-                       message_end_time=int(log_time_ns[-1]) if n else 0,
-                       channel_message_counts={c.id: n for c in chans})
+                       message_start_time=int(times.min()) if times.size else 0,
+                       message_end_time=int(times.max()) if times.size else 0,
+                       channel_message_counts=msg_counts)
     for opcode, recs in ((Opcode.SCHEMA, schemas), (Opcode.CHANNEL, chans), (Opcode.STATISTICS, [stats]),
                          (Opcode.CHUNK_INDEX, chunk_indexes), (Opcode.METADATA_INDEX, metadata_indexes)):
         start = len(out)

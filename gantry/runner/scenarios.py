@@ -9,6 +9,7 @@ experiment loads).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -37,6 +38,9 @@ class ScenarioJob:
     out_dir: str
     mcap: bool
     metadata: dict[str, Any]
+    #: wall-clock time of simulation time 0 in the MCAP log [ns since the Unix epoch]: the start of the
+    #: simulate stage, shared by the scenarios of one run so that their logs line up in Foxglove
+    log_time_origin_ns: int | None = None
 
 
 #: Slope of the saturated sign function of (2.16) for ``friction_model: stiction`` [s/m]: with the
@@ -63,6 +67,7 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
     specs = {d.id: d for d in exp.designs}
     out = opts.out_dir(exp.name) / "scenarios"
     prov = provenance(experiment=exp.name)
+    run_start_ns = time.time_ns()
     by_id: dict[str, ScenarioJob] = {}
     sim = exp.simulation
     for spec in exp.scenarios:
@@ -97,7 +102,7 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
                         by_id[sid] = replace(prev, tables=prev.tables + tuple(t for t in table if t not in prev.tables))
                         continue
                     by_id[sid] = ScenarioJob(sid, cid, table, dist_mm, kind, label, scen, sim_params, str(out),
-                                             sim.mcap, meta)
+                                             sim.mcap, meta, run_start_ns)
     return list(by_id.values())
 
 

@@ -41,7 +41,8 @@ def simulate_job(job) -> dict[str, Any]:
         "info": {k: v for k, v in res.info.items() if isinstance(v, (int, float, str, bool))},
     }
     if job.mcap:
-        path = write_mcap(res, out / f"{job.id}.mcap", metadata=job.metadata)
+        path = write_mcap(res, out / f"{job.id}.mcap", metadata=job.metadata,
+                          start_time_ns=getattr(job, "log_time_origin_ns", None))
         row["mcap"] = str(path.name)
     dec = max(1, int(getattr(job.scenario, "log_decimation", 10)))
     traces = {k: np.asarray(res.signals[k])[::dec] for k in FIGURE_TRACES if k in res.signals}

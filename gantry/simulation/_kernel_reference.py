@@ -123,8 +123,9 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
-               xi0, q0, qd0, z0, scheme, delay, out):
-    """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps).
+               xi0, q0, qd0, z0, scheme, delay, out, q_out):
+    """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps) and ``q_out`` (N+1, n_steps), the
+    modal coordinates q(t_k) of (2.17).
 
     Returns (status, k_fail): status 0 = ok, 1 = diverged at sample k_fail.
     """
@@ -159,6 +160,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
         # ---------------- measurements at t_k
         yJ = 0.0; yT = 0.0; yH = 0.0; vJ = 0.0; vT = 0.0
         for i in range(n):
+            q_out[i, kk] = q[i]
             yJ += W0[i] * q[i]
             yT += Wl[i] * q[i]
             yH += w[i] * q[i]

@@ -40,6 +40,7 @@ from gantry.controllers.discretize import Discretization
 from gantry.errors import ConfigError, GantryWarning, SimulationError
 from gantry.params import GantryParameters, PROTOTYPE
 from gantry.simulation import _kernel as K
+from gantry.simulation.deflection import BeamDeflection, beam_deflection
 from gantry.simulation.controller import (PositionController, ScheduledGrid, as_position_controller,
                                          steady_initial_state, zoh)
 from gantry.simulation.plant import PlantArrays, plant_arrays
@@ -60,7 +61,7 @@ UNITS: dict[str, str] = {
     "u_K": "N", "u_tilde": "N", "T_1": "N m", "i_q": "A", "F_ty": "N", "F_f0": "N", "F_fl": "N",
     "theta": "m", "theta_rate": "m/s", "phi_1": "rad", "x_T1": "N", "limit_active": "1",
     "x_H": "m", "x_H_ref": "m", "x_H_meas": "m", "v_H": "m/s", "v_H_est": "m/s",
-    "e_x": "m", "F_tx": "N", "F_fx": "N", "r_dot": "m/s",
+    "e_x": "m", "F_tx": "N", "F_fx": "N", "r_dot": "m/s", "schedule_clamped": "1", "rate_clamped": "1",
 }
 """Units of the named traces of :class:`SimulationResult`."""
 
@@ -74,6 +75,9 @@ DESCRIPTIONS: dict[str, str] = {
     "F_ty": "belt force on the joint k(r_1 phi_1 - y_J)", "F_f0": "friction at the joint",
     "F_fl": "friction at the tip", "theta": "scheduling parameter (measured x_H)",
     "theta_rate": "scheduling rate (estimated v_H)", "e_x": "head x error x_H,ref - x_H",
+    "limit_active": "1 while the drive force limit clamps the command",
+    "schedule_clamped": "1 while the measured x_H is clamped to the GS grid border",
+    "rate_clamped": "1 while the estimated v_H is clamped to the rate bounds",
 }
 
 
@@ -171,9 +175,12 @@ class SimulationResult:
         Warnings raised during the run (also issued as GantryWarning).
     info : dict
         Integration and configuration details (T, n_sub, actuator, friction
-        split, wall time, ...).
+        split, wall time, start time ``started_utc_ns``, ...).
     scenario : Scenario
         The scenario that was run.
+    deflection : BeamDeflection
+        The modal coordinates q(t_k) and the mode shapes along the beam: the
+        deflection line W(x)^T q(t_k) (2.8) of every sample.
     """
 
     name: str
@@ -185,6 +192,7 @@ class SimulationResult:
     warnings: tuple[str, ...]
     info: dict
     scenario: Scenario = field(repr=False)
+    deflection: BeamDeflection | None = field(default=None, repr=False)
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -263,9 +271,10 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE, kernel
         Controller sampling time different from T, bad controller object.
     """
     wall0 = time.perf_counter()
+    started_ns = time.time_ns()
     require_one_of("kernel", kernel, KERNELS)
     setup = _setup(scenario, params)
-    out, t_kernel, c_kernel = _run_kernel(setup, kernel)
+    out, q_out, t_kernel, c_kernel = _run_kernel(setup, kernel)
     sig = _signals(out, setup.head, setup.r_dot, setup.args["mode"])
     metrics = _metrics(sig, setup.t, setup.t_motion, setup.head)
     notes = setup.notes + _clamp_notes(setup.ctrl, sig, metrics)
@@ -274,10 +283,11 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE, kernel
     wall = time.perf_counter() - wall0
     info = {**setup.info, "wall_time_s": wall, "kernel_time_s": t_kernel, "kernel_cpu_s": c_kernel,
             "realtime_factor": scenario.horizon / wall if wall > 0 else math.inf, "kernel": kernel,
-            "experiment": scenario.experiment}
+            "experiment": scenario.experiment, "started_utc_ns": started_ns}
     return SimulationResult(name=scenario.name, controller_id=setup.controller_id, t=setup.t, signals=sig,
                             units={k: UNITS[k] for k in sig}, metrics=metrics, warnings=tuple(notes),
-                            info=info, scenario=scenario)
+                            info=info, scenario=scenario,
+                            deflection=beam_deflection(setup.plant.W, setup.plant.l, q_out))
 
 
 @dataclass(frozen=True)
@@ -424,8 +434,8 @@ def _setup(scenario: Scenario, params: GantryParameters) -> _Setup:
                   r_dot=rdot, t_motion=t_motion, notes=notes, args=args, info=info)
 
 
-def _run_kernel(setup: _Setup, kernel: str) -> tuple[np.ndarray, float, float]:
-    """Run the y-axis kernel on ``setup``; return (out (N_CH, n_steps), wall time, CPU time).
+def _run_kernel(setup: _Setup, kernel: str) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """Run the y-axis kernel on ``setup``; return (out (N_CH, n_steps), q (N+1, n_steps), wall time, CPU time).
 
     "fused" takes the head as its stage positions and evaluates W(x_H) itself
     (fixed head: W(x_H) evaluated exactly here); "reference" takes the
@@ -447,18 +457,19 @@ def _run_kernel(setup: _Setup, kernel: str) -> tuple[np.ndarray, float, float]:
         args.update(x_st=np.ascontiguousarray(head.x_stages), w_fixed=w_fixed, Wg=Wg, dWg=dWg, grid=grid, l=plant.l)
         run = K.run_y_axis
     out = np.zeros((K.N_CH, n_steps))
+    q_out = np.zeros((n, n_steps))
     impulse = setup.scenario.initial_tip_impulse
     if impulse:
         Mmat = np.eye(n) + plant.M_H * np.outer(w_start, w_start)
         args["qd0"] = np.linalg.solve(Mmat, plant.Wl * impulse)
     t0, c0 = time.perf_counter(), time.process_time()
-    status, k_fail = run(**args, out=out)
+    status, k_fail = run(**args, out=out, q_out=q_out)
     t_kernel, c_kernel = time.perf_counter() - t0, time.process_time() - c0
     if status != 0:
         sc = setup.scenario
         raise SimulationError(f"scenario '{sc.name}' diverged at t = {k_fail * args['T']:.4f} s "
                               f"(controller '{setup.controller_id}', actuator '{sc.actuator}', n_sub = {sc.n_sub}).")
-    return out, t_kernel, c_kernel
+    return out, q_out, t_kernel, c_kernel
 
 
 def _clamp_notes(ctrl, sig: dict[str, np.ndarray], metrics: ScenarioMetrics) -> list[str]:
@@ -521,14 +532,14 @@ def _signals(out: np.ndarray, head: HeadTrajectory, rdot: np.ndarray, mode: int)
         "e_x": head.x_ref - head.x, "F_tx": head.F_tx, "F_fx": head.F_fx,
     }
     s["phi_1" if mode == 0 else "x_T1"] = c(K.CH_PHI)
-    s["_sched_clamp"] = c(K.CH_SCH)
-    s["_rate_clamp"] = c(K.CH_RCL)
+    s["schedule_clamped"] = c(K.CH_SCH)
+    s["rate_clamped"] = c(K.CH_RCL)
     return s
 
 
 def _metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float, head: HeadTrajectory) -> ScenarioMetrics:
-    sch = int(np.sum(sig.pop("_sched_clamp") > 0.5))
-    rcl = int(np.sum(sig.pop("_rate_clamp") > 0.5))
+    sch = int(np.sum(sig["schedule_clamped"] > 0.5))
+    rcl = int(np.sum(sig["rate_clamped"] > 0.5))
     # settling is measured on the distance to the destination (the final
     # reference), from the start of the motion; after the motion this equals
     # the tracking error r(t) - y(t) shown in the thesis's error plots.
