@@ -39,7 +39,7 @@ def log(run, tmp_path_factory):
     from mcap.reader import make_reader
 
     path = write_mcap(run, tmp_path_factory.mktemp("fx") / "run.mcap")
-    out = {"messages": [], "schemas": {}}
+    out = {"messages": [], "schemas": {}, "path": path}
     with open(path, "rb") as fh:
         reader = make_reader(fh)
         summary = reader.get_summary()
@@ -202,3 +202,15 @@ def test_exaggeration_factor(bending, length, k):
     ("GS2", "GS2", "GS2/GS2")])
 def test_topic_namespace(scenario, controller, ns):
     assert fx.topic_namespace(scenario, controller) == ns
+
+
+def test_scene_preview_reads_the_logged_geometry(log, run):
+    from gantry.reports.scene_view import read_scene, scene_figure
+
+    frames = read_scene(log["path"])
+    k = np.arange(0, run.t.size, 50)
+    assert [round(f["t"], 9) for f in frames] == [round(float(x), 9) for x in run.t[k]]
+    np.testing.assert_allclose([f["head"][0] for f in frames], run["x_H"][k], atol=1e-15)
+    np.testing.assert_allclose([f["carriage_y"] for f in frames], run["y_J"][k], atol=1e-15)
+    fig = scene_figure(log["path"], times=[0.1, 0.2, 0.3])
+    assert len(fig.axes[0].get_lines()) == 2 * 3 + 1          # a beam line and a head marker per instant, the axis

@@ -86,9 +86,12 @@ def test_inner_loop_limits_the_compensated_drive(study):
 
 def test_report_tables_figure_and_verdict(study):
     out, idx = study
-    report = (out / "report.md").read_text()
+    report = (out / "report.md").read_text(encoding="utf-8")
+    titles = json.loads((out / "tables.json").read_text())["titles"]
     for t in ("sampling", "sampling_summary", "sampling_limit", "sampling_designs"):
-        assert f"## Table {t}:" in report and (out / f"table_{t}.csv").exists()
+        # gantry's own tables are headed by their title (the id only names the CSV file)
+        assert f"\n## {titles[t]}\n" in report and f"## Table {t}" not in report
+        assert (out / f"table_{t}.csv").exists()
     assert "Does the thesis's remark hold here?" in report
     assert "Same performance as ZOH for this particular choice of T" in report
     assert (out / "figures" / "fig_sampling.png").exists()

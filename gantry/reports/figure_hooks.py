@@ -4,14 +4,15 @@
   the loop with the design model beside the desired S_d, T_d (4.7)
   (:func:`plot_sensitivity`, also for a live design), and Figure 4.9 analogues
   of the GS designs.
-* ``responses`` -- Figures 4.3/4.4 style: joint, tip and head position errors
-  zoomed to a few tens of um around the +-10 um corridor, one panel per
-  simulated scenario (from the decimated traces ``scenarios/<id>.traces.npz``).
+* ``responses`` -- Figures 4.4/4.5 style: joint, tip (raw and with the steady
+  offset removed) and head position errors zoomed to ±50 µm around the ±10 µm
+  corridor, with the end of the motion and the settling instants marked, one
+  panel per simulated scenario (from the decimated traces
+  ``scenarios/<id>.traces.npz``).
 """
 
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 from types import SimpleNamespace
@@ -50,18 +51,14 @@ def plot_sensitivity(design: Any, path: str | Path, *, omega: np.ndarray | None 
     -------
     Path
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
     from gantry.designs.lti import thesis_lti_values
     from gantry.designs.lti_analysis import sensitivity
-    from gantry.io.results import atomic_write_bytes
+    from gantry.reports.canvas import new_figure, save_figure
 
     r = sensitivity(design, omega=omega)
     db = lambda x: 20 * np.log10(np.maximum(np.abs(x), 1e-300))  # noqa: E731
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig = new_figure(figsize=(7, 4.5))
+    ax = fig.subplots()
     ax.semilogx(r.omega, db(r.S_d), "k-", lw=1, label="S_d (4.7)")
     ax.semilogx(r.omega, db(r.T_d), "k--", lw=1, label="T_d (4.7)")
     ax.semilogx(r.omega, db(r.S), "C0-", label="S = 1/(1 + G K_e)")
@@ -74,11 +71,7 @@ def plot_sensitivity(design: Any, path: str | Path, *, omega: np.ndarray | None 
     ax.set_title(f"LTI design, x_H = {design.parameters['x_H']} m, gamma = {design.gamma:.3g} "
                  f"(thesis {thesis_lti_values()['gamma']})")
     ax.legend(loc="lower right", fontsize=8)
-    buf = io.BytesIO()
-    suffix = Path(path).suffix.lstrip(".") or "png"
-    fig.savefig(buf, format=suffix, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return atomic_write_bytes(path, buf.getvalue())
+    return save_figure(fig, path)
 
 
 def lti_sensitivity_files(design_dir: str, params, png: Path, svg: Path) -> None:
@@ -100,9 +93,8 @@ def gs_sensitivity_figure(design_dir: str, params, design_id: str):
     """Figure 4.9 analogue: S and T of a stored GS design, frozen at x_H = 0.2, 0.4, 0.6 (theta_dot = 0),
     with the design model (N = 1, ideal actuator), beside the desired first-order S_d (4.31) (GS2/GS3) or
     the second-order S_d, T_d (4.7) (GS1)."""
-    import matplotlib.pyplot as plt
-
     from gantry.blocks.loop import loop_model
+    from gantry.reports.canvas import new_figure
     from gantry.systems.freqresp import freqresp
     from gantry.blocks.weights import S_d, S_d_first_order, T_d
     from gantry.io.controller_store import load_design
@@ -114,7 +106,8 @@ def gs_sensitivity_figure(design_dir: str, params, design_id: str):
     K_at = stored_controller(d)
     wt = d.record.get("weights", {})
     omega = float(wt.get("omega", 400.0))
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    fig = new_figure(figsize=(7, 3.6))
+    ax = fig.subplots()
     for x_H in (0.2, 0.4, 0.6):
         G = freqresp(loop_model(params, x_H=x_H, N=1, actuator="ideal"), w)[:, 0, 0]
         Kf = freqresp(K_at(x_H), w)
@@ -162,27 +155,27 @@ def sensitivity_jobs(out: Path, experiment) -> list:
 
 
 def response_page_figure(rows: list[dict], traces: list[str]):
-    """Figures 4.4/4.5 style: joint, tip and head errors zoomed to +-50 um, one panel per scenario."""
-    import matplotlib.pyplot as plt
+    """Figures 4.4/4.5 style: joint error, tip error raw and with the steady offset removed, head error, zoomed
+    to ±50 µm around the ±10 µm corridor, with the end of the motion and the settling instants; one panel per
+    scenario (:func:`gantry.reports.responses.error_panel`)."""
+    from gantry.reports.canvas import new_figure
+    from gantry.reports.responses import error_panel
 
-    fig, axes = plt.subplots(len(rows), 1, figsize=(7.5, 2.3 * len(rows)), squeeze=False, sharex=True)
+    fig = new_figure(figsize=(9.5, 2.4 * len(rows) + 0.3))
+    axes = fig.subplots(len(rows), 1, squeeze=False, sharex=True)
     for ax, row, path in zip(axes[:, 0], rows, traces):
         with np.load(path) as tr:
             t = tr["t"] * 1e3
-            for key, lab in (("e_J", "joint"), ("e_T", "tip"), ("e_H", "head (y)")):
-                if key in tr.files:
-                    ax.plot(t, tr[key] * 1e6, lw=0.9, label=lab)
-        ax.axhline(10, color="k", lw=0.6, ls="--")
-        ax.axhline(-10, color="k", lw=0.6, ls="--")
-        ax.set_ylim(-50, 50)
-        ax.set_ylabel("error [um]")
-        st = row["settling"]
-        txt = ", ".join(f"{p} {st[p]['time_ms']:.0f} ms" if st[p]["settled"] else f"{p} not settled"
-                        for p in ("joint", "tip") if st.get(p))
-        ax.set_title(f"{row['id']}: {txt}", fontsize=8)
-        ax.legend(fontsize=7, loc="upper right")
+            e_H = tr["e_H"] * 1e6 if "e_H" in tr.files else None
+            error_panel(ax, t, tr["e_J"] * 1e6, tr["e_T"] * 1e6, tip_offset_um=row["tip_offset_um"],
+                        t_motion_ms=row["t_motion_ms"], settling=row["settling"], e_H_um=e_H, label=row["id"])
     axes[-1, 0].set_xlabel("time from start of motion [ms]")
+    fig.tight_layout()
     return fig
+
+
+def _settling_ms(st: dict | None) -> float | None:
+    return None if st is None or not st["settled"] else st["time_ms"]
 
 
 def response_jobs(out: Path) -> list:
@@ -190,16 +183,22 @@ def response_jobs(out: Path) -> list:
     idx = out / "scenarios" / "index.json"
     if not idx.exists():
         return []
-    rows = [{"id": r["id"], "settling": {p: r["settling"].get(p) for p in ("joint", "tip")}}
-            for r in json.loads(idx.read_text())]
+    rows = []
+    for r in json.loads(idx.read_text()):
+        st = r["settling"]
+        rows.append({"id": r["id"], "tip_offset_um": float(r.get("metrics", {}).get("tip_offset_um") or 0.0),
+                     "t_motion_ms": 1e3 * float(r.get("info", {}).get("motion_duration") or 0.0),
+                     # "tip" is the offset-removed tip (the thesis's method), "tip_raw" the measured one
+                     "settling": {k: _settling_ms(st.get(k)) for k in ("joint", "tip", "tip_raw", "head_y") if k in st}})
     per_fig = 4
     jobs = []
     for start in range(0, len(rows), per_fig):
         chunk = rows[start:start + per_fig]
         traces = tuple(str(out / "scenarios" / f"{r['id']}.traces.npz") for r in chunk)
         jobs.append(FigureJob(f"fig_responses_{start // per_fig + 1}",
-                              f"Figures 4.4/4.5 style: position errors zoomed to +-50 um (scenarios "
-                              f"{start + 1}-{start + len(chunk)})", response_page_figure, (chunk, list(traces)), traces))
+                              f"Figures 4.4/4.5 style: position errors around the ±10 µm corridor, raw and "
+                              f"offset-removed tip (scenarios {start + 1}-{start + len(chunk)})",
+                              response_page_figure, (chunk, list(traces)), traces))
     return jobs
 
 

@@ -11,24 +11,14 @@ drawn: a rerun with unchanged results redraws nothing.
 from __future__ import annotations
 
 import hashlib
-import io
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from gantry.reports import figure_hooks
+from gantry.reports.canvas import UM, figure_bytes, new_figure
 from gantry.reports.figure_job import FigureJob
-
-
-def _plt():
-    """matplotlib.pyplot with the Agg backend, imported only when a figure is drawn (~1 s)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _file_digest(path: str) -> bytes:
@@ -89,16 +79,12 @@ def draw_figure(job: FigureJob, out: Path, key: str | None = None) -> tuple[str,
 def _save(fig, out: Path, stem: str) -> list[str]:
     from gantry.io.results import atomic_write_bytes
 
-    plt = _plt()
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     paths = []
-    for ext in ("png", "svg"):
-        buf = io.BytesIO()   # atomic, with gantry's temporary names (cleaned if a run is killed)
-        fig.savefig(buf, format=ext, dpi=120, bbox_inches="tight")
-        atomic_write_bytes(figdir / f"{stem}.{ext}", buf.getvalue())
+    for ext in ("png", "svg"):   # atomic, with gantry's temporary names (cleaned if a run is killed)
+        atomic_write_bytes(figdir / f"{stem}.{ext}", figure_bytes(fig, ext))
         paths.append(f"figures/{stem}.{ext}")
-    plt.close(fig)
     return paths
 
 
@@ -113,8 +99,8 @@ def settling_bars_figure(rows: list[dict], key: str, title: str):
     for r in rows:
         if r["controller"] not in ctrls:
             ctrls.append(r["controller"])
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+    fig = new_figure(figsize=(8, 3.6))
+    ax = fig.subplots()
     width = 0.8 / max(1, 2 * len(ctrls))
     x = np.arange(len(cases))
     for k, c in enumerate(ctrls):
@@ -137,8 +123,8 @@ def settling_bars_figure(rows: list[dict], key: str, title: str):
 
 def beam_study_figure(rows: list[dict]):
     """Figure 5.2 style: head y settling time (and joint, tip) against beam mass."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 3.4))
+    fig = new_figure(figsize=(7, 3.4))
+    ax = fig.subplots()
     x = np.arange(len(rows))
     for k, (key, lab) in enumerate((("head_y_ms", "head (y)"), ("joint_ms", "joint"), ("tip_ms", "tip"))):
         vals = [r.get(key) if r.get(key) is not None else np.nan for r in rows]
@@ -146,7 +132,7 @@ def beam_study_figure(rows: list[dict]):
     ax.set_xticks(x)
     ax.set_xticklabels([f"{r['beam_mass_pct']:g} %" for r in rows])
     ax.set_xlabel("beam mass M_B / M_B,0")
-    ax.set_ylabel("+-10 um settling time [ms]")
+    ax.set_ylabel(f"±10 {UM} settling time [ms]")
     ax.set_title("Figure 5.2 style: beam design study (GS2 per beam), simulated")
     ax.legend(fontsize=8)
     return fig
@@ -159,11 +145,10 @@ def sampling_figure(rows: list[dict]):
     unstable, o: stable but not settled)."""
     from gantry.reports.sampling import METHOD_ORDER, design_of, worst_ms
 
-    plt = _plt()
     ctrls = list(dict.fromkeys(design_of(r) for r in rows))
     acts = list(dict.fromkeys(r["actuator"] for r in rows))
-    fig, axes = plt.subplots(len(acts), len(ctrls), figsize=(2.6 * len(ctrls) + 1, 2.6 * len(acts) + 0.6),
-                             squeeze=False, sharex=True, sharey=True)
+    fig = new_figure(figsize=(2.6 * len(ctrls) + 1, 2.6 * len(acts) + 0.6))
+    axes = fig.subplots(len(acts), len(ctrls), squeeze=False, sharex=True, sharey=True)
     settled = [worst_ms(r) for r in rows if worst_ms(r) is not None]
     top = 1.08 * max(settled) if settled else 1.0
     colors = {m: f"C{k}" for k, m in enumerate(METHOD_ORDER)}

@@ -14,25 +14,90 @@ atomically. Nothing here prints.
 
 from __future__ import annotations
 
-import io
 import os
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from gantry.io.results import atomic_write_bytes
+from gantry.reports.canvas import UM, new_figure
+from gantry.reports.canvas import save_figure as _save
 
 TOL_UM = 10.0
 
 
-def _plt():
-    import matplotlib
+def _settled_text(ms: float | None) -> str:
+    return "not settled" if ms is None else f"{ms:.0f} ms"
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
 
-    return plt
+def error_panel(ax: Any, t_ms: np.ndarray, e_J_um: np.ndarray, e_T_um: np.ndarray, *, tip_offset_um: float,
+                t_motion_ms: float, settling: Mapping[str, float | None], e_H_um: np.ndarray | None = None,
+                span_um: float = 50.0, label: str = "") -> None:
+    """One panel of position errors around the ±10 µm corridor (Figures 4.4/4.5 style).
+
+    Draws the joint error, the tip error as measured ("raw") and with the steady tip-joint offset removed
+    (the thesis's tip data, Section 4.1.3: e_T + offset), optionally the head's y error, the corridor, the
+    end of the motion and a marker at each settling instant; the panel title gives the settling times of
+    exactly the curves drawn.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    t_ms : ndarray
+        Time from the start of the motion [ms].
+    e_J_um, e_T_um : ndarray
+        Joint and raw tip errors r - y [µm].
+    tip_offset_um : float, keyword-only
+        The removed offset: mean of y_T - y_J over the last 50 ms [µm].
+    t_motion_ms : float, keyword-only
+        End of the beam motion [ms].
+    settling : mapping, keyword-only
+        Settling instants [ms] by curve: ``joint``, ``tip`` (offset removed), ``tip_raw``, ``head_y``;
+        None = not settled, a missing key = not computed (no marker, not in the title).
+    e_H_um : ndarray, keyword-only
+        Head y error [µm], drawn if given.
+    span_um : float, keyword-only
+        Half-height of the error axis [µm].
+    label : str, keyword-only
+        Start of the panel title (the scenario).
+    """
+    # key: (error, color, line style, curve label, name in the title and the marker label, marker)
+    curves = {"joint": (e_J_um, "C0", "-", "joint e_J", "joint", "o"),
+              "tip": (e_T_um + tip_offset_um, "C1", "-", f"tip e_T, offset y_T - y_J = {tip_offset_um:+.1f} {UM} "
+                      "removed", "tip (offset removed)", "D"),
+              "tip_raw": (e_T_um, "C1", ":", "tip e_T, raw", "tip raw", "s")}
+    if e_H_um is not None:
+        curves["head_y"] = (e_H_um, "C2", "-", "head e_H (y)", "head y", "^")
+    ax.axhspan(-TOL_UM, TOL_UM, color="0.88", lw=0, zorder=0, label=f"±{TOL_UM:g} {UM} corridor")
+    for key, (e, color, ls, lab, _name, _m) in curves.items():
+        ax.plot(t_ms, e, color=color, ls=ls, lw=0.8 if key == "head_y" else 1.1, label=lab)
+    if t_motion_ms > 0:
+        ax.axvline(t_motion_ms, color="k", ls="-.", lw=0.8, label=f"end of motion, {t_motion_ms:.0f} ms")
+    parts = []
+    for key, (e, color, _ls, _lab, name, marker) in curves.items():
+        if key not in settling:
+            continue
+        ms = settling[key]
+        parts.append(f"{name} {_settled_text(ms)}")
+        if ms is not None:
+            ax.plot([ms], [float(np.interp(ms, t_ms, e))], marker=marker, color=color, ms=6, ls="none",
+                    mfc="none" if key == "tip_raw" else color, label=f"{name} settled, {ms:.0f} ms")
+    ax.set_title((f"{label}: " if label else "") + "settling " + ", ".join(parts), fontsize=8)
+    ax.set_ylim(-span_um, span_um)
+    ax.set_ylabel(f"position error [{UM}]")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.01, 0.5))
+
+
+def result_settling(result: Any) -> dict[str, float | None]:
+    """The settling instants of a run for :func:`error_panel` (None = not settled)."""
+    m = result.metrics
+    out = {"joint": m.joint.time_ms if m.joint.settled else None, "tip_raw": m.tip.time_ms if m.tip.settled else None,
+           "head_y": m.head_y.time_ms if m.head_y.settled else None}
+    if m.tip_offset_removed is not None:
+        st = m.tip_offset_removed
+        out["tip"] = st.time_ms if st.settled else None
+    return out
 
 
 def overview_figure(result, *, title: str | None = None):
@@ -49,9 +114,9 @@ def overview_figure(result, *, title: str | None = None):
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
     t = result.t
-    fig, ax = plt.subplots(4, 1, figsize=(7.5, 9.0), sharex=True)
+    fig = new_figure(figsize=(7.5, 9.0))
+    ax = fig.subplots(4, 1, sharex=True)
     ax[0].plot(t, result["r"] * 1e3, "k--", lw=1, label="reference r")
     ax[0].plot(t, result["y_J"] * 1e3, lw=1.2, label="joint y_J")
     ax[0].set_ylabel("position [mm]")
@@ -77,7 +142,7 @@ def overview_figure(result, *, title: str | None = None):
 
 def error_zoom_figure(results: Sequence, *, labels: Sequence[str] | None = None, span_um: float = 40.0,
                       t_range: tuple[float, float] | None = None, title: str | None = None):
-    """Figure 4.4-style zoom of joint and tip errors around the +-10 um corridor.
+    """Figure 4.4-style zoom of joint and tip errors around the ±10 µm corridor (:func:`error_panel`).
 
     Parameters
     ----------
@@ -86,7 +151,7 @@ def error_zoom_figure(results: Sequence, *, labels: Sequence[str] | None = None,
     labels : sequence of str, keyword-only
         Panel titles; default the scenario names.
     span_um : float, keyword-only
-        Half-height of the error axis [um].
+        Half-height of the error axis [µm].
     t_range : (float, float), keyword-only
         Time axis limits [s]; default from the end of the motion minus 0.1 s
         to the end of the horizon.
@@ -97,30 +162,19 @@ def error_zoom_figure(results: Sequence, *, labels: Sequence[str] | None = None,
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
     results = list(results)
     labels = list(labels) if labels is not None else [r.name for r in results]
-    fig, axes = plt.subplots(len(results), 1, figsize=(7.5, 2.3 * len(results) + 0.6), squeeze=False)
+    fig = new_figure(figsize=(9.0, 2.3 * len(results) + 0.6))
+    axes = fig.subplots(len(results), 1, squeeze=False)
     for ax, res, lab in zip(axes[:, 0], results, labels):
-        t = res.t
-        ax.plot(t, res["e_J"] * 1e6, lw=1.2, label="joint")
-        ax.plot(t, res["e_T"] * 1e6, lw=1.0, ls="--", label="tip")
-        ax.axhline(TOL_UM, color="k", lw=0.6)
-        ax.axhline(-TOL_UM, color="k", lw=0.6)
-        m = res.metrics
-        for st, color in ((m.joint, "C0"), (m.tip, "C1")):
-            if st.settled and st.time_ms is not None:
-                ax.axvline(st.time_ms / 1e3, color=color, lw=0.6, ls=":")
-        js = "-" if m.joint.time_ms is None else f"{m.joint.time_ms:.0f}"
-        ts = "-" if m.tip.time_ms is None else f"{m.tip.time_ms:.0f}"
-        ax.set_title(f"{lab}: settling joint {js} ms, tip {ts} ms", fontsize=9)
-        ax.set_ylim(-span_um, span_um)
+        t_ms = np.asarray(res.t) * 1e3
         t_end = float(res.info.get("motion_duration", 0.0))
-        ax.set_xlim(*(t_range or (max(0.0, t_end - 0.1), float(t[-1]))))
-        ax.set_ylabel("error [um]")
-        ax.grid(True, lw=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[-1, 0].set_xlabel("time [s]")
+        error_panel(ax, t_ms, res["e_J"] * 1e6, res["e_T"] * 1e6, tip_offset_um=1e6 * res.metrics.tip_offset,
+                    t_motion_ms=1e3 * t_end, settling=result_settling(res), e_H_um=res["e_H"] * 1e6,
+                    span_um=span_um, label=lab)
+        lo, hi = t_range or (max(0.0, t_end - 0.1), float(res.t[-1]))
+        ax.set_xlim(1e3 * lo, 1e3 * hi)
+    axes[-1, 0].set_xlabel("time from start of motion [ms]")
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
@@ -128,10 +182,5 @@ def error_zoom_figure(results: Sequence, *, labels: Sequence[str] | None = None,
 
 
 def save_figure(fig, path: str | os.PathLike[str], *, dpi: int = 120) -> Path:
-    """Save a figure atomically (format from the file suffix) and close it."""
-    plt = _plt()
-    path = Path(path)
-    buf = io.BytesIO()
-    fig.savefig(buf, format=path.suffix.lstrip(".") or "png", dpi=dpi)
-    plt.close(fig)
-    return atomic_write_bytes(path, buf.getvalue())
+    """Save a figure atomically (format from the file suffix)."""
+    return _save(fig, path, dpi=dpi, tight=False)

@@ -15,7 +15,7 @@ Each row carries the computed values under the key used in
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
@@ -24,13 +24,18 @@ from gantry.io.results import atomic_write_text, write_csv, write_json
 
 @dataclass
 class TableSpec:
-    """One report table: id (thesis numbering), title, rows, display columns, notes."""
+    """One report table: id (thesis numbering), title, rows, display columns, notes.
+
+    ``unsettled`` lists the settling-time columns, whose empty cells (key present, value None) read
+    "not settled" in report.md (other empty cells: "n/a"; :mod:`gantry.reports.columns`).
+    """
 
     id: str
     title: str
     rows: list[dict[str, Any]]
     columns: list[str] | None = None
     notes: str = ""
+    unsettled: tuple[str, ...] = field(default=())
 
     @property
     def display_columns(self) -> list[str]:
@@ -76,11 +81,14 @@ def fmt(value: Any, digits: int = 5, max_items: int = 6) -> str:
 
 
 def markdown_table(spec: TableSpec) -> str:
-    """The table as GitHub-flavoured Markdown."""
+    """The table as GitHub-flavoured Markdown: headers with units, cells formatted by quantity, "not settled"
+    and "n/a" for the two kinds of empty cells (:mod:`gantry.reports.columns`)."""
+    from gantry.reports.columns import cell, header
+
     cols = spec.display_columns
-    lines = ["| " + " | ".join(cols) + " |", "|" + "|".join(" --- " for _ in cols) + "|"]
+    lines = ["| " + " | ".join(header(c) for c in cols) + " |", "|" + "|".join(" --- " for _ in cols) + "|"]
     for row in spec.rows:
-        lines.append("| " + " | ".join(fmt(row.get(c)) for c in cols) + " |")
+        lines.append("| " + " | ".join(cell(row, c, spec.unsettled) for c in cols) + " |")
     return "\n".join(lines)
 
 
@@ -110,22 +118,30 @@ def write_tables(out_dir: Path, tables: Sequence[TableSpec], *, experiment: dict
 def write_markdown(out_dir: Path, title: str, tables: Sequence[TableSpec], *,
                    intro: str = "", figures: Iterable[tuple[str, str]] = (),
                    sections: Iterable[tuple[str, str]] = (), provenance: dict[str, Any] | None = None) -> Path:
-    """Write ``report.md``: intro, each table with its notes, figures, extra sections, provenance."""
+    """Write ``report.md``: intro, each table with its notes, figures, extra sections, provenance.
+
+    Headings, notes and captions are shown with ± and µm (:func:`gantry.reports.columns.prose`); the
+    thesis's tables are headed "Table <number>: <title>", gantry's own tables by their title.
+    """
+    from gantry.reports.columns import LEGEND, heading, prose
+
     parts = [f"# {title}", ""]
     if intro:
-        parts += [intro, ""]
+        parts += [prose(intro), ""]
+    if tables:
+        parts += [LEGEND, ""]
     for t in tables:
-        parts += [f"## Table {t.id}: {t.title}", "", markdown_table(t), ""]
+        parts += [f"## {heading(t.id, t.title)}", "", markdown_table(t), ""]
         if t.notes:
-            parts += [t.notes, ""]
+            parts += [prose(t.notes), ""]
         parts += [f"CSV: [{t.file_stem}.csv]({t.file_stem}.csv)", ""]
     figs = list(figures)
     if figs:
         parts += ["## Figures", ""]
         for caption, rel in figs:
-            parts += [f"### {caption}", "", f"![{caption}]({rel})", ""]
-    for heading, body in sections:
-        parts += [f"## {heading}", "", body, ""]
+            parts += [f"### {prose(caption)}", "", f"![{prose(caption)}]({rel})", ""]
+    for head, body in sections:
+        parts += [f"## {prose(head)}", "", prose(body), ""]
     if provenance:
         parts += ["## Provenance", "", "```", *(f"{k}: {v}" for k, v in _flatten(provenance)), "```", ""]
     return atomic_write_text(Path(out_dir) / "report.md", "\n".join(parts))

@@ -51,8 +51,11 @@ def write_experiment_report(exp: Experiment, opts: RunOptions) -> dict[str, Any]
     write_tables(out, tables, experiment=resolved_dict(exp), provenance=prov)
     figs = _figures(exp, out, tables, opts)
     intro = (exp.description + "\n\n" if exp.description else "") + (
-        "Every number in these tables is computed by gantry; columns ending in `_thesis` are the values printed "
-        "in the thesis, shown as references, and `_diff` columns are computed minus thesis.")
+        "Every number in these tables is computed by gantry; columns marked *(thesis)* are the values printed "
+        "in the thesis, shown as references, and *(sim − thesis)* columns are computed minus thesis. Headers "
+        "give the unit; the CSV files and `tables.json` keep the unrounded values under the keys of the "
+        "header (`joint [ms]` is `joint_ms`, `joint (thesis) [ms]` is `joint_ms_thesis`, `(sim − thesis)` is "
+        "`_diff`).")
     write_markdown(out, f"gantry report: {exp.name}", tables, intro=intro, figures=figs, provenance=prov)
     return {"out_dir": str(out), "report": str(out / "report.md"), "tables": [t.id for t in tables],
             "_tables": tables}

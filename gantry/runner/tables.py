@@ -175,6 +175,11 @@ def _previous_note(table_id: str, rows: list[dict[str, Any]], prev: dict[str, An
             + "), previous -> now: " + "; ".join(lines) + ".")
 
 
+#: the columns of settling times: an empty cell there means "not settled" (report.md)
+SETTLING_COLUMNS = ("joint_ms", "tip_ms", "tip_raw_ms", "head_y_ms", "head_x_ms", "joint_ms_prev", "tip_ms_prev",
+                    "worst_ms")
+
+
 def _settling_table(table_id: str, title: str, key: str):
     def build(params, ctx) -> TableSpec:
         scen = [s for s in _load_index(ctx["out_dir"], "scenarios/index.json") if table_id in s.get("tables", ())]
@@ -222,7 +227,7 @@ def _settling_table(table_id: str, title: str, key: str):
         if any("joint_ms_prev" in r for r in rows):
             cols[cols.index("tip_ms_diff") + 1:cols.index("tip_ms_diff") + 1] = ["joint_ms_prev", "tip_ms_prev"]
             notes += _previous_note(table_id, rows, prev)
-        return TableSpec(table_id, title, rows, cols, notes=notes)
+        return TableSpec(table_id, title, rows, cols, notes=notes, unsettled=SETTLING_COLUMNS)
     return build
 
 
@@ -265,7 +270,7 @@ def _t53(params, ctx) -> TableSpec:
     return TableSpec("5.3", "Beam design study: settling times [ms] vs beam mass (Figure 5.2)", rows,
                      ["beam_mass_pct", "I_z_pct", "gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"]
                      + (["design_error"] if any("design_error" in r for r in rows) else []),
-                     notes=notes)
+                     notes=notes, unsettled=SETTLING_COLUMNS)
 
 
 def _thead(params, ctx) -> TableSpec:
@@ -280,7 +285,7 @@ def _thead(params, ctx) -> TableSpec:
         rows.append({"scenario": s["id"], "head_x_ms": val, "head_x_ms_thesis": ref,
                      "head_x_ms_diff": None if val is None else val - ref})
     return TableSpec("head", "x-axis head settling time [ms], 0.4 m head move (Figure 4.6)", rows,
-                     ["scenario", "head_x_ms", "head_x_ms_thesis", "head_x_ms_diff"],
+                     ["scenario", "head_x_ms", "head_x_ms_thesis", "head_x_ms_diff"], unsettled=("head_x_ms",),
                      notes="The head is moved by gantry's x-axis controller (docs/simulation.md); the thesis used "
                            "an unpublished controller from earlier work, so only the order of magnitude is comparable.")
 
@@ -392,7 +397,7 @@ def _tsampling(params, ctx) -> TableSpec:
     if any(r["delay_samples"] == 1 for r in rows):
         notes.append("With a one-sample computation delay:\n\n" + thesis_remark(rows, delay=1)["text"])
     return TableSpec("sampling", "Sampling time x discretization x delay: settling [ms], peak error, spectral radius",
-                     rows, cols, notes="\n\n".join(n for n in notes if n))
+                     rows, cols, notes="\n\n".join(n for n in notes if n), unsettled=("joint_ms", "tip_ms"))
 
 
 def _sampling_view(table_id: str, title: str, rows_of: str, notes: str):
@@ -400,7 +405,10 @@ def _sampling_view(table_id: str, title: str, rows_of: str, notes: str):
     def build(params, ctx) -> TableSpec:
         from gantry.reports import sampling
 
-        return TableSpec(table_id, title, getattr(sampling, rows_of)(_sampling_study(ctx)["rows"]), notes=notes)
+        rows = getattr(sampling, rows_of)(_sampling_study(ctx)["rows"])
+        # largest-T rows: an empty <method>_ms means the move did not settle at any T of the study
+        unsettled = tuple(dict.fromkeys(k for r in rows for k in r if k.endswith("_ms")))
+        return TableSpec(table_id, title, rows, notes=notes, unsettled=unsettled)
     return build
 
 
