@@ -174,6 +174,20 @@ def robustness(experiment: Optional[Path] = ExperimentArg, results: Path = Resul
     _stage("robustness", experiment, _options(jobs, "local", None, results))
 
 
+@app.command()
+def view(run: Path = typer.Argument(Path("results/default"), help="Results folder (results/<experiment>), its "
+                                    "scenarios/ folder, or one .mcap file.")) -> None:
+    """Print how to open a run's MCAP logs in Foxglove (3-D view, plots, log lines)."""
+    from gantry.runner.view import view_plan
+
+    plan = _run(view_plan, run)
+    for log in plan.logs:
+        console.print(f"{log.path}  topics {log.namespace}/...  t = 0 at {log.origin_utc}  "
+                      f"bending x{log.exaggeration}", markup=False, highlight=False)
+    for k, step in enumerate(plan.steps, start=1):
+        console.print(f"{k}. {step}", markup=False, highlight=False)
+
+
 @bench_app.command("namerikawa")
 def bench_namerikawa(results: Path = ResultsOpt) -> None:
     """Namerikawa (1996) benchmark plants: computed vs printed values."""

@@ -214,3 +214,23 @@ def test_scene_preview_reads_the_logged_geometry(log, run):
     np.testing.assert_allclose([f["carriage_y"] for f in frames], run["y_J"][k], atol=1e-15)
     fig = scene_figure(log["path"], times=[0.1, 0.2, 0.3])
     assert len(fig.axes[0].get_lines()) == 2 * 3 + 1          # a beam line and a head marker per instant, the axis
+
+
+def test_view_plan_lists_the_logs_and_how_to_open_them(log, tmp_path):
+    from typer.testing import CliRunner
+
+    from cli.main import app
+    from gantry.errors import ConfigError
+    from gantry.runner.view import view_plan
+
+    g = log["meta"]["gantry"]
+    plan = view_plan(log["path"].parent)
+    (entry,) = plan.logs
+    assert entry.path == log["path"] and entry.namespace == g["topic_namespace"]
+    assert entry.origin_utc == g["log_time_origin_utc"] and entry.exaggeration == g["scene.exaggeration"]
+    assert any(f"{g['topic_namespace']}/scene" in s for s in plan.steps)
+    with pytest.raises(ConfigError, match="no MCAP log"):
+        view_plan(tmp_path)
+    out = CliRunner().invoke(app, ["view", str(log["path"])])
+    assert out.exit_code == 0 and f"{g['topic_namespace']}/log" in out.output
+    assert CliRunner().invoke(app, ["view", str(tmp_path / "missing")]).exit_code == 2
