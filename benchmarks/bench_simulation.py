@@ -12,8 +12,8 @@ the medians of the per-round ratios are printed:
   (target <= 3);
 * the previous kernel, kept as the reference (``simulate(..., kernel="reference")``) -> previous /
   current, for simulate() and for the kernels;
-* ``write_mcap`` of the run: its serialization and its atomic file write, against simulate()
-  (target: serialization < 10 %).
+* ``write_mcap`` of the run: its serialization (with the Foxglove scene, uncompressed, and without
+  the scene) and its atomic file write, against simulate() (target: serialization < 10 %).
 
 Run:  python benchmarks/bench_simulation.py [--rounds 9]
       python benchmarks/bench_simulation.py --scaling    (+ cost vs the number of modes N)
@@ -114,7 +114,8 @@ def main(rounds: int) -> None:
 
     tmp = Path(tempfile.mkdtemp())
     mcap_log.write_mcap(res, tmp / "warm.mcap")
-    t = {k: [] for k in ("sim", "kernel", "limit", "ref_sim", "ref_kernel", "mcap_ser", "mcap_file", "mcap_raw")}
+    t = {k: [] for k in ("sim", "kernel", "limit", "ref_sim", "ref_kernel", "mcap_ser", "mcap_file", "mcap_raw",
+                         "mcap_noscene")}
     for _ in range(rounds):
         t0 = time.perf_counter()
         res = simulate(sc, params=params)
@@ -135,6 +136,9 @@ def main(rounds: int) -> None:
         t0 = time.perf_counter()
         mcap_log.write_mcap(res, tmp / "raw.mcap", compression="none")
         t["mcap_raw"].append(time.perf_counter() - t0 - written["file"])
+        t0 = time.perf_counter()
+        mcap_log.write_mcap(res, tmp / "noscene.mcap", scene=False)
+        t["mcap_noscene"].append(time.perf_counter() - t0 - written["file"])
     med = {k: float(np.median(v)) for k, v in t.items()}
     print(f"1 s moving-head GS2 scenario (GS2 of experiments/gs2.yaml, q = {sc.controller.theta_grid.size}, "
           f"{sc.controller.n_states} states, stiction, n_sub = {sc.n_sub}); medians of {rounds} rounds [ms]:")
@@ -142,6 +146,7 @@ def main(rounds: int) -> None:
                    ("limit", "limit loop (RK4, 4 substeps)"), ("ref_sim", "simulate(kernel='reference')"),
                    ("ref_kernel", "  reference kernel alone"), ("mcap_ser", "write_mcap: serialization (zstd)"),
                    ("mcap_raw", "write_mcap: serialization, uncompressed"),
+                   ("mcap_noscene", "write_mcap: serialization, no 3-D scene"),
                    ("mcap_file", "write_mcap: atomic file write (fsync)")):
         print(f"  {lab:44s} {1e3 * med[k]:8.2f}")
     rt = 1.0 / med["sim"]
@@ -158,6 +163,7 @@ def main(rounds: int) -> None:
     print(f"  {'MCAP serialization / simulate()':44s} {ms:7.3f}   target < {TARGET_MCAP:.2f} -> "
           f"{'OK' if ms < TARGET_MCAP else 'MISSED'}")
     print(_ratio_line("MCAP serialization, uncompressed / simulate()", t["mcap_raw"], t["sim"]))
+    print(_ratio_line("MCAP serialization, no 3-D scene / simulate()", t["mcap_noscene"], t["sim"]))
     print(_ratio_line("MCAP serialization + file write / simulate()", np.add(t["mcap_ser"], t["mcap_file"]),
                       t["sim"]))
     diff = max(float(np.max(np.abs(res[k] - ref[k]))) / max(float(np.max(np.abs(ref[k]))), 1e-300)

@@ -126,6 +126,29 @@ def _column(rows: np.ndarray, offset: int, dtype: str) -> np.ndarray:
     return np.ndarray(shape=(rows.shape[0],), dtype=dtype, buffer=rows, offset=offset, strides=(rows.shape[1],))
 
 
+def _progressions(offsets: tuple[int, ...]) -> list[tuple[int, int, int, int]]:
+    """Split ``offsets`` into arithmetic runs: (first index, count, first offset, step)."""
+    runs = []
+    j = 0
+    while j < len(offsets):
+        step = offsets[j + 1] - offsets[j] if j + 1 < len(offsets) else 8
+        k = j + 1
+        while k < len(offsets) and offsets[k] - offsets[k - 1] == step:
+            k += 1
+        runs.append((j, k - j, offsets[j], step))
+        j = k
+    return runs
+
+
+def _write_doubles(rows: np.ndarray, base: int, offsets: tuple[int, ...], values: np.ndarray) -> None:
+    """``values[:, j]`` as little-endian doubles at ``base + offsets[j]`` of every row: one strided 2-D
+    assignment per arithmetic run of offsets (the fields of a message of doubles are evenly spaced)."""
+    n, block = rows.shape
+    for j, count, first, step in _progressions(tuple(offsets)):
+        view = np.ndarray(shape=(n, count), dtype="<f8", buffer=rows, offset=base + first, strides=(block, step))
+        view[...] = values[:, j:j + count]
+
+
 _VARINT5_SHIFT = np.arange(0, 35, 7, dtype=np.uint64)
 _VARINT5_MORE = np.array([0x80, 0x80, 0x80, 0x80, 0], dtype=np.uint64)
 
@@ -189,9 +212,7 @@ def _group_rows(group: ChannelGroup, first_id: int) -> _Rows:
         _column(rows, head + 15, "<u8")[:] = log_time_ns  # log time
         _column(rows, head + 23, "<u8")[:] = log_time_ns  # publish time
         body = head + _MESSAGE_HEADER.itemsize
-        values = np.asarray(c.values, dtype=np.float64).reshape(n, -1)
-        for j, off in enumerate(c.value_offsets):
-            _column(rows, body + off, "<f8")[:] = values[:, j]
+        _write_doubles(rows, body, c.value_offsets, np.asarray(c.values, dtype=np.float64).reshape(n, -1))
         if c.varint_offsets:
             _write_varints5(rows, tuple(body + off for off in c.varint_offsets), c.varints)
     return _Rows(data=rows.reshape(-1), start=np.arange(n, dtype=np.int64) * block,
@@ -265,6 +286,7 @@ def mcap_bytes(groups: list[ChannelGroup], *, sparse: list[SparseChannel] = (),
     order = np.lexsort((gid, times))
     gid, rid, times = gid[order], rid[order], times[order]
     sizes = np.concatenate([p.size for p in parts])[order]
+    src_start = np.concatenate([p.start for p in parts])[order]        # where each row is in its part's data
     pos = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)     # byte offset of each row, all chunks
     total = int(pos[-1])
     # chunk k holds the rows starting in [k CHUNK_SIZE, (k + 1) CHUNK_SIZE) (at least one row per chunk)
@@ -292,8 +314,9 @@ def mcap_bytes(groups: list[ChannelGroup], *, sparse: list[SparseChannel] = (),
             records = memoryview(p.data[int(p.start[i0]):int(p.start[i1] + p.size[i1])])
         else:
             last = np.append(rs[1:], s1) - 1
-            pieces = [parts[g].data[parts[g].start[a]:parts[g].start[b] + parts[g].size[b]]
-                      for g, a, b in zip(gid[rs].tolist(), rid[rs].tolist(), rid[last].tolist())]
+            datas = [p.data for p in parts]
+            pieces = [datas[g][a:b] for g, a, b in zip(gid[rs].tolist(), src_start[rs].tolist(),
+                                                       (src_start[last] + sizes[last]).tolist())]
             records = memoryview(np.concatenate(pieces))
         data = _compress(records, compression)
         t0, t1 = int(times[s0:s1].min()), int(times[s0:s1].max())
