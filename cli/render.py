@@ -119,7 +119,9 @@ def print_summary(summary: StageSummary, console: Console) -> None:
         if best is None:
             say(("no trial completed", "red"), ": no tuned design")
         else:
-            say(("best", "green"), f": trial {best['number']}, objective {best['value']:.1f} ms, "
+            ref = summary.get("thesis_objective_ms")
+            say(("best", "green"), f": trial {best['number']}, objective {best['value']:.1f} ms"
+                + (f" (the thesis's measured times give {ref:.0f} ms)" if ref is not None else "") + ", "
                 + ", ".join(f"{k} = {v:g}" for k, v in best["values"].items())
                 + f"; snippet {summary['files'].get('tuned.yaml')}")
     if "passed" in summary:

@@ -65,6 +65,20 @@ def test_run_value_unsettled_is_penalty_plus_final_error():
     assert trial_value([1.0, 5.0, 3.0], TuneObjective(reduce="mean")) == 3.0
 
 
+def test_thesis_reference_is_the_objective_on_the_printed_tables(tmp_path):
+    from gantry.runner.tuning.objective import thesis_reference
+
+    exp = load_experiment(Path(__file__).resolve().parents[1] / "experiments" / "tune_gs2.yaml")
+    # worst of joint and tip of GS2 over Tables 4.1/4.2, 0.5 m, heads 0.2/0.4/0.6/moving: 389 ms (4.1, 0.6 m)
+    assert thesis_reference(exp.tune, "GS2") == 389.0
+    assert thesis_reference(exp.tune, "LTI") == 438.0       # Table 4.2, moving head: the tip
+    small = load_experiment(Path(__file__).resolve().parents[1] / "experiments" / "tune_lti_small.yaml")
+    # mean over 10-100 mm, smooth and bang-bang, moving head (Tables 4.3/4.4) of the worse of joint and tip
+    expected = sum([145, 143, 189, 207, 248, 254, 220, 248]) / 8
+    assert thesis_reference(small.tune, "LTI") == pytest.approx(expected)
+    assert thesis_reference(small.tune, "GS1") is None      # GS1 is not in Tables 4.3/4.4
+
+
 def test_round_value_significant_digits():
     assert round_value(23412.8377, 3) == 23400.0
     assert round_value(0.0123456, 2) == 0.012

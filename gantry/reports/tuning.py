@@ -58,8 +58,9 @@ def convergence_figure(rows: Sequence[Mapping[str, Any]], path: Path, *, title: 
         ax.step(xs, ys, where="post", color="k", label="best so far")
     if reference_ms is not None:
         ax.axhline(reference_ms, color="0.5", ls="--", label=f"thesis {reference_ms:g} ms")
+    ax.set_yscale("log")
     ax.set_xlabel("trial")
-    ax.set_ylabel("objective [ms]")
+    ax.set_ylabel("objective [ms] (log scale)")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
@@ -68,7 +69,7 @@ def convergence_figure(rows: Sequence[Mapping[str, Any]], path: Path, *, title: 
 
 
 def slice_figure(rows: Sequence[Mapping[str, Any]], parameters: Sequence[tuple[str, bool]], path: Path, *,
-                 title: str) -> Path:
+                 title: str, reference_ms: float | None = None) -> Path:
     """Objective against each tuned weight (``parameters``: (path, log scale)), one panel each."""
     from matplotlib.figure import Figure
 
@@ -82,8 +83,11 @@ def slice_figure(rows: Sequence[Mapping[str, Any]], parameters: Sequence[tuple[s
                    name in (r.get("values") or {})]
             if pts:
                 ax.scatter([p[0] for p in pts], [p[1] for p in pts], marker=marker, color=color, label=label)
+        if reference_ms is not None:
+            ax.axhline(reference_ms, color="0.5", ls="--", label=f"thesis {reference_ms:g} ms")
         if log:
             ax.set_xscale("log")
+        ax.set_yscale("log")
         ax.set_xlabel(name)
         if k == 0:
             ax.set_ylabel("objective [ms]")

@@ -70,10 +70,11 @@ class StageSummary(TypedDict, total=False):
         The regression check: whether it passed, what moved, the baseline file (or the one written).
     out : str
         The file a benchmark wrote.
-    tune_folder, tuned_design, base_design, trials, new_trials, resumed_interrupted, states, best, files, trial_rows
+    tune_folder, tuned_design, base_design, trials, new_trials, resumed_interrupted, states, best, files, trial_rows, thesis_objective_ms
         A tuning study (:func:`gantry.runner.tuning.run_tune`): its folder, the tuned and base design ids, the
         trials it holds (new this call, interrupted ones asked again), trials per state, the best complete
-        trial (None if none), the files written, one row per trial.
+        trial (None if none), the files written, one row per trial, the objective on the thesis's measured
+        times (None where the thesis has no value for every run).
     lines : list of str
         Text to show as it is.
     """
@@ -112,4 +113,5 @@ class StageSummary(TypedDict, total=False):
     best: dict[str, Any] | None
     files: dict[str, str]
     trial_rows: list[dict[str, Any]]
+    thesis_objective_ms: float | None
     lines: list[str]

@@ -34,4 +34,5 @@ def run_tune(exp: Experiment, opts: RunOptions, *, experiment_file: str, trials:
     return {"tune_folder": str(Path(folder)), "tuned_design": tune.tuned_id, "base_design": tune.design,
             "trials": counts["total"], "new_trials": counts["new"], "resumed_interrupted": counts["resumed_interrupted"],
             "states": {s: sum(r["state"] == s for r in rows) for s in ("complete", "pruned", "failed")},
-            "best": out["best"], "files": out["files"], "trial_rows": rows}
+            "best": out["best"], "files": out["files"], "trial_rows": rows,
+            "thesis_objective_ms": out["thesis_objective_ms"]}

@@ -24,7 +24,7 @@ from typing import Any, Mapping, Sequence
 
 from gantry.io.tune_spec import TuneObjective
 
-__all__ = ["run_value", "trial_value", "MEASURE_KEYS"]
+__all__ = ["run_value", "trial_value", "MEASURE_KEYS", "thesis_reference"]
 
 #: Settling-time key of each objective measure in :meth:`ScenarioMetrics.as_dict`.
 MEASURE_KEYS = {"joint": "joint_settling_ms", "tip": "tip_offset_removed_settling_ms"}
@@ -46,3 +46,31 @@ def trial_value(values: Sequence[float], objective: TuneObjective) -> float:
     if not values:
         raise ValueError("a trial needs at least one run")
     return float(max(values)) if objective.reduce == "max" else float(sum(values) / len(values))
+
+
+def thesis_reference(tune: Any, design_type: str) -> float | None:
+    """The objective evaluated on the thesis's measured settling times of ``design_type``, where the thesis
+    has every run of the objective (Tables 4.1/4.2: the 0.5 m moves at head 0.2/0.4/0.6/moving; Tables 4.3/4.4:
+    the moves of every distance with the moving head); None otherwise. Shown beside a study's objective."""
+    from gantry.io.experiment import NamedProfile
+    from gantry.reference import thesis_tables
+
+    ref = thesis_tables()
+    values = []
+    for p in tune.scenarios.profiles:
+        if not isinstance(p, NamedProfile):
+            return None
+        for head in tune.scenarios.heads:
+            if p.distance_mm == 500 and str(head) in ("0.2", "0.4", "0.6", "moving"):
+                table = "table_4_1" if p.type == "smooth" else "table_4_2"
+                pair = ((ref.get(table) or {}).get(design_type) or {}).get(str(head))
+            elif head == "moving":
+                table = "table_4_3" if p.type == "smooth" else "table_4_4"
+                pair = ((ref.get(table) or {}).get(design_type) or {}).get(str(p.distance_mm))
+            else:
+                pair = None
+            if pair is None:
+                return None
+            measured = {"joint": pair[0], "tip": pair[1]}
+            values.append(max(float(measured[m]) for m in tune.objective.measures))
+    return trial_value(values, tune.objective) if values else None

@@ -19,6 +19,7 @@ from gantry.io.experiment import Experiment
 from gantry.io.results import atomic_write_text, write_csv, write_json
 from gantry.io.tune_spec import TuneSpec
 from gantry.provenance import provenance
+from gantry.runner.tuning.objective import thesis_reference
 from gantry.runner.tuning.study import base_design, trial_spec
 
 __all__ = ["trial_rows", "best_row", "tuned_snippet", "write_outputs"]
@@ -80,7 +81,7 @@ def _csv_rows(rows: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], list[st
 
 
 def write_outputs(exp: Experiment, tune: TuneSpec, study: Any, folder: Path, *, experiment_file: str) -> dict[str, Any]:
-    """Write the study's outputs (module docstring); return {"rows", "best", "files"}."""
+    """Write the study's outputs (module docstring); return {"rows", "best", "files", "thesis_objective_ms"}."""
     from gantry.reports.tuning import convergence_figure, slice_figure
 
     rows = trial_rows(study)
@@ -90,6 +91,7 @@ def write_outputs(exp: Experiment, tune: TuneSpec, study: Any, folder: Path, *, 
             "base_design": tune.design, "sampler": tune.sampler, "seed": tune.seed,
             "parameters": [p.model_dump(mode="json") for p in tune.parameters],
             "objective": tune.objective.model_dump(mode="json"), "n_trials": len(counted),
+            "thesis_objective_ms": thesis_reference(tune, base_design(exp, tune).type),
             "provenance": provenance(experiment=exp.name)}
     files = {"trials.json": write_json(folder / "trials.json", {**meta, "trials": rows})}
     flat, cols = _csv_rows(rows)
@@ -102,7 +104,9 @@ def write_outputs(exp: Experiment, tune: TuneSpec, study: Any, folder: Path, *, 
     else:
         snippet.unlink(missing_ok=True)
     title = f"{tune.tuned_id}: {len(counted)} trials ({tune.sampler}, seed {tune.seed})"
-    files["convergence.png"] = convergence_figure(counted, folder / "convergence.png", title=title)
+    ref = meta["thesis_objective_ms"]
+    files["convergence.png"] = convergence_figure(counted, folder / "convergence.png", title=title, reference_ms=ref)
     files["slices.png"] = slice_figure(counted, [(p.path, p.log) for p in tune.parameters], folder / "slices.png",
-                                       title=title)
-    return {"rows": rows, "best": best, "files": {k: str(v) for k, v in files.items()}}
+                                       title=title, reference_ms=ref)
+    return {"rows": rows, "best": best, "files": {k: str(v) for k, v in files.items()},
+            "thesis_objective_ms": ref}
