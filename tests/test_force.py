@@ -89,3 +89,28 @@ def test_bad_force_input(kwargs, match):
 def test_bad_force_limit(F_max, match):
     with pytest.raises(ParameterError, match=match):
         check_force_limit(thesis_profile(500, "smooth"), M=23.7, F_v=100, F_c=50, F_max=F_max)
+
+
+def test_largest_mass_without_friction_is_force_over_peak_acceleration():
+    from gantry.motion.force import largest_mass, peak_force
+    from gantry.motion.profile import thesis_profile
+
+    for dist, kind in ((500, "smooth"), (250, "bang-bang"), (10, "smooth")):
+        prof = thesis_profile(dist, kind)
+        # F = M a(t): the bound is F_max / max|a| (analytic)
+        assert largest_mass(prof, F_v=0.0, F_c=0.0, F_max=890.0) == pytest.approx(890.0 / prof.peak_acceleration,
+                                                                                  rel=1e-7)
+        # with friction: the profile needs exactly 890 N at that mass (second algorithm: the exact peak)
+        M = largest_mass(prof, F_v=100.0, F_c=50.0, F_max=890.0)
+        assert peak_force(prof, M=M, F_v=100.0, F_c=50.0).F_peak == pytest.approx(890.0, rel=1e-6)
+
+
+def test_table_3_1_profiles_fit_890_n_only_below_the_prototype_mass():
+    from gantry.params import PROTOTYPE
+    from gantry.reports.foundation import table_3_1_rows
+
+    rows = table_3_1_rows()
+    binding = min(rows, key=lambda r: r["M_max_890_kg"])
+    assert (binding["distance_mm"], binding["type"]) == (250, "bang-bang")
+    assert binding["M_max_890_kg"] == pytest.approx(20.0, abs=0.05)
+    assert binding["M_max_890_kg"] < PROTOTYPE.total_mass

@@ -15,13 +15,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 from gantry._validate import require_nonnegative, require_positive
 from gantry.errors import ParameterError
 from gantry.motion.profile import _JERK_SIGNS, MotionProfile
 
-__all__ = ["ForceTrace", "PeakForce", "required_force", "peak_force", "check_force_limit"]
+__all__ = ["ForceTrace", "PeakForce", "required_force", "peak_force", "check_force_limit", "largest_mass"]
 
 
 @dataclass(frozen=True)
@@ -184,3 +186,31 @@ def check_force_limit(profile: MotionProfile, *, M: float, F_v: float, F_c: floa
             f"peak force |F| = {pk.F_peak:.1f} N at t = {pk.t_peak * 1e3:.1f} ms, which exceeds "
             f"the force limit F_max = {F_max:g} N (3.15): |F| must be <= {F_max:g} N.")
     return pk
+
+
+def largest_mass(profile: MotionProfile, *, F_v: float, F_c: float, F_max: float,
+                 rtol: float = 1e-9) -> float:
+    """The largest moving mass M for which the profile needs at most ``F_max``: sup_t |F(t)| <= F_max (3.15).
+
+    |F(t)| = |M a(t) + F_v v(t) + F_c sgn v(t)| grows with M wherever the profile accelerates (and the
+    drive's force limit binds there), so the bound is found by bisection on :func:`peak_force`; 0 if
+    even M -> 0 needs more (friction alone), inf for a profile without acceleration.
+
+    Used to read Table 3.1: which moving mass its profiles were designed for (docs/motion.md).
+    """
+    F_max = require_positive("F_max", F_max)
+    tiny = 1e-9
+    if peak_force(profile, M=tiny, F_v=F_v, F_c=F_c).F_peak > F_max:
+        return 0.0
+    lo, hi = tiny, 1.0
+    while peak_force(profile, M=hi, F_v=F_v, F_c=F_c).F_peak <= F_max:
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e9:
+            return math.inf
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if peak_force(profile, M=mid, F_v=F_v, F_c=F_c).F_peak <= F_max:
+            lo = mid
+        else:
+            hi = mid
+    return lo

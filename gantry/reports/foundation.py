@@ -13,7 +13,7 @@ from typing import Any
 
 from gantry.beam_design.section import RATIO_LIMIT, THESIS_BEAMS, thesis_beam
 from gantry.beam_design.stresses import SIGMA_Y_DEFAULT, beam_stresses
-from gantry.motion.force import peak_force
+from gantry.motion.force import largest_mass, peak_force
 from gantry.motion.ideal import ideal_positioning_time
 from gantry.motion.optimize import SECTION_5_1, BeamMassCase, beam_mass_study
 from gantry.motion.profile import SMOOTH_JERK_LIMIT, THESIS_PROFILES, jerk_limited_profile
@@ -31,7 +31,9 @@ def table_3_1_rows() -> list[dict[str, Any]]:
     +-10 um, :func:`gantry.motion.ideal.ideal_positioning_time`) and
     ``ideal_ms_thesis``; ``duration_ms`` (total profile duration), ``case``
     (which limits are reached), ``j_max``, ``smooth`` (a_max/t_r <= 850 m/s^3),
-    ``peak_force_N`` for the prototype's total mass and friction (3.15).
+    ``peak_force_N`` for the prototype's total mass and friction (3.15), and ``M_max_890_kg``, the largest
+    moving mass for which the profile needs at most the 890 N of Section 5.1 (the mass the profile
+    fits; Table 2.1's moving mass is 23.7 kg).
     """
     ref = {(r["distance_mm"], r["type"]): r for r in thesis_tables()["table_3_1"]}
     M = PROTOTYPE.total_mass
@@ -54,6 +56,7 @@ def table_3_1_rows() -> list[dict[str, Any]]:
             "j_max": prof.j_max,
             "smooth": bool(prof.j_max <= SMOOTH_JERK_LIMIT),
             "peak_force_N": peak_force(prof, M=M, F_v=fr.F_v, F_c=fr.F_c).F_peak,
+            "M_max_890_kg": largest_mass(prof, F_v=fr.F_v, F_c=fr.F_c, F_max=SECTION_5_1["F_max"]),
         }
         r = ref.get((spec.distance_mm, spec.kind))
         if r is not None:

@@ -45,13 +45,18 @@ def _t31(params, ctx) -> TableSpec:
 
     rows = table_3_1_rows()
     return TableSpec("3.1", "Reference motion profiles and ideal positioning times", rows,
-                     ["distance_mm", "type", "v_max", "a_max", "t_r", "ideal_ms", "ideal_ms_thesis", "peak_force_N"],
+                     ["distance_mm", "type", "v_max", "a_max", "t_r", "ideal_ms", "ideal_ms_thesis", "peak_force_N",
+                      "M_max_890_kg"],
                      notes="Ideal positioning time = the time at which the ideal reference enters the +-10 um "
                            "corridor around the target for good (docs/motion.md); all 12 rows agree with the "
                            "thesis within 0.4 ms. `peak_force_N` is the rigid-body force (3.15) with M = 23.7 kg, "
                            "F_v = 100, F_c = 50: several profiles need more than the ~900 N the drive delivers "
                            "(the thesis's \"just shy of saturation\" fits only the 500 mm bang-bang row), so "
-                           "simulated moves on those profiles run into the force limit.")
+                           "simulated moves on those profiles run into the force limit. `M_max_890_kg`: the "
+                           "largest moving mass for which the profile needs at most 890 N (the limit of Section "
+                           "5.1, whose Table 5.1 uses M = 23.7 kg): the twelve profiles fit 890 N only for "
+                           "M <= 20.0 kg (250 mm bang-bang; 500 mm smooth 20.7 kg), so they were designed for a "
+                           "lighter moving mass than Table 2.1's (docs/motion.md, 'Drive limit').")
 
 
 def _t51(params, ctx) -> TableSpec:

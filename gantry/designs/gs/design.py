@@ -144,6 +144,12 @@ def _thesis_gamma(kind: str) -> float | None:
         return None
 
 
+def _failure(c: FrozenCheck | SampledCheck) -> str:
+    """A failed stability check in words: which check, which loop model, where and by how much."""
+    chk = c.check()
+    return f"{chk.name}: {chk.detail} is {chk.value:.4g} (must be < {chk.limit:g})"
+
+
 def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
               options: LPVSynthesisOptions | None = None, verify: bool = True,
               controllers: bool = True, checks: bool = True, q: int = 41, T: float = 1e-4,
@@ -271,7 +277,7 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         if options.pole_region is not None:
             region = pole_region_check(synth, wt, options.pole_region, x_H=dense, design_x_H=design_grid,
                                        params=params, factorization=factorization)
-        failed = ([c.label for c in frozen if not c.stable] + [c.label for c in sampled if not c.stable]
+        failed = ([_failure(c) for c in frozen if not c.stable] + [_failure(c) for c in sampled if not c.stable]
                   + ([] if fnorm.passed else [f"frozen H-inf norm {np.max(fnorm.norm):.4g} > gamma {fnorm.gamma:.4g}"])
                   + ([] if region is None or region.passed else
                      [f"frozen closed-loop poles outside the pole region {region.region.to_record()} at a "
