@@ -65,3 +65,22 @@ def test_gs_claims_verdicts_from_gammas_failures_and_final_errors(tmp_path):
     assert rows["z2 not used"]["verdict"].startswith("holds by the final error")   # 26 um vs |-104| um
     assert rows["D_K = 0"]["verdict"] == "does not hold"                   # D free settles, D_K = 0 does not
     assert rows["q_flex reading"]["verdict"] == "-"
+
+
+def test_sweeps_table_has_one_row_per_value_and_run(tmp_path):
+    import json
+    from types import SimpleNamespace
+
+    from gantry.runner.tables import TABLES
+
+    (tmp_path / "sweeps").mkdir()
+    (tmp_path / "sweeps" / "F_max.json").write_text(json.dumps({"rows": [
+        {"value": 900.0, "LTI.gamma": 2.97, "LTI-500mm-smooth-moving.joint_ms": 390.6,
+         "LTI-500mm-smooth-moving.tip_ms": None},
+        {"value": 1500.0, "error": "design failed: VerificationError: no"}]}))
+    exp = SimpleNamespace(sweeps=[SimpleNamespace(name="F_max", parameter="model.transmission.F_max")])
+    t = TABLES["sweeps"](None, {"out_dir": tmp_path, "experiment": exp})
+    assert t.rows == [{"sweep": "F_max", "value": 900.0, "run": "LTI", "gamma": 2.97},
+                      {"sweep": "F_max", "value": 900.0, "run": "LTI-500mm-smooth-moving", "joint_ms": 390.6,
+                       "tip_ms": None},
+                      {"sweep": "F_max", "value": 1500.0, "error": "no"}]

@@ -376,6 +376,32 @@ def _tclaims(params, ctx) -> TableSpec:
                            "distance to the destination over the last 50 ms of that run.")
 
 
+def _tsweeps(params, ctx) -> TableSpec:
+    """Every sweep of the experiment: one row per value and run (design or scenario), from sweeps/<name>.json."""
+    rows: list[dict[str, Any]] = []
+    for sw in ctx["experiment"].sweeps:
+        path = ctx["out_dir"] / "sweeps" / f"{sw.name}.json"
+        if not path.exists():
+            continue
+        for r in json.loads(path.read_text()).get("rows", []):
+            value = r.get("value")
+            if r.get("error"):
+                rows.append({"sweep": sw.name, "value": value, "error": _reason(r["error"])})
+                continue
+            runs: dict[str, dict[str, Any]] = {}
+            for key, v in r.items():
+                if key != "value" and "." in key:
+                    run, quantity = key.rsplit(".", 1)
+                    runs.setdefault(run, {})[quantity] = v
+            rows += [{"sweep": sw.name, "value": value, "run": run, **q} for run, q in runs.items()]
+    cols = ["sweep", "value", "run"] + [c for c in ("gamma", "joint_ms", "tip_ms", "head_y_ms", "error")
+                                        if any(c in r for r in rows)]
+    return TableSpec("sweeps", "Parameter sweeps: every value and its outputs", rows, cols,
+                     notes="One row per sweep value and run (each value is a derived experiment whose designs and "
+                           "scenarios are rerun): `gamma` of a design, `joint_ms` / `tip_ms` / `head_y_ms` the "
+                           "settling times of a scenario (empty: not settled), `error` a design that failed.")
+
+
 def _sampling_study(ctx) -> dict[str, Any]:
     from gantry.reports.sampling import load_study
 
@@ -446,6 +472,7 @@ TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
         "to which it settles at every T of the study (empty: not even at the smallest T)."),
     "sampling_designs": _tsampling_designs,
     "gs_claims": _tclaims,
+    "sweeps": _tsweeps,
     "section_4_3": lambda params, ctx: _lazy("gantry.runner.section_4_3", "section_4_3_table")(params, ctx),
     "gs_vs_lti": lambda params, ctx: _lazy("gantry.runner.section_4_3", "gs_vs_lti_table")(params, ctx),
     "tuned_weights": lambda params, ctx: _lazy("gantry.runner.tuning.tables", "tuned_weights_table")(params, ctx),
