@@ -41,7 +41,7 @@ CONCEPTS = {
     "PlantScaling": "gantry.synthesis.scaling",
     "HinfResult": "gantry.synthesis.verify",
     "VerificationReport": "gantry.synthesis.verify",
-    "LPVSynthesisResult": "gantry.synthesis.lpv.search",
+    "LPVSynthesisResult": "gantry.synthesis.lpv.result",
     "Check": "gantry.synthesis.checks",
     "hinf_norm": "gantry.analysis.norms",
     # designs and results

@@ -27,14 +27,15 @@ built at any (theta, theta_dot) by (4.17)-(4.21)
 
 Modules: ``options`` (the typed options), ``lmis`` ((4.15), the A_hat-eliminated
 pair, [X I; I Y]), ``solution`` (LPVSolution), ``solve`` (one conic problem),
-``verify`` (dense grid), ``search`` (gamma search, :func:`hinf_lpv`),
+``verify`` (dense grid), ``search`` (gamma search, :func:`hinf_lpv`), ``result`` (its records),
 ``construct`` ((4.17)-(4.21)). Debug output: ``logging.getLogger("gantry.synthesis.lpv")``.
 """
 
 from gantry.synthesis.lpv.construct import FACTORIZATIONS, ControllerMatrices, construct_controller
 from gantry.synthesis.lpv.lmis import ahat_from_projection, eliminated_blocks, lmi_blocks
 from gantry.synthesis.lpv.options import LPVSynthesisOptions
-from gantry.synthesis.lpv.search import GammaSearch, LPVSynthesisResult, SearchStep, hinf_lpv
+from gantry.synthesis.lpv.result import GammaSearch, LPVSynthesisResult, SearchStep
+from gantry.synthesis.lpv.search import hinf_lpv
 from gantry.synthesis.lpv.solution import LPVSolution
 from gantry.synthesis.lpv.solve import SolveReport
 from gantry.synthesis.lpv.verify import LMIVerification, verify_lpv
