@@ -20,7 +20,8 @@ TARGET_S = 30.0
 def main() -> None:
     from gantry.designs.lti import design_lti
     from gantry.params import PROTOTYPE
-    from gantry.robustness.gantry_uncertainty import LoopParameters, closed_loop_function, affine_lft
+    from gantry.blocks.loop import LoopParameters
+    from gantry.robustness.gantry_uncertainty import affine_lft, closed_loop_function
     from gantry.robustness.mu import mu_sweep
     from gantry.robustness.uncertainty import BlockStructure, real_scalar
 

@@ -180,7 +180,8 @@ def test_cover_interconnections_match_frequency_domain_formulas(K_lti):
     # analytic: additive M = -K S W, input-multiplicative M = -T W, S = 1/(1 + K_e G), T = K_e G S (SISO e_J)
     import control
 
-    from gantry.robustness.gantry_uncertainty import _additive_M, _multiplicative_M, error_controller
+    from gantry.robustness.gantry_uncertainty.dynamic_margins import _additive_M, _multiplicative_M
+    from gantry.robustness.gantry_uncertainty.loop import error_controller
 
     G = evaluation_loop()
     W = control.ss(control.tf([1.0, 10.0], [1.0, 100.0]))

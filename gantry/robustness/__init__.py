@@ -9,7 +9,8 @@ Public API
 * :mod:`~gantry.robustness.mu`: ``mu_bounds``, ``mu_sweep``, ``MuBounds``, ``MuSweep``
 * :mod:`~gantry.robustness.glover_doyle`: ``central_controller``, ``gamma_optimal``, ``ric``
 * :mod:`~gantry.robustness.dk`: ``fit_d_scale``, ``dk_iteration``
-* :mod:`~gantry.robustness.gantry_uncertainty`: ``gantry_robustness``, ``parameter_margin``,
+* :mod:`~gantry.robustness.gantry_uncertainty` (package: ``loop``, ``parameter_margins``,
+  ``dynamic_margins``, ``cross_checks``, ``report``): ``gantry_robustness``, ``parameter_margin``,
   ``head_position_margin``, ``bending_modes_margin``, ``quantity_of_uncertainty``, ``simulate_margin``
 """
 
