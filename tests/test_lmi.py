@@ -12,6 +12,7 @@ import pytest
 from gantry.errors import (DimensionError, InfeasibleError, ParameterError, SolverAccuracyWarning,
                            SolverError, StabilizabilityError, VerificationError)
 from gantry.synthesis import lmi as lmi_mod
+from gantry.synthesis import lmi_problem
 from gantry.synthesis.lmi import hinf_lmi
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
@@ -149,15 +150,15 @@ def test_bad_arguments():
 
 def test_status_handling():
     info = {"iterations": 3}
-    lmi_mod._check_status("optimal", "x", info)
+    lmi_problem.check_status("optimal", "x", info)
     with pytest.warns(SolverAccuracyWarning, match="optimal_inaccurate"):
-        lmi_mod._check_status("optimal_inaccurate", "x", info)
+        lmi_problem.check_status("optimal_inaccurate", "x", info)
     with pytest.raises(InfeasibleError, match="infeasible"):
-        lmi_mod._check_status("infeasible", "x", info)
+        lmi_problem.check_status("infeasible", "x", info)
     with pytest.raises(SolverError, match="unbounded"):
-        lmi_mod._check_status("unbounded", "x", info)
+        lmi_problem.check_status("unbounded", "x", info)
     with pytest.raises(SolverError, match="solver_error"):
-        lmi_mod._check_status("solver_error", "x", info)
+        lmi_problem.check_status("solver_error", "x", info)
 
 
 def test_singular_plant_lmi_handles_it_and_bound_matters():
@@ -313,14 +314,14 @@ def test_thesis_figure_4_1_plant():
 # ---- enforcement of solver status and verification inside hinf_lmi ---------------
 
 def _patched_solve(monkeypatch, status: str):
-    orig = lmi_mod._solve
+    orig = lmi_problem.solve_conic
 
     def fake(prob, options):
         st, info = orig(prob, options)
         info["status"] = status
         return status, info
 
-    monkeypatch.setattr(lmi_mod, "_solve", fake)
+    monkeypatch.setattr(lmi_problem, "solve_conic", fake)
 
 
 def test_inaccurate_status_warns_but_verified_result_is_returned(monkeypatch):

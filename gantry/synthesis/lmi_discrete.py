@@ -67,7 +67,8 @@ import numpy as np
 
 from gantry.analysis.norms import hinf_norm_discrete
 from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
-from gantry.synthesis.lmi import LMISolution, _bound_cons, _check_status, _solve, _sym, reconstruct_and_check
+from gantry.synthesis.lmi import reconstruct_and_check
+from gantry.synthesis.lmi_problem import LMISolution, bound_constraints, check_status, solve_conic, sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
@@ -182,8 +183,8 @@ def discrete_lmi_matrix(P: GeneralizedPlant, X, Y, Ah, Bh, Ch, Dh, gamma, s=1.0)
             [W1.T, W2.T, Z(nw, n), Z(nw, n), G, Dcl.T],
             [Z(nz, n), Z(nz, n), V1, V2, Dcl, Gz]]
     if not expr:
-        return _sym(np.block(rows))
-    return _sym(cp.bmat(rows))
+        return sym(np.block(rows))
+    return sym(cp.bmat(rows))
 
 
 def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOptions,
@@ -210,7 +211,7 @@ def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: Synthe
         g = cp.Variable()
         L = discrete_lmi_matrix(P, X, Y, Ah, Bh, Ch, Dh, g)
         cons = [L >> eps * np.eye(N), g >= 0]
-        cons += _bound_cons(X, Y, bound, bound, 1.0)
+        cons += bound_constraints(X, Y, bound, bound, 1.0)
         obj = cp.Minimize(g)
         s_var = None
     else:
@@ -219,18 +220,18 @@ def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: Synthe
         L = discrete_lmi_matrix(P, X, Y, Ah, Bh, Ch, Dh, float(gamma), s=s_var)
         Zc = cp.bmat([[X, s_var * np.eye(n)], [s_var * np.eye(n), Y]])
         cons = [L >> eps * np.eye(N), Zc >> np.eye(2 * n), Zc << kappa * np.eye(2 * n)]
-        cons += _bound_cons(X, Y, bound, bound, s_var)
+        cons += bound_constraints(X, Y, bound, bound, s_var)
         obj = cp.Minimize(kappa)
         info_extra["kappa"] = kappa
     prob = cp.Problem(obj, cons)
     what = ("discrete LMI minimize gamma" if mode == "min_gamma"
             else f"discrete LMI [{mode}] at fixed gamma = {gamma:.6g}")
-    status, info = _solve(prob, options)
-    _check_status(status, what, info)
+    status, info = solve_conic(prob, options)
+    check_status(status, what, info)
     s = 1.0 if s_var is None else float(s_var.value)
     if not s > 0 or X.value is None:
         raise SolverError(f"{what}: solver returned no usable solution (status {status!r}).")
-    vals = {"X": _sym(X.value) / s, "Y": _sym(Y.value) / s, "Ah": Ah.value / s, "Bh": Bh.value / s,
+    vals = {"X": sym(X.value) / s, "Y": sym(Y.value) / s, "Ah": Ah.value / s, "Bh": Bh.value / s,
             "Ch": Ch.value / s, "Dh": Dh.value / s}
     g_val = float(g.value) if mode == "min_gamma" else float(gamma)
     Lnum = discrete_lmi_matrix(P, vals["X"], vals["Y"], vals["Ah"], vals["Bh"], vals["Ch"], vals["Dh"], g_val)
