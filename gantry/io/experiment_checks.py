@@ -6,7 +6,7 @@ designing, and reports it with the file, line and field
 
 * design ids are unique; scenarios and sweeps name designs that exist;
 * the model overrides resolve to valid parameters (Table 2.1 records);
-* designs: the weights the design type uses (:data:`~gantry.io.experiment.WEIGHTS_USED`),
+* designs: the weights the design type uses (:data:`~gantry.io.experiment_designs.WEIGHTS_USED`),
   GS weights > 0, an LTI x_H on the beam, GS grids on the beam, a
   reading the GS designs support, a sampling time equal to the simulation's
   when a scenario uses the design;
@@ -37,8 +37,11 @@ from pydantic import ValidationError
 
 from gantry.errors import GantryError
 from gantry.io import limits as L
-from gantry.io.experiment import (GS_READINGS, WEIGHTS_USED, DesignSpec, Experiment, OptimalProfile, ScenarioSpec,
-                                  SweepSpec, safe_name_error, validation_problems)
+from gantry.io.experiment import Experiment, validation_problems
+from gantry.io.experiment_designs import GS_READINGS, WEIGHTS_USED, DesignSpec
+from gantry.io.experiment_fields import safe_name_error
+from gantry.io.experiment_scenarios import OptimalProfile, ScenarioSpec
+from gantry.io.experiment_studies import SweepSpec
 from gantry.io.locations import Issues, Source
 from gantry.io.motion_specs import beam_profile, head_case, scenario_id
 from gantry.io.sweep_values import derived_data, sweep_base, validate_derived

@@ -21,7 +21,7 @@ from functools import lru_cache
 from typing import Any
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import ExplicitProfile, NamedProfile, OptimalProfile, ScenarioSpec
+from gantry.io.experiment_scenarios import ExplicitProfile, NamedProfile, OptimalProfile, ScenarioSpec
 
 
 @lru_cache(maxsize=256)

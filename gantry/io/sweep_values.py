@@ -16,7 +16,8 @@ from typing import Any
 from pydantic import ValidationError
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import Experiment, SweepSpec, resolved_dict
+from gantry.io.experiment import Experiment, resolved_dict
+from gantry.io.experiment_studies import SweepSpec
 
 
 def set_path(data: dict[str, Any], dotted: str, value: Any) -> None:

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from gantry.io.experiment import DesignSpec
+from gantry.io.experiment_designs import DesignSpec
 
 
 def _weights(spec: DesignSpec) -> dict[str, Any]:

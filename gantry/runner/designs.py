@@ -24,7 +24,8 @@ from typing import Any
 import gantry
 from gantry.errors import CorruptDesignError
 from gantry.io.controller_store import StoredDesign, copy_design, load_design, save_design
-from gantry.io.experiment import DesignSpec, Experiment
+from gantry.io.experiment import Experiment
+from gantry.io.experiment_designs import DesignSpec
 from gantry.io.results import inside, write_json
 from gantry.reference import thesis_tables
 from gantry.runner.options import RunOptions

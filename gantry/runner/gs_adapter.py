@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from gantry.io.experiment import GS_READINGS, DesignSpec
+from gantry.io.experiment_designs import GS_READINGS, DesignSpec
 
 
 def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarray]]:

@@ -41,7 +41,9 @@ from typing import Any
 
 import numpy as np
 
-from gantry.io.experiment import DesignSpec, Experiment, SamplingSpec
+from gantry.io.experiment import Experiment
+from gantry.io.experiment_designs import DesignSpec
+from gantry.io.experiment_studies import SamplingSpec
 from gantry.io.results import write_json
 from gantry.runner.options import RunOptions
 from gantry.runner.progress import map_items

@@ -14,7 +14,8 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any
 
-from gantry.io.experiment import Experiment, SweepSpec
+from gantry.io.experiment import Experiment
+from gantry.io.experiment_studies import SweepSpec
 from gantry.io.results import inside, write_json
 from gantry.io.sweep_values import derived_experiments
 from gantry.runner.options import RunOptions
