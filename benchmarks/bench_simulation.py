@@ -92,10 +92,10 @@ def _ratio_line(name: str, a: list[float], b: list[float], target: str = "") -> 
 
 def main(rounds: int) -> None:
     from gantry.io import mcap_log
-    from gantry.simulation import simulator as S
+    from gantry.simulation import kernel_setup as S
 
     sc, params = gs2_scenario()
-    setup = S._setup(sc, params)
+    setup = S.prepare(sc, params)
     limit = limit_call(setup)
     written: dict[str, float] = {}
     orig_write = mcap_log.atomic_write_bytes
@@ -170,7 +170,7 @@ def scaling(rounds: int = 5) -> None:
     """Cost of one simulated second vs the number of flexible modes N (docs/simulation.md)."""
     import math
 
-    from gantry.simulation import simulator as S
+    from gantry.simulation import kernel_setup as S
     from gantry.simulation.plant import plant_arrays
 
     print("\ncost vs number of flexible modes N (1 s moving head, baseline PID, thesis friction slope; n_sub by "

@@ -179,10 +179,10 @@ def test_inner_loop_discretization_matches_control_sample_system(T, method, prew
 
     from gantry.model.transmission import belt_drive, inner_loop_matrices
     from gantry.params import PROTOTYPE
-    from gantry.simulation.simulator import _inner_loop
+    from gantry.simulation.kernel_setup import inner_loop_coefficients
 
     p = replace(PROTOTYPE, sensors=replace(PROTOTYPE.sensors, T=T))
-    ad, bd0, bd1, cd, dd0, dd1, g = _inner_loop(p, Discretization(method, prewarp))
+    ad, bd0, bd1, cd, dd0, dd1, g = inner_loop_coefficients(p, Discretization(method, prewarp))
     ref = control.sample_system(control.ss(*inner_loop_matrices(p.inner_loop, belt_drive(p))), T, method,
                                 prewarp_frequency=prewarp)
     _close(([[ad]], [[bd0, bd1]], [[cd]], [[dd0, dd1]]), (ref.A, ref.B, ref.C, ref.D))

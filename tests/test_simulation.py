@@ -19,7 +19,7 @@ from gantry.motion.profile import head_profile, jerk_limited_profile, thesis_pro
 from gantry.params import PROTOTYPE
 from gantry.simulation import (DiscreteLTI, FrictionSplit, Scenario, ScheduledGrid, simulate,
                                simulate_many)
-from gantry.simulation import simulator as S
+from gantry.simulation import kernel_setup
 from gantry.simulation.baseline import baseline_pid
 from gantry.simulation.controller import zoh
 
@@ -137,7 +137,7 @@ def test_friction_integrator_agrees_with_explicit_rk4(pid, monkeypatch):
     kw = dict(name="rk4", beam_profile=thesis_profile(25, "smooth"), horizon=0.4, controller=pid,
               head_fixed=0.4, friction=FrictionSplit.rails(), quantize=False)
     ref_imex = simulate(Scenario(n_sub=2, **kw))
-    monkeypatch.setattr(S, "SCHEME", 1)
+    monkeypatch.setattr(kernel_setup, "SCHEME", 1)
     ref_rk4 = simulate(Scenario(n_sub=32, **kw))
     # positions agree to a fraction of the encoder quantum (1 um) everywhere
     for name in ("y_J", "y_T"):

@@ -48,7 +48,7 @@ CONCEPTS = {
     "LTIDesign": "gantry.designs.lti",
     "GSDesign": "gantry.designs.gs.design",
     "StoredDesign": "gantry.io.controller_store",
-    "SimulationResult": "gantry.simulation.simulator",
+    "SimulationResult": "gantry.simulation.result",
     "SettlingResult": "gantry.analysis.settling",
     # application
     "load_experiment": "gantry.io.experiment_loader",

@@ -7,7 +7,8 @@ Public API::
 
 from gantry.simulation.controller import DiscreteLTI, PositionController, ScheduledGrid, as_position_controller
 from gantry.simulation.scenario import FrictionSplit, HeadAxis, Scenario
-from gantry.simulation.simulator import ScenarioMetrics, SimulationResult, simulate, simulate_many
+from gantry.simulation.result import ScenarioMetrics, SimulationResult
+from gantry.simulation.simulator import simulate, simulate_many
 
 __all__ = ["DiscreteLTI", "ScheduledGrid", "PositionController", "as_position_controller",
            "FrictionSplit", "HeadAxis", "Scenario", "ScenarioMetrics", "SimulationResult",

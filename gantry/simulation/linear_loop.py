@@ -133,7 +133,7 @@ def sampled_loop_matrix(controller: ControllerMatrices, inputs: Sequence[str], *
     ndarray
         Phi, square, of order 2 (N + 1) + 2 + n_K (+ 1 inner loop) (+ 1 delay).
     """
-    from gantry.simulation.simulator import _inner_loop
+    from gantry.simulation.kernel_setup import inner_loop_coefficients
 
     require_one_of("actuator", actuator, ("compensated", "ideal"))
     if delay_samples not in DELAYS:
@@ -168,7 +168,7 @@ def sampled_loop_matrix(controller: ControllerMatrices, inputs: Sequence[str], *
     if comp:
         scaled = params.sensors.T != T
         p = params if not scaled else _with_T(params, T)
-        ad, bd0, bd1, ct, dt0, dt1, g = _inner_loop(p, inner_loop)
+        ad, bd0, bd1, ct, dt0, dt1, g = inner_loop_coefficients(p, inner_loop)
         from gantry.simulation.plant import plant_arrays
 
         pa = plant_arrays(params, N=N)
