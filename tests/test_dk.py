@@ -6,7 +6,7 @@ import control
 import numpy as np
 import pytest
 
-from gantry.bench.namerikawa import EMS_STRUCTURE, ems_generalized_plant
+from gantry.bench.ems import EMS_STRUCTURE, ems_generalized_plant
 from gantry.errors import ConfigError, DimensionError
 from gantry.robustness.dk import dk_iteration, fit_d_scale
 from gantry.systems.freqresp import freqresp

@@ -9,11 +9,11 @@ import control
 import numpy as np
 import pytest
 
-from gantry.bench.namerikawa import (
-    ems_central_k1, ems_model, ems_mu_peak, ems_printed_controller,
-    magnetic_bearing_axis, magnetic_bearing_model, match_roots, ncf_stability_margin, pantograph_box_stability,
-    pantograph_model, pantograph_printed_controller, run_namerikawa_bench, shaped_plant, zpk_of,
-)
+from gantry.bench.ems import ems_central_k1, ems_model, ems_mu_peak, ems_printed_controller
+from gantry.bench.magnetic_bearing import magnetic_bearing_axis, magnetic_bearing_model, ncf_stability_margin, shaped_plant
+from gantry.bench.namerikawa import run_namerikawa_bench
+from gantry.bench.pantograph import pantograph_box_stability, pantograph_model, pantograph_printed_controller
+from gantry.bench.zpk import match_roots, zpk_of
 from gantry.bench.namerikawa_printed import printed
 from gantry.errors import ParameterError
 
@@ -56,7 +56,7 @@ def test_printed_3_12_not_table_3_1_was_used_for_k1(k1_central):
 def test_print_explained_by_gamma_slightly_below_1_3():
     # hypothesis (docs/namerikawa.md): K1 was computed at a gamma just below 1.3. Fitting gamma to ONE printed
     # number (the fastest pole -734.7) must then reproduce the other 12 printed numbers of (3.28) to 0.3 %
-    from gantry.bench.namerikawa import ems_gamma_reproducing_print
+    from gantry.bench.ems import ems_gamma_reproducing_print
 
     g = ems_gamma_reproducing_print()
     assert 1.29 < g < 1.3
@@ -69,7 +69,7 @@ def test_print_explained_by_gamma_slightly_below_1_3():
 def test_k2_rebuilt_from_first_order_d_fit():
     # (3.29)-(3.30): K step at gamma_2 = 1.0 with D(s) = g (s+176.6)/(s+15.75) (shape read off K2, gain g fitted to
     # our mu D-scales): zeros within 0.5 %, all poles but the fastest within 2 % (docs/namerikawa.md)
-    from gantry.bench.namerikawa import ems_k2_diagnostic
+    from gantry.bench.ems import ems_k2_diagnostic
 
     res, g = ems_k2_diagnostic()
     z = zpk_of(res.K)
