@@ -95,7 +95,7 @@ def main(rounds: int) -> None:
     from gantry.simulation import kernel_setup as S
 
     sc, params = gs2_scenario()
-    setup = S.prepare(sc, params)
+    setup = S.prepare_scenario(sc, params)
     limit = limit_call(setup)
     written: dict[str, float] = {}
     orig_write = mcap_log.atomic_write_bytes

@@ -1,7 +1,7 @@
 """One scenario prepared for the y-axis kernel, and the kernel run (steps 1-4 of :mod:`gantry.simulation.simulator`).
 
-:func:`prepare` validates the scenario (horizon, head on the beam and in the
-controller's scheduling range and rate bound (4.30), integrator step),
+:func:`prepare_scenario` validates the scenario (horizon, head on the beam and in
+the controller's scheduling range and rate bound (4.30), integrator step),
 simulates the head (x-axis) first, and collects the kernel's inputs: the
 reference, the controller grid arrays and its steady initial state, the
 inner loop (3.5) discretized at T (:func:`inner_loop_coefficients`), the
@@ -29,7 +29,8 @@ from gantry.simulation.plant import PlantArrays, plant_arrays
 from gantry.simulation.scenario import Scenario
 from gantry.simulation.xaxis import HeadTrajectory, fixed_head, simulate_head
 
-__all__ = ["SCHEME", "OMEGA_H_MAX", "KernelSetup", "prepare", "run_kernel", "inner_loop_coefficients", "check_head"]
+__all__ = ["SCHEME", "OMEGA_H_MAX", "KernelSetup", "prepare_scenario", "run_kernel", "inner_loop_coefficients",
+           "check_head"]
 
 
 #: integration scheme of the y-axis kernel (:mod:`gantry.simulation._kernel`): 0 = ARS(4,4,3), 1 = classical RK4
@@ -79,7 +80,7 @@ def check_head(scenario: Scenario, ctrl, params: GantryParameters) -> list[str]:
 
 @dataclass(frozen=True)
 class KernelSetup:
-    """One scenario prepared for the y-axis kernel (built by :func:`prepare`).
+    """One scenario prepared for the y-axis kernel (built by :func:`prepare_scenario`).
 
     ``args`` holds the kernel arguments by name: everything but the head
     trajectory, which each kernel takes in its own form (see :func:`run_kernel`).
@@ -98,7 +99,7 @@ class KernelSetup:
     info: dict[str, Any]
 
 
-def prepare(scenario: Scenario, params: GantryParameters) -> KernelSetup:
+def prepare_scenario(scenario: Scenario, params: GantryParameters) -> KernelSetup:
     """Validate ``scenario``, simulate the head (x-axis) and collect the y-axis kernel's inputs."""
     if not isinstance(scenario, Scenario):
         raise ConfigError(f"simulate: expected a Scenario; got {type(scenario).__name__}.")

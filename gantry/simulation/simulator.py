@@ -37,7 +37,7 @@ from typing import Iterable
 from gantry._validate import require_one_of
 from gantry.errors import GantryWarning
 from gantry.params import PROTOTYPE, GantryParameters
-from gantry.simulation.kernel_setup import prepare, run_kernel
+from gantry.simulation.kernel_setup import prepare_scenario, run_kernel
 from gantry.simulation.result import UNITS, SimulationResult, clamp_notes, named_signals, scenario_metrics
 from gantry.simulation.scenario import Scenario
 
@@ -80,7 +80,7 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE, kernel
     """
     wall0 = time.perf_counter()
     require_one_of("kernel", kernel, KERNELS)
-    setup = prepare(scenario, params)
+    setup = prepare_scenario(scenario, params)
     out, t_kernel, c_kernel = run_kernel(setup, kernel)
     sig = named_signals(out, setup.head, setup.r_dot, setup.args["mode"])
     metrics = scenario_metrics(sig, setup.t, setup.t_motion, setup.head)
