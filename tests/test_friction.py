@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 from gantry.errors import ParameterError
 from gantry.model.friction import friction_force, friction_force_params, sat
-from gantry.model.head import HeadAxis, head_axis
+from gantry.model.head import HeadMass, head_mass
 from gantry.params import FrictionParameters, PROTOTYPE
 
 
@@ -62,7 +62,7 @@ def test_bad_friction_parameters(kw, name):
 def test_head_coasting_against_friction_analytic():
     # analytic: M_H dv/dt = -(F_c + F_v v) for v > 1e-4 gives
     # v(t) = (v0 + F_c/F_v) exp(-F_v t / M_H) - F_c/F_v
-    head = head_axis(PROTOTYPE.head)
+    head = head_mass(PROTOTYPE.head)
     F_c, F_v, v0 = 50.0, 100.0, 1.0
 
     def rhs(t, x):
@@ -75,10 +75,10 @@ def test_head_coasting_against_friction_analytic():
 
 
 def test_head_state_space():
-    h = HeadAxis(M_H=7.57)
+    h = HeadMass(M_H=7.57)
     ss = h.state_space()
     assert ss.input_labels == ["F_tx", "F_fx"] and ss.output_labels == ["x_H", "dx_H"]
     np.testing.assert_allclose(ss.B[1], [1 / 7.57, -1 / 7.57])
     assert h.acceleration(10.0, 2.43) == pytest.approx(1.0)
     with pytest.raises(ParameterError, match="'M_H'"):
-        HeadAxis(M_H=0.0)
+        HeadMass(M_H=0.0)

@@ -36,6 +36,10 @@ CONCEPTS = {
     "loop_model": "gantry.blocks.loop",
     "evaluation_loop": "gantry.blocks.loop",
     "LoopParameters": "gantry.blocks.loop",
+    # model and simulation
+    "HeadMass": "gantry.model.head",                # the point mass (2.25)
+    "HeadAxis": "gantry.simulation.scenario",       # the simulated x-axis: friction and gantry's servo
+    "KernelSetup": "gantry.simulation.kernel_setup",
     # synthesis, checks, norms
     "SynthesisOptions": "gantry.synthesis.options",
     "PlantScaling": "gantry.synthesis.scaling",
@@ -43,6 +47,8 @@ CONCEPTS = {
     "VerificationReport": "gantry.synthesis.verify",
     "LPVSynthesisResult": "gantry.synthesis.lpv.result",
     "Check": "gantry.synthesis.checks",
+    "LMISolution": "gantry.synthesis.lmi_problem",
+    "sym": "gantry.synthesis.lpv.lmis",             # (M + M^T) / 2, shared by the LTI and LPV LMIs
     "hinf_norm": "gantry.analysis.norms",
     # designs and results
     "LTIDesign": "gantry.designs.lti",
@@ -50,6 +56,9 @@ CONCEPTS = {
     "StoredDesign": "gantry.io.controller_store",
     "SimulationResult": "gantry.simulation.result",
     "SettlingResult": "gantry.analysis.settling",
+    "ScenarioMetrics": "gantry.simulation.result",
+    "ControllerRobustness": "gantry.robustness.gantry_uncertainty.report",
+    "MuSweep": "gantry.robustness.mu",
     # application
     "load_experiment": "gantry.io.experiment_loader",
     "RunOptions": "gantry.runner.options",
@@ -77,6 +86,22 @@ DEFS = _definitions()
 def test_each_concept_is_defined_once_and_imported_from_there(name, module):
     assert DEFS.get(name) == [module], f"{name}: defined in {DEFS.get(name)}, expected only in {module}"
     assert getattr(importlib.import_module(module), name).__module__ == module
+
+
+#: Public names defined in two modules on purpose: name -> the modules and why.
+TWINS = {
+    # the fused numba kernel and the kernel it is checked against (tests/test_simulation.py)
+    "run_y_axis": ["gantry.simulation._kernel", "gantry.simulation._kernel_reference"],
+    # the runner's stages call the library function of the same name
+    "simulate": ["gantry.runner", "gantry.simulation.simulator"],
+    # different comparisons: the sampling study's table vs the CI regression
+    "compare": ["gantry.reports.sampling", "gantry.runner.regression"],
+}
+
+
+def test_no_other_public_name_is_defined_twice():
+    twice = {name: mods for name, mods in DEFS.items() if len(mods) > 1 and not name.startswith("_")}
+    assert twice == TWINS
 
 
 def test_the_scan_sees_a_second_definition(tmp_path):

@@ -10,7 +10,7 @@
 
 from gantry.model.beam import LPVBeam, lpv_beam
 from gantry.model.friction import friction_force, friction_force_params
-from gantry.model.head import HeadAxis, head_axis
+from gantry.model.head import HeadMass, head_mass
 from gantry.model.modes import BeamModes, beam_modes, frequency_equation, frequency_roots
 from gantry.model.motor import current_command, current_for_u_tilde, motor_torque, torque_for_u_tilde
 from gantry.model.transmission import (BeltDrive, belt_drive, compensated_transmission,
@@ -21,6 +21,6 @@ __all__ = [
     "LPVBeam", "lpv_beam",
     "BeltDrive", "belt_drive", "inner_loop_compensator", "ideal_actuator", "compensated_transmission",
     "friction_force", "friction_force_params",
-    "HeadAxis", "head_axis",
+    "HeadMass", "head_mass",
     "current_command", "motor_torque", "torque_for_u_tilde", "current_for_u_tilde",
 ]

@@ -2,8 +2,10 @@
 
 .. math:: M_H \\ddot x_H(t) = F_{tx}(t) - F_{fx}(t)
 
-The thesis gives no friction data for the x-axis; :func:`head_rhs` takes the
+The thesis gives no friction data for the x-axis; :meth:`HeadMass.rhs` takes the
 friction force F_fx as an input (e.g. from :func:`gantry.model.friction.friction_force`).
+The simulated x-axis (its friction and gantry's servo) is
+:class:`gantry.simulation.scenario.HeadAxis`.
 """
 
 from __future__ import annotations
@@ -13,13 +15,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from gantry._validate import require_positive
-from gantry.params import HeadParameters, PROTOTYPE
+from gantry.params import PROTOTYPE, HeadParameters
 
-__all__ = ["HeadAxis", "head_axis"]
+__all__ = ["HeadMass", "head_mass"]
 
 
 @dataclass(frozen=True)
-class HeadAxis:
+class HeadMass:
     """Point-mass head (2.25).
 
     Attributes
@@ -51,8 +53,8 @@ class HeadAxis:
                           outputs=["x_H", "dx_H"], states=["x_H", "dx_H"], name="head")
 
 
-def head_axis(head: HeadParameters | None = None) -> HeadAxis:
+def head_mass(head: HeadParameters | None = None) -> HeadMass:
     """Build the head model (2.25) from :class:`HeadParameters` (default prototype)."""
     if head is None:
         head = PROTOTYPE.head
-    return HeadAxis(M_H=head.M_H)
+    return HeadMass(M_H=head.M_H)

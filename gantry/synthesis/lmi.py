@@ -51,7 +51,8 @@ import numpy as np
 
 from gantry.errors import (DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError,
                            VerificationError)
-from gantry.synthesis.lmi_problem import INACCURATE_STATUS, OK_STATUS, LMISolution, solve_lmi, sym
+from gantry.synthesis.lmi_problem import INACCURATE_STATUS, OK_STATUS, LMISolution, solve_lmi
+from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
 from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss

@@ -68,7 +68,8 @@ import numpy as np
 from gantry.analysis.norms import hinf_norm_discrete
 from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
 from gantry.synthesis.lmi import reconstruct_and_check
-from gantry.synthesis.lmi_problem import LMISolution, bound_constraints, check_status, solve_conic, sym
+from gantry.synthesis.lmi_problem import LMISolution, bound_constraints, check_status, solve_conic
+from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling

@@ -19,10 +19,11 @@ from typing import Any
 import numpy as np
 
 from gantry.errors import InfeasibleError, SolverAccuracyWarning, SolverError
+from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
 
-__all__ = ["LMISolution", "solve_lmi", "solve_conic", "check_status", "bound_constraints", "sym",
+__all__ = ["LMISolution", "solve_lmi", "solve_conic", "check_status", "bound_constraints",
            "OK_STATUS", "INACCURATE_STATUS", "INFEASIBLE_STATUS"]
 
 OK_STATUS = ("optimal",)
@@ -43,11 +44,6 @@ class LMISolution:
     Dh: np.ndarray
     status: str
     info: dict
-
-
-def sym(M):
-    """The symmetric part (M + M^T) / 2 (numpy array or cvxpy expression)."""
-    return 0.5 * (M + M.T)
 
 
 def _lmi_blocks(P: GeneralizedPlant, X, Y, Ah, Bh, Ch, Dh, gamma, s=1.0):
