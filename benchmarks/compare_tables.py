@@ -4,9 +4,10 @@ A refactoring must leave every table of ``gantry run`` unchanged. Run the same
 experiments before and after the change into two results roots, then::
 
     python benchmarks/compare_tables.py REFERENCE_ROOT NEW_ROOT [--rtol 1e-9] [--designs]
+    python benchmarks/compare_tables.py REFERENCE/tables.json NEW/tables.json [--rtol 1e-9]
 
 Every ``<experiment>/tables.json`` under REFERENCE_ROOT is compared with the one
-under NEW_ROOT: table by table, row by row, cell by cell. Numbers agree when
+under NEW_ROOT (or the two files given): table by table, row by row, cell by cell. Numbers agree when
 ``|a - b| <= rtol * max(|a|, |b|)`` (``--atol`` adds an absolute floor, default 0);
 strings, booleans and nulls must be equal. With ``--designs`` the stored
 controller matrices (``designs/<id>/controller.npz``) are compared the same way,
@@ -91,6 +92,14 @@ def compare_arrays(ref: dict[str, np.ndarray], new: dict[str, np.ndarray], where
                    f"{a[i]!r} -> {b[i]!r} (relative {_rel(float(a[i]), float(b[i])):.3g})")
 
 
+def compare_files(ref_file: Path, new_file: Path, *, rtol: float, atol: float = 0.0,
+                  where: str | None = None) -> list[str]:
+    """All differences between the tables of two ``tables.json`` files."""
+    ref, new = (json.loads(p.read_text(encoding="utf-8")) for p in (ref_file, new_file))
+    return list(compare_values(ref.get("tables"), new.get("tables"), where or ref_file.parent.name,
+                               rtol=rtol, atol=atol))
+
+
 def compare_roots(ref_root: Path, new_root: Path, *, rtol: float, atol: float = 0.0,
                   designs: bool = False) -> tuple[list[str], int]:
     """All differences between the results roots; returns (differences, number of tables.json compared)."""
@@ -103,8 +112,7 @@ def compare_roots(ref_root: Path, new_root: Path, *, rtol: float, atol: float = 
             out.append(f"{exp}: tables.json missing in {new_root}")
             continue
         n += 1
-        ref, new = (json.loads(p.read_text(encoding="utf-8")) for p in (ref_file, new_file))
-        out += compare_values(ref.get("tables"), new.get("tables"), f"{exp}", rtol=rtol, atol=atol)
+        out += compare_files(ref_file, new_file, rtol=rtol, atol=atol, where=exp)
         if designs:
             for npz in sorted((ref_file.parent / "designs").glob("*/controller.npz")):
                 other = new_root / exp / "designs" / npz.parent.name / "controller.npz"
@@ -118,13 +126,18 @@ def compare_roots(ref_root: Path, new_root: Path, *, rtol: float, atol: float = 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("reference", type=Path, help="results root of the reference run")
-    ap.add_argument("new", type=Path, help="results root of the run to check")
+    ap.add_argument("reference", type=Path, help="results root (or tables.json) of the reference run")
+    ap.add_argument("new", type=Path, help="results root (or tables.json) of the run to check")
     ap.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
     ap.add_argument("--atol", type=float, default=0.0, help="absolute tolerance (default 0)")
     ap.add_argument("--designs", action="store_true", help="also compare the stored controller matrices")
     args = ap.parse_args(argv)
-    diffs, n = compare_roots(args.reference, args.new, rtol=args.rtol, atol=args.atol, designs=args.designs)
+    if args.reference.is_file() and args.new.is_file():
+        if args.designs:
+            ap.error("--designs needs two results roots")
+        diffs, n = compare_files(args.reference, args.new, rtol=args.rtol, atol=args.atol), 1
+    else:
+        diffs, n = compare_roots(args.reference, args.new, rtol=args.rtol, atol=args.atol, designs=args.designs)
     if n == 0:
         print(f"no <experiment>/tables.json under {args.reference}")
         return 2

@@ -47,3 +47,13 @@ def test_every_moved_value_is_named(tmp_path):
     assert any("thesis.4.1[0: LTI].tip_ms: None -> 390.0" in d for d in diffs)
     assert any("designs.LTI.zoh_A: 2 of 4 entries differ" in d for d in diffs)
     assert ct.main([str(a), str(b), "--designs"]) == 1
+
+
+def test_two_tables_files_are_compared_directly(tmp_path):
+    moved = json.loads(json.dumps(TABLES))
+    moved["gamma"][0]["solver_status"] = "optimal_inaccurate"
+    a = _root(tmp_path, "a", TABLES) / "thesis" / "tables.json"
+    b = _root(tmp_path, "b", moved) / "thesis" / "tables.json"
+    assert ct.compare_files(a, a, rtol=1e-9) == []
+    assert ct.compare_files(a, b, rtol=1e-9) == ["thesis.gamma[0: LTI].solver_status: 'optimal' -> 'optimal_inaccurate'"]
+    assert ct.main([str(a), str(a)]) == 0 and ct.main([str(a), str(b)]) == 1
