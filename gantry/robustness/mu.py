@@ -51,7 +51,6 @@ from gantry.systems.freqresp import freqresp
 
 __all__ = ["MuBounds", "MuSweep", "mu_bounds", "mu_sweep", "UpperMethod"]
 
-
 UpperMethod = Literal["fast", "lmi"]
 
 
