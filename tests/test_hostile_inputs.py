@@ -396,15 +396,43 @@ def designed(tmp_path_factory):
     return root
 
 
-@pytest.mark.parametrize("kind", list(CORRUPTIONS))
-def test_corrupt_cache_is_detected_and_redesigned(designed, tmp_path, kind):
-    corrupt, reason = CORRUPTIONS[kind]
+@dataclass
+class CacheCopy:
+    """A copy of the designed results folder; :meth:`design` reruns ``gantry design`` on it."""
+
+    work: Path
+
+    @property
+    def root(self) -> Path:
+        return self.work / "results"
+
+    @property
+    def cached(self) -> Path:
+        (cached,) = (self.root / "cache" / "designs").iterdir()
+        return cached
+
+    def design(self):
+        """``gantry design`` on the copy; nothing outside the results root may change."""
+        outside = {k: v for k, v in snapshot(self.work).items() if not k.startswith("results")}
+        res = runner.invoke(app, ["design", str(self.work / "one.yaml"), "--results", str(self.root)])
+        assert {k: v for k, v in snapshot(self.work).items() if not k.startswith("results")} == outside
+        assert "Traceback" not in res.output
+        return res
+
+
+@pytest.fixture
+def cache_copy(designed, tmp_path) -> CacheCopy:
     shutil.copytree(designed, tmp_path / "r")
-    root = tmp_path / "r" / "results"
-    (cached,) = (root / "cache" / "designs").iterdir()
+    return CacheCopy(tmp_path / "r")
+
+
+@pytest.mark.parametrize("kind", list(CORRUPTIONS))
+def test_corrupt_cache_is_detected_and_redesigned(cache_copy, kind):
+    corrupt, reason = CORRUPTIONS[kind]
+    cached = cache_copy.cached
     good = json.loads((cached / "record.json").read_text())
     corrupt(cached)
-    res = runner.invoke(app, ["design", str(tmp_path / "r" / "one.yaml"), "--results", str(root)])
+    res = cache_copy.design()
     assert res.exit_code == 0, res.output
     assert re.search(rf"cached design LTI is corrupt: {reason}.*; redesigning", flat(res.output)), res.output
     assert "[cached]" not in res.output
@@ -413,40 +441,36 @@ def test_corrupt_cache_is_detected_and_redesigned(designed, tmp_path, kind):
 
     again = load_design(cached)
     assert again.record["gamma"] == pytest.approx(good["gamma"], rel=1e-9)
-    copy = load_design(root / "one" / "designs" / "LTI")
+    copy = load_design(cache_copy.root / "one" / "designs" / "LTI")
     assert copy.record["gamma"] == again.record["gamma"]
     np.testing.assert_array_equal(copy.arrays["zoh_C"], again.arrays["zoh_C"])
 
 
-def test_folder_not_made_by_gantry_is_never_removed(designed, tmp_path):
+def test_folder_not_made_by_gantry_is_never_removed(cache_copy):
     # a design copy would replace results/one/designs/LTI; a folder there that gantry did not make stays
-    shutil.copytree(designed, tmp_path / "r")
-    root = tmp_path / "r" / "results"
-    shutil.rmtree(root / "one" / "designs" / "LTI")
-    (root / "one" / "designs" / "LTI").mkdir()
-    (root / "one" / "designs" / "LTI" / "thesis_notes.txt").write_text("precious")
-    res = runner.invoke(app, ["design", str(tmp_path / "r" / "one.yaml"), "--results", str(root)])
+    target = cache_copy.root / "one" / "designs" / "LTI"
+    shutil.rmtree(target)
+    target.mkdir()
+    (target / "thesis_notes.txt").write_text("precious")
+    res = cache_copy.design()
     assert res.exit_code == 2
     assert re.search(r"designs/LTI exists and was not made by gantry \(no \.gantry-design marker\)", flat(res.output))
-    assert (root / "one" / "designs" / "LTI" / "thesis_notes.txt").read_text() == "precious"
-    assert "Traceback" not in res.output
+    assert (target / "thesis_notes.txt").read_text() == "precious"
 
 
-def test_stray_temporaries_are_ignored_and_cleaned(designed, tmp_path):
+def test_stray_temporaries_are_ignored_and_cleaned(cache_copy):
     # temporaries of a killed run (its pid no longer runs) next to the cache and the results copy
-    shutil.copytree(designed, tmp_path / "r")
-    root = tmp_path / "r" / "results"
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
-    (cached,) = (root / "cache" / "designs").iterdir()
+    cached = cache_copy.cached
     stray_dir = cached.parent / f".{cached.name}.gantry-tmp-{dead.pid}-abc"
     stray_dir.mkdir()
     (stray_dir / "record.json").write_text("{")
-    stray_file = root / "one" / "designs" / f".index.json.gantry-tmp-{dead.pid}-xyz"
+    stray_file = cache_copy.root / "one" / "designs" / f".index.json.gantry-tmp-{dead.pid}-xyz"
     stray_file.write_text("[")
-    live = root / "one" / f".run.json.gantry-tmp-{os.getpid()}-live"   # a running writer's: kept
+    live = cache_copy.root / "one" / f".run.json.gantry-tmp-{os.getpid()}-live"   # a running writer's: kept
     live.write_text("")
-    res = runner.invoke(app, ["design", str(tmp_path / "r" / "one.yaml"), "--results", str(root)])
+    res = cache_copy.design()
     assert res.exit_code == 0, res.output
     assert "[cached]" in res.output          # the stray folder was not read as the design
     assert not stray_dir.exists() and not stray_file.exists()
