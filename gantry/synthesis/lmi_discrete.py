@@ -68,7 +68,7 @@ import numpy as np
 from gantry.analysis.norms import hinf_norm_discrete
 from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
 from gantry.synthesis.lmi import reconstruct_and_check
-from gantry.synthesis.lmi_problem import LMISolution, bound_constraints, check_status, solve_conic
+from gantry.synthesis.lmi_problem import LMISolution, bound_constraints, lmi_variables, solved_values
 from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
@@ -196,15 +196,10 @@ def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: Synthe
     """
     import cvxpy as cp
 
-    n, nu, ny = P.n, P.nu, P.ny
+    n = P.n
     N = 4 * n + P.nw + P.nz
     eps = options.strict_margin
-    X = cp.Variable((n, n), symmetric=True)
-    Y = cp.Variable((n, n), symmetric=True)
-    Ah = cp.Variable((n, n))
-    Bh = cp.Variable((n, ny))
-    Ch = cp.Variable((nu, n))
-    Dh = cp.Variable((nu, ny))
+    X, Y, Ah, Bh, Ch, Dh = lmi_variables(P)
     R = options.variable_bound if bounded else None
     bound = None if R is None else R * np.eye(n)   # X, Y <= R I, imposed with scalar slacks
     info_extra: dict[str, Any] = {}
@@ -227,13 +222,7 @@ def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: Synthe
     prob = cp.Problem(obj, cons)
     what = ("discrete LMI minimize gamma" if mode == "min_gamma"
             else f"discrete LMI [{mode}] at fixed gamma = {gamma:.6g}")
-    status, info = solve_conic(prob, options)
-    check_status(status, what, info)
-    s = 1.0 if s_var is None else float(s_var.value)
-    if not s > 0 or X.value is None:
-        raise SolverError(f"{what}: solver returned no usable solution (status {status!r}).")
-    vals = {"X": sym(X.value) / s, "Y": sym(Y.value) / s, "Ah": Ah.value / s, "Bh": Bh.value / s,
-            "Ch": Ch.value / s, "Dh": Dh.value / s}
+    status, info, vals, _ = solved_values(prob, what, options, (X, Y, Ah, Bh, Ch, Dh), s_var)
     g_val = float(g.value) if mode == "min_gamma" else float(gamma)
     Lnum = discrete_lmi_matrix(P, vals["X"], vals["Y"], vals["Ah"], vals["Bh"], vals["Ch"], vals["Dh"], g_val)
     info.update({"mode": mode, "lmi_min_eig": float(np.min(np.linalg.eigvalsh(Lnum)))})

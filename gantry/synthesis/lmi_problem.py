@@ -23,8 +23,8 @@ from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
 
-__all__ = ["LMISolution", "solve_lmi", "solve_conic", "check_status", "bound_constraints",
-           "OK_STATUS", "INACCURATE_STATUS", "INFEASIBLE_STATUS"]
+__all__ = ["LMISolution", "solve_lmi", "solve_conic", "check_status", "solved_values", "lmi_variables",
+           "bound_constraints", "OK_STATUS", "INACCURATE_STATUS", "INFEASIBLE_STATUS"]
 
 OK_STATUS = ("optimal",)
 INACCURATE_STATUS = ("optimal_inaccurate",)
@@ -149,6 +149,34 @@ def bound_constraints(X, Y, bound_X, bound_Y, s) -> list:
     return out
 
 
+def lmi_variables(P: GeneralizedPlant) -> tuple:
+    """The cvxpy variables of the change of variables: X, Y (symmetric, n x n), A_hat, B_hat, C_hat, D_hat."""
+    import cvxpy as cp
+
+    n, nu, ny = P.n, P.nu, P.ny
+    return (cp.Variable((n, n), symmetric=True), cp.Variable((n, n), symmetric=True), cp.Variable((n, n)),
+            cp.Variable((n, ny)), cp.Variable((nu, n)), cp.Variable((nu, ny)))
+
+
+def solved_values(prob, what: str, options: SynthesisOptions, variables: tuple, s_var: Any = None
+                  ) -> tuple[str, dict, dict[str, np.ndarray], float]:
+    """Solve ``prob``, check its status, and read the solution of the change of variables.
+
+    ``variables`` are the cvxpy variables (X, Y, A_hat, B_hat, C_hat, D_hat); with the
+    homogenizing scalar ``s_var`` the values are divided by it. Returns (status, info, values
+    by name "X", "Y", "Ah", "Bh", "Ch", "Dh", s). Shared by the continuous and discrete engines.
+    """
+    X, Y, Ah, Bh, Ch, Dh = variables
+    status, info = solve_conic(prob, options)
+    check_status(status, what, info)
+    s = 1.0 if s_var is None else float(s_var.value)
+    if not s > 0 or X.value is None:
+        raise SolverError(f"{what}: solver returned no usable solution (status {status!r}).")
+    vals = {"X": sym(X.value) / s, "Y": sym(Y.value) / s, "Ah": Ah.value / s, "Bh": Bh.value / s,
+            "Ch": Ch.value / s, "Dh": Dh.value / s}
+    return status, info, vals, s
+
+
 def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOptions,
               bound_X: np.ndarray | None, bound_Y: np.ndarray | None,
               mode: str = "min_gamma", region: Any = None) -> LMISolution:
@@ -186,15 +214,10 @@ def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOpt
     """
     import cvxpy as cp
 
-    n, nu, ny = P.n, P.nu, P.ny
+    n = P.n
     eps = options.strict_margin
     N = 2 * n + P.nw + P.nz
-    X = cp.Variable((n, n), symmetric=True)
-    Y = cp.Variable((n, n), symmetric=True)
-    Ah = cp.Variable((n, n))
-    Bh = cp.Variable((n, ny))
-    Ch = cp.Variable((nu, n))
-    Dh = cp.Variable((nu, ny))
+    X, Y, Ah, Bh, Ch, Dh = lmi_variables(P)
     I = np.eye(n)
     cons = []
     s_var = None
@@ -241,13 +264,7 @@ def solve_lmi(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOpt
             cons.append(sym(M) << -eps * np.eye(M.shape[0]))
     prob = cp.Problem(obj, cons)
     what = "LMI (4.15) minimize gamma" if gamma is None else f"LMI (4.15) [{mode}] at fixed gamma = {gamma:.6g}"
-    status, info = solve_conic(prob, options)
-    check_status(status, what, info)
-    s = 1.0 if s_var is None else float(s_var.value)
-    if not s > 0 or X.value is None:
-        raise SolverError(f"{what}: solver returned no usable solution (status {status!r}).")
-    vals = {"X": sym(X.value) / s, "Y": sym(Y.value) / s, "Ah": Ah.value / s, "Bh": Bh.value / s,
-            "Ch": Ch.value / s, "Dh": Dh.value / s}
+    status, info, vals, s = solved_values(prob, what, options, (X, Y, Ah, Bh, Ch, Dh), s_var)
     g_val = float(g.value) if gamma is None else float(gamma)
     info["mode"] = mode
     info.update(_margins(P, vals, g_val, bound_X, bound_Y))
