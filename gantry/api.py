@@ -29,7 +29,7 @@ from gantry.io.experiment_loader import load_experiment
 from gantry.io.export import export_design
 
 if TYPE_CHECKING:
-    from gantry.io.experiment import DesignSpec
+    from gantry.io.experiment_designs import DesignSpec
     from gantry.params import GantryParameters
     from gantry.simulation.scenario import Scenario
     from gantry.simulation.simulator import SimulationResult

@@ -25,8 +25,9 @@ from typing import Annotated, Literal
 from pydantic import AfterValidator, Field, model_validator
 
 from gantry.io import limits as L
-from gantry.io.experiment import (Experiment, NamedProfile, NonNegFloat, PositiveFloat, ProfileSpec, SafeName, _Strict,
-                                  _within)
+from gantry.io.experiment import Experiment
+from gantry.io.experiment_fields import NonNegFloat, PositiveFloat, SafeName, StrictRecord, within
+from gantry.io.experiment_scenarios import NamedProfile, ProfileSpec
 
 __all__ = ["TuneParameter", "TuneObjective", "TuneScenarios", "TuneSpec", "TUNABLE_PREFIXES",
            "DEFAULT_TUNE_PROFILES", "DEFAULT_TUNE_HEADS",
@@ -43,7 +44,7 @@ def _tunable(path: str) -> str:
     return path
 
 
-class TuneParameter(_Strict):
+class TuneParameter(StrictRecord):
     """One tuned weight: a dotted path into the design spec and its search range."""
 
     path: Annotated[str, AfterValidator(_tunable)] = Field(
@@ -68,7 +69,7 @@ DEFAULT_TUNE_PROFILES = (NamedProfile(distance_mm=500, type="smooth"), NamedProf
 DEFAULT_TUNE_HEADS = ("moving", "0.2", "0.4", "0.6")
 
 
-class TuneScenarios(_Strict):
+class TuneScenarios(StrictRecord):
     """The closed-loop simulations a trial is judged by (every profile x every head case)."""
 
     profiles: Annotated[list[ProfileSpec], Field(min_length=1, max_length=20)] = Field(
@@ -78,10 +79,10 @@ class TuneScenarios(_Strict):
         default_factory=lambda: list(DEFAULT_TUNE_HEADS), description="Head cases; the first case of the first "
                                                                       "profile is simulated first (pruning).")
     head_start: float = 0.2
-    horizon: Annotated[float, Field(gt=0), _within(0, L.HORIZON_MAX, "simulated time", " s")] = 1.5
+    horizon: Annotated[float, Field(gt=0), within(0, L.HORIZON_MAX, "simulated time", " s")] = 1.5
 
 
-class TuneObjective(_Strict):
+class TuneObjective(StrictRecord):
     """What a trial's number is (docs/tuning.md, "Objective")."""
 
     measures: Annotated[list[Literal["joint", "tip"]], Field(min_length=1)] = Field(
@@ -97,7 +98,7 @@ class TuneObjective(_Strict):
     prune_first: bool = Field(True, description="Stop a trial whose first run does not settle (Optuna: pruned).")
 
 
-class TuneSpec(_Strict):
+class TuneSpec(StrictRecord):
     """The ``tune:`` section (module docstring)."""
 
     design: SafeName = Field(..., description="Id of the design of this experiment whose weights are tuned.")
@@ -108,7 +109,7 @@ class TuneSpec(_Strict):
     start: Annotated[list[dict[str, float]], Field(max_length=20)] = Field(
         default_factory=list, description="Weights evaluated first, before the sampler's own (path -> value, "
                                           "every tuned path, inside its range), e.g. the thesis's weights.")
-    trials: Annotated[int, Field(ge=1), _within(1, L.TUNE_TRIALS_MAX, "trials of one study (each is a "
+    trials: Annotated[int, Field(ge=1), within(1, L.TUNE_TRIALS_MAX, "trials of one study (each is a "
                                                                        "design and its simulations)")] = 20
     startup_trials: Annotated[int, Field(ge=1, le=100)] = Field(
         6, description="Random trials before the TPE sampler models the objective.")

@@ -67,7 +67,9 @@ import numpy as np
 
 from gantry.analysis.norms import hinf_norm_discrete
 from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
-from gantry.synthesis.lmi import LMISolution, _bound_cons, _check_status, _solve, _sym, reconstruct_and_check
+from gantry.synthesis.lmi import reconstruct_and_check
+from gantry.synthesis.lmi_problem import LMISolution, bound_constraints, lmi_variables, solved_values
+from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
@@ -182,8 +184,8 @@ def discrete_lmi_matrix(P: GeneralizedPlant, X, Y, Ah, Bh, Ch, Dh, gamma, s=1.0)
             [W1.T, W2.T, Z(nw, n), Z(nw, n), G, Dcl.T],
             [Z(nz, n), Z(nz, n), V1, V2, Dcl, Gz]]
     if not expr:
-        return _sym(np.block(rows))
-    return _sym(cp.bmat(rows))
+        return sym(np.block(rows))
+    return sym(cp.bmat(rows))
 
 
 def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: SynthesisOptions,
@@ -194,15 +196,10 @@ def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: Synthe
     """
     import cvxpy as cp
 
-    n, nu, ny = P.n, P.nu, P.ny
+    n = P.n
     N = 4 * n + P.nw + P.nz
     eps = options.strict_margin
-    X = cp.Variable((n, n), symmetric=True)
-    Y = cp.Variable((n, n), symmetric=True)
-    Ah = cp.Variable((n, n))
-    Bh = cp.Variable((n, ny))
-    Ch = cp.Variable((nu, n))
-    Dh = cp.Variable((nu, ny))
+    X, Y, Ah, Bh, Ch, Dh = lmi_variables(P)
     R = options.variable_bound if bounded else None
     bound = None if R is None else R * np.eye(n)   # X, Y <= R I, imposed with scalar slacks
     info_extra: dict[str, Any] = {}
@@ -210,7 +207,7 @@ def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: Synthe
         g = cp.Variable()
         L = discrete_lmi_matrix(P, X, Y, Ah, Bh, Ch, Dh, g)
         cons = [L >> eps * np.eye(N), g >= 0]
-        cons += _bound_cons(X, Y, bound, bound, 1.0)
+        cons += bound_constraints(X, Y, bound, bound, 1.0)
         obj = cp.Minimize(g)
         s_var = None
     else:
@@ -219,19 +216,13 @@ def _solve_discrete(P: GeneralizedPlant, *, gamma: float | None, options: Synthe
         L = discrete_lmi_matrix(P, X, Y, Ah, Bh, Ch, Dh, float(gamma), s=s_var)
         Zc = cp.bmat([[X, s_var * np.eye(n)], [s_var * np.eye(n), Y]])
         cons = [L >> eps * np.eye(N), Zc >> np.eye(2 * n), Zc << kappa * np.eye(2 * n)]
-        cons += _bound_cons(X, Y, bound, bound, s_var)
+        cons += bound_constraints(X, Y, bound, bound, s_var)
         obj = cp.Minimize(kappa)
         info_extra["kappa"] = kappa
     prob = cp.Problem(obj, cons)
     what = ("discrete LMI minimize gamma" if mode == "min_gamma"
             else f"discrete LMI [{mode}] at fixed gamma = {gamma:.6g}")
-    status, info = _solve(prob, options)
-    _check_status(status, what, info)
-    s = 1.0 if s_var is None else float(s_var.value)
-    if not s > 0 or X.value is None:
-        raise SolverError(f"{what}: solver returned no usable solution (status {status!r}).")
-    vals = {"X": _sym(X.value) / s, "Y": _sym(Y.value) / s, "Ah": Ah.value / s, "Bh": Bh.value / s,
-            "Ch": Ch.value / s, "Dh": Dh.value / s}
+    status, info, vals, _ = solved_values(prob, what, options, (X, Y, Ah, Bh, Ch, Dh), s_var)
     g_val = float(g.value) if mode == "min_gamma" else float(gamma)
     Lnum = discrete_lmi_matrix(P, vals["X"], vals["Y"], vals["Ah"], vals["Bh"], vals["Ch"], vals["Dh"], g_val)
     info.update({"mode": mode, "lmi_min_eig": float(np.min(np.linalg.eigvalsh(Lnum)))})

@@ -52,7 +52,7 @@ def thesis_reference(tune: Any, design_type: str) -> float | None:
     """The objective evaluated on the thesis's measured settling times of ``design_type``, where the thesis
     has every run of the objective (Tables 4.1/4.2: the 0.5 m moves at head 0.2/0.4/0.6/moving; Tables 4.3/4.4:
     the moves of every distance with the moving head); None otherwise. Shown beside a study's objective."""
-    from gantry.io.experiment import NamedProfile
+    from gantry.io.experiment_scenarios import NamedProfile
     from gantry.reference import thesis_tables
 
     ref = thesis_tables()

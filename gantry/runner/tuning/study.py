@@ -24,7 +24,9 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from gantry.errors import ConfigError
-from gantry.io.experiment import DesignSpec, Experiment, ScenarioSpec
+from gantry.io.experiment import Experiment
+from gantry.io.experiment_designs import DesignSpec
+from gantry.io.experiment_scenarios import ScenarioSpec
 from gantry.io.results import inside
 from gantry.io.tune_spec import TuneParameter, TuneSpec
 from gantry.runner.options import RunOptions
