@@ -1,4 +1,4 @@
-"""Every python example of docs/*.md and README.md runs, and prints what the page says (issue 13).
+"""Every python example of docs/*.md runs (README.md: tests/test_readme.py), and prints what the page says (issue 13).
 
 Reference: the outputs written on the pages. Each ```python block must be in doctest form
 (``>>>`` prompts); the blocks of one page share their names, in order, like one doctest file.
@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
-PAGES = sorted((REPO / "docs").glob("*.md")) + [REPO / "README.md"]
+#: README.md runs from the repository root (its paths point there): tests/test_readme.py
+PAGES = sorted((REPO / "docs").glob("*.md"))
 FENCE = re.compile(r"^```python[^\n]*\n(.*?)^```", re.S | re.M)
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 

@@ -314,7 +314,8 @@ def test_lti_500_moving_peak_error_beside_thesis(lti_500_moving):
 
 
 def test_response_figures_render(pid, tmp_path):
-    from gantry.reports.responses import error_zoom_figure, overview_figure, save_figure
+    from gantry.reports.canvas import save_figure
+    from gantry.reports.responses import error_zoom_figure, overview_figure
 
     res = simulate(Scenario(name="fig", beam_profile=thesis_profile(10, "smooth"), horizon=0.12,
                             controller=pid, head_fixed=0.4))

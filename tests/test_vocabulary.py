@@ -92,8 +92,10 @@ def test_each_concept_is_defined_once_and_imported_from_there(name, module):
 TWINS = {
     # the fused numba kernel and the kernel it is checked against (tests/test_simulation.py)
     "run_y_axis": ["gantry.simulation._kernel", "gantry.simulation._kernel_reference"],
-    # the runner's stages call the library function of the same name
-    "simulate": ["gantry.runner", "gantry.simulation.simulator"],
+    # the runner's stages call the library function of the same name; gantry.simulate(scenario) is the API's
+    "simulate": ["gantry.api", "gantry.runner", "gantry.simulation.simulator"],
+    # the library API designs one spec (gantry.design(spec)); the runner's stage designs an experiment file
+    "design": ["gantry.api", "gantry.runner"],
     # different comparisons: the sampling study's table vs the CI regression
     "compare": ["gantry.reports.sampling", "gantry.runner.regression"],
 }

@@ -8,7 +8,7 @@
   per run (e.g. head fixed at 0.2 / 0.4 / 0.6 m and moving), with the
   settling instants marked.
 
-Figures are returned (matplotlib ``Figure``); :func:`save_figure` writes one
+Figures are returned (matplotlib ``Figure``); :func:`gantry.reports.canvas.save_figure` writes one
 atomically. Nothing here prints.
 """
 
@@ -21,7 +21,6 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from gantry.reports.canvas import UM, new_figure
-from gantry.reports.canvas import save_figure as _save
 
 TOL_UM = 10.0
 
@@ -181,6 +180,3 @@ def error_zoom_figure(results: Sequence, *, labels: Sequence[str] | None = None,
     return fig
 
 
-def save_figure(fig, path: str | os.PathLike[str], *, dpi: int = 120) -> Path:
-    """Save a figure atomically (format from the file suffix)."""
-    return _save(fig, path, dpi=dpi, tight=False)

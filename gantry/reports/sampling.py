@@ -38,7 +38,7 @@ def worst_ms(row: dict[str, Any]) -> float | None:
     return None if a is None or b is None else max(a, b)
 
 
-def cell(row: dict[str, Any] | None) -> str:
+def _cell(row: dict[str, Any] | None) -> str:
     """``joint / tip`` [ms] of a settled run, else its result text (with the spectral radius)."""
     if row is None:
         return "—"
@@ -86,7 +86,7 @@ def summary_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
         row: dict[str, Any] = {"design": k[0], "actuator": k[1], "delay": k[2], "T_ms": k[3]}
         for m in methods:
             r = idx.get(k + (m,))
-            row[m] = cell(r)
+            row[m] = _cell(r)
             row[f"rho_{m}"] = None if r is None else r.get("rho")
         out.append(row)
     return out
@@ -148,14 +148,14 @@ def thesis_remark(rows: list[dict[str, Any]], *, actuator: str = "compensated", 
         z, t = idx.get((c, actuator, delay, T0, "zoh")), idx.get((c, actuator, delay, T0, "tustin"))
         if z is not None and t is not None:
             v = compare(t, z)
-            same.append({"controller": c, "T_ms": T0, "zoh": cell(z), "tustin": cell(t),
+            same.append({"controller": c, "T_ms": T0, "zoh": _cell(z), "tustin": _cell(t),
                          "verdict": "same, neither settles" if v == "same" and worst_ms(t) is None else v})
         for T in Ts[1:]:
             z, t = idx.get((c, actuator, delay, T, "zoh")), idx.get((c, actuator, delay, T, "tustin"))
             if z is None or t is None:
                 continue
             v = compare(t, z)
-            entry = {"controller": c, "T_ms": T, "zoh": cell(z), "tustin": cell(t), "verdict": v,
+            entry = {"controller": c, "T_ms": T, "zoh": _cell(z), "tustin": _cell(t), "verdict": v,
                      "rho_zoh": z.get("rho"), "rho_tustin": t.get("rho")}
             if v == "same" and worst_ms(t) is None:
                 entry["verdict"] = "neither settles"

@@ -5,22 +5,15 @@ Drawn with :class:`matplotlib.figure.Figure` (no pyplot, no global backend), wri
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from gantry.io.results import atomic_write_bytes
+from gantry.reports.canvas import save_figure
 
 __all__ = ["convergence_figure", "slice_figure"]
 
 _MARK = {"complete": ("o", "C0", "complete"), "pruned": ("x", "C1", "pruned (first run unsettled)"),
          "failed": ("v", "C3", "failed (design did not pass its checks)")}
-
-
-def _save(fig: Any, path: Path) -> Path:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    return atomic_write_bytes(path, buf.getvalue())
 
 
 def _plotted(rows: Sequence[Mapping[str, Any]], ceiling: float) -> list[tuple[Mapping[str, Any], float]]:
@@ -65,7 +58,7 @@ def convergence_figure(rows: Sequence[Mapping[str, Any]], path: Path, *, title: 
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path, dpi=110, tight=False)
 
 
 def slice_figure(rows: Sequence[Mapping[str, Any]], parameters: Sequence[tuple[str, bool]], path: Path, *,
@@ -95,4 +88,4 @@ def slice_figure(rows: Sequence[Mapping[str, Any]], parameters: Sequence[tuple[s
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path, dpi=110, tight=False)
