@@ -1,26 +1,28 @@
 # Everything the thesis reports: foundation tables, the four designs, Tables 4.1-4.4, the beam study,
-# and the sampling study of its discretization remarks (sampling.yaml, docs/sampling.md).
+# and the sampling study of its discretization remarks (sampling.yaml, docs/sampling.md). Beside the
+# thesis-weight designs, the designs tuned by `gantry tune` (tuned.yaml, docs/tuning.md), and the thesis's
+# Section 4.3 conclusions checked on both (tables section_4_3, gs_vs_lti).
 name: thesis
 description: Reproduction of the whole thesis (Chapters 2-5), computed.
-include: [lti.yaml, gs1.yaml, gs2.yaml, gs3.yaml, sampling.yaml]
+include: [lti.yaml, gs1.yaml, gs2.yaml, gs3.yaml, sampling.yaml, tuned.yaml]
 scenarios:
-  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3]
+  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3, TUNED_41]
     profiles: [{distance_mm: 500, type: smooth}]
     heads: ["0.2", "0.4", "0.6", moving]
     horizon: 1.5
     table: "4.1"
-  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3]
+  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3, TUNED_41]
     profiles: [{distance_mm: 500, type: bang-bang}]
     heads: ["0.2", "0.4", "0.6", moving]
     horizon: 1.5
     table: "4.2"
-  - controllers: [LTI, LTI-1.67, GS2]
+  - controllers: [LTI, LTI-1.67, GS2, LTI-tuned, LTI-small-tuned, GS2-tuned]
     profiles: [{distance_mm: 10, type: smooth}, {distance_mm: 25, type: smooth}, {distance_mm: 50, type: smooth},
                {distance_mm: 100, type: smooth}, {distance_mm: 250, type: smooth}, {distance_mm: 500, type: smooth}]
     heads: [moving]
     horizon: 1.5
     table: "4.3"
-  - controllers: [LTI, LTI-1.67, GS2]
+  - controllers: [LTI, LTI-1.67, GS2, LTI-tuned, LTI-small-tuned, GS2-tuned]
     profiles: [{distance_mm: 10, type: bang-bang}, {distance_mm: 25, type: bang-bang},
                {distance_mm: 50, type: bang-bang}, {distance_mm: 100, type: bang-bang},
                {distance_mm: 250, type: bang-bang}, {distance_mm: 500, type: bang-bang}]
@@ -42,6 +44,7 @@ sweeps:
     outputs: [gamma, settling]
     designs: [GS2]
     scenario_tables: ["5.3"]
-tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "4.2", "4.3", "4.4", "head", "5.3",
+tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "tuned_weights", "4.1", "4.2", "4.3", "4.4",
+         "section_4_3", "gs_vs_lti", "head", "5.3",
          "sampling_summary", "sampling_limit", "sampling_designs", "sampling"]
 figures: ["4.19", "4.20", "5.2", "sensitivity", "responses", "sampling"]

@@ -18,7 +18,10 @@ tune:
     - {path: weights.W_d1, low: 2.0e3, high: 2.0e5, log: true}
     - {path: weights.omega, low: 200.0, high: 1200.0, log: true}
     - {path: weights.W_z3, low: 2.0, high: 15.0, log: true}
-  start:   # the thesis's weights first
+  # first the lead of docs/gs_design.md "Settling" (W_d1 = 2e4, frozen GS1 designs settled in ~400 ms), then
+  # the thesis's weights
+  start:
+    - {weights.W_d1: 20000.0, weights.omega: 450.0, weights.W_z3: 5.0}
     - {weights.W_d1: 2000.0, weights.omega: 450.0, weights.W_z3: 5.0}
   trials: 8
   startup_trials: 3

@@ -1,0 +1,34 @@
+# The tuned designs: the weights chosen by `gantry tune` (docs/tuning.md) against closed-loop simulations,
+# as the thesis chose its own against the prototype (Section 4.1.2, after (4.11)). Each entry is the
+# snippet its study wrote (results/<study>/tune/tuned.yaml): the study file, sampler, seed and budget are
+# in the comment above it, so that it reruns. Every other setting is the base design's of the study.
+name: tuned
+description: The tuned designs and the 0.5 m smooth and bang-bang moves with moving head (Tables 4.1/4.2).
+designs:
+  # LTI-tuned: tuned by `gantry tune experiments/tune_lti.yaml` (study 'tune_lti', sampler tpe, seed 1, 30 trials;
+  # best trial 11: objective 389.8 ms, gamma 3.094230532255563).
+  # gantry 0.1.0, commit 592a0e6a10650f9d901589b4ecec1c6b7845f959. Tuned weights: weights.W_d1 = 260000, weights.omega = 458, weights.W_z3 = 3.57.
+  # Paste into an experiment's designs: list (the same spec designs to the best trial's cache entry).
+  - id: LTI-tuned
+    type: LTI
+    weights: {omega: 458.0, zeta: 0.9, c_I: 1000.0, W_d1: 260000.0, W_d2: 0.1, W_z2: 1.0e-10, W_z3: 3.57}
+  # LTI-small-tuned: tuned by `gantry tune experiments/tune_lti_small.yaml` (study 'tune_lti_small', sampler tpe, seed 1, 40 trials;
+  # best trial 29: objective 150.3 ms, gamma 8.410219532634693).
+  # gantry 0.1.0, commit 592a0e6a10650f9d901589b4ecec1c6b7845f959. Tuned weights: weights.W_d1 = 199000, weights.omega = 1370, weights.W_z3 = 10.1.
+  # Paste into an experiment's designs: list (the same spec designs to the best trial's cache entry).
+  - id: LTI-small-tuned
+    type: LTI
+    weights: {omega: 1370.0, zeta: 0.9, c_I: 1000.0, W_d1: 199000.0, W_d2: 0.1, W_z2: 1.0e-10, W_z3: 10.1}
+GS2_TUNED
+scenarios:
+  - controllers: [LTI-tuned, GS2-tuned]
+    profiles: [{distance_mm: 500, type: smooth}]
+    heads: ["0.2", "0.4", "0.6", moving]
+    horizon: 1.5
+    table: "4.1"
+  - controllers: [LTI-tuned, GS2-tuned]
+    profiles: [{distance_mm: 500, type: bang-bang}]
+    heads: ["0.2", "0.4", "0.6", moving]
+    horizon: 1.5
+    table: "4.2"
+tables: ["gamma", "tuned_weights", "4.1", "4.2"]
