@@ -1,5 +1,5 @@
 # The weight-tuning loop (docs/tuning.md) for GS design 1: W_d1, omega and W_z3 against the objective of
-# tune_gs2.yaml, with the coarser search of the tuning designs. A GS1 design takes 10-35 min on 2 cores
+# tune_gs2.yaml, with the coarser search of the tuning designs. A GS1 design takes 8-35 min on 2 cores
 # (docs/gs_design.md): the budget is small.
 name: tune_gs1
 description: Tuning study of the GS1 weights against closed-loop settling times (gantry tune).
@@ -15,14 +15,14 @@ tune:
   design: GS1
   id: GS1-tuned
   parameters:
-    - {path: weights.W_d1, low: 2.0e3, high: 2.0e5, log: true}
-    - {path: weights.omega, low: 200.0, high: 1200.0, log: true}
-    - {path: weights.W_z3, low: 2.0, high: 15.0, log: true}
-  # first the lead of docs/gs_design.md "Settling" (W_d1 = 2e4, frozen GS1 designs settled in ~400 ms), then
-  # the thesis's weights
+    - {path: weights.W_d1, low: 5.0e3, high: 1.0e5, log: true}
+    - {path: weights.omega, low: 250.0, high: 800.0, log: true}
+    - {path: weights.W_z3, low: 2.5, high: 10.0, log: true}
+  # first the lead of docs/gs_design.md "Settling" (W_d1 = 2e4, frozen GS1 designs settled in ~400 ms; the
+  # thesis's W_d1 = 2000 leaves the joint stuck, Tables 4.1/4.2); the ranges lie around it (the GS2 study
+  # lost 9 of 20 trials to designs that fail the 12th-order-beam check far from it)
   start:
     - {weights.W_d1: 20000.0, weights.omega: 450.0, weights.W_z3: 5.0}
-    - {weights.W_d1: 2000.0, weights.omega: 450.0, weights.W_z3: 5.0}
-  trials: 8
-  startup_trials: 3
+  trials: 6
+  startup_trials: 2
   seed: 1

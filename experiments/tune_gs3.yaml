@@ -19,8 +19,10 @@ tune:
     - {path: weights.W_d1, low: 2.0e3, high: 2.0e5, log: true}
     - {path: weights.omega, low: 200.0, high: 1200.0, log: true}
     - {path: weights.W_z3, low: 2.0, high: 15.0, log: true}
-  start:   # the thesis's weights first
-    - {weights.W_d1: 2000.0, weights.omega: 450.0, weights.W_z3: 4.0}
-  trials: 12
-  startup_trials: 4
+  # first the weights the GS2 study found (experiments/tuned.yaml, GS2-tuned); the thesis's W_d1 = 2000 leaves
+  # the joint stuck (Tables 4.1/4.2)
+  start:
+    - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14}
+  trials: 2
+  startup_trials: 1
   seed: 1

@@ -19,13 +19,13 @@ designs:
   - id: LTI-small-tuned
     type: LTI
     weights: {omega: 1370.0, zeta: 0.9, c_I: 1000.0, W_d1: 199000.0, W_d2: 0.1, W_z2: 1.0e-10, W_z3: 10.1}
-  # GS2-tuned: tuned by `gantry tune experiments/tune_gs2.yaml` (study 'tune_gs2', sampler tpe, seed 1, 16 trials;
-  # best trial 2: objective 865.3 ms, gamma 9.5221009984239).
-  # gantry 0.1.0, commit 592a0e6a10650f9d901589b4ecec1c6b7845f959+dirty. Tuned weights: weights.W_d1 = 13600, weights.omega = 727, weights.W_z3 = 2.
+  # GS2-tuned: tuned by `gantry tune experiments/tune_gs2.yaml` (study 'tune_gs2', sampler tpe, seed 1, 20 trials;
+  # best trial 16: objective 468.8 ms, gamma 15.664288387552423).
+  # gantry 0.1.0, commit 592a0e6a10650f9d901589b4ecec1c6b7845f959+dirty. Tuned weights: weights.W_d1 = 69600, weights.omega = 826, weights.W_z3 = 2.14.
   # Paste into an experiment's designs: list (the same spec designs to the best trial's cache entry).
   - id: GS2-tuned
     type: GS2
-    weights: {omega: 727.0, W_d1: 13600.0, W_d2: 0.5, W_z3: 2.0}
+    weights: {omega: 826.0, W_d1: 69600.0, W_d2: 0.5, W_z3: 2.14}
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
 scenarios:
