@@ -3,14 +3,14 @@
 # (settling times to 1 ms, gammas to 1 %, final joint errors to 1 um).
 name: ci
 description: Regression subset for CI.
-include: [lti.yaml, gs2.yaml, tuned.yaml]
+include: [lti.yaml, gs2.yaml]
 scenarios:
   - controllers: [LTI, LTI-1.67]
     profiles: [{distance_mm: 500, type: smooth}, {distance_mm: 10, type: smooth}]
     heads: [moving]
     horizon: 0.8
     table: "4.3"
-  - controllers: [GS2, LTI-tuned, GS2-tuned]
+  - controllers: [GS2]
     profiles: [{distance_mm: 500, type: smooth}]
     heads: [moving]
     horizon: 1.5

@@ -6,12 +6,12 @@ name: thesis
 description: Reproduction of the whole thesis (Chapters 2-5), computed.
 include: [lti.yaml, gs1.yaml, gs2.yaml, gs3.yaml, sampling.yaml, tuned.yaml]
 scenarios:
-  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3, LTI-tuned, GS2-tuned]
+  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3, LTI-tuned, GS1-tuned, GS2-tuned, GS3-tuned]
     profiles: [{distance_mm: 500, type: smooth}]
     heads: ["0.2", "0.4", "0.6", moving]
     horizon: 1.5
     table: "4.1"
-  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3, LTI-tuned, GS2-tuned]
+  - controllers: [LTI, LTI-1.67, GS1, GS2, GS3, LTI-tuned, GS1-tuned, GS2-tuned, GS3-tuned]
     profiles: [{distance_mm: 500, type: bang-bang}]
     heads: ["0.2", "0.4", "0.6", moving]
     horizon: 1.5

@@ -81,6 +81,7 @@ def test_missing_file_exit_code(tmp_path):
 def test_validate_counts_without_writing(tmp_path):
     res = runner.invoke(app, ["validate", str(ROOT / "experiments" / "thesis.yaml"), "--results", str(tmp_path / "r")])
     assert res.exit_code == 0, res.output
-    # the whole thesis: 5 designs, 71 distinct simulated runs (README), the 7-beam sweep
-    assert "valid: experiment thesis: 5 designs, 71 scenario runs, 7 sweep values" in " ".join(res.output.split())
+    # the whole thesis: its 5 designs and the 5 tuned ones (tuned.yaml), 71 distinct simulated runs of the
+    # thesis-weight designs and 64 of the tuned ones, the 7-beam sweep
+    assert "valid: experiment thesis: 10 designs, 135 scenario runs, 7 sweep values" in " ".join(res.output.split())
     assert not (tmp_path / "r").exists()

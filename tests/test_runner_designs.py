@@ -72,12 +72,14 @@ def test_design_work_of_experiment_and_sweeps_is_one_list_longest_first(tmp_path
     swept = [x for sw in exp.sweeps for _, x in derived_experiments(exp, sw)]
     opts = RunOptions(results_root=tmp_path)
     items = design_work([exp, *swept, exp], opts)           # the experiment twice: no duplicates
-    assert len(items) == 5 + 7
+    n = len(exp.designs)                                    # the thesis's 5 and the tuned designs
+    assert n >= 5 and len(items) == n + 7
     kinds = [spec.type for spec, _, _ in items]
-    assert kinds[0] == "GS1" and kinds[-2:] == ["LTI", "LTI"]
+    n_lti = sum(d.type == "LTI" for d in exp.designs)
+    assert kinds[0] == "GS1" and kinds[-n_lti:] == ["LTI"] * n_lti
     costs = [DESIGN_COST[k] for k in kinds]
     assert costs == sorted(costs, reverse=True)
-    assert len({cache for _, _, cache in items}) == 12      # the sweep's beams have their own cache keys
+    assert len({cache for _, _, cache in items}) == n + 7   # the sweep's beams have their own cache keys
     assert design_work([exp], RunOptions(results_root=tmp_path, force=True))[0][0].type == "GS1"
 
 
