@@ -21,6 +21,9 @@ nav:
       - GS design: gs_design.md
       - Simulation: simulation.md
       - Sampling study: sampling.md
+      - Weight tuning: tuning.md
+      - Foxglove logs: foxglove.md
+      - Report format: report.md
       - Robustness: robustness.md
       - Namerikawa benchmarks: namerikawa.md
       - Reliability: reliability.md

@@ -7,7 +7,7 @@
     (:class:`~gantry.io.controller_store.StoredDesign`, the type :func:`load_design` returns).
 ``gantry.simulate(scenario)``
     One closed-loop simulation (:class:`~gantry.simulation.scenario.Scenario`; its controller may
-    be a design); returns a :class:`~gantry.simulation.simulator.SimulationResult`.
+    be a design); returns a :class:`~gantry.simulation.result.SimulationResult`.
 ``gantry.load_design(path)``
     Load a stored design folder (``results/<experiment>/designs/<id>``), checking its content hash.
 ``gantry.export_design(design, path, format)``
@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from gantry.io.experiment_designs import DesignSpec
     from gantry.params import GantryParameters
     from gantry.simulation.scenario import Scenario
-    from gantry.simulation.simulator import SimulationResult
+    from gantry.simulation.result import SimulationResult
 
 __all__ = ["load_experiment", "design", "simulate", "load_design", "export_design", "StoredDesign"]
 
