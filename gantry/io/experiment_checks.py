@@ -406,13 +406,12 @@ def _check_tune(exp: Experiment, params, add: Add) -> None:
         return lambda l, msg: add(at + tuple(l[len(prefix):]), msg)
 
     for end in ("low", "high"):
-        w = base.weights.model_copy(update={p.path.split(".", 1)[1]: float(getattr(p, end)) for p in tune.parameters})
-        spec = base.model_copy(update={"id": tune.tuned_id, "weights": w, "optional": False})
+        spec = tune.tuned_design(base, {p.path: getattr(p, end) for p in tune.parameters})
         _check_design(("designs", 0), spec, params, remap(("designs", 0), loc + ("parameters",)), simulated=True)
-    data = tune.scenarios.model_dump(mode="json", exclude_none=True)
     try:
-        sc = ScenarioSpec.model_validate({**data, "controllers": [tune.tuned_id]})
+        sc = tune.objective_scenario()
     except ValidationError as exc:   # pragma: no cover - the same fields were validated by the schema
+        data = tune.scenarios.model_dump(mode="json", exclude_none=True)
         for l, msg in validation_problems(exc, data):
             add(loc + ("scenarios",) + tuple(l), msg)
         return

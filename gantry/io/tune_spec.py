@@ -20,14 +20,15 @@ Example::
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, Mapping
 
 from pydantic import AfterValidator, Field, model_validator
 
 from gantry.io import limits as L
 from gantry.io.experiment import Experiment
+from gantry.io.experiment_designs import DesignSpec
 from gantry.io.experiment_fields import NonNegFloat, PositiveFloat, SafeName, StrictRecord, within
-from gantry.io.experiment_scenarios import NamedProfile, ProfileSpec
+from gantry.io.experiment_scenarios import NamedProfile, ProfileSpec, ScenarioSpec
 
 __all__ = ["TuneParameter", "TuneObjective", "TuneScenarios", "TuneSpec", "TUNABLE_PREFIXES",
            "DEFAULT_TUNE_PROFILES", "DEFAULT_TUNE_HEADS",
@@ -137,6 +138,16 @@ class TuneSpec(StrictRecord):
     def tuned_id(self) -> str:
         """Id of the tuned design."""
         return self.id or f"{self.design}-tuned"
+
+    def tuned_design(self, base: DesignSpec, values: Mapping[str, float]) -> DesignSpec:
+        """The tuned design: ``base`` with ``values`` (path -> value) set, id :attr:`tuned_id`, not optional."""
+        weights = base.weights.model_copy(update={p.split(".", 1)[1]: float(v) for p, v in values.items()})
+        return base.model_copy(update={"id": self.tuned_id, "optional": False, "weights": weights})
+
+    def objective_scenario(self) -> ScenarioSpec:
+        """The objective's runs as a scenario spec of the tuned design."""
+        data = self.scenarios.model_dump(mode="json", exclude_none=True)
+        return ScenarioSpec.model_validate({**data, "controllers": [self.tuned_id]})
 
 
 class TuningExperiment(Experiment):

@@ -33,12 +33,12 @@ def gs_claims_table(params, ctx) -> TableSpec:
     A design that failed (optional designs of experiments/gs_claims.yaml) has no gamma: it is shown with
     its failure and counts as worse than any certified gamma.
     """
-    from gantry.runner.tables import _load_index, _reason   # tables imports this module's builder lazily
+    from gantry.runner.tables import failure_reason, load_index   # tables imports this module's builder lazily
 
-    designs = {d["id"]: d for d in _load_index(ctx["out_dir"], "designs/index.json")}
+    designs = {d["id"]: d for d in load_index(ctx["out_dir"], "designs/index.json")}
     settle: dict[str, float | None] = {}
     final: dict[str, float | None] = {}
-    for sc in _load_index(ctx["out_dir"], "scenarios/index.json"):
+    for sc in load_index(ctx["out_dir"], "scenarios/index.json"):
         if sc.get("head") == "moving" and float(sc.get("distance_mm", 0)) == 500 and sc.get("type") == "smooth":
             st = [sc["settling"][p] for p in ("joint", "tip")]
             settle[sc["controller"]] = max(x["time_ms"] for x in st) if all(x["settled"] for x in st) else None
@@ -52,7 +52,7 @@ def gs_claims_table(params, ctx) -> TableSpec:
         d = designs[i]
         if d.get("gamma") is not None:
             return f"{d['gamma']:.3f}"
-        return "failed: " + _reason(d.get("error", "no gamma"))
+        return "failed: " + failure_reason(d.get("error", "no gamma"))
 
     rows = []
     for name, statement, ref, variants, criterion in GS_CLAIMS:

@@ -212,9 +212,9 @@ def comparison_rows(thesis: Times, ours: Mapping[str, Times]) -> list[dict[str, 
 
 # ------------------------------------------------------------------ report tables
 def _times(ctx) -> tuple[Any, dict[str, Any]]:
-    from gantry.runner.tables import _load_index   # tables imports this module's builders lazily
+    from gantry.runner.tables import load_index   # tables imports this module's builders lazily
 
-    scen = _load_index(ctx["out_dir"], "scenarios/index.json")
+    scen = load_index(ctx["out_dir"], "scenarios/index.json")
     return thesis_times(thesis_tables()), {name: computed_times(scen, ids) for name, ids in DESIGN_SETS.items()}
 
 

@@ -93,14 +93,15 @@ def _ta1(params, ctx) -> TableSpec:
 THESIS_HEAD_KEYS = ("0.2", "0.4", "0.6", "moving")
 
 
-def _load_index(out_dir: Path, name: str) -> list[dict[str, Any]]:
+def load_index(out_dir: Path, name: str) -> list[dict[str, Any]]:
+    """The rows of an index the runner wrote (``designs/index.json``, ``scenarios/index.json``); [] if none."""
     p = out_dir / name
     if not p.exists():
         return []
     return json.loads(p.read_text())
 
 
-def _reason(error: str) -> str:
+def failure_reason(error: str) -> str:
     """A design failure's reason for a table cell: without the cache-file preamble and the unset region fields."""
     err = str(error)
     for cls in ("VerificationError: ", "InfeasibleError: ", "SolverError: "):
@@ -110,7 +111,7 @@ def _reason(error: str) -> str:
 
 
 def _tgamma(params, ctx) -> TableSpec:
-    designs = _load_index(ctx["out_dir"], "designs/index.json")
+    designs = load_index(ctx["out_dir"], "designs/index.json")
     ref = thesis_tables()["designs"]
     keys = ("verified_norm", "gamma_bracket_low", "gamma_opt", "frozen_lower_bound", "dense_max_eig",
             "frozen_norm_max", "sampled_max_spectral_radius", "max_pole_modulus", "variable_bound", "solver_status")
@@ -120,7 +121,7 @@ def _tgamma(params, ctx) -> TableSpec:
              "gamma_thesis": ref.get(d["type"], {}).get("gamma")}
         r.update({k: d.get(k) for k in keys})
         if d.get("error"):
-            r["design_error"] = _reason(d["error"])
+            r["design_error"] = failure_reason(d["error"])
         rows.append(r)
     return TableSpec("gamma", "L2-gain bounds of the designs", rows,
                      ["controller", "type", "gamma", "gamma_thesis", "gamma_bracket_low", "frozen_lower_bound",
@@ -187,12 +188,12 @@ SETTLING_COLUMNS = ("joint_ms", "tip_ms", "tip_raw_ms", "head_y_ms", "head_x_ms"
 
 def _settling_table(table_id: str, title: str, key: str):
     def build(params, ctx) -> TableSpec:
-        scen = [s for s in _load_index(ctx["out_dir"], "scenarios/index.json") if table_id in s.get("tables", ())]
+        scen = [s for s in load_index(ctx["out_dir"], "scenarios/index.json") if table_id in s.get("tables", ())]
         prev = previous_baseline(ctx)
         prev_rows = ((prev or {}).get("tables") or {}).get(table_id) or {}
         ref = thesis_tables().get(f"table_{table_id.replace('.', '_')}", {})
         # the thesis's row for a controller is that of its design type (LTI, GS1, ...)
-        types = {d["id"]: d["type"] for d in _load_index(ctx["out_dir"], "designs/index.json")}
+        types = {d["id"]: d["type"] for d in load_index(ctx["out_dir"], "designs/index.json")}
         rows = []
         for s in scen:
             if key == "head":
@@ -254,7 +255,7 @@ def _t53(params, ctx) -> TableSpec:
             vals = [row.get(k) for k in ("joint_ms", "tip_ms", "head_y_ms")]
             row["worst_ms"] = max(vals) if vals and None not in vals else None
             if r.get("error"):
-                row["design_error"] = _reason(r["error"])
+                row["design_error"] = failure_reason(r["error"])
             rows.append(row)
     settled = [r for r in rows if r.get("worst_ms") is not None]
     best = min(settled, key=lambda r: r["worst_ms"])["beam_mass_pct"] if settled else None
@@ -282,7 +283,7 @@ def _thead(params, ctx) -> TableSpec:
     """x-axis head settling (+-10 um) of the moving-head 0.5 m scenarios, beside the thesis's 342 ms (Figure 4.6)."""
     ref = thesis_tables()["head_settling_ms_0_4m"]
     rows = []
-    for s in _load_index(ctx["out_dir"], "scenarios/index.json"):
+    for s in load_index(ctx["out_dir"], "scenarios/index.json"):
         hx = s["settling"].get("head_x")
         if s.get("head") != "moving" or hx is None or s.get("distance_mm") != 500:
             continue
@@ -305,7 +306,7 @@ def _tsweeps(params, ctx) -> TableSpec:
         for r in json.loads(path.read_text()).get("rows", []):
             value = r.get("value")
             if r.get("error"):
-                rows.append({"sweep": sw.name, "value": value, "error": _reason(r["error"])})
+                rows.append({"sweep": sw.name, "value": value, "error": failure_reason(r["error"])})
                 continue
             runs: dict[str, dict[str, Any]] = {}
             for key, v in r.items():

@@ -15,6 +15,7 @@ from typing import Any
 from gantry.errors import ConfigError
 from gantry.io.experiment import Experiment
 from gantry.runner.options import RunOptions
+from gantry.runner.tuning.trial import TRIAL_STATES
 
 __all__ = ["run_tune"]
 
@@ -30,9 +31,9 @@ def run_tune(exp: Experiment, opts: RunOptions, *, experiment_file: str, trials:
         raise ConfigError(f"{experiment_file}: the experiment has no tune: section (docs/tuning.md).")
     study, folder, counts = run_study(exp, tune, opts, trials=trials, restart=restart)
     out = write_outputs(exp, tune, study, folder, experiment_file=experiment_file)
-    rows = [r for r in out["rows"] if r["state"] in ("complete", "pruned", "failed")]   # not interrupted / waiting
+    rows = out["counted"]
     return {"tune_folder": str(Path(folder)), "tuned_design": tune.tuned_id, "base_design": tune.design,
             "trials": counts["total"], "new_trials": counts["new"], "resumed_interrupted": counts["resumed_interrupted"],
-            "states": {s: sum(r["state"] == s for r in rows) for s in ("complete", "pruned", "failed")},
+            "states": {s: sum(r["state"] == s for r in rows) for s in TRIAL_STATES},
             "best": out["best"], "files": out["files"], "trial_rows": rows,
             "thesis_objective_ms": out["thesis_objective_ms"]}

@@ -20,7 +20,8 @@ from gantry.io.results import atomic_write_text, write_csv, write_json
 from gantry.io.tune_spec import TuneSpec
 from gantry.provenance import provenance
 from gantry.runner.tuning.objective import thesis_reference
-from gantry.runner.tuning.study import base_design, trial_spec
+from gantry.runner.tuning.study import base_design
+from gantry.runner.tuning.trial import TRIAL_STATES
 
 __all__ = ["trial_rows", "best_row", "tuned_snippet", "write_outputs"]
 
@@ -53,7 +54,7 @@ def best_row(rows: list[dict[str, Any]]) -> dict[str, Any] | None:
 
 def tuned_snippet(exp: Experiment, tune: TuneSpec, best: dict[str, Any], *, experiment_file: str, n_trials: int) -> str:
     """The tuned design as YAML for an experiment's ``designs:`` list, with where it came from."""
-    spec = trial_spec(base_design(exp, tune), tune, best["values"])
+    spec = tune.tuned_design(base_design(exp, tune), best["values"])
     data = spec.model_dump(mode="json", exclude_defaults=True, exclude_none=True)
     data = {"id": spec.id, "type": spec.type, **{k: v for k, v in data.items() if k not in ("id", "type")}}
     prov = provenance()
@@ -81,12 +82,13 @@ def _csv_rows(rows: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], list[st
 
 
 def write_outputs(exp: Experiment, tune: TuneSpec, study: Any, folder: Path, *, experiment_file: str) -> dict[str, Any]:
-    """Write the study's outputs (module docstring); return {"rows", "best", "files", "thesis_objective_ms"}."""
+    """Write the study's outputs (module docstring); return {"rows", "counted" (the trials that count in the
+    budget), "best", "files", "thesis_objective_ms"}."""
     from gantry.reports.tuning import convergence_figure, slice_figure
 
     rows = trial_rows(study)
     best = best_row(rows)
-    counted = [r for r in rows if r["state"] in ("complete", "pruned", "failed")]
+    counted = [r for r in rows if r["state"] in TRIAL_STATES]    # not interrupted, waiting or running
     meta = {"experiment_file": experiment_file, "experiment": exp.name, "tuned_design": tune.tuned_id,
             "base_design": tune.design, "sampler": tune.sampler, "seed": tune.seed,
             "parameters": [p.model_dump(mode="json") for p in tune.parameters],
@@ -108,5 +110,5 @@ def write_outputs(exp: Experiment, tune: TuneSpec, study: Any, folder: Path, *, 
     files["convergence.png"] = convergence_figure(counted, folder / "convergence.png", title=title, reference_ms=ref)
     files["slices.png"] = slice_figure(counted, [(p.path, p.log) for p in tune.parameters], folder / "slices.png",
                                        title=title, reference_ms=ref)
-    return {"rows": rows, "best": best, "files": {k: str(v) for k, v in files.items()},
+    return {"rows": rows, "counted": counted, "best": best, "files": {k: str(v) for k, v in files.items()},
             "thesis_objective_ms": ref}

@@ -26,14 +26,13 @@ from typing import Any, Iterator
 from gantry.errors import ConfigError
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_designs import DesignSpec
-from gantry.io.experiment_scenarios import ScenarioSpec
 from gantry.io.results import inside
 from gantry.io.tune_spec import TuneParameter, TuneSpec
 from gantry.runner.options import RunOptions
 from gantry.runner.progress import progress_bar
 from gantry.runner.tuning.trial import TrialJob, run_trial
 
-__all__ = ["tune_folder", "trial_spec", "trial_experiment", "round_value", "run_study", "study_settings"]
+__all__ = ["tune_folder", "base_design", "trial_experiment", "round_value", "run_study", "study_settings"]
 
 #: Optuna state of each trial outcome.
 _STATE = {"complete": "COMPLETE", "pruned": "PRUNED", "failed": "FAIL"}
@@ -60,22 +59,10 @@ def base_design(exp: Experiment, tune: TuneSpec) -> DesignSpec:
                       f"designs: {[d.id for d in exp.designs]}.")
 
 
-def trial_spec(base: DesignSpec, tune: TuneSpec, values: dict[str, float]) -> DesignSpec:
-    """The tuned design with ``values`` (path -> value) set: id ``tune.tuned_id``, not optional."""
-    weights = base.weights.model_copy(update={p.split(".", 1)[1]: float(v) for p, v in values.items()})
-    return base.model_copy(update={"id": tune.tuned_id, "optional": False, "weights": weights})
-
-
-def objective_scenarios(tune: TuneSpec) -> ScenarioSpec:
-    """The objective's runs as a scenario spec of the tuned design."""
-    data = tune.scenarios.model_dump(mode="json", exclude_none=True)
-    return ScenarioSpec.model_validate({**data, "controllers": [tune.tuned_id]})
-
-
 def trial_experiment(exp: Experiment, tune: TuneSpec, values: dict[str, float]) -> Experiment:
     """A derived experiment: the trial's design and the objective's runs only, without MCAP logs."""
-    spec = trial_spec(base_design(exp, tune), tune, values)
-    return exp.model_copy(update={"designs": [spec], "scenarios": [objective_scenarios(tune)],
+    spec = tune.tuned_design(base_design(exp, tune), values)
+    return exp.model_copy(update={"designs": [spec], "scenarios": [tune.objective_scenario()],
                                   "simulation": exp.simulation.model_copy(update={"mcap": False}),
                                   "sweeps": [], "sampling": None, "tables": [], "figures": [], "tune": None})
 
