@@ -326,6 +326,20 @@ def _backoff(run: _Run, scaling: PlantScaling, sol1: LMISolution, gamma_b: float
     return None
 
 
+def checked_inputs(P: GeneralizedPlant, options: SynthesisOptions | None) -> SynthesisOptions:
+    """The synthesis options (default :class:`SynthesisOptions`) once ``P`` and ``options`` are what an H-inf
+    synthesis (continuous or discrete) needs; raises :class:`~gantry.errors.DimensionError` otherwise."""
+    opts = SynthesisOptions() if options is None else options
+    if not isinstance(opts, SynthesisOptions):
+        raise DimensionError(f"options must be a SynthesisOptions; got {type(opts).__name__}.")
+    if not isinstance(P, GeneralizedPlant):
+        raise DimensionError(f"P must be a GeneralizedPlant; got {type(P).__name__}.")
+    if P.nu == 0 or P.ny == 0 or P.n == 0:
+        raise DimensionError(f"{P.name}: H-inf synthesis needs n, nu, ny >= 1; got n={P.n}, "
+                             f"nu={P.nu}, ny={P.ny}.")
+    return opts
+
+
 def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
              gamma: float | None = None) -> HinfResult:
     """LTI H-inf controller by LMI optimization (Theorem 4.2 / LTI form of (4.15)).
@@ -366,14 +380,7 @@ def hinf_lmi(P: GeneralizedPlant, *, options: SynthesisOptions | None = None,
     from gantry._validate import require_positive
 
     t0 = time.perf_counter()
-    opts = SynthesisOptions() if options is None else options
-    if not isinstance(opts, SynthesisOptions):
-        raise DimensionError(f"options must be a SynthesisOptions; got {type(opts).__name__}.")
-    if not isinstance(P, GeneralizedPlant):
-        raise DimensionError(f"P must be a GeneralizedPlant; got {type(P).__name__}.")
-    if P.nu == 0 or P.ny == 0 or P.n == 0:
-        raise DimensionError(f"{P.name}: H-inf synthesis needs n, nu, ny >= 1; got n={P.n}, "
-                             f"nu={P.nu}, ny={P.ny}.")
+    opts = checked_inputs(P, options)
     if gamma is not None:
         require_positive("gamma", gamma)
     run = _Run(P, opts)

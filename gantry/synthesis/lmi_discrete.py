@@ -66,8 +66,8 @@ from typing import Any
 import numpy as np
 
 from gantry.analysis.norms import hinf_norm_discrete
-from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
-from gantry.synthesis.lmi import reconstruct_and_check
+from gantry.errors import InfeasibleError, SolverAccuracyWarning, SolverError, VerificationError
+from gantry.synthesis.lmi import checked_inputs, reconstruct_and_check
 from gantry.synthesis.lmi_problem import LMISolution, bound_constraints, lmi_variables, solved_values
 from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
@@ -285,13 +285,7 @@ def hinf_lmi_discrete(P: GeneralizedPlant, *, T: float, options: SynthesisOption
 
     t0 = time.perf_counter()
     T = require_positive("T", T)
-    opts = SynthesisOptions() if options is None else options
-    if not isinstance(opts, SynthesisOptions):
-        raise DimensionError(f"options must be a SynthesisOptions; got {type(opts).__name__}.")
-    if not isinstance(P, GeneralizedPlant):
-        raise DimensionError(f"P must be a GeneralizedPlant; got {type(P).__name__}.")
-    if P.nu == 0 or P.ny == 0 or P.n == 0:
-        raise DimensionError(f"{P.name}: H-inf synthesis needs n, nu, ny >= 1; got n={P.n}, nu={P.nu}, ny={P.ny}.")
+    opts = checked_inputs(P, options)
     _check_discrete_stabilizable(P)
     P0 = P.without_D22()
     log: list[dict] = []
