@@ -198,10 +198,11 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         Compute the frozen Riccati lower bound (:func:`frozen_lower_bound`): the
         lower end of the gamma bisection and a check of the result.
     accept_sampled : bool
-        A gamma counts as achieved in the search only if the interpolated
-        discrete controllers of its solution stabilize the 10 kHz loop with both
-        plant models (the sampled-data check, run on every candidate); needs
-        ``checks`` and ``controllers``.
+        A gamma counts as achieved in the search only if the frozen controllers of
+        its solution (continuous, dense grid) and its interpolated discrete
+        controllers stabilize the loop with both plant models (the frozen and the
+        10 kHz sampled-data checks, run on every candidate); needs ``checks`` and
+        ``controllers``.
     progress : callable, optional
         Called with a short text after each conic solve.
     **weights :
@@ -241,13 +242,27 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
 
     accepted: dict[str, Any] = {}      # the last accepted candidate: its controller and 10 kHz checks
 
+    def frozen_checks(s: LPVSynthesisResult) -> list[FrozenCheck]:
+        K = final_controllers(s, wt, dense, params=params, factorization=factorization)
+        return [frozen_stability(s, wt, x_H=dense, params=params, N=N, actuator=act, label=lab, controllers=K)
+                for N, act, lab in _MODELS]
+
     def implementable(s: LPVSynthesisResult) -> str | None:
-        """The acceptance test of a candidate: its interpolated 10 kHz controller stabilizes both loop models."""
+        """The acceptance test of a candidate: its frozen controllers (continuous, dense grid) and its
+        interpolated 10 kHz controller stabilize both loop models (the design model and the 12th-order beam).
+
+        The frozen check is part of it so that the search does not stop at a gamma whose controller the final
+        checks then reject (a GS2 candidate can pass at 10 kHz and fail frozen with the 12th-order beam).
+        """
+        frozen_done = frozen_checks(s)
+        bad = [f"frozen: {chk.label}" for chk in frozen_done if not chk.stable]
+        if bad:
+            return f"loop unstable ({'; '.join(bad)})"
         c = interpolated(s)
         done = sampled_checks(c)
         bad = [chk.label for chk in done if not chk.stable]
         if not bad:
-            accepted.update(solution=s.solution, controller=c, sampled=done)
+            accepted.update(solution=s.solution, controller=c, sampled=done, frozen=frozen_done)
         return f"10 kHz loop unstable ({'; '.join(bad)})" if bad else None
 
     t1 = time.perf_counter()
@@ -266,11 +281,7 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
     sampled: list[SampledCheck] = []
     fnorm = region = None
     if checks:
-        models = _MODELS
-        K = final_controllers(synth, wt, dense, params=params, factorization=factorization)
-        for N, act, lab in models:
-            frozen.append(frozen_stability(synth, wt, x_H=dense, params=params, N=N, actuator=act, label=lab,
-                                           controllers=K))
+        frozen = accepted["frozen"] if reuse else frozen_checks(synth)
         if ctrl is not None and ctrl.method != "continuous":
             sampled = accepted["sampled"] if reuse else sampled_checks(ctrl)
         fnorm = frozen_norms(synth, wt, x_H=grid, params=params, factorization=factorization)

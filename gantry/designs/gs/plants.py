@@ -35,7 +35,8 @@ position(s). The block reading is documented in docs/gs_design.md.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
@@ -176,7 +177,11 @@ def gs_weights(kind: str, **overrides: Any) -> GSWeights:
 # ------------------------------------------------------------------ blocks
 @dataclass(frozen=True)
 class _Blocks:
-    """The constant blocks of a GS plant (actuator, W_z1, G_I), built once per design; the beam is built per x_H."""
+    """The constant blocks of a GS plant (actuator, W_z1, G_I), built once per design; the beam is built per x_H.
+
+    ``plants`` memoizes :func:`_build` per (x_H, performance): the checks of one design ask for the same
+    dense-grid plants at every candidate gamma (about 9000 builds of 400 distinct plants for GS2).
+    """
 
     weights: GSWeights
     beam: Any
@@ -184,9 +189,12 @@ class _Blocks:
     W: Any
     G_I: Any
     N: int
+    plants: dict = field(default_factory=dict, repr=False, compare=False)
 
 
+@functools.lru_cache(maxsize=16)
 def _blocks(weights: GSWeights, params: GantryParameters, N: int, actuator: str) -> _Blocks:
+    """The blocks of one (weights, model, N, actuator), shared by every check of a design (and their plants)."""
     if weights.kind == "GS1":
         Wtf = wmod.W_z1(omega=weights.omega, zeta=weights.zeta, c_I=weights.c_I)
         G_I = wmod.as_state_space(wmod.G_I(c_I=weights.c_I), name="G_I", inputs="e_J", outputs="eps", states="x_I")
@@ -201,7 +209,15 @@ def _build(b: _Blocks, x_H: float, *, performance: bool = True) -> GeneralizedPl
     """The generalized plant of Figure 4.7 / 4.8 at x_H from named blocks (module docstring).
 
     ``performance=False``: the unweighted loop of :func:`physical_plant` (w = [r, d1], no z).
+    Built once per (x_H, performance) and block set (``b.plants``).
     """
+    key = (float(x_H), bool(performance))
+    if key not in b.plants:
+        b.plants[key] = _assemble(b, float(x_H), performance=performance)
+    return b.plants[key]
+
+
+def _assemble(b: _Blocks, x_H: float, *, performance: bool) -> GeneralizedPlant:
     wt = b.weights
     kind = wt.kind
     tip = kind == "GS3"

@@ -391,8 +391,10 @@ def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
                 break
             lo = g
         if cert is None:
-            raise VerificationError(f"No solution with the pole region {options.pole_region.to_record()} "
-                                    f"passed the dense-grid check for gamma up to {g:.4g}.")
+            raise VerificationError(
+                f"No gamma up to {g:.4g} gave a solution with the pole region {options.pole_region.to_record()} "
+                f"that passed the dense-grid check and the acceptance test; last steps: "
+                + "; ".join(f"{st.gamma:.4g}: {st.outcome}" for st in run.steps[-3:]))
         best, lo = run.bisect(main, cert, lo, options, "region bisect", options.region_steps)
         certified[f"{main}, pole region"] = best.gamma
     search = GammaSearch(method=options.gamma_search, lower_bound=lower_bound, bracket=(float(lo), best.gamma),
