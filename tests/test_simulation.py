@@ -512,7 +512,7 @@ def test_fused_kernel_equals_the_reference_kernel(pid, case):
         # (~1e-17 m/s) into ~1e-7 N, so they are compared at 1e-7 of their peak
         rtol = 1e-7 if name in ("F_f0", "F_fl") else 1e-9
         assert np.max(np.abs(a - b)) <= rtol * scale, name
-    for part in ("joint", "tip", "head_y", "head_x", "tip_offset_removed"):
+    for part in ("joint", "tip", "head_y", "head_x", "tip_offset_removed", "head_y_offset_removed"):
         sa, sb = getattr(fused.metrics, part), getattr(ref.metrics, part)
         if sb is None:
             assert sa is None

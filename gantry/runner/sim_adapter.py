@@ -34,9 +34,10 @@ def simulate_job(job) -> dict[str, Any]:
         "id": job.id, "controller": job.controller_id, "tables": list(job.tables), "distance_mm": job.distance_mm,
         "type": job.profile_type, "head": job.head,
         # "tip": the thesis's method (its tables come from plots with the ~20 um steady tip-joint offset
-        # removed, Section 4.1.3); "tip_raw": without that correction.
+        # removed, Section 4.1.3); "tip_raw": without that correction. "head_y" (Figure 5.2) likewise.
         "settling": {"joint": _st(m.joint), "tip": _st(m.tip_offset_removed), "tip_raw": _st(m.tip),
-                     "head_y": _st(m.head_y), "head_x": _st(m.head_x)},
+                     "head_y": _st(m.head_y_offset_removed), "head_y_raw": _st(m.head_y),
+                     "head_x": _st(m.head_x)},
         "metrics": m.as_dict(), "warnings": list(res.warnings), "sim_wall_time_s": round(wall, 3),
         "info": {k: v for k, v in res.info.items() if isinstance(v, (int, float, str, bool))},
     }

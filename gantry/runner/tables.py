@@ -214,7 +214,7 @@ def _settling_table(table_id: str, title: str, key: str):
                 row[f"{part}_ms_diff"] = (val - thesis_pair[idx]) if (val is not None and thesis_pair) else None
                 if not st["settled"]:
                     row[f"{part}_reason"] = st.get("reason")
-            for part in ("tip_raw", "head_y", "head_x"):
+            for part in ("tip_raw", "head_y", "head_y_raw", "head_x"):
                 st = s["settling"].get(part)
                 if st is not None:
                     row[f"{part}_ms"] = st["time_ms"] if st["settled"] else None
@@ -266,13 +266,14 @@ def _t53(params, ctx) -> TableSpec:
                 "none: no beam's closed loop settled within the horizon (see the notes of Table 4.1)")
     failed = [r["beam_mass_pct"] for r in rows if r.get("design_error")]
     if failed:
-        best_txt += (f"; the GS2 design failed for the beams of {failed} % mass with the thesis's weights "
-                     "(column design_error: the search's reason, e.g. no solution inside the pole region that passed "
-                     "the dense-grid check; the thesis tuned each beam's controller, Section 5.3)")
+        best_txt += (f"; the GS2 design failed for the beams of {failed} % mass with these weights "
+                     "(column design_error: the search's reason; the thesis tuned each beam's controller, Section "
+                     "5.3: experiments/tune_beams.yaml)")
     notes = (f"Best beam mass (shortest worst-of-joint/tip/head settling time): {best_txt} "
              f"(thesis, Figure 5.2: about {ref} %). One GS2 design per beam (Section 5.3), 0.5 m move on the "
              "beam's own time-optimal profile (Table 5.1), head 0.2 -> 0.6 m with v_max 3 m/s, a_max 30 m/s^2, "
-             "t_r 0.01 s.")
+             "t_r 0.01 s. Tip and head y: settling with the steady offset from the joint (the beam's static "
+             "bend under friction at the tip) removed, as the thesis's tip times (Section 4.1.3).")
     return TableSpec("5.3", "Beam design study: settling times [ms] vs beam mass (Figure 5.2)", rows,
                      ["beam_mass_pct", "I_z_pct", "gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"]
                      + (["design_error"] if any("design_error" in r for r in rows) else []),

@@ -86,6 +86,12 @@ class ScenarioMetrics:
         Mean joint distance to the destination r_end - y_J over the last 50 ms of
         the horizon [m]: where a loop does not settle, whether it is left stuck
         by friction (a steady offset above the +-10 um band) or still moving.
+    head_y_offset, head_y_offset_removed : float, SettlingResult
+        The same for the head's y position y_H: the mean y_H - y_J over the last
+        50 ms, and the head's settling with it subtracted (the beam's static bend
+        under friction at the tip, which a joint-measuring loop cannot see).
+        Figure 5.2's head settling times use it, as the tables' tip times use
+        ``tip_offset_removed`` (docs/tuning.md, "Per-beam tuning").
     """
 
     joint: SettlingResult
@@ -102,6 +108,8 @@ class ScenarioMetrics:
     tip_offset: float = 0.0
     tip_offset_removed: SettlingResult | None = None
     final_error: float = 0.0
+    head_y_offset: float = 0.0
+    head_y_offset_removed: SettlingResult | None = None
 
     def as_dict(self) -> dict:
         """Flat dict (ms / um / N) for tables and JSON."""
@@ -118,6 +126,8 @@ class ScenarioMetrics:
             "tip_offset_um": 1e6 * self.tip_offset,
             "tip_offset_removed_settling_ms": st(self.tip_offset_removed),
             "final_error_um": 1e6 * self.final_error,
+            "head_y_offset_um": 1e6 * self.head_y_offset,
+            "head_y_offset_removed_settling_ms": st(self.head_y_offset_removed),
         }
 
 
@@ -206,6 +216,7 @@ def scenario_metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float,
     lim = int(np.sum(sig["limit_active"] > 0.5))
     last = t >= t[-1] - 0.05
     tip_offset = float(np.mean(sig["y_T"][last] - sig["y_J"][last]))
+    head_offset = float(np.mean(sig["y_H"][last] - sig["y_J"][last]))
     return ScenarioMetrics(
         joint=st(r_end - sig["y_J"]), tip=st(r_end - sig["y_T"]), head_y=st(r_end - sig["y_H"]),
         head_x=None if head.fixed else st(head.x_ref[-1] - head.x),
@@ -213,7 +224,8 @@ def scenario_metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float,
         peak_command=float(np.max(np.abs(sig["u_K"]))), limit_hit=lim > 0, limit_samples=lim,
         schedule_clamped_samples=sch, rate_clamped_samples=rcl,
         tip_offset=tip_offset, tip_offset_removed=st(r_end - sig["y_T"] + tip_offset),
-        final_error=float(np.mean(r_end - sig["y_J"][last])))
+        final_error=float(np.mean(r_end - sig["y_J"][last])),
+        head_y_offset=head_offset, head_y_offset_removed=st(r_end - sig["y_H"] + head_offset))
 
 
 def clamp_notes(ctrl, sig: dict[str, np.ndarray], metrics: ScenarioMetrics) -> list[str]:
