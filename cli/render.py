@@ -109,14 +109,25 @@ def print_summary(summary: StageSummary, console: Console) -> None:
         say(f"tuning {summary['tuned_design']} (from {summary['base_design']}): {summary['trials']} trials "
             f"({summary['new_trials']} new, {summary['resumed_interrupted']} interrupted ones asked again): "
             f"{st.get('complete', 0)} complete, {st.get('pruned', 0)} pruned, {st.get('failed', 0)} failed")
+        for r in summary.get("per_rows", []):
+            keys = [k for k in r if k in ("beam_mass_pct", "I_z_pct")] or [next(iter(r))]
+            val = "-" if r.get("objective_ms") is None else f"{r['objective_ms']:.1f} ms"
+            w = ", ".join(f"{k[2:].split('.', 1)[-1]} = {v:g}" for k, v in r.items() if k.startswith("w:"))
+            say(f"  {' / '.join(f'{k} {r[k]:g}' for k in keys):<28} {r['trials']} trials "
+                f"({r['complete']} complete, {r['pruned']} pruned, {r['failed']} failed)  best {val:>10}  {w}"
+                + ("  <- best" if r.get("best") else ""))
+        if summary.get("per"):
+            say(f"per-{summary['per']} summary: {', '.join(summary['files'].values())}")
         for r in summary.get("trial_rows", []):
-            vals = ", ".join(f"{k.split('.')[-1]} = {v:g}" for k, v in r["values"].items())
+            vals = ", ".join(f"{k.split('.', 1)[-1]} = {v:g}" for k, v in r["values"].items())
             val = "-" if r["value"] is None else f"{r['value']:.1f} ms"
             say(f"  trial {r['number']:>3} {r['state']:<8} {val:>10}  {vals}"
                 + (f"  gamma {fmt(r['gamma'])}" if r.get("gamma") is not None else "")
                 + (f"  ({r['reason']})" if r.get("reason") else ""))
         best = summary.get("best")
-        if best is None:
+        if summary.get("per"):
+            pass
+        elif best is None:
             say(("no trial completed", "red"), ": no tuned design")
         else:
             ref = summary.get("thesis_objective_ms")

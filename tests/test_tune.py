@@ -56,6 +56,12 @@ def test_run_value_settled_is_the_worst_measure():
     assert run_value(m, TuneObjective(peak_error_weight=2.0)) == pytest.approx(420.5 + 40.0)
 
 
+def test_run_value_head_measure_is_the_head_settling_time():
+    m = {"joint_settling_ms": 400.0, "tip_offset_removed_settling_ms": 420.5, "head_y_settling_ms": 440.0, "head_y_offset_removed_settling_ms": 431.0}
+    assert run_value(m, TuneObjective(measures=["joint", "tip", "head_y"])) == 431.0
+    assert run_value(m, TuneObjective(measures=["head_y"])) == 431.0
+
+
 def test_run_value_unsettled_is_penalty_plus_final_error():
     obj = TuneObjective(unsettled_penalty_ms=3000.0)
     m = {"joint_settling_ms": None, "tip_offset_removed_settling_ms": 300.0, "final_error_um": -57.0}
@@ -92,7 +98,10 @@ def test_round_value_significant_digits():
     ("design: LTI\n  parameters: [{path: weights.W_d1, low: 2.0, high: 1.0}]", "high must be > low"),
     ("design: LTI\n  id: LTI\n  parameters: [{path: weights.W_d1, low: 1.0, high: 2.0}]", "already a design"),
     ("design: LTI\n  parameters: [{path: weights.W_z1_mix, low: 1.0, high: 2.0}]", "not a weight of LTI"),
+    ("design: LTI\n  parameters: [{path: weights.W_d1.0, low: 1.0, high: 2.0}]", "scalar weight"),
+    ("design: LTI\n  parameters: [{path: weights.W_d1.x, low: 1.0, high: 2.0}]", "must be a design weight"),
     ("design: LTI\n  parameters: [{path: weights.W_d1, low: 1.0, high: 2.0}]\n  trials: 0", "greater than or equal"),
+    ("design: LTI\n  per: beams\n  parameters: [{path: weights.W_d1, low: 1.0, high: 2.0}]", "no sweep 'beams'"),
 ])
 def test_bad_tune_section_is_refused_at_load(tmp_path, tune, message):
     p = tmp_path / "bad.yaml"
@@ -101,6 +110,20 @@ def test_bad_tune_section_is_refused_at_load(tmp_path, tune, message):
         load_experiment(p)
     assert message in str(exc.value)
     assert "tune." in str(exc.value) and str(p) in str(exc.value)
+
+
+def test_pair_weight_entry_is_tuned_alone(tmp_path):
+    """weights.W_z1_mix.1: the tip's share of (4.34) is set, the joint's stays the base design's."""
+    base = "name: gs3\ndesigns:\n  - id: GS3\n    type: GS3\n    weights: {W_z1_mix: [0.75, 0.25]}\ntune:\n  design: GS3\n"
+    p = tmp_path / "pair.yaml"
+    p.write_text(base + "  parameters: [{path: weights.W_z1_mix.1, low: 0.02, high: 0.5}]\n", encoding="utf-8")
+    exp = load_experiment(p)
+    spec = exp.tune.tuned_design(exp.designs[0], {"weights.W_z1_mix.1": 0.08})
+    assert spec.weights.W_z1_mix == (0.75, 0.08) and exp.designs[0].weights.W_z1_mix == (0.75, 0.25)
+    for path, message in (("weights.W_z1_mix", "tune one entry"), ("weights.W_z1_mix.2", "index of W_z1_mix")):
+        p.write_text(base + f"  parameters: [{{path: {path}, low: 0.02, high: 0.5}}]\n", encoding="utf-8")
+        with pytest.raises(ConfigError, match=message):
+            load_experiment(p)
 
 
 def test_experiment_without_tune_section_is_refused(tmp_path):
@@ -218,3 +241,65 @@ def test_interrupted_trial_is_asked_again_and_not_counted(tmp_path):
     assert row["values"]["weights.W_d1"] == round_value(left.params["weights.W_d1"], 3)
     every = json.loads((root / "interrupted" / "tune" / "trials.json").read_text())["trials"]
     assert [r["state"] for r in every] == ["interrupted", "complete"]
+
+
+# ------------------------------------------------------------------ one study per sweep value (Section 5.3)
+PER = TINY.replace("tune:\n", """sweeps:
+  - name: beam_mass
+    parameter: [model.beam.beam_mass_pct, model.beam.I_z_pct]
+    values: [[100, 100.0], [50, 64.5]]
+    designs: [LTI]
+tune:
+  per: beam_mass
+""").replace("  seed: 3", "  seed: 3\n  objective: {{measures: [joint, tip, head_y]}}")
+
+
+def test_per_sweep_study_is_one_study_per_value(tmp_path):
+    """tune.per: one study per beam, each equal to the study of that beam's experiment run on its own."""
+    p = tmp_path / "per.yaml"
+    p.write_text(PER.format(name="per", trials=1, synthesis=""), encoding="utf-8")
+    root = tmp_path / "r"
+    out = run_tune(p, RunOptions(results_root=root))
+    rows = out["per_rows"]
+    assert [(r["beam_mass_pct"], r["I_z_pct"]) for r in rows] == [(100, 100.0), (50, 64.5)]
+    assert [r["T_move_ms_thesis"] for r in rows] == [305.0, 282.0]       # Table 5.1
+    assert out["trials"] == 2 and all(r["trials"] == 1 for r in rows)
+    for i in range(2):
+        assert (root / f"per.beam_mass.{i}" / "tune" / "study.db").exists()
+    for f in ("per_beam_mass.json", "per_beam_mass.csv", "per_beam_mass.png"):
+        assert (root / "per" / "tune" / f).stat().st_size > 0
+    settled = [r for r in rows if r["settled"]]
+    assert sum(r["best"] for r in rows) == (1 if settled else 0)
+    # per_beam_mass.yaml: the sweep with each beam's tuned weights; its designs are the trials' cache entries
+    from gantry.io.sweep_values import derived_experiments
+    from gantry.runner.designs import design_dirs
+
+    gen = load_experiment(root / "per" / "tune" / "per_beam_mass.yaml")
+    derived = derived_experiments(gen, gen.sweeps[0])
+    assert [v[:2] for v, _ in derived] == [[100, 100.0], [50, 64.5]]
+    for (value, e), r in zip(derived, rows):
+        assert e.designs[0].weights.W_d1 == r["w:weights.W_d1"] == value[2]
+        entry = design_dirs(e, RunOptions(results_root=root))[e.designs[0].id]
+        assert json.loads((entry / "record.json").read_text())["gamma"] == pytest.approx(r["gamma"], rel=1e-12)
+    # the 50 % beam's study, run alone on an experiment with that beam: the same trial value
+    alone = tmp_path / "alone.yaml"
+    alone.write_text(TINY.format(name="alone", trials=1, synthesis="").replace(
+        "designs:", "model:\n  beam: {beam_mass_pct: 50, I_z_pct: 64.5}\ndesigns:", 1).replace(
+        "  seed: 3", "  seed: 3\n  objective: {measures: [joint, tip, head_y]}"), encoding="utf-8")
+    ref = run_tune(alone, RunOptions(results_root=tmp_path / "r2"))
+    assert rows[1]["objective_ms"] == pytest.approx(ref["best"]["value"], rel=1e-9)
+    assert rows[1]["gamma"] == pytest.approx(ref["best"]["gamma"], rel=1e-9)
+    assert rows[0]["gamma"] != pytest.approx(rows[1]["gamma"], rel=1e-6)   # the beams differ
+
+
+def test_settings_of_a_study_made_before_a_new_schema_field_still_match():
+    from gantry.runner.tuning.study import same_settings
+
+    stored = {"tune": {"seed": 1, "parameters": [{"path": "weights.W_d1", "low": 1.0}]}}
+    now = {"tune": {"seed": 1, "per": None, "parameters": [{"path": "weights.W_d1", "low": 1.0, "digits": 3}]}}
+    given = {"tune": {"seed": 1, "parameters": [{"path": "weights.W_d1", "low": 1.0}]}}   # defaults left out
+    assert same_settings(stored, now, given)
+    # the new field set to a non-default value, a changed value, a removed field: not the same study
+    assert not same_settings(stored, now, {"tune": {"seed": 1, "per": "beams", "parameters": [{}]}})
+    assert not same_settings(stored, {"tune": {**now["tune"], "seed": 2}}, given)
+    assert not same_settings({"tune": {**stored["tune"], "gone": 1}}, now, given)

@@ -392,15 +392,35 @@ def _check_tune(exp: Experiment, params, add: Add) -> None:
         add(loc + ("id",), f"the tuned design's id {tune.tuned_id!r} is already a design of this experiment; "
                            "choose a new id")
         return
+    if tune.per is not None:
+        sweeps = {sw.name: sw for sw in exp.sweeps}
+        sweep = sweeps.get(tune.per)
+        if sweep is None:
+            add(loc + ("per",), f"no sweep {tune.per!r} in this experiment; sweeps: {sorted(sweeps)}")
+            return
+        if sweep.designs is not None and tune.design not in sweep.designs:
+            add(loc + ("per",), f"sweep {tune.per!r} re-runs the designs {sweep.designs}, not the tuned design "
+                                f"{tune.design!r}")
+            return
     used = WEIGHTS_USED[base.type]
     for i, p in enumerate(tune.parameters):
-        name = p.path.split(".", 1)[1]
+        parts = p.path.split(".")
+        name = parts[1]
         if name not in used:
             add(loc + ("parameters", i, "path"), f"{name!r} is not a weight of {base.type} designs; allowed: "
                                                  f"{sorted(used)}")
             return
-        if name == "W_z1_mix":
-            add(loc + ("parameters", i, "path"), "W_z1_mix is a pair; tune scalar weights only")
+        pair = name == "W_z1_mix"
+        if pair and len(parts) != 3:
+            add(loc + ("parameters", i, "path"), "W_z1_mix is a pair; tune one entry of it: weights.W_z1_mix.0 "
+                                                 "(e_J) or weights.W_z1_mix.1 (e_T)")
+            return
+        if pair and (int(parts[2]) > 1 or base.weights.W_z1_mix is None):
+            add(loc + ("parameters", i, "path"), "the index of W_z1_mix is 0 (e_J) or 1 (e_T), and the base "
+                                                 "design must give W_z1_mix")
+            return
+        if not pair and len(parts) != 2:
+            add(loc + ("parameters", i, "path"), f"{name} is a scalar weight: weights.{name}, without an index")
             return
     def remap(prefix: tuple[Any, ...], at: tuple[Any, ...]) -> Add:
         return lambda l, msg: add(at + tuple(l[len(prefix):]), msg)

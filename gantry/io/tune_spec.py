@@ -20,7 +20,7 @@ Example::
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Mapping
+from typing import Annotated, Any, Literal, Mapping
 
 from pydantic import AfterValidator, Field, model_validator
 
@@ -28,9 +28,9 @@ from gantry.io import limits as L
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_designs import DesignSpec
 from gantry.io.experiment_fields import NonNegFloat, PositiveFloat, SafeName, StrictRecord, within
-from gantry.io.experiment_scenarios import NamedProfile, ProfileSpec, ScenarioSpec
+from gantry.io.experiment_scenarios import ExplicitProfile, NamedProfile, ProfileSpec, ScenarioSpec
 
-__all__ = ["TuneParameter", "TuneObjective", "TuneScenarios", "TuneSpec", "TUNABLE_PREFIXES",
+__all__ = ["weight_updates", "TuneParameter", "TuneObjective", "TuneScenarios", "TuneSpec", "TUNABLE_PREFIXES",
            "DEFAULT_TUNE_PROFILES", "DEFAULT_TUNE_HEADS",
            "TuningExperiment"]
 
@@ -39,10 +39,29 @@ TUNABLE_PREFIXES = ("weights.",)
 
 
 def _tunable(path: str) -> str:
-    if not path.startswith(TUNABLE_PREFIXES) or path.count(".") != 1:
+    parts = path.split(".")
+    if not path.startswith(TUNABLE_PREFIXES) or not (len(parts) == 2 or (len(parts) == 3 and parts[2].isdigit())):
         raise ValueError(f"must be a design weight, {'/'.join(p + '<name>' for p in TUNABLE_PREFIXES)} "
-                         f"(e.g. weights.W_d1); got {path!r}")
+                         f"(e.g. weights.W_d1), or one entry of a pair weight, weights.<name>.<index> "
+                         f"(e.g. weights.W_z1_mix.0); got {path!r}")
     return path
+
+
+def weight_updates(weights: Any, values: Mapping[str, float]) -> dict[str, Any]:
+    """The weight fields that ``values`` (tuned path -> value) set: scalars, or entries of pair weights."""
+    out: dict[str, Any] = {}
+    for path, v in values.items():
+        parts = path.split(".")
+        if len(parts) == 2:
+            out[parts[1]] = float(v)
+        else:
+            name, k = parts[1], int(parts[2])
+            pair = list(out.get(name) or getattr(weights, name) or ())
+            if k >= len(pair):
+                raise ValueError(f"{path}: {name} has {len(pair)} entries")
+            pair[k] = float(v)
+            out[name] = tuple(pair)
+    return out
 
 
 class TuneParameter(StrictRecord):
@@ -79,6 +98,8 @@ class TuneScenarios(StrictRecord):
     heads: Annotated[list[Literal["0.2", "0.4", "0.6", "moving"] | float], Field(min_length=1, max_length=20)] = Field(
         default_factory=lambda: list(DEFAULT_TUNE_HEADS), description="Head cases; the first case of the first "
                                                                       "profile is simulated first (pruning).")
+    head_profile: ExplicitProfile | None = Field(
+        None, description="Head x-axis profile for 'moving' (as a scenario's); default: Section 3.6 for 0.5 m.")
     head_start: float = 0.2
     horizon: Annotated[float, Field(gt=0), within(0, L.HORIZON_MAX, "simulated time", " s")] = 1.5
 
@@ -86,9 +107,10 @@ class TuneScenarios(StrictRecord):
 class TuneObjective(StrictRecord):
     """What a trial's number is (docs/tuning.md, "Objective")."""
 
-    measures: Annotated[list[Literal["joint", "tip"]], Field(min_length=1)] = Field(
+    measures: Annotated[list[Literal["joint", "tip", "head_y"]], Field(min_length=1)] = Field(
         default_factory=lambda: ["joint", "tip"],
-        description="Settling times taken into the objective (tip: offset removed, as the thesis's tables).")
+        description="Settling times taken into the objective (tip: offset removed, as the thesis's tables; "
+                    "head_y: the head's y position, Figure 5.2).")
     reduce: Literal["max", "mean"] = Field("max", description="Worst (max) or mean settling time over the runs.")
     unsettled_penalty_ms: PositiveFloat = Field(
         3000.0, description="Value of a run that does not settle within the horizon, plus 1 ms per um of its "
@@ -116,6 +138,10 @@ class TuneSpec(StrictRecord):
         6, description="Random trials before the TPE sampler models the objective.")
     seed: Annotated[int, Field(ge=0)] = 0
     sampler: Literal["tpe", "random"] = "tpe"
+    per: SafeName | None = Field(
+        None, description="Name of a sweep of this experiment: one study per sweep value, each with the same "
+                          "budget and seed, on that value's derived experiment (Section 5.3: GS2 tuned per "
+                          "beam); the trials of all studies run through the executor together.")
 
     @model_validator(mode="after")
     def _unique(self) -> "TuneSpec":
@@ -141,7 +167,7 @@ class TuneSpec(StrictRecord):
 
     def tuned_design(self, base: DesignSpec, values: Mapping[str, float]) -> DesignSpec:
         """The tuned design: ``base`` with ``values`` (path -> value) set, id :attr:`tuned_id`, not optional."""
-        weights = base.weights.model_copy(update={p.split(".", 1)[1]: float(v) for p, v in values.items()})
+        weights = base.weights.model_copy(update=weight_updates(base.weights, values))
         return base.model_copy(update={"id": self.tuned_id, "optional": False, "weights": weights})
 
     def objective_scenario(self) -> ScenarioSpec:

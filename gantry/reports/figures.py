@@ -122,13 +122,18 @@ def settling_bars_figure(rows: list[dict], key: str, title: str):
 
 
 def beam_study_figure(rows: list[dict]):
-    """Figure 5.2 style: head y settling time (and joint, tip) against beam mass."""
+    """Figure 5.2 style: head y settling time (and joint, tip) against beam mass, beside the thesis's
+    reference (:mod:`gantry.reports.beam_reference`)."""
+    from gantry.reports.beam_reference import draw_thesis_beam_reference
+
     fig = new_figure(figsize=(7, 3.4))
     ax = fig.subplots()
     x = np.arange(len(rows))
     for k, (key, lab) in enumerate((("head_y_ms", "head (y)"), ("joint_ms", "joint"), ("tip_ms", "tip"))):
         vals = [r.get(key) if r.get(key) is not None else np.nan for r in rows]
         ax.bar(x + (k - 1) * 0.27, vals, 0.27, label=lab)
+    masses = [float(r["beam_mass_pct"]) for r in rows]
+    draw_thesis_beam_reference(ax, masses, x_of=lambda m: masses.index(float(m)))
     ax.set_xticks(x)
     ax.set_xticklabels([f"{r['beam_mass_pct']:g} %" for r in rows])
     ax.set_xlabel("beam mass M_B / M_B,0")

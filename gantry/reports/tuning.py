@@ -10,7 +10,7 @@ from typing import Any, Mapping, Sequence
 
 from gantry.reports.canvas import save_figure
 
-__all__ = ["convergence_figure", "slice_figure"]
+__all__ = ["convergence_figure", "slice_figure", "per_sweep_figure"]
 
 _MARK = {"complete": ("o", "C0", "complete"), "pruned": ("x", "C1", "pruned (first run unsettled)"),
          "failed": ("v", "C3", "failed (design did not pass its checks)")}
@@ -87,5 +87,41 @@ def slice_figure(rows: Sequence[Mapping[str, Any]], parameters: Sequence[tuple[s
             ax.legend(fontsize=7)
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)
+    fig.tight_layout()
+    return save_figure(fig, path, dpi=110, tight=False)
+
+
+def per_sweep_figure(rows: Sequence[Mapping[str, Any]], path: Path, *, title: str) -> Path:
+    """Figure 5.2 style: settling times of each beam's best tuned trial against the beam mass, beside the
+    thesis's reference (:mod:`gantry.reports.beam_reference`); a beam without a settled trial is marked at
+    the top of the axis."""
+    from matplotlib.figure import Figure
+
+    from gantry.reports.beam_reference import draw_thesis_beam_reference, thesis_beam_reference
+
+    fig = Figure(figsize=(7.0, 4.0))
+    ax = fig.add_subplot()
+    rows = sorted(rows, key=lambda r: -float(r["beam_mass_pct"]))
+    x = [float(r["beam_mass_pct"]) for r in rows]
+    vals = [v for r in rows for v in (r.get("head_y_ms"), r.get("joint_ms"), r.get("tip_ms")) if v is not None]
+    top = 1.08 * max(vals + list(thesis_beam_reference()[0].values()) + [1.0])
+    for key, label, marker in (("head_y_ms", "head y", "o"), ("joint_ms", "joint", "s"),
+                               ("tip_ms", "tip (offset removed)", "^")):
+        y = [float(r[key]) if r.get(key) is not None else float("nan") for r in rows]
+        ax.plot(x, y, marker=marker, lw=1.5 if key == "head_y_ms" else 0.8, label=label)
+    miss = [xi for xi, r in zip(x, rows) if not r.get("settled")]
+    if miss:
+        ax.scatter(miss, [top] * len(miss), marker="x", color="C3", zorder=3, label="no settled trial")
+    draw_thesis_beam_reference(ax, x)
+    for r in rows:
+        if r.get("best"):
+            ax.scatter([float(r["beam_mass_pct"])], [float(r.get("head_y_ms") or r["objective_ms"])], s=160,
+                       facecolors="none", edgecolors="k", zorder=4, label="best beam (ours)")
+    ax.set_xlim(max(x) + 5, min(x) - 5)
+    ax.set_xlabel("beam mass M_B / M_B,0 [%]")
+    ax.set_ylabel("±10 um settling time [ms]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     return save_figure(fig, path, dpi=110, tight=False)

@@ -27,7 +27,8 @@ from gantry.io.tune_spec import TuneObjective
 __all__ = ["run_value", "trial_value", "MEASURE_KEYS", "thesis_reference"]
 
 #: Settling-time key of each objective measure in :meth:`ScenarioMetrics.as_dict`.
-MEASURE_KEYS = {"joint": "joint_settling_ms", "tip": "tip_offset_removed_settling_ms"}
+MEASURE_KEYS = {"joint": "joint_settling_ms", "tip": "tip_offset_removed_settling_ms",
+                "head_y": "head_y_offset_removed_settling_ms"}
 
 
 def run_value(metrics: Mapping[str, Any], objective: TuneObjective) -> float:
@@ -55,6 +56,8 @@ def thesis_reference(tune: Any, design_type: str) -> float | None:
     from gantry.io.experiment_scenarios import NamedProfile
     from gantry.reference import thesis_tables
 
+    if any(m not in ("joint", "tip") for m in tune.objective.measures):
+        return None         # the thesis's tables have joint and tip times only
     ref = thesis_tables()
     values = []
     for p in tune.scenarios.profiles:

@@ -7,7 +7,10 @@ not counted in the budget) and their weights are asked again first. Trials
 run in batches of ``--jobs`` through the run's executor (local worker
 processes, or Dask), each in its own process so that Ctrl-C ends it at once;
 the TPE sampler is told a batch's results before it proposes the next batch
-("constant liar" for the trials still running).
+("constant liar" for the trials still running). With ``tune.per`` (one study
+per value of a sweep, e.g. per beam in Section 5.3) the studies' trials share
+the batches (:func:`run_studies`); each study has its own database in its
+derived experiment's folder, ``results/<experiment>.<sweep>.<i>/tune/``.
 
 The stored study records the settings it was made with (the tune section, the
 base design, the model and the simulation settings); a study made with other
@@ -32,7 +35,8 @@ from gantry.runner.options import RunOptions
 from gantry.runner.progress import progress_bar
 from gantry.runner.tuning.trial import TrialJob, run_trial
 
-__all__ = ["tune_folder", "base_design", "trial_experiment", "round_value", "run_study", "study_settings"]
+__all__ = ["tune_folder", "base_design", "trial_experiment", "round_value", "run_study", "run_studies",
+           "study_settings", "same_settings"]
 
 #: Optuna state of each trial outcome.
 _STATE = {"complete": "COMPLETE", "pruned": "PRUNED", "failed": "FAIL"}
@@ -67,14 +71,40 @@ def trial_experiment(exp: Experiment, tune: TuneSpec, values: dict[str, float]) 
                                   "sweeps": [], "sampling": None, "tables": [], "figures": [], "tune": None})
 
 
-def study_settings(exp: Experiment, tune: TuneSpec) -> dict[str, Any]:
+def study_settings(exp: Experiment, tune: TuneSpec, *, exclude_defaults: bool = False) -> dict[str, Any]:
     """What a stored study must have been made with to be continued (module docstring)."""
     base = base_design(exp, tune)
+    kw = {"mode": "json", "exclude_defaults": exclude_defaults}
     return json.loads(json.dumps({
-        "tune": tune.model_dump(mode="json", exclude={"trials"}),
-        "base_design": base.model_dump(mode="json", exclude={"optional"}),
-        "model": exp.model.model_dump(mode="json"), "simulation": exp.simulation.model_dump(mode="json"),
+        "tune": tune.model_dump(exclude={"trials"}, **kw),
+        "base_design": base.model_dump(exclude={"optional"}, **kw),
+        "model": exp.model.model_dump(**kw), "simulation": exp.simulation.model_dump(**kw),
     }, sort_keys=True))
+
+
+def same_settings(stored: Any, current: Any, given: Any) -> bool:
+    """Whether a stored study's settings are the current ones.
+
+    ``current``: :func:`study_settings` now; ``given``: the same without default values. A field that the
+    stored settings lack (a schema field added since the study was made) matches if it has its default
+    now (it is then absent from ``given``); every other field must be equal.
+    """
+    if isinstance(stored, dict) and isinstance(current, dict):
+        if any(k not in current for k in stored):
+            return False
+        for k, v in current.items():
+            sub = given.get(k) if isinstance(given, dict) else None
+            if k not in stored:
+                if isinstance(given, dict) and k in given:
+                    return False
+                continue
+            if not same_settings(stored[k], v, sub):
+                return False
+        return True
+    if isinstance(stored, list) and isinstance(current, list):
+        subs = given if isinstance(given, list) and len(given) == len(current) else [None] * len(current)
+        return len(stored) == len(current) and all(same_settings(a, b, g) for a, b, g in zip(stored, current, subs))
+    return stored == current
 
 
 @contextmanager
@@ -110,68 +140,94 @@ def _counted(t: Any) -> bool:
     return t.state.is_finished() and not t.user_attrs.get("interrupted", False)
 
 
-def run_study(exp: Experiment, tune: TuneSpec, opts: RunOptions, *, trials: int | None = None,
-              restart: bool = False) -> tuple[Any, Path, dict[str, int]]:
-    """Run (or continue) the study until it holds ``trials`` counted trials (default ``tune.trials``).
-
-    Returns the Optuna study, its folder and counts {"new", "resumed_interrupted", "total"}.
-    """
-    from gantry.executor import make_executor
-
-    budget = int(trials if trials is not None else tune.trials)
-    if budget < 1:
-        raise ConfigError(f"--trials must be >= 1; got {budget}.")
+def _open_study(optuna: Any, exp: Experiment, tune: TuneSpec, opts: RunOptions, restart: bool) -> dict[str, Any]:
+    """Create or load the stored study of ``exp`` (settings check, start points, interrupted trials)."""
     folder = tune_folder(exp, opts)
     folder.mkdir(parents=True, exist_ok=True)
     db = folder / "study.db"
     if restart:
         db.unlink(missing_ok=True)
     settings = study_settings(exp, tune)
-    dists = {p.path: p for p in tune.parameters}
     counts = {"new": 0, "resumed_interrupted": 0}
+    storage = optuna.storages.RDBStorage(f"sqlite:///{db}")
+    study = optuna.create_study(study_name=exp.name, storage=storage, direction="minimize", load_if_exists=True)
+    stored = study.user_attrs.get("settings")
+    if stored is None:
+        study.set_user_attr("settings", settings)
+        for point in tune.start:     # the start points, once, when the study is made
+            study.enqueue_trial(dict(point), skip_if_exists=False)
+    elif not same_settings(stored, settings, study_settings(exp, tune, exclude_defaults=True)):
+        raise ConfigError(f"{db}: this study was made with other settings (tune section, base design "
+                          f"{tune.design!r}, model or simulation); rerun with --restart to start a new study, "
+                          f"or restore the settings.")
+    # trials left running by an interrupted tuning: failed, not counted, asked again first
+    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        storage.set_trial_user_attr(t._trial_id, "interrupted", True)
+        study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+        study.enqueue_trial(t.params, skip_if_exists=False)
+        counts["resumed_interrupted"] += 1
+    done = sum(_counted(t) for t in study.get_trials(deepcopy=False))
+    study.sampler = _sampler(optuna, tune, done)
+    return {"exp": exp, "tune": tune, "study": study, "folder": folder, "counts": counts, "done": done}
+
+
+def run_study(exp: Experiment, tune: TuneSpec, opts: RunOptions, *, trials: int | None = None,
+              restart: bool = False) -> tuple[Any, Path, dict[str, int]]:
+    """Run (or continue) the study until it holds ``trials`` counted trials (default ``tune.trials``).
+
+    Returns the Optuna study, its folder and counts {"new", "resumed_interrupted", "total"}.
+    """
+    return run_studies([exp], tune, opts, trials=trials, restart=restart)[0]
+
+
+def run_studies(experiments: list[Experiment], tune: TuneSpec, opts: RunOptions, *, trials: int | None = None,
+                restart: bool = False, label: str | None = None) -> list[tuple[Any, Path, dict[str, int]]]:
+    """Run (or continue) one study of ``tune`` per experiment (e.g. one per beam of a sweep, ``tune.per``),
+    each until it holds ``trials`` counted trials; their trials run through one executor together.
+
+    Each round asks every unfinished study for ceil(jobs / unfinished studies) trials (at least one), so
+    that ``--jobs`` workers (or a Dask cluster) are kept busy across the studies; every study is told its
+    round's results before it proposes the next ones. Returns (study, folder, counts) per experiment.
+    """
+    from gantry.executor import make_executor
+
+    budget = int(trials if trials is not None else tune.trials)
+    if budget < 1:
+        raise ConfigError(f"--trials must be >= 1; got {budget}.")
+    dists = {p.path: p for p in tune.parameters}
     with _quiet_optuna() as optuna:
-        storage = optuna.storages.RDBStorage(f"sqlite:///{db}")
-        study = optuna.create_study(study_name=exp.name, storage=storage, direction="minimize", load_if_exists=True)
-        stored = study.user_attrs.get("settings")
-        if stored is None:
-            study.set_user_attr("settings", settings)
-            for point in tune.start:     # the start points, once, when the study is made
-                study.enqueue_trial(dict(point), skip_if_exists=False)
-        elif stored != settings:
-            raise ConfigError(f"{db}: this study was made with other settings (tune section, base design "
-                              f"{tune.design!r}, model or simulation); rerun with --restart to start a new study, "
-                              f"or restore the settings.")
-        # trials left running by an interrupted tuning: failed, not counted, asked again first
-        for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
-            storage.set_trial_user_attr(t._trial_id, "interrupted", True)
-            study.tell(t.number, state=optuna.trial.TrialState.FAIL)
-            study.enqueue_trial(t.params, skip_if_exists=False)
-            counts["resumed_interrupted"] += 1
-        done = sum(_counted(t) for t in study.get_trials(deepcopy=False))
-        study.sampler = _sampler(optuna, tune, done)
+        states = [_open_study(optuna, e, tune, opts, restart) for e in experiments]
         ex = make_executor(opts.executor, jobs=opts.jobs, scheduler=opts.scheduler, isolate=True)
+        text = label or f"tuning {tune.tuned_id}: {budget} trials"
         try:
-            with progress_bar(opts.progress, f"tuning {tune.tuned_id}: {budget} trials", budget) as bar:
-                bar.advance(min(done, budget))
-                while done < budget:
-                    batch = [study.ask({p.path: _distribution(optuna, p) for p in dists.values()})
-                             for _ in range(min(opts.jobs, budget - done))]
+            with progress_bar(opts.progress, text, budget * len(states)) as bar:
+                bar.advance(sum(min(st["done"], budget) for st in states))
+                while any(st["done"] < budget for st in states):
+                    active = [st for st in states if st["done"] < budget]
+                    per_study = max(1, math.ceil(opts.jobs / len(active)))
+                    batch: list[tuple[dict[str, Any], Any]] = []
                     jobs = []
-                    for tr in batch:
-                        values = {path: round_value(tr.params[path], dists[path].digits) for path in dists}
-                        tr.set_user_attr("values", values)
-                        jobs.append(TrialJob(number=tr.number, values=values,
-                                             experiment=trial_experiment(exp, tune, values),
-                                             results_root=str(opts.results_root), objective=tune.objective))
+                    for st in active:
+                        for _ in range(min(per_study, budget - st["done"])):
+                            tr = st["study"].ask({p.path: _distribution(optuna, p) for p in dists.values()})
+                            values = {path: round_value(tr.params[path], dists[path].digits) for path in dists}
+                            tr.set_user_attr("values", values)
+                            batch.append((st, tr))
+                            jobs.append(TrialJob(number=tr.number, values=values,
+                                                 experiment=trial_experiment(st["exp"], tune, values),
+                                                 results_root=str(opts.results_root), objective=tune.objective))
                     outcomes = ex.map(run_trial, jobs, on_done=lambda i: bar.advance())
-                    for tr, res in zip(batch, outcomes):
-                        _tell(optuna, study, tr, res)
-                    done += len(batch)
-                    counts["new"] += len(batch)
+                    for (st, tr), res in zip(batch, outcomes):
+                        _tell(optuna, st["study"], tr, res)
+                        st["done"] += 1
+                        st["counts"]["new"] += 1
         finally:
             ex.close()
-    counts["total"] = done
-    return study, folder, counts
+    out = []
+    for st in states:
+        st["counts"]["total"] = st["done"]
+        out.append((st["study"], st["folder"], st["counts"]))
+    return out
 
 
 def _tell(optuna: Any, study: Any, trial: Any, outcome: dict[str, Any]) -> None:
