@@ -47,9 +47,16 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _default_sigint() -> None:
+    """SIGINT as a terminal gives it to a program: a shell that started this test run in the background sets
+    it to SIG_IGN, which every child inherits, and Ctrl-C would then never reach gantry."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args: list[str], cwd: Path) -> subprocess.Popen:
     return subprocess.Popen(GANTRY + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            start_new_session=True, env={**os.environ, "MPLBACKEND": "Agg"})
+                            start_new_session=True, env={**os.environ, "MPLBACKEND": "Agg"},
+                            preexec_fn=_default_sigint)
 
 
 def _wait_for(cond, timeout: float, what: str) -> None:

@@ -164,3 +164,13 @@ def test_final_joint_error_is_compared_where_the_baseline_has_it():
     rows = current_values([], [{"id": "s", "settling": {"joint": {"settled": False, "time_ms": None}},
                                 "metrics": {"final_error_um": 26.1}}])
     assert rows["scenarios"]["s"] == {"joint_ms": None, "final_error_um": 26.1}
+
+
+def test_update_with_set_is_refused_without_an_explicit_baseline(tmp_path):
+    from gantry.runner import RunOptions, check
+
+    (tmp_path / "small.yaml").write_text(SMALL)
+    opts = RunOptions(results_root=tmp_path / "results", overrides=("designs.LTI.weights.W_d1=1e5",))
+    with pytest.raises(ConfigError, match="overridden experiment"):
+        check(tmp_path / "small.yaml", opts, update=True)
+    assert not (tmp_path / "results").exists() or not list((tmp_path / "results").rglob("*.json"))

@@ -188,6 +188,10 @@ def run_check(path: Path, opts: RunOptions, *, baseline: str | Path | None = Non
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 
+    if update and opts.overrides and baseline is None:
+        raise ConfigError(f"{path}: --update with --set {' '.join(opts.overrides)} would write the experiment's "
+                          "committed baseline from an overridden experiment; drop --set, or name another file "
+                          "with --baseline.")
     exp = load_experiment(path, opts.overrides)
     if not exp.designs and not exp.scenarios:
         raise ConfigError(f"{path}: nothing to check: the experiment has no designs and no scenarios.")
