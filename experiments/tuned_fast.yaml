@@ -27,19 +27,19 @@ designs:
     weights: {omega: 826.0, W_d1: 69600.0, W_d2: 0.5, W_z3: 2.14}
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
-  # GS3-tuned: tuned by `gantry tune experiments/tune_gs3.yaml` (study 'tune_gs3', sampler tpe, seed 1, 12 trials;
-  # best trial 3: objective 1253.2 ms, gamma 6.319740932835151).
-  # gantry 0.1.0, commit 592a0e6a10650f9d901589b4ecec1c6b7845f959+dirty. Tuned weights: weights.W_d1 = 171000, weights.omega = 289, weights.W_z3 = 9.2.
+  # GS3-tuned: tuned by `gantry tune experiments/tune_gs3.yaml` (study 'tune_gs3', sampler tpe, seed 1, 16 trials;
+  # best trial 13: objective 396.4 ms, gamma 7.498062539170877).
+  # gantry 0.1.0, commit dede4e934b14e060f1171caa761d25daa440e8a1+dirty. Tuned weights: weights.W_d1 = 123000, weights.omega = 696, weights.W_z3 = 5.3, weights.W_z1_mix.1 = 0.0203.
   # Paste into an experiment's designs: list (the same spec designs to the best trial's cache entry).
   - id: GS3-tuned
     type: GS3
     weights:
-      omega: 289.0
-      W_d1: 171000.0
+      omega: 696.0
+      W_d1: 123000.0
       W_d2: 0.1
       W_z2: 1.0e-05
-      W_z3: 9.2
-      W_z1_mix: [0.75, 0.25]
+      W_z3: 5.3
+      W_z1_mix: [0.75, 0.0203]
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
     d2: per_sensor
