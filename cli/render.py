@@ -115,7 +115,7 @@ def print_summary(summary: StageSummary, console: Console) -> None:
             w = ", ".join(f"{k[2:].split('.', 1)[-1]} = {v:g}" for k, v in r.items() if k.startswith("w:"))
             say(f"  {' / '.join(f'{k} {r[k]:g}' for k in keys):<28} {r['trials']} trials "
                 f"({r['complete']} complete, {r['pruned']} pruned, {r['failed']} failed)  best {val:>10}  {w}"
-                + ("  <- best" if r.get("best") else ""))
+                + ("  <- best" if r.get("best") else "") + ("  <- best head time" if r.get("best_head") else ""))
         if summary.get("per"):
             say(f"per-{summary['per']} summary: {', '.join(summary['files'].values())}")
         for r in summary.get("trial_rows", []):

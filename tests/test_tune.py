@@ -270,6 +270,7 @@ def test_per_sweep_study_is_one_study_per_value(tmp_path):
         assert (root / "per" / "tune" / f).stat().st_size > 0
     settled = [r for r in rows if r["settled"]]
     assert sum(r["best"] for r in rows) == (1 if settled else 0)
+    assert sum(r["best_head"] for r in rows) == (1 if settled else 0)
     # per_beam_mass.yaml: the sweep with each beam's tuned weights; its designs are the trials' cache entries
     from gantry.io.sweep_values import derived_experiments
     from gantry.runner.designs import design_dirs

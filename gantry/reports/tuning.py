@@ -114,9 +114,12 @@ def per_sweep_figure(rows: Sequence[Mapping[str, Any]], path: Path, *, title: st
         ax.scatter(miss, [top] * len(miss), marker="x", color="C3", zorder=3, label="no settled trial")
     draw_thesis_beam_reference(ax, x)
     for r in rows:
+        if r.get("best_head"):
+            ax.scatter([float(r["beam_mass_pct"])], [float(r["head_y_ms"])], s=160, facecolors="none",
+                       edgecolors="k", zorder=4, label="best beam by head settling (ours)")
         if r.get("best"):
-            ax.scatter([float(r["beam_mass_pct"])], [float(r.get("head_y_ms") or r["objective_ms"])], s=160,
-                       facecolors="none", edgecolors="k", zorder=4, label="best beam (ours)")
+            ax.scatter([float(r["beam_mass_pct"])], [float(r["objective_ms"])], s=220, marker="s",
+                       facecolors="none", edgecolors="0.3", zorder=4, label="best beam by the objective (ours)")
     ax.set_xlim(max(x) + 5, min(x) - 5)
     ax.set_xlabel("beam mass M_B / M_B,0 [%]")
     ax.set_ylabel("±10 um settling time [ms]")

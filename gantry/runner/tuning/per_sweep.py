@@ -72,8 +72,12 @@ def per_sweep_rows(sweep: SweepSpec, values: Sequence[Any], outcomes: Sequence[d
         rows.append(row)
     done = [r for r in rows if r["objective_ms"] is not None and r["settled"]]
     top = min(done, key=lambda r: r["objective_ms"]) if done else None
+    # Figure 5.2 plots the head's settling time: the best beam by that measure as well
+    heads = [r for r in done if r.get("head_y_ms") is not None]
+    top_head = min(heads, key=lambda r: r["head_y_ms"]) if heads else None
     for r in rows:
         r["best"] = r is top
+        r["best_head"] = r is top_head
     return rows
 
 
