@@ -243,9 +243,14 @@ def _t53(params, ctx) -> TableSpec:
     rows: list[dict[str, Any]] = []
     if path.exists():
         data = json.loads(path.read_text())
+        params = data.get("sweep", {}).get("parameter")
+        params = params if isinstance(params, list) else [params]
         for r in data["rows"]:
-            mass, iz = r["value"] if isinstance(r["value"], list) else (r["value"], None)
-            row: dict[str, Any] = {"beam_mass_pct": mass, "I_z_pct": iz}
+            vals = dict(zip(params, r["value"] if isinstance(r["value"], list) else [r["value"]]))
+            # the beam's mass and I_z among the sweep's parameters (the tuned sweep also sets the weights)
+            row: dict[str, Any] = {"beam_mass_pct": vals.get("model.beam.beam_mass_pct"),
+                                   "I_z_pct": vals.get("model.beam.I_z_pct")}
+            row.update({f"w:{k.rsplit('.', 1)[-1]}": v for k, v in vals.items() if ".weights." in k})
             for k, v in r.items():
                 if k.endswith(".gamma"):
                     row["gamma"] = v
@@ -275,7 +280,8 @@ def _t53(params, ctx) -> TableSpec:
              "t_r 0.01 s. Tip and head y: settling with the steady offset from the joint (the beam's static "
              "bend under friction at the tip) removed, as the thesis's tip times (Section 4.1.3).")
     return TableSpec("5.3", "Beam design study: settling times [ms] vs beam mass (Figure 5.2)", rows,
-                     ["beam_mass_pct", "I_z_pct", "gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"]
+                     ["beam_mass_pct", "I_z_pct"] + sorted({k for r in rows for k in r if k.startswith("w:")})
+                     + ["gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"]
                      + (["design_error"] if any("design_error" in r for r in rows) else []),
                      notes=notes, unsettled=SETTLING_COLUMNS)
 

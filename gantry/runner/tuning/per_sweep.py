@@ -120,7 +120,9 @@ def tuned_sweep_experiment(exp: Experiment, tune: TuneSpec, rows: list[dict[str,
             "sweeps": [{"name": sweep.name, "parameter": params + [f"designs.0.{p}" for p in paths],
                         "values": values, "outputs": list(sweep.outputs), "designs": [spec.id],
                         **({"scenario_tables": list(sweep.scenario_tables)} if sweep.scenario_tables else {})}],
-            "tables": list(exp.tables), "figures": list(exp.figures)}
+            # the sweep's scenario tables (Table 5.3 for the beam study) and its figure, unless the experiment names its own
+            "tables": list(exp.tables) or list(sweep.scenario_tables or []),
+            "figures": list(exp.figures) or (["5.2"] if "5.3" in (sweep.scenario_tables or []) else [])}
     data = {k: v for k, v in data.items() if v not in ({}, [])}
     prov = provenance()
     head = [f"# {name}: the {sweep.name} sweep of {experiment_file} with each value's best tuned weights",
