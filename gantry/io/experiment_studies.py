@@ -31,6 +31,15 @@ class SweepSpec(StrictRecord):
     scenario_tables: list[ScenarioTable] | None = Field(
         None, description="Only the scenario specs with these 'table' values are re-run (default: all).")
 
+    @property
+    def parameters(self) -> list[str]:
+        """The swept path(s) as a list (one entry for a single parameter)."""
+        return list(self.parameter) if isinstance(self.parameter, list) else [self.parameter]
+
+    def assignments(self, value: Any) -> list[tuple[str, Any]]:
+        """(path, value) of each swept parameter for one entry of ``values``."""
+        return list(zip(self.parameters, value if isinstance(self.parameter, list) else [value]))
+
     @field_validator("values")
     @classmethod
     def _shape(cls, values: list[Any], info: ValidationInfo) -> list[Any]:

@@ -67,11 +67,8 @@ def sweep_base(exp: Experiment, sweep: SweepSpec) -> dict[str, Any]:
 
 def derived_data(base: dict[str, Any], exp_name: str, sweep: SweepSpec, i: int) -> dict[str, Any]:
     """The plain data of value ``i``'s derived experiment (path errors raise ConfigError)."""
-    value = sweep.values[i]
-    params = sweep.parameter if isinstance(sweep.parameter, list) else [sweep.parameter]
-    vals = value if isinstance(sweep.parameter, list) else [value]
     d = copy.deepcopy(base)
-    for p, v in zip(params, vals):
+    for p, v in sweep.assignments(sweep.values[i]):
         set_path(d, p, v)
     d["name"] = f"{exp_name}.{sweep.name}.{i}"
     return d

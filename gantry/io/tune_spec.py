@@ -30,7 +30,7 @@ from gantry.io.experiment_designs import DesignSpec
 from gantry.io.experiment_fields import NonNegFloat, PositiveFloat, SafeName, StrictRecord, within
 from gantry.io.experiment_scenarios import ExplicitProfile, NamedProfile, ProfileSpec, ScenarioSpec
 
-__all__ = ["weight_updates", "TuneParameter", "TuneObjective", "TuneScenarios", "TuneSpec", "TUNABLE_PREFIXES",
+__all__ = ["weight_updates", "weight_value", "TuneParameter", "TuneObjective", "TuneScenarios", "TuneSpec", "TUNABLE_PREFIXES",
            "DEFAULT_TUNE_PROFILES", "DEFAULT_TUNE_HEADS",
            "TuningExperiment"]
 
@@ -62,6 +62,16 @@ def weight_updates(weights: Any, values: Mapping[str, float]) -> dict[str, Any]:
             pair[k] = float(v)
             out[name] = tuple(pair)
     return out
+
+
+def weight_value(weights: Any, path: str) -> float | None:
+    """The value of a tuned path (a scalar weight or an entry of a pair) in ``weights``; None: the design
+    type's default."""
+    parts = path.split(".")
+    v = getattr(weights, parts[1])
+    if v is None:
+        return None
+    return float(v[int(parts[2])] if len(parts) == 3 else v)
 
 
 class TuneParameter(StrictRecord):

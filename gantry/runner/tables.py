@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 from typing import Any, Callable
 
+from gantry.io.experiment_studies import SweepSpec
 from gantry.reference import thesis_tables
 from gantry.reports.writer import TableSpec
 
@@ -243,10 +244,9 @@ def _t53(params, ctx) -> TableSpec:
     rows: list[dict[str, Any]] = []
     if path.exists():
         data = json.loads(path.read_text())
-        params = data.get("sweep", {}).get("parameter")
-        params = params if isinstance(params, list) else [params]
+        sweep = SweepSpec.model_validate(data["sweep"])
         for r in data["rows"]:
-            vals = dict(zip(params, r["value"] if isinstance(r["value"], list) else [r["value"]]))
+            vals = dict(sweep.assignments(r["value"]))
             # the beam's mass and I_z among the sweep's parameters (the tuned sweep also sets the weights)
             row: dict[str, Any] = {"beam_mass_pct": vals.get("model.beam.beam_mass_pct"),
                                    "I_z_pct": vals.get("model.beam.I_z_pct")}

@@ -24,7 +24,7 @@ from typing import Any, Sequence
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_studies import SweepSpec
 from gantry.io.results import inside, write_csv, write_json
-from gantry.io.tune_spec import TuneSpec
+from gantry.io.tune_spec import TuneSpec, weight_value
 from gantry.provenance import provenance
 from gantry.reports.beam_reference import thesis_beam_reference
 from gantry.runner.tuning.objective import MEASURE_KEYS
@@ -40,9 +40,7 @@ def sweep_of(exp: Experiment, tune: TuneSpec) -> SweepSpec:
 
 def _columns(sweep: SweepSpec, value: Any) -> dict[str, Any]:
     """The sweep value as one column per parameter (last path segment: model.beam.beam_mass_pct -> beam_mass_pct)."""
-    params = sweep.parameter if isinstance(sweep.parameter, list) else [sweep.parameter]
-    vals = value if isinstance(sweep.parameter, list) else [value]
-    return {p.rsplit(".", 1)[-1]: v for p, v in zip(params, vals)}
+    return {p.rsplit(".", 1)[-1]: v for p, v in sweep.assignments(value)}
 
 
 def per_sweep_rows(sweep: SweepSpec, values: Sequence[Any], outcomes: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -96,14 +94,14 @@ def tuned_sweep_experiment(exp: Experiment, tune: TuneSpec, rows: list[dict[str,
     sweep = sweep_of(exp, tune)
     base = base_design(exp, tune)
     spec = tune.tuned_design(base, {})
-    params = sweep.parameter if isinstance(sweep.parameter, list) else [sweep.parameter]
+    params = sweep.parameters
     paths = [p.path for p in tune.parameters]
     values, notes = [], []
     for value, row in zip(sweep.values, rows):
-        vals = list(value) if isinstance(sweep.parameter, list) else [value]
+        vals = [v for _, v in sweep.assignments(value)]
         tuned = [row.get(f"w:{p}") for p in paths]
         if any(v is None for v in tuned):
-            tuned = [_base_value(base, p) for p in paths]
+            tuned = [weight_value(base.weights, p) for p in paths]
             notes.append(f"# {value}: no complete trial; the base design's weights")
         values.append(vals + tuned)
     scenario = tune.objective_scenario().model_dump(mode="json", exclude_none=True)
@@ -130,15 +128,6 @@ def tuned_sweep_experiment(exp: Experiment, tune: TuneSpec, rows: list[dict[str,
             f"trials per value; gantry {prov['versions'].get('gantry')}, commit {prov.get('git_commit')}).",
             "# `gantry run` on it redesigns nothing that the studies designed (same specs: cache hits).", *notes]
     return "\n".join(head) + "\n" + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110)
-
-
-def _base_value(base: Any, path: str) -> float | None:
-    """The base design's value of a tuned path (None: the design type's default)."""
-    parts = path.split(".")
-    v = getattr(base.weights, parts[1])
-    if v is None:
-        return None
-    return float(v[int(parts[2])] if len(parts) == 3 else v)
 
 
 def write_per_sweep(exp: Experiment, tune: TuneSpec, opts: Any, rows: list[dict[str, Any]], *,

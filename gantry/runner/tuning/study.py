@@ -35,7 +35,7 @@ from gantry.runner.options import RunOptions
 from gantry.runner.progress import progress_bar
 from gantry.runner.tuning.trial import TrialJob, run_trial
 
-__all__ = ["tune_folder", "base_design", "trial_experiment", "round_value", "run_study", "run_studies",
+__all__ = ["tune_folder", "base_design", "trial_experiment", "round_value", "run_studies",
            "study_settings", "same_settings"]
 
 #: Optuna state of each trial outcome.
@@ -169,15 +169,6 @@ def _open_study(optuna: Any, exp: Experiment, tune: TuneSpec, opts: RunOptions, 
     done = sum(_counted(t) for t in study.get_trials(deepcopy=False))
     study.sampler = _sampler(optuna, tune, done)
     return {"exp": exp, "tune": tune, "study": study, "folder": folder, "counts": counts, "done": done}
-
-
-def run_study(exp: Experiment, tune: TuneSpec, opts: RunOptions, *, trials: int | None = None,
-              restart: bool = False) -> tuple[Any, Path, dict[str, int]]:
-    """Run (or continue) the study until it holds ``trials`` counted trials (default ``tune.trials``).
-
-    Returns the Optuna study, its folder and counts {"new", "resumed_interrupted", "total"}.
-    """
-    return run_studies([exp], tune, opts, trials=trials, restart=restart)[0]
 
 
 def run_studies(experiments: list[Experiment], tune: TuneSpec, opts: RunOptions, *, trials: int | None = None,
