@@ -17,12 +17,18 @@ tune:
   parameters:
     - {path: weights.W_d1, low: 5.0e3, high: 1.0e5, log: true}
     - {path: weights.omega, low: 250.0, high: 800.0, log: true}
-    - {path: weights.W_z3, low: 2.5, high: 10.0, log: true}
-  # first the lead of docs/gs_design.md "Settling" (W_d1 = 2e4, frozen GS1 designs settled in ~400 ms; the
-  # thesis's W_d1 = 2000 leaves the joint stuck, Tables 4.1/4.2); the ranges lie around it (the GS2 study
-  # lost 9 of 20 trials to designs that fail the 12th-order-beam check far from it)
+    - {path: weights.W_z3, low: 1.0, high: 10.0, log: true}
+  # The first study started from the lead of docs/gs_design.md "Settling" (W_d1 = 2e4, omega 450, W_z3 5:
+  # frozen GS1 designs settled in ~400 ms; the thesis's W_d1 = 2000 leaves the joint stuck, Tables 4.1/4.2),
+  # the ranges around it (the GS2 study lost 9 of 20 trials to designs that fail the 12th-order-beam check
+  # far from it). The second study (session 7) widened W_z3 down to 1.0: the first study's best trial (#1: W_d1 1.74e4,
+  # omega 578, W_z3 2.5; 454.3 ms) sat on its lower bound 2.5, and GS2-tuned has W_z3 = 2.14. It starts
+  # from that trial and two points below the old bound; the first study (12 trials, best 454.3 ms) is in
+  # docs/tuning.md.
   start:
-    - {weights.W_d1: 20000.0, weights.omega: 450.0, weights.W_z3: 5.0}
-  trials: 6
-  startup_trials: 2
+    - {weights.W_d1: 17400.0, weights.omega: 578.0, weights.W_z3: 2.5}
+    - {weights.W_d1: 17400.0, weights.omega: 578.0, weights.W_z3: 1.8}
+    - {weights.W_d1: 25000.0, weights.omega: 650.0, weights.W_z3: 1.6}
+  trials: 12
+  startup_trials: 4
   seed: 1
