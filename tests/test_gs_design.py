@@ -64,6 +64,27 @@ def test_plant_structure(kind, n, ny, nw, rank21):
         assert P3.nw == 3 and np.linalg.matrix_rank(P3.D21) == 2 and np.all(P3.D12 == 0)
 
 
+def test_two_mode_design_model_adds_the_second_bending_mode():
+    # design_modes = 2: the beam (2.22) with N = 2 in the design plant, 2 more states, whose extra pole pair is
+    # the second bending mode of lpv_beam(params, 2) (analytic: the same eigenvalues); z3 still weights q1 only
+    from gantry.designs.gs import default_gs_options
+    from gantry.model.beam import lpv_beam
+    from gantry.params import PROTOTYPE
+
+    P1 = gs_plant(0.4, kind="GS2")
+    P2 = gs_plant(0.4, weights=gs_weights("GS2", design_modes=2))
+    assert P2.n == P1.n + 2 and P2.z_names == P1.z_names
+    beam = np.linalg.eigvals(np.asarray(lpv_beam(PROTOTYPE, 2).state_space(0.4).A))
+    w2 = np.max(np.abs(beam))
+    assert np.min(np.abs(np.abs(np.linalg.eigvals(P2.A)) - w2)) < 1e-6 * w2
+    assert np.min(np.abs(np.abs(np.linalg.eigvals(P1.A)) - w2)) > 0.1 * w2
+    opts = default_gs_options(design_modes=2)
+    assert opts.basis == "cubic" and opts.rebalance_iter == 2
+    assert default_gs_options().basis == "quadratic" and default_gs_options().rebalance_iter == 0
+    with pytest.raises(ParameterError, match="design_modes"):
+        gs_weights("GS2", design_modes=0)
+
+
 def test_gs2_weight_is_inverse_first_order_sensitivity():
     # (4.31)-(4.32): z1 = S_d^-1 e_J; at DC S_d(0) = 1e-7, so |z1/r| = 1e7 |e_J/r| with the loop open:
     # open loop (u = 0, beam at rest) e_J = r, hence DC gain from r to z1 ~ 1e7 (analytic)
@@ -246,6 +267,24 @@ def test_gs2_interpolation_error_q41_below_one_percent(gs2):
     rec = interpolation_error(gs2.continuous_controller, q=41, theta_range=(0.2, 0.6), rate_bounds=(-3.5, 3.5),
                               method="continuous", n_test=1)
     assert rec.relative_error < 0.01
+
+
+def test_controller_construction_uses_the_designs_own_model(gs2):
+    # (4.17)-(4.21) use the plant matrices: a design for another beam (Table 5.2: 40 % mass, 52.3 % I_z)
+    # must build its controllers with that beam's plant, not the prototype's (the bug behind the light
+    # beams' unstable 10 kHz loops, docs/tuning.md)
+    from dataclasses import replace
+
+    from gantry.designs.gs import final_controllers
+    from gantry.params import PROTOTYPE
+
+    light = PROTOTYPE.with_beam(rho_A=0.4 * PROTOTYPE.beam.rho_A, I_z=0.523 * PROTOTYPE.beam.I_z)
+    d = replace(gs2, params=light)
+    K_light = final_controllers(gs2.synthesis, gs2.weights, [0.4], params=light)
+    K_proto = final_controllers(gs2.synthesis, gs2.weights, [0.4], params=PROTOTYPE)
+    np.testing.assert_allclose(d.continuous_controller(0.4)[0], K_light[0][0])
+    np.testing.assert_allclose(gs2.continuous_controller(0.4)[0], K_proto[0][0])
+    assert not np.allclose(K_light[0][0], K_proto[0][0])
 
 
 @pytest.mark.slow

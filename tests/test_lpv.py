@@ -89,7 +89,9 @@ def test_grid_validation():
 
 def test_options_validation():
     with pytest.raises(ParameterError, match="basis"):
-        LPVSynthesisOptions(basis="cubic")
+        LPVSynthesisOptions(basis="quartic")
+    with pytest.raises(ParameterError, match="rebalance_iter"):
+        LPVSynthesisOptions(rebalance_iter=-1)
     with pytest.raises(ParameterError, match="backoff"):
         LPVSynthesisOptions(backoff=2.0)
     with pytest.raises(ParameterError, match="variable_bound"):
@@ -365,3 +367,40 @@ def test_eliminated_and_basis_ahat_agree_on_a_constant_plant():
         b = hinf_lpv(toy_lpv(dependent=False, grid=(0.5,)), options=LPVSynthesisOptions(ahat="basis", **opts))
     assert e.gamma == pytest.approx(b.gamma, rel=0.012)
     assert e.solution.ahat_eliminated and not b.solution.ahat_eliminated
+
+
+def _skewed_toy_lpv(s: float) -> Gridded:
+    """The toy plant in the state coordinates x = diag(1, s) x' (the same system, badly scaled for s << 1)."""
+    T = np.diag([1.0, s])
+    Ti = np.linalg.inv(T)
+
+    def plant(th) -> GeneralizedPlant:
+        P = toy_plant(th["p"])
+        return GeneralizedPlant.from_matrices(A=Ti @ P.A @ T, B1=Ti @ P.B1, B2=Ti @ P.B2, C1=P.C1 @ T, C2=P.C2 @ T,
+                                              D11=P.D11, D12=P.D12, D21=P.D21, D22=P.D22, name="skewed toy")
+
+    par = SchedulingParameter("p", bounds=(0.0, 1.0), rate_bounds=(-0.5, 0.5))
+    return Gridded.sample(plant, SchedulingGrid([par], {"p": [0.0, 0.5, 1.0]}))
+
+
+def test_rebalancing_recovers_the_gamma_of_a_badly_scaled_plant():
+    # gamma does not depend on the state coordinates; the fixed LMI margins and the variable bound do. In the
+    # coordinates x = diag(1, 1e-3) x' the plain search certifies only a much larger gamma; rebalanced from
+    # its first min-gamma solution (f = (Y_ii / X_ii)^(1/4)) it reaches the well-scaled plant's gamma, with a
+    # state scaling that undoes the skew (2^10 ~ 1e3)
+    opts = dict(PLAIN, bisection_rtol=0.005)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = hinf_lpv(_skewed_toy_lpv(1.0), options=LPVSynthesisOptions(**opts))
+        plain = hinf_lpv(_skewed_toy_lpv(1e-3), options=LPVSynthesisOptions(**opts))
+        reb = hinf_lpv(_skewed_toy_lpv(1e-3), options=LPVSynthesisOptions(rebalance_iter=2, **opts))
+    assert reb.gamma == pytest.approx(ref.gamma, rel=0.01)
+    assert plain.gamma > 2.0 * ref.gamma
+    assert np.log2(reb.solution.t).tolist() == pytest.approx([0.0, np.round(np.log2(1e3))], abs=1.0)
+
+
+def test_cubic_basis_has_four_terms_per_parameter():
+    from gantry.synthesis.lpv.search import _base_basis
+
+    b = _base_basis(LPVSynthesisOptions(basis="cubic", **PLAIN), toy_lpv(grid=(0.0, 0.25, 0.5, 0.75, 1.0)))
+    assert len(b) == 4

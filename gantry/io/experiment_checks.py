@@ -122,11 +122,11 @@ def _check_design(loc: tuple[Any, ...], d: DesignSpec, params, add: Add, *, simu
     if d.type == "LTI":
         if not _on_beam(d.x_H, l):
             add(loc + ("x_H",), f"must lie on the beam [0, {l:g}] m (model.beam.l); got {d.x_H!r}")
-        for name in ("design_grid", "rate_bounds", "controller_grid", "parameter_dependence", "d2"):
+        for name in ("design_grid", "rate_bounds", "controller_grid", "parameter_dependence", "d2", "design_modes"):
             if getattr(d, name) != _default(name):
                 add(loc + (name,), "only used by GS designs (this design is LTI)")
         for name in ("feasibility_radius", "gamma_search", "basis", "dhat_free", "bisection_rtol", "special_cases",
-                     "region_steps"):
+                     "region_steps", "rebalance_iter"):
             if getattr(d.synthesis, name) is not None:
                 add(loc + ("synthesis", name), "only used by GS designs (this design is LTI)")
     else:

@@ -85,8 +85,12 @@ class SynthesisSpec(StrictRecord):
                           "(GS: max_modulus 3e3 rad/s; LTI: none), off = none.")
     gamma_search: Literal["bisection", "backoff"] | None = Field(
         None, description="GS: certified bisection (default) or the single min-gamma + back-off solve.")
-    basis: Literal["affine", "quadratic", "constant"] | None = Field(
-        None, description="GS: basis of X, Y and the hat variables; null = quadratic (the thesis's (4.29) is affine).")
+    basis: Literal["affine", "quadratic", "cubic", "constant"] | None = Field(
+        None, description="GS: basis of X, Y and the hat variables; null = quadratic, cubic with design_modes > 1 "
+                          "(the thesis's (4.29) is affine).")
+    rebalance_iter: Annotated[int, Field(ge=0, le=10)] | None = Field(
+        None, description="GS: re-solves of the first min-gamma problem in states rebalanced from its X and Y; "
+                          "null = 0, 2 with design_modes > 1.")
     dhat_free: bool | None = Field(None, description="GS: D_hat free instead of D_hat = 0 (thesis); null = 0.")
     backoff: NonNegFloat | None = Field(None, description="Back-off solve at (1 + backoff) * gamma_opt; null = default.")
     bisection_rtol: Annotated[float, Field(gt=0, le=1)] | None = Field(
@@ -156,6 +160,9 @@ class DesignSpec(StrictRecord):
                           "sensor; null = the design's default (per sensor, docs/gs_design.md).")
     reading: str = Field("literal", description="Reading of the lost synthesis diagram (Figure 4.1/4.7/4.8), "
                                                 "a key of gantry.designs.figure_4_1.READINGS (docs/lti_design.md).")
+    design_modes: Annotated[int, Field(ge=1, le=L.DESIGN_MODES_MAX)] = Field(
+        1, description="GS designs: flexible modes N of the design model (2.22); 1 = the thesis's (Section 3.3), "
+                       "2 adds the second bending mode (the light beams of Section 5.3, docs/tuning.md).")
 
     @field_validator("reading")
     @classmethod

@@ -35,6 +35,8 @@ NAME_MAX = 64
 Q_MAX = 401
 #: Most points of a GS design grid (4.30): each adds LMI blocks; the thesis uses 7.
 DESIGN_GRID_MAX = 41
+#: Most flexible modes of a GS design model (2.22): the thesis uses 1; each mode adds 2 states to X and Y.
+DESIGN_MODES_MAX = 3
 #: Verification grid step [m]: at least 0.1 mm (4001 points on 0.4 m), at most 0.1 m.
 VERIFY_STEP_MIN, VERIFY_STEP_MAX = 1e-4, 0.1
 #: Largest |rate bound| of a GS design [m/s] (head velocity; the thesis uses 3.5, the drive cannot exceed ~5).

@@ -24,19 +24,21 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
     w["q_flex"] = q_flex
     if spec.type == "GS3" and spec.d2 is not None:
         w["shared_d2"] = spec.d2 == "shared"
+    if spec.design_modes != 1:
+        w["design_modes"] = spec.design_modes
     if "W_z1_mix" in w:
         w["W_z1_mix"] = tuple(w["W_z1_mix"])
     syn = spec.synthesis
     changes: dict = {"pole_region": syn.region_or_default(DEFAULT_POLE_REGION)}
     for key in ("variable_bound", "feasibility_radius", "backoff", "gamma_search", "basis", "dhat_free",
-                "bisection_rtol", "special_cases", "region_steps"):
+                "bisection_rtol", "special_cases", "region_steps", "rebalance_iter"):
         if getattr(syn, key) is not None:
             changes[key] = getattr(syn, key)
     if spec.parameter_dependence == "X_const":
         changes["x_constant"] = True
     elif spec.parameter_dependence == "Y_const":
         changes["y_constant"] = True
-    opts = default_gs_options(**changes)
+    opts = default_gs_options(design_modes=spec.design_modes, **changes)
     grid = tuple(spec.design_grid) if spec.design_grid else DESIGN_GRID
     rates = tuple(spec.rate_bounds) if spec.rate_bounds else RATE_BOUNDS
     T = spec.discretization.T

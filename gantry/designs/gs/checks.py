@@ -41,7 +41,7 @@ def final_controllers(synth: LPVSynthesisResult, weights: GSWeights, x_H: Sequen
     """
     xs = np.asarray(x_H, dtype=float).ravel()
     xd = np.broadcast_to(np.asarray(x_H_dot, dtype=float), xs.shape)
-    b = _blocks(weights, params, 1, "ideal")
+    b = _blocks(weights, params, weights.design_modes, "ideal")
     plants = [_build(b, float(x)) for x in xs]
     AK, BK, CK, DK = synth.controllers(plants, xs[:, None], xd[:, None], factorization=factorization)
     if weights.kind != "GS1" or not with_G_I:
@@ -349,7 +349,7 @@ def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence
     from gantry.analysis.norms import hinf_norm
 
     xs = np.asarray(x_H, dtype=float)
-    b = _blocks(weights, params, 1, "ideal")
+    b = _blocks(weights, params, weights.design_modes, "ideal")
     K = final_controllers(synth, weights, xs, params=params, factorization=factorization, with_G_I=False)
     norms = np.array([hinf_norm(closed_loop_matrices(_build(b, float(x)), tuple(M[i] for M in K)))[0]
                       for i, x in enumerate(xs)])
@@ -362,7 +362,7 @@ def pole_region_check(synth: LPVSynthesisResult, weights: GSWeights, region: Pol
                       params: GantryParameters = PROTOTYPE, factorization: str = "N=I-XY,M=I",
                       rtol: float = 1e-6) -> PoleRegionCheck:
     """Closed-loop poles of the design plant (with weights) and K(x_H, 0) against ``region`` (:class:`PoleRegionCheck`)."""
-    b = _blocks(weights, params, 1, "ideal")
+    b = _blocks(weights, params, weights.design_modes, "ideal")
 
     def poles(xs: np.ndarray) -> np.ndarray:
         K = final_controllers(synth, weights, xs, params=params, factorization=factorization, with_G_I=False)
@@ -411,7 +411,7 @@ def frozen_lower_bound(weights: GSWeights, *, x_H: Sequence[float] = DESIGN_GRID
     from gantry.synthesis.riccati import hinf_riccati
 
     xs = np.asarray(x_H, dtype=float)
-    b = _blocks(weights, params, 1, "ideal")
+    b = _blocks(weights, params, weights.design_modes, "ideal")
     sc = design_scaling(weights, params)
     opts = SynthesisOptions(scale=False)
     P0 = _build(b, float(xs[0]))

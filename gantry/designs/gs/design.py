@@ -21,12 +21,18 @@ from gantry.synthesis.lpv import LPVSynthesisOptions, LPVSynthesisResult, hinf_l
 
 __all__ = ["GSDesign", "default_gs_options", "design_gs", "final_controller"]
 
-#: The loop models of the frozen and sampled-data checks: (N, actuator, label).
-_MODELS = ((1, "ideal", "design model (N=1, ideal actuator)"),
-           (5, "compensated", "12th-order beam (N=5), compensated transmission"))
+#: The 12th-order loop model of the frozen and sampled-data checks: (N, actuator, label).
+_FULL_MODEL = (5, "compensated", "12th-order beam (N=5), compensated transmission")
 
 
-def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
+def _models(weights: GSWeights) -> tuple[tuple[int, str, str], ...]:
+    """The loop models of the frozen and sampled-data checks: the design model (N = ``weights.design_modes``,
+    ideal actuator) and the 12th-order beam."""
+    N = weights.design_modes
+    return ((N, "ideal", f"design model (N={N}, ideal actuator)"), _FULL_MODEL)
+
+
+def default_gs_options(*, design_modes: int = 1, **changes: Any) -> LPVSynthesisOptions:
     """Synthesis options of the GS designs (docs/gs_design.md, section 2).
 
     * the LMIs are solved on the plants in the common design coordinates of
@@ -41,10 +47,18 @@ def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
       frozen closed loops at the design points, so that the 10 kHz loop is
       stable and the controller's gain bounded without z2 (the thesis's structure);
     * gamma by bisection on fixed-gamma problems, certified on the dense grid,
-      special cases (X or Y constant) checked.
+      special cases (X or Y constant) checked;
+    * with a design model of ``design_modes`` > 1 flexible modes (the light beams of Section 5.3): a cubic
+      basis and 2 rebalancing re-solves of the first min-gamma problem (``rebalance_iter``). With the
+      second mode, the quadratic basis gives gamma ~ 90-110 where the frozen optimum is 4.9 (40 % beam of
+      Table 5.2), and the design coordinates of :func:`design_scaling` leave X with eigenvalues from 2e-4
+      to 1e5, so that Clarabel fails on the fixed-gamma problems; cubic + rebalanced: gamma 6.0, the
+      one-mode design's value (docs/tuning.md, "Light beams").
     """
     base = dict(basis="quadratic", solver_eps=1e-7, frequency_scale=1.0, state_scaling=False, ahat="basis",
                 pole_region=DEFAULT_POLE_REGION)
+    if require_int_at_least("design_modes", design_modes, 1) > 1:
+        base.update(basis="cubic", rebalance_iter=2)
     base.update(changes)
     if base.get("pole_region") is None and "ahat" not in changes:
         base["ahat"] = "eliminated"     # without a region, A_hat is eliminated (same LMIs, faster)
@@ -52,13 +66,15 @@ def default_gs_options(**changes: Any) -> LPVSynthesisOptions:
 
 
 def final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float = 0.0,
-                     factorization: str = "N=I-XY,M=I") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                     factorization: str = "N=I-XY,M=I", *, params: GantryParameters = PROTOTYPE
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Final continuous controller (A, B, C, D) at (x_H, x_H_dot), inputs [r, e_J(, e_T)], output u_K.
 
-    (4.18)-(4.21); for GS1 with the integrator filter G_I (4.8) on the eps input
+    (4.18)-(4.21) with the design plant of ``params`` (the model the synthesis was run on: the
+    construction uses its A(x_H), B, C); for GS1 with the integrator filter G_I (4.8) on the eps input
     (K diag(1, G_I), order n + 1), as the LTI design (Section 4.1.2).
     """
-    K = final_controllers(synth, weights, [x_H], x_H_dot, factorization=factorization)
+    K = final_controllers(synth, weights, [x_H], x_H_dot, params=params, factorization=factorization)
     return tuple(np.ascontiguousarray(M[0]) for M in K)  # type: ignore[return-value]
 
 
@@ -90,6 +106,8 @@ class GSDesign:
         Frozen-parameter optima over the design grid (no LPV gamma can be lower).
     timings : dict
         Seconds per stage (lower bound, synthesis, controllers, checks).
+    params : GantryParameters
+        The model the design was made for (its plant enters the controller construction (4.17)-(4.21)).
     """
 
     kind: str
@@ -105,6 +123,7 @@ class GSDesign:
     pole_region: PoleRegionCheck | None = None
     lower_bound: FrozenBound | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    params: GantryParameters = PROTOTYPE
 
     @property
     def gamma(self) -> float:
@@ -113,7 +132,7 @@ class GSDesign:
 
     def continuous_controller(self, x_H: float, x_H_dot: float = 0.0):
         """Final continuous controller (A, B, C, D) at (x_H, x_H_dot) in SI units, inputs [r, e_J(, e_T)]."""
-        return final_controller(self.synthesis, self.weights, x_H, x_H_dot, self.factorization)
+        return final_controller(self.synthesis, self.weights, x_H, x_H_dot, self.factorization, params=self.params)
 
     def record(self) -> dict[str, Any]:
         """JSON-able record: certified gamma beside the thesis value and the frozen lower bound, solves, checks."""
@@ -220,8 +239,8 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
     sc = None if coordinates is None else design_scaling(wt, params, coordinates=coordinates)
     lpv = gs_lpv_plant(kind, weights=wt, params=params, grid=design_grid, rate_bounds=rate_bounds)
     if options is None:
-        options = default_gs_options() if sc is not None else default_gs_options(frequency_scale=None,
-                                                                                  state_scaling=True)
+        options = (default_gs_options(design_modes=wt.design_modes) if sc is not None else
+                   default_gs_options(design_modes=wt.design_modes, frequency_scale=None, state_scaling=True))
     bound = None
     if lower_bound:
         bound = frozen_lower_bound(wt, x_H=design_grid, params=params)
@@ -232,20 +251,20 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
 
     def interpolated(s: LPVSynthesisResult):
         return build_interpolated_controller(
-            lambda th, thd: final_controller(s, wt, th, thd, factorization),
+            lambda th, thd: final_controller(s, wt, th, thd, factorization, params=params),
             theta_grid=grid, rate_bounds=rate_bounds, T=T, method=method,
             input_names=("r", "e_J", "e_T") if kind == "GS3" else ("r", "e_J"), output_names=("u_K",))
 
     def sampled_checks(c) -> list[SampledCheck]:
         return [sampled_stability(c, kind=kind, x_H=dense, params=params, N=N, actuator=act,
-                                  label=f"{lab}, {method.upper()} T = {T:g} s") for N, act, lab in _MODELS]
+                                  label=f"{lab}, {method.upper()} T = {T:g} s") for N, act, lab in _models(wt)]
 
     accepted: dict[str, Any] = {}      # the last accepted candidate: its controller and 10 kHz checks
 
     def frozen_checks(s: LPVSynthesisResult) -> list[FrozenCheck]:
         K = final_controllers(s, wt, dense, params=params, factorization=factorization)
         return [frozen_stability(s, wt, x_H=dense, params=params, N=N, actuator=act, label=lab, controllers=K)
-                for N, act, lab in _MODELS]
+                for N, act, lab in _models(wt)]
 
     def implementable(s: LPVSynthesisResult) -> str | None:
         """The acceptance test of a candidate: its frozen controllers (continuous, dense grid) and its
@@ -302,4 +321,4 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
     return GSDesign(kind=kind, weights=wt, synthesis=synth, controller=ctrl, frozen_checks=tuple(frozen),
                     thesis_gamma=_thesis_gamma(kind), elapsed=time.perf_counter() - t0, factorization=factorization,
                     sampled_checks=tuple(sampled), frozen_norm=fnorm, pole_region=region, lower_bound=bound,
-                    timings=timings)
+                    timings=timings, params=params)

@@ -122,6 +122,14 @@ class GSWeights:
         (docs/lti_design.md): the Galerkin coordinate q_1 (literal, default),
         or c_{1,4} q_1 (the k-form of (2.8); the reading that reproduces the
         LTI gamma = 1.67).
+    design_modes : int
+        Flexible modes N of the design model (2.22) (Section 3.3: N = 1, the
+        thesis's choice and the default). N = 2 puts the second bending mode
+        into the design plant, for the light beams of Section 5.3 whose second
+        mode falls into the controller's band (docs/tuning.md); z3 still
+        weights the first mode only (a choice: the second mode is in the model
+        so that the controller does not destabilize it, not as a performance
+        output).
     """
 
     kind: str
@@ -135,9 +143,11 @@ class GSWeights:
     W_z2: float | None = None
     shared_d2: bool = True
     q_flex: str = "q1"
+    design_modes: int = 1
 
     def __post_init__(self) -> None:
         require_one_of("kind", self.kind, _KINDS)
+        require_int_at_least("design_modes", self.design_modes, 1)
         require_one_of("q_flex", self.q_flex, ["q1", "q1_k_normalized"])
         require_positive("omega", self.omega)
         for name in ("W_d1", "W_d2", "W_z3"):
@@ -166,7 +176,7 @@ def gs_weights(kind: str, **overrides: Any) -> GSWeights:
     """
     require_one_of("kind", kind, _KINDS)
     base = dict(_DEFAULTS[kind])
-    allowed = set(base) | {"W_z2", "shared_d2", "q_flex"}
+    allowed = set(base) | {"W_z2", "shared_d2", "q_flex", "design_modes"}
     unknown = sorted(set(overrides) - allowed)
     if unknown:
         raise ParameterError(f"Unknown weight parameters {unknown} for {kind}; allowed: {sorted(allowed)}.")
@@ -265,10 +275,8 @@ def _assemble(b: _Blocks, x_H: float, *, performance: bool) -> GeneralizedPlant:
         if wt.W_z2 is not None:
             blocks.append(gain_block(wt.W_z2, inputs="u_K", outputs="z2", name="W_z2"))
             z.append("z2")
-        z3 = ["z3"] if b.N == 1 else [f"z3_{i}" for i in range(1, b.N + 1)]
-        blocks += [gain_block(wt.W_z3, inputs=f"q{i}", outputs=name, name=f"W_z3_{i}")
-                   for i, name in enumerate(z3, start=1)]
-        z += z3
+        blocks.append(gain_block(wt.W_z3, inputs="q1", outputs="z3", name="W_z3"))   # the first mode only
+        z.append("z3")
     # states in block order: actuator, beam, [G_I], W_z1
     order = [b.act, beam] + ([b.G_I] if integ else []) + [x for x in blocks if x.name == "W_z1"]
     rest = [x for x in blocks if all(x is not o for o in order)]
@@ -276,7 +284,7 @@ def _assemble(b: _Blocks, x_H: float, *, performance: bool) -> GeneralizedPlant:
 
 
 def gs_plant(x_H: float, *, kind: str = "GS2", weights: GSWeights | None = None,
-             params: GantryParameters = PROTOTYPE, N: int = 1, actuator: str = "ideal") -> GeneralizedPlant:
+             params: GantryParameters = PROTOTYPE, N: int | None = None, actuator: str = "ideal") -> GeneralizedPlant:
     """Generalized plant (4.12) of a GS design at a frozen head position x_H.
 
     Parameters
@@ -287,12 +295,13 @@ def gs_plant(x_H: float, *, kind: str = "GS2", weights: GSWeights | None = None,
     weights : GSWeights, optional
         Default: the thesis's (:func:`gs_weights`).
     params : GantryParameters
-    N : int
-        Flexible beam modes (design: 1).
+    N : int, optional
+        Flexible beam modes; default the design model's, ``weights.design_modes`` (thesis: 1).
     actuator : {"ideal", "compensated"}
         Ideal actuator (3.6) or the compensated belt drive.
     """
     weights = weights or gs_weights(kind)
+    N = weights.design_modes if N is None else N
     require_int_at_least("N", N, 1)
     return _build(_blocks(weights, params, N, actuator), x_H)
 
@@ -311,7 +320,7 @@ def physical_plant(x_H: float, *, tip: bool = False, params: GantryParameters = 
 
 def gs_lpv_plant(kind: str = "GS2", *, weights: GSWeights | None = None, params: GantryParameters = PROTOTYPE,
                  grid: Sequence[float] = DESIGN_GRID, rate_bounds: tuple[float, float] = RATE_BOUNDS,
-                 bounds: tuple[float, float] = (0.18, 0.65), N: int = 1,
+                 bounds: tuple[float, float] = (0.18, 0.65), N: int | None = None,
                  actuator: str = "ideal") -> Gridded:
     """The GS design plant G(x_H) on the design grid (4.30), scheduled by ``x_H``, in SI units.
 
@@ -319,7 +328,7 @@ def gs_lpv_plant(kind: str = "GS2", *, weights: GSWeights | None = None, params:
     transform of :func:`design_scaling` (``coordinates``).
     """
     weights = weights or gs_weights(kind)
-    b = _blocks(weights, params, N, actuator)
+    b = _blocks(weights, params, weights.design_modes if N is None else N, actuator)
     par = SchedulingParameter("x_H", bounds=tuple(bounds), rate_bounds=tuple(rate_bounds), unit="m")
     return Gridded.sample(lambda th: _build(b, th["x_H"]), SchedulingGrid([par], {"x_H": list(grid)}))
 
@@ -337,7 +346,7 @@ def design_scaling(weights: GSWeights, params: GantryParameters = PROTOTYPE, *,
     gamma 22.0 instead of 10.98 for GS2 (docs/gs_investigation.md).
     """
     coordinates = coordinates or DesignCoordinates()
-    return coordinates.scaling(_build(_blocks(weights, params, 1, "ideal"), float(x_H_ref)))
+    return coordinates.scaling(_build(_blocks(weights, params, weights.design_modes, "ideal"), float(x_H_ref)))
 
 
 def loop_stack(b: _Blocks, x_H: Sequence[float], *, performance: bool = False) -> dict[str, np.ndarray]:

@@ -16,6 +16,8 @@ __all__ = ["LPVSynthesisOptions", "GAMMA_SEARCHES", "AHAT_MODES"]
 GAMMA_SEARCHES = ("bisection", "backoff")
 #: How A_hat(theta) of (4.16) is represented.
 AHAT_MODES = ("eliminated", "basis")
+#: The named polynomial bases and their degree.
+BASIS_DEGREES = {"constant": 0, "affine": 1, "quadratic": 2, "cubic": 3}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -24,9 +26,9 @@ class LPVSynthesisOptions:
 
     Parameters
     ----------
-    basis : {"affine", "quadratic", "constant"} or Basis
-        Basis of X, Y, B_hat, C_hat (and D_hat, and A_hat with ``ahat="basis"``).
-        Thesis: affine (4.29).
+    basis : {"affine", "quadratic", "cubic", "constant"} or Basis
+        Basis of X, Y, B_hat, C_hat (and D_hat, and A_hat with ``ahat="basis"``):
+        polynomials in the normalized parameter. Thesis: affine (4.29).
     x_constant, y_constant : bool
         X (resp. Y) parameter-independent: with the matching factorization
         (N = I resp. M = I) the controller does not depend on theta_dot
@@ -114,6 +116,14 @@ class LPVSynthesisOptions:
         Dense-grid points added per round.
     verbose : bool
         Solver output.
+    rebalance_iter : int
+        Re-solves of the first min-gamma problem in state coordinates that
+        equalize the diagonals of X and Y, ``f_i = (Y_ii / X_ii)^(1/4)``
+        (geometric means over the design grid, powers of 2), before the gamma
+        search: the LPV analogue of the LTI engine's rebalancing
+        (:func:`gantry.synthesis.lmi.hinf_lmi`). 0 = off (default). The
+        search then runs in the last coordinates whose solve succeeded (each
+        solution records its state scaling ``t``).
     """
 
     basis: str | Basis = "affine"
@@ -143,10 +153,12 @@ class LPVSynthesisOptions:
     refine_rounds: int = 6
     refine_points: int = 3
     verbose: bool = False
+    rebalance_iter: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.basis, Basis):
-            require_one_of("basis", self.basis, ["affine", "quadratic", "constant"])
+            require_one_of("basis", self.basis, list(BASIS_DEGREES))
+        require_int_at_least("rebalance_iter", self.rebalance_iter, 0)
         for name in ("x_constant", "y_constant", "dhat_free", "state_scaling", "accept_inaccurate", "verbose",
                      "special_cases"):
             if not isinstance(getattr(self, name), bool):

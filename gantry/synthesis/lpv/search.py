@@ -37,7 +37,7 @@ from gantry._validate import require_one_of
 from gantry.errors import InfeasibleError, ParameterError, SolverError, VerificationError
 from gantry.synthesis.basis import Basis, constant_basis, polynomial_basis
 from gantry.synthesis.lpv.construct import construct_controllers
-from gantry.synthesis.lpv.options import LPVSynthesisOptions
+from gantry.synthesis.lpv.options import BASIS_DEGREES, LPVSynthesisOptions
 from gantry.synthesis.lpv.result import GammaSearch, LPVSynthesisResult, SearchStep
 from gantry.synthesis.lpv.solution import LPVSolution
 from gantry.synthesis.lpv.solve import DesignProblem, SolveReport, failed_report
@@ -89,7 +89,7 @@ def _base_basis(options: LPVSynthesisOptions, plant: Gridded) -> Basis:
         center = {p.name: 0.5 * (plant.grid[p.name][0] + plant.grid[p.name][-1]) for p in plant.parameters}
         scale = {p.name: (0.5 * (plant.grid[p.name][-1] - plant.grid[p.name][0]) or 1.0)
                  for p in plant.parameters}
-        degree = {"constant": 0, "affine": 1, "quadratic": 2}[options.basis]
+        degree = BASIS_DEGREES[options.basis]
         base = polynomial_basis(names, degree, center=center, scale=scale)
     if not base.is_constant:
         for p in plant.parameters:
@@ -107,6 +107,20 @@ def _variant_bases(variant: str, base: Basis, names: Sequence[str]) -> tuple[Bas
 
 
 # ----------------------------------------------------------------- search
+def _rebalance_factors(sol: LPVSolution, points: np.ndarray) -> np.ndarray | None:
+    """State scaling factors ``f_i = (Y_ii / X_ii)^(1/4)`` that equalize the diagonals of X and Y (geometric
+    means over the design points; powers of 2 in [2^-8, 2^8]), as the LTI engine's rebalancing; None when
+    nothing changes or a diagonal is not positive."""
+    v = sol.evaluate(points)
+    dx = np.abs(np.diagonal(v["X"], axis1=1, axis2=2))
+    dy = np.abs(np.diagonal(v["Y"], axis1=1, axis2=2))
+    if not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy)) and np.all(dx > 0) and np.all(dy > 0)):
+        return None
+    ratio = np.exp(np.mean(np.log(dy), axis=0) - np.mean(np.log(dx), axis=0))
+    f = 2.0 ** np.round(np.log2(np.clip(ratio ** 0.25, 2.0 ** -8, 2.0 ** 8)))
+    return None if np.all(f == 1.0) else f
+
+
 @dataclass(frozen=True)
 class _Cert:
     gamma: float
@@ -131,6 +145,7 @@ class _Search:
         self.solves: list[SolveReport] = []
         self.steps: list[SearchStep] = []
         self.rounds = 0
+        self.last_min: LPVSolution | None = None
         self.progress = progress
         self.accept: Callable[[LPVSynthesisResult], str | None] | None = None
         self.coordinates: Any = None
@@ -165,7 +180,30 @@ class _Search:
             return None
         self.solves.append(rep)
         self._say(f"{variant}: min-gamma solve {sol.gamma:.4g}")
+        self.last_min = sol
         return sol.gamma
+
+    def rebalanced_min_gamma(self, variant: str, opts: LPVSynthesisOptions) -> float | None:
+        """The min-gamma solve, then ``options.rebalance_iter`` re-solves in state coordinates that equalize the
+        diagonals of X and Y (:func:`_rebalance_factors`); the search goes on in the last coordinates whose solve
+        succeeded. Returns the last min-gamma value (None if the first solve failed)."""
+        g = self.min_gamma(variant, opts)
+        for _ in range(self.options.rebalance_iter if g is not None else 0):
+            f = _rebalance_factors(self.last_min, self.design.points)
+            if f is None:
+                break
+            t_prev, sol_prev = self.t, self.last_min
+            self.t = self.t * f
+            self.cache.clear()
+            self._say(f"{variant}: states rebalanced from the min-gamma solution (log2 factors "
+                      f"{np.log2(f).astype(int).tolist()})")
+            g2 = self.min_gamma(variant, opts)
+            if g2 is None:           # keep the coordinates of the last successful solve
+                self.t, self.last_min = t_prev, sol_prev
+                self.cache.clear()
+                break
+            g = g2
+        return g
 
     def _refine(self, ver: LMIVerification) -> None:
         dense = self.dense
@@ -333,7 +371,7 @@ def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
     two_phase = options.pole_region is not None and options.ahat == "basis" and options.gamma_search == "bisection"
     # phase 1 without the pole region, A_hat eliminated (fast); phase 2 with the options as given
     fast = replace(options, pole_region=None, ahat="eliminated") if two_phase else options
-    mins: dict[str, float | None] = {main: run.min_gamma(main, fast)}
+    mins: dict[str, float | None] = {main: run.rebalanced_min_gamma(main, fast)}
     certified: dict[str, float | None] = {}
     best: _Cert | None = None
     g0 = mins[main]
