@@ -8,13 +8,13 @@ name: tuned
 description: The tuned designs (gantry tune) on Tables 4.1-4.4, and the Section 4.3 conclusions for them.
 include: [tuned_fast.yaml]
 designs:
-  # GS1-tuned: tuned by `gantry tune experiments/tune_gs1.yaml` (study 'tune_gs1', sampler tpe, seed 1, 4 trials;
-  # best trial 1: objective 454.3 ms, gamma 3.5092789205015724).
-  # gantry 0.1.0, commit b1ae4bef54ed02791bc4c2af753eaa60a89d5d9b+dirty. Tuned weights: weights.W_d1 = 17400, weights.omega = 578, weights.W_z3 = 2.5.
+  # GS1-tuned: tuned by `gantry tune experiments/tune_gs1.yaml` (study 'tune_gs1', sampler tpe, seed 1, 6 trials;
+  # best trial 2: objective 441.6 ms, gamma 4.795386572508422).
+  # gantry 0.1.0, commit 82e4420f834bc30032c60fef6fb273362644430b (the trials; the snippet written on resume). Tuned weights: weights.W_d1 = 25000, weights.omega = 650, weights.W_z3 = 1.6.
   # Paste into an experiment's designs: list (the same spec designs to the best trial's cache entry).
   - id: GS1-tuned
     type: GS1
-    weights: {omega: 578.0, zeta: 0.9, c_I: 1100.0, W_d1: 17400.0, W_d2: 0.3, W_z3: 2.5}
+    weights: {omega: 650.0, zeta: 0.9, c_I: 1100.0, W_d1: 25000.0, W_d2: 0.3, W_z3: 1.6}
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
 scenarios:
