@@ -29,6 +29,6 @@ tune:
     - {weights.W_d1: 17400.0, weights.omega: 578.0, weights.W_z3: 2.5}
     - {weights.W_d1: 17400.0, weights.omega: 578.0, weights.W_z3: 1.8}
     - {weights.W_d1: 25000.0, weights.omega: 650.0, weights.W_z3: 1.6}
-  trials: 12
+  trials: 6   # the second study's budget (planned 12; stopped at 6 for time, docs/tuning.md)
   startup_trials: 4
   seed: 1
