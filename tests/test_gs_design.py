@@ -302,6 +302,7 @@ def test_other_designs_end_to_end(kind, thesis):
 def test_gs1_final_controller_filters_eps_by_G_I():
     # Section 4.1.2 / 4.2.3: K_final = K diag(1, G_I), G_I = (s + c_I)/s (4.8); check the frequency response
     from gantry.designs.gs import final_controller
+    from gantry.params import PROTOTYPE
 
     rng = np.random.default_rng(0)
     AK = -np.eye(3) + 0.1 * rng.standard_normal((3, 3))
@@ -313,7 +314,7 @@ def test_gs1_final_controller_filters_eps_by_G_I():
             return tuple(np.repeat(M[None], G, axis=0) for M in (AK, BK, CK, DK))
 
     w = gs_weights("GS1")
-    A, B, C, D = final_controller(_Stub(), w, 0.4, 0.0)
+    A, B, C, D = final_controller(_Stub(), w, 0.4, 0.0, params=PROTOTYPE)
     assert A.shape == (4, 4)   # order n + 1 (thesis: 9 + 1 = 10)
     for s in (1j * 3.0, 1j * 300.0):
         K = CK @ np.linalg.solve(s * np.eye(3) - AK, BK) + DK

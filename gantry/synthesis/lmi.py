@@ -56,7 +56,7 @@ from gantry.synthesis.lpv.lmis import sym
 from gantry.synthesis.options import SynthesisOptions
 from gantry.synthesis.scaling import PlantScaling, compute_scaling
 from gantry.synthesis.verify import HinfResult, absorb_D22, check_controller, controller_ss
-from gantry.systems.balance import pow2
+from gantry.systems.balance import pow2, xy_balancing_factors
 from gantry.systems.plant import GeneralizedPlant
 
 __all__ = ["hinf_lmi", "HinfResult", "LMISolution", "solve_lmi", "reconstruct_controller"]
@@ -190,7 +190,7 @@ def _rebalanced(scaling: PlantScaling, sol: LMISolution) -> PlantScaling | None:
     if np.any(dx <= 0) or np.any(dy <= 0) or not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy))):
         return None
 
-    f = pow2(np.clip((dy / dx) ** 0.25, 2.0 ** -8, 2.0 ** 8))
+    f = xy_balancing_factors(dx, dy)
     if np.all(f == 1.0):
         return None
     return PlantScaling(scaling.omega0, scaling.t * f, scaling.s_u, scaling.s_y, scaling.gamma0)

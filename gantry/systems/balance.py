@@ -23,6 +23,14 @@ def pow2(x: np.ndarray | float) -> np.ndarray:
     return np.exp2(e)
 
 
+def xy_balancing_factors(dx: np.ndarray, dy: np.ndarray, max_log2: int = 8) -> np.ndarray:
+    """State scaling factors ``f_i = (Y_ii / X_ii)^(1/4)`` that equalize the diagonals ``dx``, ``dy`` of the
+    Lyapunov variables X and Y of an H-inf LMI solution, clipped to [2^-max_log2, 2^max_log2] and rounded to
+    powers of 2 (:func:`pow2`); used by the LTI and the LPV engines' rebalancing."""
+    lim = 2.0 ** max_log2
+    return pow2(np.clip((np.asarray(dy, float) / np.asarray(dx, float)) ** 0.25, 1.0 / lim, lim))
+
+
 def balance_states(A: np.ndarray, B: np.ndarray, C: np.ndarray, *,
                    max_sweeps: int = 100) -> np.ndarray:
     """Diagonal state scaling ``t`` that balances ``[A B; C 0]``.

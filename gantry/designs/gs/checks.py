@@ -32,9 +32,12 @@ __all__ = ["design_checks", "FrozenCheck", "SampledCheck", "FrozenNormCheck", "P
 
 
 def final_controllers(synth: LPVSynthesisResult, weights: GSWeights, x_H: Sequence[float],
-                      x_H_dot: float | Sequence[float] = 0.0, *, params: GantryParameters = PROTOTYPE,
+                      x_H_dot: float | Sequence[float] = 0.0, *, params: GantryParameters,
                       factorization: str = "N=I-XY,M=I", with_G_I: bool = True) -> tuple[np.ndarray, ...]:
     """Stacked final controllers (A, B, C, D) in SI units at each x_H, inputs [r, e_J(, e_T)].
+
+    ``params`` is required: (4.17)-(4.21) use the plant matrices, so they must be those of the model the
+    synthesis was run on (a default model silently gave wrong controllers for other beams).
 
     (4.17)-(4.21) for all points at once; for GS1 (and ``with_G_I``) the eps
     input is filtered by G_I (4.8): K diag(1, G_I), order n + 1, as the LTI design.
@@ -281,7 +284,7 @@ class FrozenBound:
 
 # ------------------------------------------------------------------ checks
 def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = VERIFY_GRID,
-                     params: GantryParameters = PROTOTYPE, N: int = 1, actuator: str = "ideal",
+                     params: GantryParameters, N: int = 1, actuator: str = "ideal",
                      factorization: str = "N=I-XY,M=I", label: str | None = None,
                      controllers: tuple[np.ndarray, ...] | None = None) -> FrozenCheck:
     """Closed-loop poles of the frozen controller K(x_H, 0) with a plant model, over x_H.
@@ -343,7 +346,7 @@ def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERI
 
 
 def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = CONTROLLER_GRID,
-                 params: GantryParameters = PROTOTYPE, factorization: str = "N=I-XY,M=I",
+                 params: GantryParameters, factorization: str = "N=I-XY,M=I",
                  tol: float = 0.01) -> FrozenNormCheck:
     """Closed-loop H-inf norm of the design plant with K(x_H, 0) at each x_H (:class:`FrozenNormCheck`)."""
     from gantry.analysis.norms import hinf_norm
@@ -359,7 +362,7 @@ def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence
 
 def pole_region_check(synth: LPVSynthesisResult, weights: GSWeights, region: PoleRegion, *,
                       x_H: Sequence[float] = VERIFY_GRID, design_x_H: Sequence[float] = DESIGN_GRID,
-                      params: GantryParameters = PROTOTYPE, factorization: str = "N=I-XY,M=I",
+                      params: GantryParameters, factorization: str = "N=I-XY,M=I",
                       rtol: float = 1e-6) -> PoleRegionCheck:
     """Closed-loop poles of the design plant (with weights) and K(x_H, 0) against ``region`` (:class:`PoleRegionCheck`)."""
     b = _blocks(weights, params, weights.design_modes, "ideal")

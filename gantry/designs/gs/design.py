@@ -66,7 +66,7 @@ def default_gs_options(*, design_modes: int = 1, **changes: Any) -> LPVSynthesis
 
 
 def final_controller(synth: LPVSynthesisResult, weights: GSWeights, x_H: float, x_H_dot: float = 0.0,
-                     factorization: str = "N=I-XY,M=I", *, params: GantryParameters = PROTOTYPE
+                     factorization: str = "N=I-XY,M=I", *, params: GantryParameters
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Final continuous controller (A, B, C, D) at (x_H, x_H_dot), inputs [r, e_J(, e_T)], output u_K.
 

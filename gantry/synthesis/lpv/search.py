@@ -43,6 +43,7 @@ from gantry.synthesis.lpv.solution import LPVSolution
 from gantry.synthesis.lpv.solve import DesignProblem, SolveReport, failed_report
 from gantry.synthesis.lpv.verify import LMIVerification, verify_lpv
 from gantry.synthesis.scaling import balance_states, transform_gridded
+from gantry.systems.balance import xy_balancing_factors
 from gantry.systems.grid import Gridded
 
 __all__ = ["hinf_lpv"]
@@ -108,16 +109,15 @@ def _variant_bases(variant: str, base: Basis, names: Sequence[str]) -> tuple[Bas
 
 # ----------------------------------------------------------------- search
 def _rebalance_factors(sol: LPVSolution, points: np.ndarray) -> np.ndarray | None:
-    """State scaling factors ``f_i = (Y_ii / X_ii)^(1/4)`` that equalize the diagonals of X and Y (geometric
-    means over the design points; powers of 2 in [2^-8, 2^8]), as the LTI engine's rebalancing; None when
-    nothing changes or a diagonal is not positive."""
+    """:func:`~gantry.systems.balance.xy_balancing_factors` of a solution's diagonals of X and Y (geometric
+    means over the design points); None when nothing changes or a diagonal is not positive."""
     v = sol.evaluate(points)
     dx = np.abs(np.diagonal(v["X"], axis1=1, axis2=2))
     dy = np.abs(np.diagonal(v["Y"], axis1=1, axis2=2))
     if not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy)) and np.all(dx > 0) and np.all(dy > 0)):
         return None
-    ratio = np.exp(np.mean(np.log(dy), axis=0) - np.mean(np.log(dx), axis=0))
-    f = 2.0 ** np.round(np.log2(np.clip(ratio ** 0.25, 2.0 ** -8, 2.0 ** 8)))
+    # geometric means over the design points, then the LTI engine's formula
+    f = xy_balancing_factors(np.exp(np.mean(np.log(dx), axis=0)), np.exp(np.mean(np.log(dy), axis=0)))
     return None if np.all(f == 1.0) else f
 
 
