@@ -90,7 +90,8 @@ def print_summary(summary: StageSummary, console: Console) -> None:
             check = (f"dense max eig = {fmt(d.get('dense_max_eig'))}, frozen max norm = "
                      f"{fmt(d.get('frozen_norm_max'))}, 10 kHz rho = {fmt(d.get('sampled_max_spectral_radius'))}")
         say(f"design {d['id']:<8} {d['type']:<4} gamma = {fmt(d.get('gamma'))}"
-            f" (thesis {fmt(d.get('gamma_thesis'))}), {check}{' [cached]' if d.get('cached') else ''}")
+            f" (thesis {fmt(d.get('gamma_thesis'))}), {check}{' [cached]' if d.get('cached') else ''}"
+            + (f"; {d['solver_warnings']} solver-accuracy warnings (record.json)" if d.get("solver_warnings") else ""))
     for s in summary.get("scenarios", []) or []:
         st = s.get("settling", {})
 
@@ -123,6 +124,7 @@ def print_summary(summary: StageSummary, console: Console) -> None:
             val = "-" if r["value"] is None else f"{r['value']:.1f} ms"
             say(f"  trial {r['number']:>3} {r['state']:<8} {val:>10}  {vals}"
                 + (f"  gamma {fmt(r['gamma'])}" if r.get("gamma") is not None else "")
+                + (f", {r['solver_warnings']} solver-accuracy warnings" if r.get("solver_warnings") else "")
                 + (f"  ({r['reason']})" if r.get("reason") else ""))
         best = summary.get("best")
         if summary.get("per"):

@@ -397,6 +397,8 @@ def test_rebalancing_recovers_the_gamma_of_a_badly_scaled_plant():
     assert reb.gamma == pytest.approx(ref.gamma, rel=0.01)
     assert plain.gamma > 2.0 * ref.gamma
     assert np.log2(reb.solution.t).tolist() == pytest.approx([0.0, np.round(np.log2(1e3))], abs=1.0)
+    assert reb.record()["solver_state_scaling"] == reb.solution.t.tolist()   # the record says which coordinates
+    assert plain.record()["solver_state_scaling"] == [1.0, 1.0]
 
 
 def test_cubic_basis_has_four_terms_per_parameter():

@@ -27,7 +27,8 @@ from gantry.reports.writer import TableSpec, markdown_table, write_markdown
     ("omega", "omega [rad/s]"), ("omega_thesis", "omega (thesis) [rad/s]"), ("omega_3", "omega_3 [rad/s]"),
     ("a_max", "a_max [m/s²]"), ("c1", "c1 [1/√kg]"), ("peak_force_N", "peak_force [N]"),
     ("beam_mass_pct", "beam_mass [%]"), ("b_cm_thesis", "b (thesis) [cm]"), ("zeta", "zeta"),
-    ("controller", "controller"), ("T_s_ms_at_thesis_params", "T_s at the thesis's (a_max, v_max) [ms]")])
+    ("controller", "controller"), ("T_s_ms_at_thesis_params", "T_s at the thesis's (a_max, v_max) [ms]"),
+    ("w:W_d1", "weight W_d1"), ("w:omega", "weight omega [rad/s]")])
 def test_headers_carry_units(key, text):
     assert header(key) == text
 

@@ -112,3 +112,33 @@ def test_optional_design_cannot_be_simulated(tmp_path):
         "scenarios:\n  - controllers: [A]\n    profiles: [{distance_mm: 10, type: smooth}]\n    heads: [moving]\n")
     with pytest.raises(ConfigError, match="optional"):
         load_experiment(tmp_path / "o.yaml")
+
+
+def test_solver_accuracy_warnings_go_into_the_record_not_the_terminal(tmp_path, monkeypatch, recwarn):
+    # a design whose solver warned (twice the same message, once another) keeps the messages with their
+    # counts in its record, or in its failure file when it then fails; nothing escapes to the caller
+    import warnings
+
+    from gantry.errors import SolverAccuracyWarning, VerificationError
+    from gantry.io.experiment_loader import load_experiment
+    from gantry.runner import adapters
+    from gantry.runner.designs import _work, failure_file
+
+    def noisy(spec, params, fail=False):
+        for m in ("step 1 inaccurate", "step 1 inaccurate", "step 2 inaccurate"):
+            warnings.warn(m, SolverAccuracyWarning)
+        if fail:
+            raise VerificationError("dense-grid check failed")
+        return real(spec, params)
+
+    real = adapters.run_design_spec
+    exp = load_experiment(ROOT / "experiments" / "lti.yaml")
+    spec, params = exp.designs[0], exp.model.parameters()
+    monkeypatch.setattr(adapters, "run_design_spec", noisy)
+    _work((spec, params, tmp_path / "ok"))
+    expected = [{"message": "step 1 inaccurate", "count": 2}, {"message": "step 2 inaccurate", "count": 1}]
+    assert load_design(tmp_path / "ok").record["solver_warnings"] == expected
+    monkeypatch.setattr(adapters, "run_design_spec", lambda s, p: noisy(s, p, fail=True))
+    _work((spec, params, tmp_path / "bad", True))
+    assert json.loads(failure_file(tmp_path / "bad").read_text())["solver_warnings"] == expected
+    assert not [w for w in recwarn if issubclass(w.category, SolverAccuracyWarning)]

@@ -69,8 +69,15 @@ def split_key(key: str) -> tuple[str, str, str]:
     return base, ref, ""
 
 
+#: prefix of the keys of design weights in a table (Table 5.3: the weights each beam's design used)
+WEIGHT_PREFIX = "w:"
+
+
 def header(key: str) -> str:
-    """Column header of a row key, with its unit: ``tip_offset_um`` -> ``tip_offset [µm]``."""
+    """Column header of a row key, with its unit: ``tip_offset_um`` -> ``tip_offset [µm]``;
+    a design weight ``w:omega`` -> ``weight omega [rad/s]``."""
+    if key.startswith(WEIGHT_PREFIX) and len(key) > len(WEIGHT_PREFIX):
+        return "weight " + header(key[len(WEIGHT_PREFIX):])
     label, ref, unit = split_key(key)
     text = label + (f" ({ref})" if ref else "")
     return text + (f" [{unit}]" if unit else "")

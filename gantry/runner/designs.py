@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
 import gantry
-from gantry.errors import CorruptDesignError
+from gantry.errors import CorruptDesignError, SolverAccuracyWarning
 from gantry.io.controller_store import StoredDesign, copy_design, load_design, save_design
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_designs import DesignSpec
@@ -51,6 +52,19 @@ def failure_file(cache_dir: str | Path) -> Path:
     return p.with_name(p.name + ".failed.json")
 
 
+def solver_warnings(caught: list[warnings.WarningMessage]) -> list[dict[str, Any]]:
+    """The solver-accuracy warnings a design raised, each message once with its count, in order.
+
+    They are kept in the design's record (and failure file) instead of being printed by the worker
+    process that ran the design: the library never prints, and the CLI summarizes them.
+    """
+    counts: dict[str, int] = {}
+    for w in caught:
+        if issubclass(w.category, SolverAccuracyWarning):
+            counts[str(w.message)] = counts.get(str(w.message), 0) + 1
+    return [{"message": m, "count": n} for m, n in counts.items()]
+
+
 def _work(item: tuple) -> str:
     """Run one design and store it in the cache directory (runs in a worker process).
 
@@ -64,15 +78,19 @@ def _work(item: tuple) -> str:
     spec, params, cache_dir = item[:3]
     tolerate = len(item) > 3 and bool(item[3])
     t0 = time.perf_counter()
-    try:
-        record, arrays = run_design_spec(spec, params)
-    except (VerificationError, InfeasibleError, SolverError) as exc:
-        if not tolerate:
-            raise
-        write_json(failure_file(cache_dir), {"id": spec.id, "error": f"{type(exc).__name__}: {exc}",
-                                             "wall_time_s": round(time.perf_counter() - t0, 3)})
-        return cache_dir
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", SolverAccuracyWarning)
+        try:
+            record, arrays = run_design_spec(spec, params)
+        except (VerificationError, InfeasibleError, SolverError) as exc:
+            if not tolerate:
+                raise
+            write_json(failure_file(cache_dir), {"id": spec.id, "error": f"{type(exc).__name__}: {exc}",
+                                                 "wall_time_s": round(time.perf_counter() - t0, 3),
+                                                 "solver_warnings": solver_warnings(caught)})
+            return cache_dir
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
+    record["solver_warnings"] = solver_warnings(caught)
     save_design(cache_dir, record, arrays)
     return cache_dir
 
@@ -100,7 +118,8 @@ def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool, cache_no
             "sampled_max_spectral_radius": record.get("sampled_max_spectral_radius"), "cache_note": cache_note,
             "gamma_opt": record.get("gamma_opt"), "gamma_bracket_low": record.get("gamma_bracket_low"),
             "frozen_lower_bound": record.get("frozen_lower_bound_value"),
-            "max_pole_modulus": record.get("max_pole_modulus")}
+            "max_pole_modulus": record.get("max_pole_modulus"),
+            "solver_warnings": sum(w["count"] for w in record.get("solver_warnings") or [])}
 
 
 def design_dirs(exp: Experiment, opts: RunOptions, params=None) -> dict[str, Path]:

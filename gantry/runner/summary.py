@@ -32,6 +32,7 @@ class DesignRow(TypedDict, total=False):
     frozen_lower_bound: float | None
     sampled_max_spectral_radius: float | None
     max_pole_modulus: float | None
+    solver_warnings: int         # solver-accuracy warnings the design raised (messages in its record.json)
     cached: bool
     cache_note: str | None
     wall_time_s: float | None

@@ -14,6 +14,7 @@ from typing import Any, Callable
 
 from gantry.io.experiment_studies import SweepSpec
 from gantry.reference import thesis_tables
+from gantry.reports.columns import WEIGHT_PREFIX
 from gantry.reports.writer import TableSpec
 
 # --------------------------------------------------------------------------- foundation
@@ -250,7 +251,7 @@ def _t53(params, ctx) -> TableSpec:
             # the beam's mass and I_z among the sweep's parameters (the tuned sweep also sets the weights)
             row: dict[str, Any] = {"beam_mass_pct": vals.get("model.beam.beam_mass_pct"),
                                    "I_z_pct": vals.get("model.beam.I_z_pct")}
-            row.update({f"w:{k.rsplit('.', 1)[-1]}": v for k, v in vals.items() if ".weights." in k})
+            row.update({f"{WEIGHT_PREFIX}{k.rsplit('.', 1)[-1]}": v for k, v in vals.items() if ".weights." in k})
             for k, v in r.items():
                 if k.endswith(".gamma"):
                     row["gamma"] = v
@@ -280,7 +281,7 @@ def _t53(params, ctx) -> TableSpec:
              "t_r 0.01 s. Tip and head y: settling with the steady offset from the joint (the beam's static "
              "bend under friction at the tip) removed, as the thesis's tip times (Section 4.1.3).")
     return TableSpec("5.3", "Beam design study: settling times [ms] vs beam mass (Figure 5.2)", rows,
-                     ["beam_mass_pct", "I_z_pct"] + sorted({k for r in rows for k in r if k.startswith("w:")})
+                     ["beam_mass_pct", "I_z_pct"] + sorted({k for r in rows for k in r if k.startswith(WEIGHT_PREFIX)})
                      + ["gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"]
                      + (["design_error"] if any("design_error" in r for r in rows) else []),
                      notes=notes, unsettled=SETTLING_COLUMNS)

@@ -274,12 +274,12 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         checks then reject (a GS2 candidate can pass at 10 kHz and fail frozen with the 12th-order beam).
         """
         frozen_done = frozen_checks(s)
-        bad = [f"frozen: {chk.label}" for chk in frozen_done if not chk.stable]
+        bad = [_failure(chk) for chk in frozen_done if not chk.stable]
         if bad:
             return f"loop unstable ({'; '.join(bad)})"
         c = interpolated(s)
         done = sampled_checks(c)
-        bad = [chk.label for chk in done if not chk.stable]
+        bad = [_failure(chk) for chk in done if not chk.stable]
         if not bad:
             accepted.update(solution=s.solution, controller=c, sampled=done, frozen=frozen_done)
         return f"10 kHz loop unstable ({'; '.join(bad)})" if bad else None

@@ -41,7 +41,8 @@ def trial_rows(study: Any) -> list[dict[str, Any]]:
                      "values": t.user_attrs.get("values") or {}, "reason": t.user_attrs.get("reason"),
                      **{k: out.get(k) for k in ("gamma", "gamma_bracket_low", "frozen_lower_bound",
                                                 "sampled_max_spectral_radius", "max_pole_modulus", "design_seconds",
-                                                "design_wall_time_s", "design_cached", "sim_wall_time_s")},
+                                                "design_wall_time_s", "design_cached", "sim_wall_time_s",
+                                                "solver_warnings")},
                      "runs": out.get("runs") or []})
     return rows
 
@@ -77,7 +78,7 @@ def _csv_rows(rows: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], list[st
                      **{p: row["values"].get(p) for p in params}, **{f"run:{i}": runs.get(i) for i in run_ids}})
     cols = ["number", "state", "value", *params, "gamma", "gamma_bracket_low", "frozen_lower_bound",
             "sampled_max_spectral_radius", "max_pole_modulus", "design_seconds", "design_wall_time_s",
-            "design_cached", "sim_wall_time_s", "reason", *(f"run:{i}" for i in run_ids)]
+            "design_cached", "sim_wall_time_s", "solver_warnings", "reason", *(f"run:{i}" for i in run_ids)]
     return flat, cols
 
 

@@ -68,7 +68,8 @@ def run_trial(job: TrialJob) -> dict[str, Any]:
     out.update(gamma=record.get("gamma"), gamma_bracket_low=record.get("gamma_bracket_low"),
                frozen_lower_bound=record.get("frozen_lower_bound_value"),
                sampled_max_spectral_radius=record.get("sampled_max_spectral_radius"),
-               max_pole_modulus=record.get("max_pole_modulus"), design_seconds=record.get("wall_time_s"))
+               max_pole_modulus=record.get("max_pole_modulus"), design_seconds=record.get("wall_time_s"),
+               solver_warnings=sum(w["count"] for w in record.get("solver_warnings") or []))
     t0 = time.perf_counter()
     runs: list[dict[str, Any]] = []
     jobs = build_jobs(job.experiment, RunOptions(results_root=Path(job.results_root)))

@@ -205,6 +205,9 @@ class LPVSynthesisResult:
             "verified": None if v is None else v.passed,
             "pole_region_solver_units": None if self.region is None else self.region.to_record(),
             "frequency_scale": self.solution.w0,
+            # T = diag(t) of the solver's coordinates (the balancing, and the rebalancing of a search with
+            # rebalance_iter): variable_bound and the residuals apply to the LMIs in these coordinates
+            "solver_state_scaling": np.asarray(self.solution.t, dtype=float).tolist(),
             "coordinates": None if self.coordinates is None else self.coordinates.to_record(),
             "options": self.options.to_record(),
             "elapsed_seconds": self.elapsed,
