@@ -2,7 +2,10 @@
 # ("has been tuned for desired behavior"). `gantry tune experiments/tune_beams.yaml` runs one Optuna study
 # per beam of the sweep below (Table 5.2's mass and I_z pairs), each with the same budget and seed, all
 # through one executor (--jobs, or --executor dask with a scheduler: the seven beams' trials in parallel).
-# Each study starts from the weights tuned on the prototype beam (GS2-tuned, experiments/tuned_fast.yaml).
+# Each study starts from the weights tuned on the prototype beam (GS2-tuned, experiments/tuned_fast.yaml),
+# once with a negligible control weight W_z2 = 1e-6 (the thesis's GS2 has no z2) and once with W_z2 = 3e-4:
+# the 30 % and 20 % beams' second bending mode (1.8-3.3 krad/s) is destabilized or left undamped by the
+# designs without a control weight (docs/tuning.md, "Per-beam tuning"), so W_z2 is tuned as well.
 # The objective is the run of Figure 5.2: the 0.5 m move along the beam's own time-optimal profile
 # (Table 5.1, |F_y| <= 890 N) with the head moving 0.2 -> 0.6 m (v_max 3 m/s, a_max 30 m/s^2, t_r 0.01 s);
 # its value is the worst of the joint, tip and head (y) +-10 um settling times. The synthesis settings
@@ -38,8 +41,10 @@ tune:
     - {path: weights.W_d1, low: 2.0e3, high: 2.0e5, log: true}
     - {path: weights.omega, low: 200.0, high: 1200.0, log: true}
     - {path: weights.W_z3, low: 1.0, high: 15.0, log: true}
+    - {path: weights.W_z2, low: 1.0e-6, high: 1.0e-3, log: true}
   start:
-    - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14}
+    - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14, weights.W_z2: 1.0e-6}
+    - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14, weights.W_z2: 3.0e-4}
   scenarios:
     profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 890}]
     heads: [moving]
@@ -47,6 +52,6 @@ tune:
     horizon: 1.5
   objective:
     measures: [joint, tip, head_y]
-  trials: 5
-  startup_trials: 3
+  trials: 6
+  startup_trials: 4
   seed: 1
