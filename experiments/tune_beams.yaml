@@ -5,7 +5,8 @@
 # Each study starts from the weights tuned on the prototype beam (GS2-tuned, experiments/tuned_fast.yaml),
 # once with a negligible control weight W_z2 = 1e-6 (the thesis's GS2 has no z2) and once with W_z2 = 3e-4:
 # the 30 % and 20 % beams' second bending mode (1.8-3.3 krad/s) is destabilized or left undamped by the
-# designs without a control weight (docs/tuning.md, "Per-beam tuning"), so W_z2 is tuned as well.
+# designs without a control weight (docs/tuning.md, "Per-beam tuning"), so W_z2 is tuned as well. The
+# third start point is the best weights of the earlier 3-parameter study of the 100 % and 75 % beams.
 # The objective is the run of Figure 5.2: the 0.5 m move along the beam's own time-optimal profile
 # (Table 5.1, |F_y| <= 890 N) with the head moving 0.2 -> 0.6 m (v_max 3 m/s, a_max 30 m/s^2, t_r 0.01 s);
 # its value is the worst of the joint, tip and head (y) +-10 um settling times. The synthesis settings
@@ -45,6 +46,7 @@ tune:
   start:
     - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14, weights.W_z2: 1.0e-6}
     - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14, weights.W_z2: 3.0e-4}
+    - {weights.W_d1: 1.07e5, weights.omega: 806.0, weights.W_z3: 13.4, weights.W_z2: 1.0e-6}
   scenarios:
     profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 890}]
     heads: [moving]
