@@ -54,6 +54,6 @@ tune:
     horizon: 1.5
   objective:
     measures: [joint, tip, head_y]
-  trials: 6
+  trials: 9
   startup_trials: 4
   seed: 1
