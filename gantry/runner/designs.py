@@ -65,6 +65,11 @@ def solver_warnings(caught: list[warnings.WarningMessage]) -> list[dict[str, Any
     return [{"message": m, "count": n} for m, n in counts.items()]
 
 
+def warning_count(record: dict[str, Any]) -> int:
+    """How many solver-accuracy warnings a stored design's record lists (:func:`solver_warnings`)."""
+    return sum(int(w["count"]) for w in record.get("solver_warnings") or [])
+
+
 def _work(item: tuple) -> str:
     """Run one design and store it in the cache directory (runs in a worker process).
 
@@ -119,7 +124,7 @@ def summary_row(spec: DesignSpec, record: dict[str, Any], cached: bool, cache_no
             "gamma_opt": record.get("gamma_opt"), "gamma_bracket_low": record.get("gamma_bracket_low"),
             "frozen_lower_bound": record.get("frozen_lower_bound_value"),
             "max_pole_modulus": record.get("max_pole_modulus"),
-            "solver_warnings": sum(w["count"] for w in record.get("solver_warnings") or [])}
+            "solver_warnings": warning_count(record)}
 
 
 def design_dirs(exp: Experiment, opts: RunOptions, params=None) -> dict[str, Path]:

@@ -56,6 +56,7 @@ def _design(exp: Experiment, root: str) -> tuple[dict[str, Any] | None, str | No
 
 def run_trial(job: TrialJob) -> dict[str, Any]:
     """Run one trial; return its outcome (state, value, runs, the design's gamma and checks)."""
+    from gantry.runner.designs import warning_count
     from gantry.runner.options import RunOptions
     from gantry.runner.scenarios import build_jobs
     from gantry.simulation.simulator import simulate
@@ -69,7 +70,7 @@ def run_trial(job: TrialJob) -> dict[str, Any]:
                frozen_lower_bound=record.get("frozen_lower_bound_value"),
                sampled_max_spectral_radius=record.get("sampled_max_spectral_radius"),
                max_pole_modulus=record.get("max_pole_modulus"), design_seconds=record.get("wall_time_s"),
-               solver_warnings=sum(w["count"] for w in record.get("solver_warnings") or []))
+               solver_warnings=warning_count(record))
     t0 = time.perf_counter()
     runs: list[dict[str, Any]] = []
     jobs = build_jobs(job.experiment, RunOptions(results_root=Path(job.results_root)))
