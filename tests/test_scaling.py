@@ -151,3 +151,16 @@ def test_d12_floor_lifts_nearly_singular_D12():
     K0 = (np.zeros((0, 0)), np.zeros((0, P.ny)), np.zeros((P.nu, 0)), np.zeros((P.nu, P.ny)))
     assert hinf_norm(closed_loop_matrices(lifted, K0))[0] == pytest.approx(
         hinf_norm(closed_loop_matrices(P, K0))[0], rel=1e-6)
+
+
+def test_xy_balancing_factors_equalize_the_diagonals_in_powers_of_two():
+    # f = (Y_ii / X_ii)^(1/4) rounded to powers of 2: X = diag(1, 1e-4), Y = diag(1, 1e4) gives f = (1, 100) -> (1, 128);
+    # one row per grid point: geometric means first; nothing to do (all factors 1, a zero diagonal): None
+    from gantry.systems.balance import xy_balancing_factors
+
+    assert xy_balancing_factors(np.array([1.0, 1e-4]), np.array([1.0, 1e4])).tolist() == [1.0, 128.0]
+    assert xy_balancing_factors(np.array([[1.0, 1e-6], [1.0, 1e-2]]), np.array([[1.0, 1e4], [1.0, 1e4]])).tolist() \
+        == [1.0, 128.0]
+    assert xy_balancing_factors(np.array([-1e-30, 1.0]), np.array([1e30, 1.0]))[0] == 2.0 ** 8   # clipped, sign ignored
+    assert xy_balancing_factors(np.array([1.0, 2.0]), np.array([1.0, 2.0])) is None
+    assert xy_balancing_factors(np.array([0.0, 1.0]), np.array([1.0, 1.0])) is None

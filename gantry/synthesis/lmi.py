@@ -186,12 +186,8 @@ class _Run:
 
 def _rebalanced(scaling: PlantScaling, sol: LMISolution) -> PlantScaling | None:
     """State scaling that equalizes the diagonals of X and Y: ``f = (Y_ii / X_ii)^(1/4)``."""
-    dx, dy = np.abs(np.diag(sol.X)), np.abs(np.diag(sol.Y))
-    if np.any(dx <= 0) or np.any(dy <= 0) or not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy))):
-        return None
-
-    f = xy_balancing_factors(dx, dy)
-    if np.all(f == 1.0):
+    f = xy_balancing_factors(np.diag(sol.X), np.diag(sol.Y))
+    if f is None:
         return None
     return PlantScaling(scaling.omega0, scaling.t * f, scaling.s_u, scaling.s_y, scaling.gamma0)
 

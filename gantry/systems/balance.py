@@ -23,12 +23,23 @@ def pow2(x: np.ndarray | float) -> np.ndarray:
     return np.exp2(e)
 
 
-def xy_balancing_factors(dx: np.ndarray, dy: np.ndarray, max_log2: int = 8) -> np.ndarray:
+def xy_balancing_factors(dx: np.ndarray, dy: np.ndarray, max_log2: int = 8) -> np.ndarray | None:
     """State scaling factors ``f_i = (Y_ii / X_ii)^(1/4)`` that equalize the diagonals ``dx``, ``dy`` of the
     Lyapunov variables X and Y of an H-inf LMI solution, clipped to [2^-max_log2, 2^max_log2] and rounded to
-    powers of 2 (:func:`pow2`); used by the LTI and the LPV engines' rebalancing."""
+    powers of 2 (:func:`pow2`); used by the LTI and the LPV engines' rebalancing.
+
+    ``dx``, ``dy``: the diagonals, (n,), or one row per grid point, (G, n), whose geometric means over the
+    points are used (the LPV X(theta), Y(theta)); signs are ignored. None when there is nothing to do: a
+    diagonal entry that is zero or not finite, or every factor 1.
+    """
+    dx, dy = np.abs(np.asarray(dx, dtype=float)), np.abs(np.asarray(dy, dtype=float))
+    if not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy)) and np.all(dx > 0) and np.all(dy > 0)):
+        return None
+    if dx.ndim == 2:
+        dx, dy = np.exp(np.mean(np.log(dx), axis=0)), np.exp(np.mean(np.log(dy), axis=0))
     lim = 2.0 ** max_log2
-    return pow2(np.clip((np.asarray(dy, float) / np.asarray(dx, float)) ** 0.25, 1.0 / lim, lim))
+    f = pow2(np.clip((dy / dx) ** 0.25, 1.0 / lim, lim))
+    return None if np.all(f == 1.0) else f
 
 
 def balance_states(A: np.ndarray, B: np.ndarray, C: np.ndarray, *,

@@ -52,8 +52,8 @@ def default_gs_options(*, design_modes: int = 1, **changes: Any) -> LPVSynthesis
       basis and 2 rebalancing re-solves of the first min-gamma problem (``rebalance_iter``). With the
       second mode, the quadratic basis gives gamma ~ 90-110 where the frozen optimum is 4.9 (40 % beam of
       Table 5.2), and the design coordinates of :func:`design_scaling` leave X with eigenvalues from 2e-4
-      to 1e5, so that Clarabel fails on the fixed-gamma problems; cubic + rebalanced: gamma 6.0, the
-      one-mode design's value (docs/tuning.md, "Light beams").
+      to 1e5, so that Clarabel fails on the fixed-gamma problems; cubic + rebalanced: min-gamma 5.84,
+      certified 6.38 without a pole region (docs/gs_design.md, section 9).
     """
     base = dict(basis="quadratic", solver_eps=1e-7, frequency_scale=1.0, state_scaling=False, ahat="basis",
                 pole_region=DEFAULT_POLE_REGION)

@@ -126,7 +126,7 @@ class GSWeights:
         Flexible modes N of the design model (2.22) (Section 3.3: N = 1, the
         thesis's choice and the default). N = 2 puts the second bending mode
         into the design plant, for the light beams of Section 5.3 whose second
-        mode falls into the controller's band (docs/tuning.md); z3 still
+        mode falls into the controller's band (docs/gs_design.md, section 9); z3 still
         weights the first mode only (a choice: the second mode is in the model
         so that the controller does not destabilize it, not as a performance
         output).

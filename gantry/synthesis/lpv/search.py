@@ -109,16 +109,10 @@ def _variant_bases(variant: str, base: Basis, names: Sequence[str]) -> tuple[Bas
 
 # ----------------------------------------------------------------- search
 def _rebalance_factors(sol: LPVSolution, points: np.ndarray) -> np.ndarray | None:
-    """:func:`~gantry.systems.balance.xy_balancing_factors` of a solution's diagonals of X and Y (geometric
-    means over the design points); None when nothing changes or a diagonal is not positive."""
+    """:func:`~gantry.systems.balance.xy_balancing_factors` of a solution's diagonals of X and Y at the design
+    points (geometric means over them); None when nothing changes or a diagonal is not positive."""
     v = sol.evaluate(points)
-    dx = np.abs(np.diagonal(v["X"], axis1=1, axis2=2))
-    dy = np.abs(np.diagonal(v["Y"], axis1=1, axis2=2))
-    if not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dy)) and np.all(dx > 0) and np.all(dy > 0)):
-        return None
-    # geometric means over the design points, then the LTI engine's formula
-    f = xy_balancing_factors(np.exp(np.mean(np.log(dx), axis=0)), np.exp(np.mean(np.log(dy), axis=0)))
-    return None if np.all(f == 1.0) else f
+    return xy_balancing_factors(np.diagonal(v["X"], axis1=1, axis2=2), np.diagonal(v["Y"], axis1=1, axis2=2))
 
 
 @dataclass(frozen=True)
