@@ -1,6 +1,6 @@
 # CI regression subset (`gantry check experiments/ci.yaml`, run by .ci/run): designs are redone
 # from scratch and the settling times / gammas compared with results/baseline/ci.json
-# (settling times to 1 ms, gammas to 1 %, final joint errors to 1 um). With the tuned designs but GS1-tuned
+# (settling times to 1 ms, gammas to 1 %, final joint errors to 1 um). With every tuned design
 # (tuned_fast.yaml): the result of the tuning studies is regressed too.
 name: ci
 description: Regression subset for CI.
@@ -11,7 +11,7 @@ scenarios:
     heads: [moving]
     horizon: 0.8
     table: "4.3"
-  - controllers: [GS2, LTI-tuned, GS2-tuned, GS3-tuned]
+  - controllers: [GS2, LTI-tuned, GS2-tuned, GS3-tuned, GS1-tuned]
     profiles: [{distance_mm: 500, type: smooth}]
     heads: [moving]
     horizon: 1.5

@@ -19,7 +19,6 @@ designs:
     type: GS2
     weights: {omega: 826.0, W_d1: 69600.0, W_d2: 0.5, W_z3: 2.14}
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
-    synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
 scenarios:
   - controllers: [GS2]
     profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 890}]

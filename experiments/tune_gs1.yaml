@@ -10,7 +10,6 @@ designs:
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     rate_bounds: [-3.5, 3.5]
     controller_grid: {start: 0.2, stop: 0.6, q: 41}
-    synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
 tune:
   design: GS1
   id: GS1-tuned

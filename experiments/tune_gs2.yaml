@@ -1,10 +1,9 @@
 # The thesis's weight-tuning loop for GS design 2 (Section 4.1.2 after (4.11); docs/tuning.md): W_d1, the
 # corner of S_d (omega, (4.31)) and W_z3 are chosen by an Optuna TPE study against the 0.5 m smooth and
 # bang-bang moves at head 0.2 / 0.4 / 0.6 m and with the moving head (worst joint or tip settling time).
-# Each trial is a full GS2 design with every check of `gantry design`; the search is coarser than the
-# thesis designs' (bisection to 5 %, no special cases, one pole-region bisection step) to keep a trial at
-# a few minutes; the tuned design (experiments/tuned.yaml) keeps the same synthesis settings, so it is
-# exactly the best trial's design.
+# Each trial is a full GS2 design with every check of `gantry design` (the default back-off search, about
+# 15 s); the tuned design (experiments/tuned.yaml) keeps the same synthesis settings, so it is exactly the
+# best trial's design.
 name: tune_gs2
 description: Tuning study of the GS2 weights against closed-loop settling times (gantry tune).
 designs:
@@ -14,7 +13,6 @@ designs:
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     rate_bounds: [-3.5, 3.5]
     controller_grid: {start: 0.2, stop: 0.6, q: 41}
-    synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
 tune:
   design: GS2
   id: GS2-tuned

@@ -1,7 +1,6 @@
 # The weight-tuning loop (docs/tuning.md) for GS design 3: W_d1, omega, W_z3 and the tip's share in W_z1 (4.34)
 # against the objective of
-# tune_gs2.yaml, with the coarser search of the tuning designs (bisection to 5 %, no special cases, one
-# pole-region step). GS3's structure as experiments/gs3.yaml (z2 = 1e-5 u_K, one noise per sensor).
+# tune_gs2.yaml. GS3's structure as experiments/gs3.yaml (z2 = 1e-5 u_K, one noise per sensor).
 name: tune_gs3
 description: Tuning study of the GS3 weights against closed-loop settling times (gantry tune).
 designs:
@@ -12,7 +11,6 @@ designs:
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
     rate_bounds: [-3.5, 3.5]
     controller_grid: {start: 0.2, stop: 0.6, q: 41}
-    synthesis: {bisection_rtol: 0.05, special_cases: false, region_steps: 1}
 tune:
   design: GS3
   id: GS3-tuned

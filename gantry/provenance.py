@@ -16,8 +16,8 @@ from typing import Any
 
 import gantry
 
-_PACKAGES = ("numpy", "scipy", "cvxpy", "clarabel", "control", "slycot", "mcap", "protobuf", "foxglove-schemas-protobuf",
-             "pydantic", "matplotlib")
+_PACKAGES = ("numpy", "scipy", "cvxpy", "clarabel", "cvxopt", "threadpoolctl", "control", "slycot", "mcap", "protobuf",
+             "foxglove-schemas-protobuf", "pydantic", "matplotlib")
 
 
 @lru_cache(maxsize=1)

@@ -216,17 +216,36 @@ def test_gs2_moving_head_move_stays_near_the_drive_limit(gs2):
     assert 1e3 * m.peak_error_motion < 40.0
 
 
-def test_without_pole_region_the_10khz_loop_costs_gamma():
-    # issue 11: without the pole region (A_hat eliminated, the thesis's W_z2 = 0) the solutions near the
-    # optimum have poles far above 10 kHz and their sampled loop is unstable: the search rejects them and the
-    # smallest implementable gamma lies far above the pole-region design's
+def _moving_head_peak_command(d) -> float:
+    """Peak u_K [N] of the 0.5 m smooth move with the moving head (0.8 s)."""
+    from gantry.errors import GantryWarning
+    from gantry.motion.profile import head_profile, thesis_profile
+    from gantry.simulation import Scenario, ScheduledGrid, simulate
+
+    c = d.controller
+    ctrl = ScheduledGrid(theta_grid=np.asarray(c.theta_grid), rate_pair=np.asarray(c.rate_bounds, dtype=float),
+                         A=c.A, B=c.B, C=c.C, D=c.D, T=c.T, inputs=tuple(c.input_names), name=d.kind)
+    sc = Scenario(name="moving", beam_profile=thesis_profile(500, "smooth"), horizon=0.8, controller=ctrl,
+                  head_profile=head_profile())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GantryWarning)
+        return float(simulate(sc).metrics.peak_command)
+
+
+def test_without_pole_region_the_10khz_loop_rejects_candidates_and_the_gain_grows(gs2):
+    # issue 11 / 24: without the pole region (A_hat eliminated, the thesis's W_z2 = 0) the solutions near the
+    # optimum have a 10 kHz loop that is unstable: the search rejects them. The back-off search still finds an
+    # implementable gamma (4.65, below the region design's 4.90), but its controller drives u_K to 3.4 kN on
+    # the moving-head move (drive limit F_max = 900 N) where the region design stays at 1.0 kN: the region
+    # bounds the controller's gain (docs/gs_design.md, section 2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        d = design_gs("GS2", options=default_gs_options(pole_region=None, special_cases=False))
+        d = design_gs("GS2", options=default_gs_options(pole_region=None))
     steps = d.record()["gamma_search"]["steps"]
     assert any(s["outcome"].startswith("rejected: 10 kHz") for s in steps)
     assert all(c["stable"] for c in d.record()["sampled_checks"])
-    assert d.gamma > 2.0 * d.lower_bound.lower_bound
+    assert _moving_head_peak_command(d) > 2.0 * 900.0
+    assert _moving_head_peak_command(gs2) < 1.2 * 900.0
 
 
 def test_lower_bound_check_fires_below_the_frozen_optimum():
@@ -287,7 +306,6 @@ def test_controller_construction_uses_the_designs_own_model(gs2):
     assert not np.allclose(K_light[0][0], K_proto[0][0])
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["GS1", "GS3"])
 def test_other_designs_end_to_end(kind, thesis):
     with warnings.catch_warnings():
@@ -297,6 +315,7 @@ def test_other_designs_end_to_end(kind, thesis):
     assert rec["verified"] and rec["dense_verification"]["max_lmi_eig"] < 0
     assert all(c["stable"] for c in rec["frozen_checks"] + rec["sampled_checks"])
     assert d.gamma <= 1.15 * thesis["designs"][kind]["gamma"]
+    assert d.gamma == pytest.approx(REFERENCE_GAMMA[kind], rel=5e-3)
 
 
 def test_gs1_final_controller_filters_eps_by_G_I():
@@ -336,3 +355,44 @@ def test_lpv_options_are_validated(kwargs, match):
         LPVSynthesisOptions(**kwargs)
     with pytest.raises(ParameterError, match="ahat='basis'"):
         LPVSynthesisOptions(pole_region=PoleRegion(max_modulus=1.0), ahat="eliminated")
+
+
+# ------------------------------------------------------------- the same gamma everywhere (issue 24)
+#: Certified gammas of the back-off search on the developers' machine (docs/gs_design.md, section 3); a
+#: redesign anywhere must reproduce them to 0.5 %.
+REFERENCE_GAMMA = {"GS1": 3.10335, "GS2": 4.89510, "GS3": 5.75507}
+
+
+def test_gs2_gamma_is_the_reference_and_the_frozen_norm_stays_below_it(gs2):
+    assert gs2.gamma == pytest.approx(REFERENCE_GAMMA["GS2"], rel=5e-3)
+    # the certificate holds with a margin that round-off cannot eat: the delivered controller's frozen norm
+    # (Hamiltonian bisection, 41 x_H) is >= 1 % below the certified gamma
+    assert gs2.frozen_norm.passed and np.max(gs2.frozen_norm.norm) <= 0.99 * gs2.gamma
+
+
+def test_gs2_gamma_does_not_move_when_the_plant_moves_by_1e_10(gs2):
+    import dataclasses
+
+    from gantry.params import PROTOTYPE
+
+    beam = dataclasses.replace(PROTOTYPE.beam, E=PROTOTYPE.beam.E * (1 + 1e-10))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = design_gs("GS2", params=dataclasses.replace(PROTOTYPE, beam=beam))
+    assert d.gamma == pytest.approx(gs2.gamma, rel=5e-3)
+    assert [s.outcome for s in d.synthesis.search.steps] == [s.outcome for s in gs2.synthesis.search.steps]
+
+
+def test_gs2_gamma_does_not_move_with_other_blas_kernels_and_threads(gs2):
+    """Another machine, as far as one machine can play it: OpenBLAS's Sandybridge kernels (AVX, no AVX-512)
+    instead of the detected ones, two threads allowed (the synthesis limits BLAS to one)."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, OPENBLAS_CORETYPE="Sandybridge", OPENBLAS_NUM_THREADS="2", OMP_NUM_THREADS="2")
+    code = ("import warnings; warnings.simplefilter('ignore'); from gantry.designs.gs import design_gs; "
+            "print(repr(design_gs('GS2').gamma))")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert float(out.stdout.strip().splitlines()[-1]) == pytest.approx(gs2.gamma, rel=5e-3)

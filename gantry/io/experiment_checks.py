@@ -130,6 +130,11 @@ def _check_design(loc: tuple[Any, ...], d: DesignSpec, params, add: Add, *, simu
             if getattr(d.synthesis, name) is not None:
                 add(loc + ("synthesis", name), "only used by GS designs (this design is LTI)")
     else:
+        if d.synthesis.gamma_search != "bisection":
+            for name in ("bisection_rtol", "special_cases", "region_steps"):
+                if getattr(d.synthesis, name) is not None:
+                    add(loc + ("synthesis", name), "only used by the bisection search (synthesis.gamma_search: "
+                                                   "bisection); the default search is backoff")
         for name in ("W_d1", "W_d2", "W_z3"):
             if getattr(d.weights, name) == 0:
                 add(loc + ("weights", name), f"must be > 0 for {d.type} designs; got 0")

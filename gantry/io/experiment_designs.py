@@ -84,7 +84,8 @@ class SynthesisSpec(StrictRecord):
         None, description="Closed-loop pole region imposed with the LMIs; null = the design's default "
                           "(GS: max_modulus 3e3 rad/s; LTI: none), off = none.")
     gamma_search: Literal["bisection", "backoff"] | None = Field(
-        None, description="GS: certified bisection (default) or the single min-gamma + back-off solve.")
+        None, description="GS: backoff (default: one min-gamma solve, then certified solves at 2 %, 5 %, 12.5 % ... "
+                          "above it, docs/gs_design.md) or the certified bisection of the previous engine.")
     basis: Literal["affine", "quadratic", "cubic", "constant"] | None = Field(
         None, description="GS: basis of X, Y and the hat variables; null = quadratic, cubic with design_modes > 1 "
                           "(the thesis's (4.29) is affine).")
@@ -92,16 +93,16 @@ class SynthesisSpec(StrictRecord):
         None, description="GS: re-solves of the first min-gamma problem in states rebalanced from its X and Y; "
                           "null = 0, 2 with design_modes > 1.")
     dhat_free: bool | None = Field(None, description="GS: D_hat free instead of D_hat = 0 (thesis); null = 0.")
-    backoff: NonNegFloat | None = Field(None, description="Back-off solve at (1 + backoff) * gamma_opt; null = default.")
+    backoff: NonNegFloat | None = Field(None, description="Back-off solve at (1 + backoff) * gamma_opt; null = 0.02 (GS).")
     bisection_rtol: Annotated[float, Field(gt=0, le=1)] | None = Field(
-        None, description="GS: the bisection stops when certified / lower - 1 <= this; null = 0.02 (docs/gs_design.md). "
-                          "A coarser value (e.g. 0.05, used by the tuning studies) costs up to that much gamma "
-                          "and saves solves.")
+        None, description="GS, gamma_search bisection: the bisection stops when certified / lower - 1 <= this; "
+                          "null = 0.02.")
     special_cases: bool | None = Field(
-        None, description="GS: also solve the constant-X and constant-Y special cases at the bracket's low end; "
-                          "null = yes.")
+        None, description="GS, gamma_search bisection: also solve the constant-X and constant-Y special cases at "
+                          "the bracket's low end; null = yes.")
     region_steps: Annotated[int, Field(ge=0, le=20)] | None = Field(
-        None, description="GS: bisection solves with the pole region after its first certified gamma; null = 2.")
+        None, description="GS, gamma_search bisection: bisection solves with the pole region after its first "
+                          "certified gamma; null = 2.")
     domain: Literal["continuous", "discrete"] = Field(
         "continuous", description="continuous: synthesize a continuous controller and discretize it at "
                                   "discretization.T (Section 4.1.2); discrete (LTI only): discretize the generalized "

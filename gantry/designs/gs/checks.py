@@ -8,21 +8,20 @@ when a check fails.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Sequence
 
 import numpy as np
 import scipy.linalg
 
+from gantry.designs.gs.lower_bound import LOWER_BOUND_TOL, FrozenBound, frozen_lower_bound, lower_bound_failure
 from gantry.designs.gs.plants import (CONTROLLER_GRID, DESIGN_GRID, VERIFY_GRID, GSWeights, _blocks, _build,
-                                      _loop_blocks, design_scaling, loop_stack)
+                                      _loop_blocks, loop_stack)
 from gantry.errors import ParameterError
 from gantry.params import PROTOTYPE, GantryParameters
 from gantry.synthesis.checks import Check
 from gantry.synthesis.lpv import LPVSynthesisResult
 from gantry.systems.lft import closed_loop_matrices
-from gantry.systems.plant import GeneralizedPlant
 from gantry.synthesis.pole_region import PoleRegion
 from gantry.systems.grid import blend, grid_weights  # (4.24)-(4.28): the one implementation
 
@@ -62,6 +61,19 @@ def final_controllers(synth: LPVSynthesisResult, weights: GSWeights, x_H: Sequen
     return A, B, C, DK.copy()
 
 
+#: Decay rate [rad/s] that a loop must beat to count as stable: frozen max Re(pole) < -STABILITY_MARGIN, 10 kHz
+#: spectral radius < exp(-STABILITY_MARGIN T) (= 1 - 1e-5). A stated margin, so that round-off (1e-12 on these
+#: eigenvalues) cannot flip an accept/reject decision of the search; the certified designs have -6.8 .. -7.6 rad/s
+#: and 0.9992-0.9993 (docs/gs_design.md, "Margins"). A pole slower than 0.1 rad/s (time constant 10 s) is no
+#: use for a 0.5 s move either.
+STABILITY_MARGIN = 0.1
+
+
+def sampled_limit(T: float) -> float:
+    """The spectral-radius limit of the 10 kHz check at sampling time T: exp(-STABILITY_MARGIN T)."""
+    return float(np.exp(-STABILITY_MARGIN * T))
+
+
 # ------------------------------------------------------------------ records
 def _worst(x: np.ndarray, v: np.ndarray, fn=np.argmax) -> tuple[float, float]:
     k = int(fn(v))
@@ -80,6 +92,16 @@ class _StabilityOverGrid:
     def _worst_point(self) -> tuple[float, float]:
         return _worst(self.x_H, getattr(self, self._measure))
 
+    @property
+    def limit(self) -> float:
+        """The value the measure must stay below (the stability margin included)."""
+        return self._limit
+
+    @property
+    def worst_x_H(self) -> float:
+        """Where the measure is largest [m]."""
+        return self._worst_point()[0]
+
     def to_record(self) -> dict[str, Any]:
         """JSON-able summary."""
         x, v = self._worst_point()
@@ -89,7 +111,7 @@ class _StabilityOverGrid:
     def check(self) -> Check:
         """As a :class:`~gantry.synthesis.checks.Check`: the worst value against the limit."""
         x, v = self._worst_point()
-        return Check(f"{self._name} ({self.label})", bool(self.stable), v, self._limit,
+        return Check(f"{self._name} ({self.label})", bool(self.stable), v, self.limit,
                      f"{self._condition} over {self.x_H.size} frozen x_H; worst at x_H = {x:g} m")
 
 
@@ -112,9 +134,9 @@ class FrozenCheck(_StabilityOverGrid):
     stable: bool
 
     _measure: ClassVar[str] = "max_real_pole"
-    _limit: ClassVar[float] = 0.0
+    _limit: ClassVar[float] = -STABILITY_MARGIN
     _name: ClassVar[str] = "frozen_stability"
-    _condition: ClassVar[str] = "max Re(pole) < 0"
+    _condition: ClassVar[str] = f"max Re(pole) < -{STABILITY_MARGIN:g} rad/s"
 
 
 @dataclass(frozen=True)
@@ -136,10 +158,16 @@ class SampledCheck(_StabilityOverGrid):
     spectral_radius: np.ndarray
     stable: bool
 
+    T: float = 1e-4
+
     _measure: ClassVar[str] = "spectral_radius"
     _limit: ClassVar[float] = 1.0
     _name: ClassVar[str] = "sampled_stability"
-    _condition: ClassVar[str] = "spectral radius < 1"
+    _condition: ClassVar[str] = f"spectral radius < exp(-{STABILITY_MARGIN:g} rad/s * T)"
+
+    @property
+    def limit(self) -> float:
+        return sampled_limit(self.T)
 
 
 @dataclass(frozen=True)
@@ -225,63 +253,6 @@ class PoleRegionCheck:
                      f"points; {100 * self.dense_inside:.0f} % of the dense grid inside")
 
 
-@dataclass(frozen=True)
-class FrozenBound:
-    """Frozen-parameter H-inf optima over the design grid: a lower bound on any LPV gamma.
-
-    An LPV solution of (4.15) satisfies, at theta_dot = 0, the bounded-real
-    LMI of every frozen plant of the grid, so its gamma cannot be below the
-    largest frozen optimum. The frozen optima are computed by the
-    Glover-Doyle Riccati synthesis (:func:`~gantry.synthesis.riccati.hinf_riccati`,
-    bisection to 0.2 %), which needs a regular problem; for the singular GS
-    problems (D12 = 0, and D21 rank deficient with one shared d2) z2 = eps u_K
-    and an extra measurement noise 1e4 eps d_extra are added. Both only enlarge the
-    closed-loop operator, so the optimum decreases to the singular one as
-    eps -> 0; ``gamma`` is the smallest value over ``eps`` (an estimate of the
-    eps -> 0 limit from above; the change over the last decade of eps is in
-    ``eps_gap``).
-
-    Attributes
-    ----------
-    x_H : (K,) array
-    gamma : (K,) array
-    eps : tuple of float
-    table : (K, len(eps)) array
-        Optimum per point and eps (nan: Riccati failed).
-    eps_gap : float
-        Largest relative decrease of the optimum between the last two eps.
-    regularized : bool
-        False if the design problem was regular (one value per point, eps unused).
-    """
-
-    x_H: np.ndarray
-    gamma: np.ndarray
-    eps: tuple[float, ...]
-    table: np.ndarray
-    eps_gap: float
-    regularized: bool
-
-    @property
-    def converged(self) -> bool:
-        """True if the eps -> 0 estimate has settled (last-decade change <= :data:`EPS_GAP_MAX`)."""
-        return bool(np.isfinite(self.eps_gap) and self.eps_gap <= EPS_GAP_MAX)
-
-    @property
-    def lower_bound(self) -> float | None:
-        """The largest frozen optimum over the grid; None if the Riccati synthesis failed everywhere or the
-        regularized optima did not settle (GS3 with one shared d2: the extra noise is amplified by the 1e7 DC
-        gain of W_z1 (4.31), so the optima fall by 30 % per decade of eps)."""
-        g = self.gamma[np.isfinite(self.gamma)]
-        return float(np.max(g)) if g.size and self.converged else None
-
-    def to_record(self) -> dict[str, Any]:
-        """JSON-able summary."""
-        return {"lower_bound": self.lower_bound, "converged": self.converged, "x_H": self.x_H.tolist(),
-                "gamma": self.gamma.tolist(), "eps": list(self.eps), "eps_gap": self.eps_gap,
-                "regularized": self.regularized,
-                "method": "Glover-Doyle Riccati (SB10FD), bisection rtol 2e-3, per design-grid point"}
-
-
 # ------------------------------------------------------------------ checks
 def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = VERIFY_GRID,
                      params: GantryParameters, N: int = 1, actuator: str = "ideal",
@@ -300,7 +271,7 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
     P = loop_stack(_loop_blocks(weights.kind == "GS3", params, N, actuator), xs)
     worst = np.max(np.linalg.eigvals(closed_loop_matrices(P, K)[0]).real, axis=1)
     return FrozenCheck(label=label or f"N={N}, {actuator} actuator", x_H=xs, max_real_pole=worst,
-                       stable=bool(np.all(worst < 0)))
+                       stable=bool(np.all(worst < -STABILITY_MARGIN)))
 
 
 def _zoh_stack(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
@@ -342,7 +313,7 @@ def sampled_stability(controller: Any, *, kind: str, x_H: Sequence[float] = VERI
     Pd = dict(P, A=Ad, B2=Bd)
     rho = np.max(np.abs(np.linalg.eigvals(closed_loop_matrices(Pd, interpolated_matrices(controller, xs))[0])), axis=1)
     return SampledCheck(label=label or f"N={N}, {actuator} actuator, T={T:g} s", x_H=xs, spectral_radius=rho,
-                        stable=bool(np.all(rho < 1.0)))
+                        stable=bool(np.all(rho < sampled_limit(T))), T=T)
 
 
 def frozen_norms(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequence[float] = CONTROLLER_GRID,
@@ -380,92 +351,6 @@ def pole_region_check(synth: LPVSynthesisResult, weights: GSWeights, region: Pol
                            design_x_H=xd, design_margin=m_design,
                            passed=bool(np.all(m_design >= -rtol * scale)),
                            dense_inside=float(np.mean(m_dense >= -rtol * scale)), rtol=rtol)
-
-
-#: Largest last-decade relative change of the regularized frozen optima for them to count as a lower bound.
-EPS_GAP_MAX = 0.1
-#: Measurement-noise regularization of a rank-deficient D21 per unit of the z2 regularization (m per N):
-#: eps = 1e-8 .. 1e-10 N gives 1e-4 .. 1e-6 m, against W_d2 = 0.1 .. 0.5 m of the designs.
-_EPS_Y_PER_EPS_U = 1e4
-
-
-def _regularized(P: GeneralizedPlant, eps: float) -> GeneralizedPlant:
-    """P with z2 = eps u and, where D21 lacks row rank, an extra noise (1e4 eps) on every measurement."""
-    nz, nu, nw, ny = P.nz, P.nu, P.nw, P.ny
-    C1 = np.vstack([P.C1, np.zeros((nu, P.n))])
-    D11 = np.vstack([P.D11, np.zeros((nu, nw))])
-    D12 = np.vstack([P.D12, eps * np.eye(nu)])
-    z_names = tuple(P.z_names) + tuple(f"z_eps{i + 1}" for i in range(nu))
-    B1, D21, w_names = P.B1, P.D21, tuple(P.w_names)
-    if np.linalg.matrix_rank(P.D21) < ny:
-        B1 = np.hstack([P.B1, np.zeros((P.n, ny))])
-        D21 = np.hstack([P.D21, _EPS_Y_PER_EPS_U * eps * np.eye(ny)])
-        D11 = np.hstack([D11, np.zeros((nz + nu, ny))])
-        w_names = w_names + tuple(f"w_eps{i + 1}" for i in range(ny))
-    return GeneralizedPlant.from_matrices(P.A, B1, P.B2, C1, P.C2, D11, D12, D21, P.D22, w=w_names, u=P.u_names,
-                                          z=z_names, y=P.y_names, states=P.state_names, name=P.name)
-
-
-def frozen_lower_bound(weights: GSWeights, *, x_H: Sequence[float] = DESIGN_GRID,
-                       params: GantryParameters = PROTOTYPE, eps: Sequence[float] = (1e-8, 1e-9, 1e-10),
-                       rtol: float = 2e-3) -> FrozenBound:
-    """Frozen-parameter H-inf optima over ``x_H`` (:class:`FrozenBound`), eps in N of u_K (z2 = eps u_K)."""
-    from gantry.synthesis.options import SynthesisOptions
-    from gantry.synthesis.riccati import hinf_riccati
-
-    xs = np.asarray(x_H, dtype=float)
-    b = _blocks(weights, params, weights.design_modes, "ideal")
-    sc = design_scaling(weights, params)
-    opts = SynthesisOptions(scale=False)
-    P0 = _build(b, float(xs[0]))
-    regular = P0.is_regular()
-    eps_list = (0.0,) if regular else tuple(float(e) for e in eps)
-    table = np.full((xs.size, len(eps_list)), np.nan)
-    for i, x in enumerate(xs):
-        P = _build(b, float(x))
-        prev = None
-        for j, e in enumerate(eps_list):
-            Pe = P if e == 0.0 else _regularized(P, e)
-            # the optimum decreases with eps: the previous eps's optimum is achievable (warm bracket)
-            hi = None if prev is None else prev * (1.0 + 2.0 * rtol)
-            try:
-                table[i, j] = hinf_riccati(sc.apply(Pe), options=opts, rtol=rtol, gamma_high=hi,
-                                           gamma_low=None if hi is None else 0.7 * prev).gamma_opt
-            except Exception:  # noqa: BLE001 - a failed Riccati point is reported as nan
-                try:
-                    table[i, j] = hinf_riccati(sc.apply(Pe), options=opts, rtol=rtol).gamma_opt
-                except Exception:  # noqa: BLE001
-                    table[i, j] = np.nan
-            prev = table[i, j] if np.isfinite(table[i, j]) else prev
-    with np.errstate(all="ignore"):
-        gamma = np.array([np.nanmin(row) if np.any(np.isfinite(row)) else np.nan for row in table])
-    gap = 0.0
-    if table.shape[1] >= 2:
-        last, prev = table[:, -1], table[:, -2]
-        ok = np.isfinite(last) & np.isfinite(prev)
-        gap = float(np.max(np.maximum(prev[ok] - last[ok], 0.0) / prev[ok])) if np.any(ok) else math.nan
-    return FrozenBound(x_H=xs, gamma=gamma, eps=eps_list, table=table, eps_gap=gap, regularized=not regular)
-
-
-
-#: A certified gamma more than this fraction below the frozen lower bound is a bug (the bound is an
-#: eps -> 0 estimate from above; twice its last-decade change is added, :class:`FrozenBound`).
-LOWER_BOUND_TOL = 0.02
-
-
-def lower_bound_failure(gamma: float, bound: FrozenBound | None) -> str | None:
-    """The failure message if a certified LPV ``gamma`` lies below the frozen lower bound, else None.
-
-    No LPV controller can beat a frozen point ((4.15) at theta_dot = 0 is the frozen bounded-real LMI), so
-    this is a bug in the synthesis or the bound, never a result.
-    """
-    if bound is None or bound.lower_bound is None:
-        return None
-    tol = LOWER_BOUND_TOL + 2.0 * max(bound.eps_gap if np.isfinite(bound.eps_gap) else 0.0, 0.0)
-    if gamma < bound.lower_bound * (1.0 - tol):
-        return (f"certified gamma {gamma:.4g} is below the frozen lower bound {bound.lower_bound:.4g} "
-                f"(tolerance {tol:.1%}): a bug, no LPV controller can beat a frozen point")
-    return None
 
 
 def design_checks(design: Any) -> list[Check]:

@@ -17,7 +17,7 @@ from gantry.designs.gs.plants import (DEFAULT_POLE_REGION, DESIGN_GRID, RATE_BOU
 from gantry.designs.lti import DesignCoordinates
 from gantry.errors import VerificationError
 from gantry.params import PROTOTYPE, GantryParameters
-from gantry.synthesis.lpv import LPVSynthesisOptions, LPVSynthesisResult, hinf_lpv
+from gantry.synthesis.lpv import LPVSynthesisOptions, LPVSynthesisResult, Rejection, hinf_lpv
 
 __all__ = ["GSDesign", "default_gs_options", "design_gs", "final_controller"]
 
@@ -56,7 +56,8 @@ def default_gs_options(*, design_modes: int = 1, **changes: Any) -> LPVSynthesis
       certified 6.38 without a pole region (docs/gs_design.md, section 9).
     """
     base = dict(basis="quadratic", solver_eps=1e-7, frequency_scale=1.0, state_scaling=False, ahat="basis",
-                pole_region=DEFAULT_POLE_REGION)
+                pole_region=DEFAULT_POLE_REGION, gamma_search="backoff", backoff=0.02, variable_bound=None,
+                fixed_objective="none")
     if require_int_at_least("design_modes", design_modes, 1) > 1:
         base.update(basis="cubic", rebalance_iter=2)
     base.update(changes)
@@ -266,7 +267,15 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         return [frozen_stability(s, wt, x_H=dense, params=params, N=N, actuator=act, label=lab, controllers=K)
                 for N, act, lab in _models(wt)]
 
-    def implementable(s: LPVSynthesisResult) -> str | None:
+    def rejection(kind_: str, bad: list[FrozenCheck | SampledCheck]) -> Rejection:
+        """The verdict, with the worst x_H of each failed check: the search adds them to the design grid and the
+        pole-region points and solves again (once per gamma). The frozen loop with the 12th-order beam that is
+        unstable near x_H = 0.35 m stays unstable at that gamma, but the added points carry the higher rungs of
+        the back-off ladder (without them: GS2 5.358 instead of 4.895, GS2-tuned 18.01 instead of 15.87)."""
+        pts = np.array(sorted({round(c.worst_x_H, 9) for c in bad}))[:, None]
+        return Rejection(f"{kind_} ({'; '.join(_failure(c) for c in bad)})", pts)
+
+    def implementable(s: LPVSynthesisResult) -> Rejection | None:
         """The acceptance test of a candidate: its frozen controllers (continuous, dense grid) and its
         interpolated 10 kHz controller stabilize both loop models (the design model and the 12th-order beam).
 
@@ -274,15 +283,16 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         checks then reject (a GS2 candidate can pass at 10 kHz and fail frozen with the 12th-order beam).
         """
         frozen_done = frozen_checks(s)
-        bad = [_failure(chk) for chk in frozen_done if not chk.stable]
+        bad = [chk for chk in frozen_done if not chk.stable]
         if bad:
-            return f"loop unstable ({'; '.join(bad)})"
+            return rejection("loop unstable", bad)
         c = interpolated(s)
         done = sampled_checks(c)
-        bad = [_failure(chk) for chk in done if not chk.stable]
-        if not bad:
-            accepted.update(solution=s.solution, controller=c, sampled=done, frozen=frozen_done)
-        return f"10 kHz loop unstable ({'; '.join(bad)})" if bad else None
+        bad = [chk for chk in done if not chk.stable]
+        if bad:
+            return rejection("10 kHz loop unstable", bad)
+        accepted.update(solution=s.solution, controller=c, sampled=done, frozen=frozen_done)
+        return None
 
     t1 = time.perf_counter()
     sampled_accept = checks and controllers and method != "continuous" and accept_sampled

@@ -34,7 +34,7 @@ pair, [X I; I Y]), ``solution`` (LPVSolution), ``solve`` (one conic problem),
 from gantry.synthesis.lpv.construct import FACTORIZATIONS, ControllerMatrices, construct_controller
 from gantry.synthesis.lpv.lmis import ahat_from_projection, eliminated_blocks, lmi_blocks
 from gantry.synthesis.lpv.options import LPVSynthesisOptions
-from gantry.synthesis.lpv.result import GammaSearch, LPVSynthesisResult, SearchStep
+from gantry.synthesis.lpv.result import GammaSearch, LPVSynthesisResult, Rejection, SearchStep
 from gantry.synthesis.lpv.search import hinf_lpv
 from gantry.synthesis.lpv.solution import LPVSolution
 from gantry.synthesis.lpv.solve import SolveReport

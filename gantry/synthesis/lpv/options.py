@@ -14,8 +14,12 @@ __all__ = ["LPVSynthesisOptions", "GAMMA_SEARCHES", "AHAT_MODES"]
 
 #: Gamma searches of :func:`hinf_lpv` (docs/gs_design.md, section 2).
 GAMMA_SEARCHES = ("bisection", "backoff")
+#: The objective of a fixed-gamma solve: the bounds r of X <= r_X I, Y <= r_Y I, or none (feasibility).
+FIXED_OBJECTIVES = ("bound", "none")
 #: How A_hat(theta) of (4.16) is represented.
 AHAT_MODES = ("eliminated", "basis")
+#: Conic solvers of the LPV engine (it assembles their data itself, :mod:`gantry.synthesis.conic`).
+LPV_SOLVERS = ("CVXOPT", "CLARABEL")
 #: The named polynomial bases and their degree.
 BASIS_DEGREES = {"constant": 0, "affine": 1, "quadratic": 2, "cubic": 3}
 
@@ -83,6 +87,22 @@ class LPVSynthesisOptions:
     backoff : float
         delta >= 0: the first certified point is sought at (1 + delta) times the
         min-gamma value.
+    backoff_steps : int
+        "backoff" search: the number of back-offs tried (``backoff`` times 1, 2.5, 2.5^2, ..., at most 4,
+        :func:`~gantry.synthesis.lpv.backoff.backoff_ladder`) before the search gives up.
+    backoff_bisect : int
+        "backoff" search: geometric bisection steps between a certified rung above the first and the rung
+        below it.
+    fixed_objective : {"bound", "none"}
+        Objective of the fixed-gamma solves: minimize the bounds r of X <= r_X I, Y <= r_Y I (after a
+        feasibility solve), or none (the feasibility point; the GS designs' default, docs/gs_design.md).
+    objective_iter : int
+        Iteration limit of the "bound" objective solve.
+    reject_rounds : int
+        Per gamma: how often a candidate rejected by the acceptance test at given points (a
+        :class:`~gantry.synthesis.lpv.result.Rejection`) adds them to the design grid and the pole-region
+        points and is solved again (within ``refine_rounds``). One round rescues GS2 (4.81: the 10 kHz loop
+        at x_H = 0.35 m); more rarely rescue the frozen 12th-order loop and cost ~1.5 s each.
     coupling_margin : float
         mu of [X I; I Y] >= mu I in the fixed-gamma solves (solver coordinates).
     backoff_margin : float
@@ -99,8 +119,10 @@ class LPVSynthesisOptions:
         common to all grid points.
     gamma_max : float
         Upper bound on gamma.
-    solver : str
-        cvxpy conic solver (default "CLARABEL").
+    solver : {"CVXOPT", "CLARABEL"}
+        Conic solver: CVXOPT's ``conelp`` with the structured KKT solver of
+        :mod:`gantry.synthesis.sdp` (default), or Clarabel, which reports "Solved" far from the
+        optimum on the GS problems (docs/gs_design.md, "Solver"; kept for comparison).
     solver_eps : float
         Requested solver accuracy.
     solver_max_iter : int
@@ -140,13 +162,18 @@ class LPVSynthesisOptions:
     bisection_steps: int = 10
     region_steps: int = 2
     backoff: float = 0.01
+    backoff_steps: int = 8
+    fixed_objective: str = "bound"
+    objective_iter: int = 40
+    backoff_bisect: int = 2
+    reject_rounds: int = 1
     coupling_margin: float = 1e-3
     backoff_margin: float = 1e-4
     strict_margin: float = 1e-8
     frequency_scale: float | None = None
     state_scaling: bool = True
     gamma_max: float = 1e6
-    solver: str = "CLARABEL"
+    solver: str = "CVXOPT"
     solver_eps: float = 1e-7
     solver_max_iter: int = 100
     accept_inaccurate: bool = True
@@ -165,6 +192,7 @@ class LPVSynthesisOptions:
                 raise ParameterError(f"The '{name}' parameter must be a bool. Got {getattr(self, name)!r} instead.")
         require_one_of("ahat", self.ahat, AHAT_MODES)
         require_one_of("gamma_search", self.gamma_search, GAMMA_SEARCHES)
+        require_one_of("fixed_objective", self.fixed_objective, FIXED_OBJECTIVES)
         if self.variable_bound is not None:
             require_positive("variable_bound", self.variable_bound)
         if self.feasibility_radius is not None:
@@ -179,6 +207,10 @@ class LPVSynthesisOptions:
         if self.backoff > 1.0:
             raise ParameterError(f"The 'backoff' parameter must lie in [0, 1]. Got {self.backoff!r} instead.")
         require_positive("bisection_rtol", self.bisection_rtol)
+        require_int_at_least("backoff_steps", self.backoff_steps, 1)
+        require_int_at_least("objective_iter", self.objective_iter, 1)
+        require_int_at_least("backoff_bisect", self.backoff_bisect, 0)
+        require_int_at_least("reject_rounds", self.reject_rounds, 0)
         require_int_at_least("bisection_steps", self.bisection_steps, 0)
         require_int_at_least("region_steps", self.region_steps, 0)
         require_nonnegative("strict_margin", self.strict_margin)
@@ -187,7 +219,7 @@ class LPVSynthesisOptions:
         if self.frequency_scale is not None:
             require_positive("frequency_scale", self.frequency_scale)
         require_positive("gamma_max", self.gamma_max)
-        require_one_of("solver", self.solver, ["CLARABEL", "SCS", "MOSEK", "CVXOPT"])
+        require_one_of("solver", self.solver, list(LPV_SOLVERS))
         require_positive("solver_eps", self.solver_eps)
         require_int_at_least("solver_max_iter", self.solver_max_iter, 1)
         require_int_at_least("refine_rounds", self.refine_rounds, 0)

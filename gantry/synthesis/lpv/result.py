@@ -8,7 +8,7 @@ certified gamma was bracketed (:mod:`~gantry.synthesis.lpv.search`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -22,7 +22,24 @@ from gantry.synthesis.pole_region import PoleRegion
 from gantry.systems.grid import Gridded
 from gantry.systems.plant import GeneralizedPlant
 
-__all__ = ["SearchStep", "GammaSearch", "LPVSynthesisResult"]
+__all__ = ["SearchStep", "GammaSearch", "LPVSynthesisResult", "Rejection"]
+
+
+@dataclass(frozen=True)
+class Rejection:
+    """An acceptance test's verdict against a candidate: why, and where.
+
+    ``points`` (k, n_parameters): the frozen parameter values at which the candidate failed (e.g. the worst
+    x_H of an unstable loop). The search adds them to the design grid and to the points where the pole region
+    is imposed, and solves the same gamma again (as the thesis's refinement does for the dense check of
+    (4.15)), before it gives the gamma up.
+    """
+
+    reason: str
+    points: np.ndarray | None = None
+
+    def __str__(self) -> str:
+        return self.reason
 
 
 @dataclass(frozen=True)
@@ -116,6 +133,11 @@ class LPVSynthesisResult:
     search : GammaSearch
     region : PoleRegion or None
         The pole region in solver time units (as imposed).
+    split : dict
+        Wall seconds of the synthesis by kind of work: "construction" (assembling the conic data, once per
+        grid and formulation), "solver" (the conic solves), "dense_check" (:func:`verify_lpv`),
+        "acceptance" (the caller's acceptance test), "reconstruction" (the controller check at the design
+        points); the rest of ``elapsed`` is bookkeeping.
     """
 
     gamma: float
@@ -131,6 +153,7 @@ class LPVSynthesisResult:
     coordinates: Any = None
     search: GammaSearch | None = None
     region: PoleRegion | None = None
+    split: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def bracket(self) -> tuple[float, float]:
@@ -211,4 +234,5 @@ class LPVSynthesisResult:
             "coordinates": None if self.coordinates is None else self.coordinates.to_record(),
             "options": self.options.to_record(),
             "elapsed_seconds": self.elapsed,
+            "time_split_seconds": {k: round(float(v), 4) for k, v in self.split.items()},
         }

@@ -3,24 +3,25 @@
 A gamma counts as *achieved* only when a solution of the LMIs at that gamma
 passes the dense-grid check of (4.15) (Section 4.2.1), after the thesis's
 refinement loop (the worst dense points are added to the design grid and the
-LMIs solved again). The search (``gamma_search="bisection"``):
+LMIs solved again), the reconstruction check and the caller's acceptance test.
+
+``gamma_search="backoff"`` (the GS designs' default; :mod:`~gantry.synthesis.lpv.backoff`):
+one min-gamma solve, then certified solves on a fixed ladder of back-offs from it
+(2 %, 5 %, 12.5 %, ...), two bisection steps below a rung above the first.
+Possible because CVXOPT solves the min-gamma problem to its optimum
+(docs/gs_design.md, section 3, "Solver").
+
+``gamma_search="bisection"`` (the previous engine's search, kept as an option):
 
 1. minimize gamma on the design grid for X(theta), Y(theta) and, with
-   ``special_cases``, for constant Y and constant X (special cases of the
-   parameter-dependent problem); certify each at (1 + backoff) times its
-   minimum. The best certified value is the upper end of the bracket, so the
-   parameter-dependent result is never worse than its special cases;
+   ``special_cases``, for constant Y and constant X; certify each at
+   (1 + backoff) times its minimum: the upper end of the bracket;
 2. the lower end is the caller's ``lower_bound`` (e.g. the largest frozen
    Riccati optimum over the grid: no LPV controller beats a frozen point);
-3. bisect (geometric mean) on the fixed-gamma feasibility problem of
-   X(theta), Y(theta) until certified / lower - 1 <= ``bisection_rtol`` or
-   ``bisection_steps`` solves. A gamma that is infeasible on the design grid,
-   or whose solution still fails the dense check after refinement, raises the
-   lower end.
-
-The min-gamma solves of these nearly singular problems (D12 = 0) stop above
-the optimum: the interior-point method slows down as X, Y grow. The
-fixed-gamma problems do not have this problem, hence the bisection.
+3. bisect (geometric mean) on the fixed-gamma problems until certified / lower
+   - 1 <= ``bisection_rtol`` or ``bisection_steps`` solves. A gamma that is
+   infeasible on the design grid, or whose solution still fails the dense check
+   after refinement, raises the lower end; a solver error does not.
 """
 
 from __future__ import annotations
@@ -36,14 +37,15 @@ import numpy as np
 from gantry._validate import require_one_of
 from gantry.errors import InfeasibleError, ParameterError, SolverError, VerificationError
 from gantry.synthesis.basis import Basis, constant_basis, polynomial_basis
+from gantry.synthesis.lpv.backoff import backoff_search
 from gantry.synthesis.lpv.construct import construct_controllers
+from gantry.synthesis.lpv.coordinates import auto_frequency_of_grid, grid_state_scaling, rebalance_factors
 from gantry.synthesis.lpv.options import BASIS_DEGREES, LPVSynthesisOptions
-from gantry.synthesis.lpv.result import GammaSearch, LPVSynthesisResult, SearchStep
+from gantry.synthesis.lpv.result import GammaSearch, LPVSynthesisResult, Rejection, SearchStep
 from gantry.synthesis.lpv.solution import LPVSolution
 from gantry.synthesis.lpv.solve import DesignProblem, SolveReport, failed_report
 from gantry.synthesis.lpv.verify import LMIVerification, verify_lpv
-from gantry.synthesis.scaling import balance_states, transform_gridded
-from gantry.systems.balance import xy_balancing_factors
+from gantry.synthesis.scaling import transform_gridded
 from gantry.systems.grid import Gridded
 
 __all__ = ["hinf_lpv"]
@@ -55,30 +57,6 @@ _DOUBLINGS = 10
 
 
 # ---------------------------------------------------------------- scaling
-def _auto_frequency(S: Mapping[str, np.ndarray]) -> float:
-    """Geometric mean of the smallest and largest relevant pole modulus over the grid, a power of 2.
-
-    Poles below 1e-6 times the largest modulus (integrators, the near-integrator
-    of W_z1 = S_d^-1 (4.31) at 4e-5 rad/s) are ignored: they would drag w0
-    far below the band where the LMI data live.
-    """
-    mags = np.abs(np.concatenate([np.linalg.eigvals(A) for A in S["A"]]))
-    big = float(mags.max(initial=0.0))
-    if big <= 0.0 or not np.isfinite(big):
-        return 1.0
-    nz = mags[mags > 1e-6 * big]
-    return float(np.exp2(np.round(np.log2(np.sqrt(nz.min() * big)))))
-
-
-def _state_scaling(S: Mapping[str, np.ndarray], w0: float) -> np.ndarray:
-    """Diagonal state scaling common to all grid points: balance the frequency-scaled mean plant."""
-    r = np.sqrt(w0)
-    A = np.mean(S["A"], axis=0) / w0
-    B = np.concatenate([np.mean(S["B1"], axis=0), np.mean(S["B2"], axis=0)], axis=1) / r
-    C = np.concatenate([np.mean(S["C1"], axis=0), np.mean(S["C2"], axis=0)], axis=0) / r
-    return np.asarray(balance_states(A, B, C), dtype=float)
-
-
 def _base_basis(options: LPVSynthesisOptions, plant: Gridded) -> Basis:
     names = plant.names
     if isinstance(options.basis, Basis):
@@ -108,13 +86,6 @@ def _variant_bases(variant: str, base: Basis, names: Sequence[str]) -> tuple[Bas
 
 
 # ----------------------------------------------------------------- search
-def _rebalance_factors(sol: LPVSolution, points: np.ndarray) -> np.ndarray | None:
-    """:func:`~gantry.systems.balance.xy_balancing_factors` of a solution's diagonals of X and Y at the design
-    points (geometric means over them); None when nothing changes or a diagonal is not positive."""
-    v = sol.evaluate(points)
-    return xy_balancing_factors(np.diagonal(v["X"], axis1=1, axis2=2), np.diagonal(v["Y"], axis1=1, axis2=2))
-
-
 @dataclass(frozen=True)
 class _Cert:
     gamma: float
@@ -141,8 +112,11 @@ class _Search:
         self.rounds = 0
         self.last_min: LPVSolution | None = None
         self.progress = progress
-        self.accept: Callable[[LPVSynthesisResult], str | None] | None = None
+        self.accept: Callable[[LPVSynthesisResult], str | Rejection | None] | None = None
         self.coordinates: Any = None
+        self.last_outcome = ""
+        self.split = {"construction": 0.0, "solver": 0.0, "dense_check": 0.0, "acceptance": 0.0,
+                      "reconstruction": 0.0}
 
     def provisional(self, sol: LPVSolution, ver: LMIVerification | None) -> LPVSynthesisResult:
         """A result around a candidate solution (for the caller's acceptance test)."""
@@ -150,6 +124,15 @@ class _Search:
                                   solves=(), verification=ver, design_points=self.design.points,
                                   refinement_rounds=self.rounds, options=self.options,
                                   coordinates=self.coordinates, region=self.region)
+
+    def result(self, best: _Cert, g_opt: float | None, search: GammaSearch, elapsed: float) -> LPVSynthesisResult:
+        """The search's result around its certificate ``best``."""
+        return LPVSynthesisResult(gamma=best.gamma, gamma_opt=float("nan") if g_opt is None else g_opt,
+                                  solution=best.solution, plant=self.design, solves=tuple(self.solves),
+                                  verification=best.verification, design_points=best.points,
+                                  refinement_rounds=self.rounds, options=self.options, elapsed=elapsed,
+                                  coordinates=self.coordinates, search=search, region=self.region,
+                                  split=dict(self.split))
 
     def _say(self, text: str) -> None:
         _log.debug(text)
@@ -159,16 +142,22 @@ class _Search:
     def problem(self, variant: str, fixed: bool, opts: LPVSynthesisOptions) -> DesignProblem:
         key = (variant, fixed, id(opts))
         if key not in self.cache:
+            t0 = time.perf_counter()
             self.cache[key] = DesignProblem(self.design, opts, self.w0, self.t,
                                             _variant_bases(variant, self.base, self.design.names),
                                             fixed_gamma=fixed, region_scale=self.region_scale, variant=variant,
                                             region_points=self.region_points)
+            self.split["construction"] += time.perf_counter() - t0
         return self.cache[key]
 
-    def min_gamma(self, variant: str, opts: LPVSynthesisOptions) -> float | None:
-        stage = "min-gamma"
+    def min_gamma(self, variant: str, opts: LPVSynthesisOptions, stage: str = "min-gamma") -> float | None:
         try:
-            sol, rep = self.problem(variant, False, opts).solve(stage=stage)
+            prob = self.problem(variant, False, opts)
+            t0 = time.perf_counter()
+            try:
+                sol, rep = prob.solve(stage=stage)
+            finally:
+                self.split["solver"] += time.perf_counter() - t0
         except (InfeasibleError, SolverError) as exc:
             self.solves.append(failed_report(stage, variant, float("nan"), exc, self.design.size))
             return None
@@ -179,11 +168,11 @@ class _Search:
 
     def rebalanced_min_gamma(self, variant: str, opts: LPVSynthesisOptions) -> float | None:
         """The min-gamma solve, then ``options.rebalance_iter`` re-solves in state coordinates that equalize the
-        diagonals of X and Y (:func:`_rebalance_factors`); the search goes on in the last coordinates whose solve
+        diagonals of X and Y (:func:`~gantry.synthesis.lpv.coordinates.rebalance_factors`); the search goes on in the last coordinates whose solve
         succeeded. Returns the last min-gamma value (None if the first solve failed)."""
         g = self.min_gamma(variant, opts)
         for _ in range(self.options.rebalance_iter if g is not None else 0):
-            f = _rebalance_factors(self.last_min, self.design.points)
+            f = rebalance_factors(self.last_min, self.design.points)
             if f is None:
                 break
             t_prev, sol_prev = self.t, self.last_min
@@ -202,12 +191,25 @@ class _Search:
     def _refine(self, ver: LMIVerification) -> None:
         dense = self.dense
         span = np.array([np.ptp(dense.grid[nm]) for nm in dense.names])
-        worst = ver.worst_points(self.options.refine_points, separation=float(0.05 * span.min()))
-        new_grid = {name: np.unique(np.concatenate([self.design.grid[name], worst[:, j]]))
+        self._add_points(ver.worst_points(self.options.refine_points, separation=float(0.05 * span.min())))
+
+    def _add_points(self, pts: np.ndarray, *, region: bool = False) -> bool:
+        """Add parameter points (k, n_parameters) to the design grid (and, with ``region``, to the points where
+        the pole region is imposed). False when nothing was new."""
+        pts = np.atleast_2d(np.asarray(pts, dtype=float))
+        new_grid = {name: np.unique(np.concatenate([self.design.grid[name], pts[:, j]]))
                     for j, name in enumerate(self.design.names)}
-        self.design = self.design.resample(new_grid)
+        grew = any(new_grid[nm].size > self.design.grid[nm].size for nm in self.design.names)
+        old_region = self.region_points
+        if region and self.region is not None:
+            self.region_points = np.unique(np.concatenate([self.region_points, pts]), axis=0)
+        if not grew and self.region_points.shape[0] == old_region.shape[0]:
+            return False
+        if grew:
+            self.design = self.design.resample(new_grid)
         self.cache.clear()
         self.rounds += 1
+        return True
 
     def certify(self, variant: str, gamma: float, stage: str, opts: LPVSynthesisOptions) -> _Cert | None:
         """A solution at ``gamma`` that passes the dense check of (4.15) (refining the grid), whose controllers
@@ -218,32 +220,54 @@ class _Search:
         acceptance test), which is cheaper than region LMIs at every refined point.
         """
         worst = None
+        rejections = 0
         for rnd in range(self.options.refine_rounds + 1):
             try:
-                sol, rep = self.problem(variant, True, opts).solve(gamma, stage=stage)
+                prob = self.problem(variant, True, opts)
+                t0 = time.perf_counter()
+                try:
+                    sol, rep = prob.solve(gamma, stage=stage)
+                finally:
+                    self.split["solver"] += time.perf_counter() - t0
             except (InfeasibleError, SolverError) as exc:
                 self.solves.append(failed_report(stage, variant, gamma, exc, self.design.size))
                 outcome = "infeasible" if isinstance(exc, InfeasibleError) else "solver error"
                 self._step(stage, variant, gamma, outcome, worst)
+                self.last_outcome = outcome
                 return None
             self.solves.append(rep)
+            t0 = time.perf_counter()
             ver = None if self.dense is None else verify_lpv(sol, self.dense)
             worst = None if ver is None else float(np.max(ver.scores()))
+            self.split["dense_check"] += time.perf_counter() - t0
             if ver is None or ver.passed:
+                t0 = time.perf_counter()
                 reason = self._reconstruction_failure(sol)
+                self.split["reconstruction"] += time.perf_counter() - t0
                 # the caller's acceptance test applies to the final formulation only (not to phase 1 of a
                 # pole-region search)
                 if reason is None and self.accept is not None and opts is self.options:
+                    t0 = time.perf_counter()
                     reason = self.accept(self.provisional(sol, ver))
+                    self.split["acceptance"] += time.perf_counter() - t0
                 if reason:
+                    pts = getattr(reason, "points", None)
+                    rejections += 1
+                    if (pts is not None and self.on_failure != "raise" and rnd < self.options.refine_rounds
+                            and rejections <= self.options.reject_rounds and self._add_points(pts, region=True)):
+                        self._step(stage, variant, gamma, f"refined: {reason}", worst)
+                        continue
                     self._step(stage, variant, gamma, f"rejected: {reason}", worst)
+                    self.last_outcome = "rejected"
                     return None
                 self._step(stage, variant, gamma, "certified", worst)
+                self.last_outcome = "certified"
                 return _Cert(gamma, sol, ver, variant, self.design.points)
             if self.on_failure == "raise" or rnd == self.options.refine_rounds:
                 break
             self._refine(ver)
         self._step(stage, variant, gamma, "dense check failed", worst)
+        self.last_outcome = "dense check failed"
         return None
 
     def _reconstruction_failure(self, sol: LPVSolution) -> str | None:
@@ -280,15 +304,18 @@ class _Search:
                steps: int, rtol: float | None = None) -> tuple[_Cert, float]:
         """Geometric bisection between lo (not achieved) and best.gamma (certified)."""
         rtol = self.options.bisection_rtol if rtol is None else rtol
+        low = lo                     # the point to bisect from; lo itself moves only on "not achieved"
         for _ in range(steps):
-            if lo > 0 and best.gamma / lo - 1.0 <= rtol:
+            if low > 0 and best.gamma / low - 1.0 <= rtol:
                 break
-            mid = math.sqrt(lo * best.gamma) if lo > 0 else 0.5 * best.gamma
+            mid = math.sqrt(low * best.gamma) if low > 0 else 0.5 * best.gamma
             cert = self.certify(variant, mid, stage, opts)
             if cert is not None:
                 best = cert
+            elif self.last_outcome == "solver error":
+                low = mid            # no verdict on mid: go on above it, the bracket stays where it was
             else:
-                lo = mid
+                lo = low = mid
         return best, lo
 
 
@@ -303,7 +330,7 @@ def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
              verify_grid: Mapping[str, Sequence[float]] | None = None,
              on_failure: str = "refine", coordinates: Any = None, lower_bound: float | None = None,
              progress: Callable[[str], None] | None = None,
-             accept: Callable[[LPVSynthesisResult], str | None] | None = None) -> LPVSynthesisResult:
+             accept: Callable[[LPVSynthesisResult], str | Rejection | None] | None = None) -> LPVSynthesisResult:
     """Certified gain-scheduled H-inf synthesis: Theorem 4.3's LMIs (4.15) on the grid of ``plant`` (4.30).
 
     Parameters
@@ -333,7 +360,10 @@ def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
     accept : callable, optional
         ``accept(candidate) -> None | reason``: an acceptance test of a candidate
         that passed the dense check (e.g. the 10 kHz sampled-data stability of its
-        interpolated controllers); a rejected gamma counts as not achieved.
+        interpolated controllers); a rejected gamma counts as not achieved. A
+        :class:`~gantry.synthesis.lpv.result.Rejection` with ``points`` first adds
+        them to the design grid and the pole-region points and solves again (within
+        ``options.refine_rounds``).
 
     Returns
     -------
@@ -346,6 +376,19 @@ def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
     VerificationError
         No solution passed the dense-grid check.
     """
+    from threadpoolctl import threadpool_limits
+
+    # one BLAS thread: the structured KKT products are small (2-5x slower with OpenBLAS's threads here), and a
+    # solve then runs the same floating-point operations on a machine with any number of cores
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _hinf_lpv(plant, options=options, verify_grid=verify_grid, on_failure=on_failure,
+                         coordinates=coordinates, lower_bound=lower_bound, progress=progress, accept=accept)
+
+
+def _hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None,
+              verify_grid: Mapping[str, Sequence[float]] | None, on_failure: str, coordinates: Any,
+              lower_bound: float | None, progress: Callable[[str], None] | None,
+              accept: Callable[[LPVSynthesisResult], str | Rejection | None] | None) -> LPVSynthesisResult:
     t_start = time.perf_counter()
     options = options or LPVSynthesisOptions()
     require_one_of("on_failure", on_failure, ["refine", "raise"])
@@ -355,13 +398,19 @@ def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
     if coordinates is not None:
         plant = transform_gridded(plant, coordinates)
     S = plant.stacked()
-    w0 = options.frequency_scale or _auto_frequency(S)
-    t = _state_scaling(S, w0) if options.state_scaling else np.ones(S["A"].shape[1])
+    w0 = options.frequency_scale or auto_frequency_of_grid(S)
+    t = grid_state_scaling(S, w0) if options.state_scaling else np.ones(S["A"].shape[1])
     dense = plant.resample(verify_grid) if verify_grid is not None else None
     run = _Search(plant, dense, options, w0, t, region_scale, on_failure, progress)
     run.accept, run.coordinates = accept, coordinates
     variants = _variants(options, run.base)
     main = variants[0]
+    if options.gamma_search == "backoff":
+        best, lo, g_first = backoff_search(run, main, options)
+        search = GammaSearch(method="backoff", lower_bound=lower_bound, bracket=(float(lo), best.gamma),
+                             min_gamma={main: g_first}, certified={main: best.gamma}, steps=tuple(run.steps),
+                             variant=best.variant, without_region=None)
+        return run.result(best, g_first, search, time.perf_counter() - t_start)
     two_phase = options.pole_region is not None and options.ahat == "basis" and options.gamma_search == "bisection"
     # phase 1 without the pole region, A_hat eliminated (fast); phase 2 with the options as given
     fast = replace(options, pole_region=None, ahat="eliminated") if two_phase else options
@@ -433,9 +482,4 @@ def hinf_lpv(plant: Gridded, *, options: LPVSynthesisOptions | None = None,
                          min_gamma=mins, certified=certified, steps=tuple(run.steps), variant=best.variant,
                          without_region=phase1)
     g_opt = mins.get(variants[0])
-    return LPVSynthesisResult(gamma=best.gamma, gamma_opt=float("nan") if g_opt is None else g_opt,
-                              solution=best.solution, plant=run.design, solves=tuple(run.solves),
-                              verification=best.verification, design_points=best.points,
-                              refinement_rounds=run.rounds, options=options,
-                              elapsed=time.perf_counter() - t_start, coordinates=coordinates, search=search,
-                              region=run.region)
+    return run.result(best, g_opt, search, time.perf_counter() - t_start)

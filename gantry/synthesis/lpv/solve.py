@@ -3,8 +3,10 @@
 :class:`DesignProblem` assembles the LMIs (4.15) (or the two LMIs left after
 eliminating A_hat), the coupling [X I; I Y] > 0, the variable bounds, the
 feasibility radius and the pole-region LMIs at every design point and rate
-vertex, once; at a fixed gamma, gamma is a cvxpy ``Parameter`` so that the
-bisection re-solves without re-compiling (the canonicalization is cached).
+vertex, once, as conic data (:mod:`gantry.synthesis.conic`), solved by CVXOPT
+with a structured KKT solver (:mod:`gantry.synthesis.sdp`) or by Clarabel; at a
+fixed gamma only the right-hand side depends on gamma, so the solves of one
+search re-use one assembly.
 Every solve is checked by our own residual (largest eigenvalue of the imposed
 LMIs at the returned point) and recorded in a :class:`SolveReport`.
 """
@@ -14,13 +16,14 @@ from __future__ import annotations
 import logging
 import time
 import warnings
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import Any, Mapping
 
 import numpy as np
 
 from gantry.errors import DimensionError, InfeasibleError, SolverAccuracyWarning, SolverError
 from gantry.synthesis.basis import Basis
+from gantry.synthesis.conic import AffineLMIProgram, solve_clarabel
 from gantry.synthesis.lpv.lmis import batched_eye, coupling, eliminated_blocks, lmi_blocks, sym
 from gantry.synthesis.lpv.options import LPVSynthesisOptions
 from gantry.synthesis.lpv.solution import LPVSolution, scale_stack
@@ -31,6 +34,7 @@ __all__ = ["SolveReport", "DesignProblem", "failed_report", "region_check"]
 
 _log = logging.getLogger("gantry.synthesis.lpv")
 _PLANT_KEYS = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21")
+
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,8 @@ class SolveReport:
     n_lmis: int
     design_points: int
     detail: str = ""
+    attempts: int = 1
+    solver: str = ""
 
     def to_record(self) -> dict[str, Any]:
         """JSON-able dict."""
@@ -91,7 +97,12 @@ def failed_report(stage: str, variant: str, gamma: float, exc: Exception, points
 
 
 class DesignProblem:
-    """The LMIs of Theorem 4.3 on the grid of ``plant``, in the coordinates (w0, t).
+    """The LMIs of Theorem 4.3 on the grid of ``plant``, in the coordinates (w0, t), as conic data.
+
+    The LMIs are the numpy functions of :mod:`~gantry.synthesis.lpv.lmis` and
+    :mod:`~gantry.synthesis.pole_region`, turned into conic data by probing
+    (:class:`~gantry.synthesis.conic.AffineLMIProgram`): assembled once per grid, at a fixed gamma
+    only the right-hand side changes, so the bisection and back-off solves re-use one assembly.
 
     Parameters
     ----------
@@ -117,11 +128,10 @@ class DesignProblem:
     def __init__(self, plant: Gridded, options: LPVSynthesisOptions, w0: float, t: np.ndarray,
                  bases: tuple[Basis, Basis, Basis], *, fixed_gamma: bool, region_scale: float = 1.0,
                  variant: str = "X(theta), Y(theta)", region_points: np.ndarray | None = None):
-        import cvxpy as cp
-
         S = plant.stacked()
         if np.any(S["D22"] != 0):
             raise DimensionError("hinf_lpv needs D22 = 0 (no direct feedthrough from u to y); got a nonzero D22.")
+        t_build = time.perf_counter()
         self.options, self.w0, self.t, self.bases, self.variant = options, float(w0), np.asarray(t, float), bases, variant
         self.fixed_gamma = fixed_gamma
         self.Ps = scale_stack(S, self.w0, self.t)
@@ -132,160 +142,232 @@ class DesignProblem:
         self.dims = (n, nu, ny)
         bX, bY, bH = bases
         eliminated = options.ahat == "eliminated"
-        self.Xk = [cp.Variable((n, n), symmetric=True, name=f"X{k}") for k in range(len(bX))]
-        self.Yk = [cp.Variable((n, n), symmetric=True, name=f"Y{k}") for k in range(len(bY))]
-        self.Ahk = None if eliminated else [cp.Variable((n, n), name=f"Ah{k}") for k in range(len(bH))]
-        self.Bhk = [cp.Variable((n, ny), name=f"Bh{k}") for k in range(len(bH))]
-        self.Chk = [cp.Variable((nu, n), name=f"Ch{k}") for k in range(len(bH))]
-        self.Dhk = [cp.Variable((nu, ny), name=f"Dh{k}") for k in range(len(bH))] if options.dhat_free else None
-        self.gamma = cp.Parameter(nonneg=True, name="gamma") if fixed_gamma else cp.Variable(name="gamma")
         self.eps_l = max(options.strict_margin, options.backoff_margin) if fixed_gamma else options.strict_margin
         self.eps_c = options.coupling_margin if fixed_gamma else options.strict_margin
         self.region = None if options.pole_region is None else options.pole_region.scaled(region_scale * self.w0)
-        fX, fY, fH = bX.values(self.points), bY.values(self.points), bH.values(self.points)
-        Zn = np.zeros((n, n))
-
-        def comb(f: np.ndarray, Vs: list | None, zero: np.ndarray) -> Any:
-            if Vs is None:
-                return zero
-            terms = [float(c) * V for c, V in zip(f, Vs) if c != 0.0]
-            return sum(terms[1:], terms[0]) if terms else zero
-
         R = options.variable_bound
-        self.rX = self.rY = None
-        if R is not None:
-            self.rX, self.rY = cp.Variable(nonneg=True, name="rX"), cp.Variable(nonneg=True, name="rY")
-        cons: list = []
-        n_lmis = 0
-        g_ = self.gamma
+        prog = AffineLMIProgram()
+        prog.variable("X", (len(bX), n, n), symmetric=True)
+        prog.variable("Y", (len(bY), n, n), symmetric=True)
+        if not eliminated:
+            prog.variable("Ah", (len(bH), n, n))
+        prog.variable("Bh", (len(bH), n, ny))
+        prog.variable("Ch", (len(bH), nu, n))
+        if options.dhat_free:
+            prog.variable("Dh", (len(bH), nu, ny))
+        # r: the bounds X <= r_X I, Y <= r_Y I (needed for the variable bound R, and for the "bound" objective)
+        self.minimize_bound = fixed_gamma and options.fixed_objective == "bound"
+        with_r = R is not None or self.minimize_bound
+        if with_r:
+            prog.variable("r", (2,))
+        self._prog = prog
+        fX, fY, fH = bX.values(self.points), bY.values(self.points), bH.values(self.points)
+        hats = ["Bh", "Ch"] + ([] if eliminated else ["Ah"]) + (["Dh"] if options.dhat_free else [])
+
+        def local(g: int, rate: np.ndarray | None = None, names: tuple[str, ...] = ("X", "Y", "hats")
+                  ) -> dict[str, tuple[str, np.ndarray]]:
+            """The local values at design point g (and rate vertex): X(theta_g) = sum_k f_k X_k, ..."""
+            out: dict[str, tuple[str, np.ndarray]] = {}
+            if "X" in names:
+                out["X"] = ("X", fX[g])
+            if "Y" in names:
+                out["Y"] = ("Y", fY[g])
+            if "hats" in names:
+                out.update({h: (h, fH[g]) for h in hats})
+            if rate is not None:
+                pt = self.points[g:g + 1]
+                out["Xd"] = ("X", bX.rate_values(pt, rate[None, :])[0])
+                out["Yd"] = ("Y", bY.rate_values(pt, rate[None, :])[0])
+            return out
+
+        def full(v: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+            """The local values with zero D_hat (thesis) and A_hat (eliminated) filled in."""
+            B = v["X"].shape[0]
+            out = dict(v)
+            out.setdefault("Dh", np.zeros((B, nu, ny)))
+            out.setdefault("Ah", np.zeros((B, n, n)))
+            return out
+
+        in_region = [self.region is not None and (region_points is None or bool(np.any(
+            np.all(np.abs(np.asarray(region_points) - self.points[g][None, :]) <= 1e-12, axis=1)))) for g in range(G)]
+        n_reg = 0 if self.region is None else len(region_lmis(self.region, np.zeros((1, 2 * n, 2 * n)),
+                                                              np.zeros((1, 2 * n, 2 * n)), bmat=np.block))
         for g in range(G):
             P = {k: self.Ps[k][g] for k in _PLANT_KEYS}
-            X, Y = comb(fX[g], self.Xk, Zn), comb(fY[g], self.Yk, Zn)
-            v = {"X": X, "Y": Y, "Bh": comb(fH[g], self.Bhk, np.zeros((n, ny))),
-                 "Ch": comb(fH[g], self.Chk, np.zeros((nu, n))),
-                 "Dh": comb(fH[g], self.Dhk, np.zeros((nu, ny))),
-                 "Ah": comb(fH[g], self.Ahk, Zn)}
-            for r in self.rates_s:
-                v["Xd"] = comb(bX.rate_values(self.points[g:g + 1], r[None, :])[0], self.Xk, Zn)
-                v["Yd"] = comb(bY.rate_values(self.points[g:g + 1], r[None, :])[0], self.Yk, Zn)
-                mats = (eliminated_blocks(v, P, g_, eye=np.eye, bmat=cp.bmat) if eliminated
-                        else (lmi_blocks(v, P, g_, eye=np.eye, bmat=cp.bmat),))
-                for M in mats:
-                    cons.append(sym(M) << -self.eps_l * np.eye(M.shape[0]))
-                    n_lmis += 1
-            cons.append(sym(coupling(X, Y, bmat=cp.bmat)) >> self.eps_c * np.eye(2 * n))
-            n_lmis += 1
-            if self.region is not None and (region_points is None or bool(np.any(
-                    np.all(np.abs(region_points - self.points[g][None, :]) <= 1e-12, axis=1)))):
-                calX, calA = closed_loop_lmi_matrices(v, P, eye=np.eye, bmat=cp.bmat)
-                for M in region_lmis(self.region, calX, calA, bmat=cp.bmat):
-                    cons.append(sym(M) << -self.eps_l * np.eye(M.shape[0]))
-                    n_lmis += 1
-            if R is not None:
-                cons += [X << self.rX * np.eye(n), Y << self.rY * np.eye(n)]
+            for j, r in enumerate(self.rates_s):
+                if eliminated:
+                    for part in (0, 1):
+                        prog.lmi(lambda v, gam, P=P, part=part: eliminated_blocks(
+                            full(v), P, gam, eye=batched_eye(v["X"].shape[0]))[part], local=local(g, r),
+                                 margin=self.eps_l, label=f"(4.15) eliminated {part + 1}, point {g}, rate {j}")
+                else:
+                    prog.lmi(lambda v, gam, P=P: lmi_blocks(full(v), P, gam, eye=batched_eye(v["X"].shape[0])),
+                             local=local(g, r), margin=self.eps_l, label=f"(4.15) point {g}, rate {j}")
+            prog.lmi(lambda v, gam: -coupling(v["X"], v["Y"], eye=batched_eye(v["X"].shape[0])),
+                     local=local(g, names=("X", "Y")), margin=self.eps_c, label=f"[X I; I Y] point {g}")
+            if in_region[g]:
+                for k in range(n_reg):
+                    prog.lmi(lambda v, gam, P=P, k=k: region_lmis(
+                        self.region, *closed_loop_lmi_matrices(full(v), P, eye=batched_eye(v["X"].shape[0]),
+                                                               bmat=np.block), bmat=np.block)[k],
+                             local=local(g), margin=self.eps_l, label=f"pole region {k}, point {g}")
+            if with_r:
+                for name, idx in (("X", 0), ("Y", 1)):
+                    prog.lmi(lambda v, gam, name=name, idx=idx: v[name] - v["r"][:, idx, None, None] * np.eye(n)[None],
+                             local={name: local(g, names=(name,))[name], "r": ("r", None)},
+                             label=f"{name} <= r I, point {g}")
         if R is not None:
-            cons += [self.rX <= R, self.rY <= R]
+            # r <= R written as 1 - r / R >= 0: a right-hand side of 1e8 made CVXOPT's infeasibility test take
+            # a near-certificate for one (GS2 at gamma 4.67, feasible)
+            prog.nonneg(lambda v, gam: np.concatenate([v["r"], 1.0 - v["r"] / R], axis=1), local={"r": ("r", None)},
+                        label="0 <= r <= R")
+        if self.minimize_bound:
+            prog.objective("r", np.full(2, 0.5))
         if options.feasibility_radius is not None:
-            allv = [V for Vs in (self.Xk, self.Yk, self.Ahk, self.Bhk, self.Chk, self.Dhk) if Vs for V in Vs]
-            cons.append(cp.norm(cp.hstack([cp.vec(V) for V in allv]), 2) <= options.feasibility_radius)
-        if fixed_gamma:
-            objective = cp.Minimize((self.rX + self.rY) / (2.0 * R)) if R is not None else cp.Minimize(0)
-        else:
-            cons += [self.gamma <= options.gamma_max, self.gamma >= 0]
-            objective = cp.Minimize(self.gamma)
-        self.problem = cp.Problem(objective, cons)
-        self.n_lmis = n_lmis
-        self.n_variables = sum(int(np.prod(v.shape)) for v in self.problem.variables())
+            rad = float(options.feasibility_radius)
+            names = [k for k in ("X", "Y", "Ah", "Bh", "Ch", "Dh") if k in prog.names]
+            prog.second_order(lambda v, gam: np.concatenate(
+                [np.full((v["X"].shape[0], 1), rad)] + [v[k].reshape(v[k].shape[0], -1) for k in names], axis=1),
+                local={k: (k, None) for k in names}, label="feasibility radius")
+        if not fixed_gamma:
+            prog.nonneg(lambda v, gam: np.concatenate([gam[:, 0], options.gamma_max - gam[:, 0]], axis=1),
+                        local={}, label="0 <= gamma <= gamma_max")
+        self.data = prog.assemble()
+        self.cost = prog.cost_vector()
+        self.n_lmis = self.data.n_lmis
+        self.n_variables = self.data.n_variables
+        self.build_seconds = time.perf_counter() - t_build
 
     # ------------------------------------------------------------------ solve
-    def _solver_attempts(self) -> list[dict[str, Any]]:
-        """Solver settings tried in turn when a solve fails numerically (not when it is infeasible)."""
+    def _solver_attempts(self) -> list[tuple[str, dict[str, Any]]]:
+        """(solver, settings) tried in turn when a solve fails numerically (not when it is infeasible)."""
         o = self.options
-        if o.solver == "CLARABEL":
-            # chordal decomposition off: Clarabel 0.11 panics in decomp_augment on some of these problems.
-            # faer: Clarabel's supernodal LDL, 2-6x faster than the default qdldl on these dense LMI blocks;
-            # one thread: multi-threaded faer is not deterministic and failed on problems it solves on one.
-            # Its numerical breakdowns near the feasibility boundary are retried with a 10x larger static
-            # regularization, then without equilibration (qdldl, the other fallback tried, is 4x slower).
-            base = dict(tol_gap_abs=o.solver_eps, tol_gap_rel=o.solver_eps, tol_feas=o.solver_eps,
-                        max_iter=o.solver_max_iter, chordal_decomposition_enable=False)
-            fast = dict(base, direct_solve_method="faer", max_threads=1)
-            return [fast, dict(fast, static_regularization_constant=1e-7), dict(fast, equilibrate_enable=False)]
-        if o.solver == "SCS":
-            return [dict(eps=o.solver_eps, max_iters=o.solver_max_iter)]
-        return [{}]
+        eps = o.solver_eps
+        if o.solver == "CVXOPT":
+            # relative gap and residuals 10 eps: CVXOPT's dual residual stalls near 1e-6 on the GS problems
+            # while gamma has converged to 1e-8 (GS2 min-gamma: 4.58228 after 35 iterations)
+            # three rounds of iterative refinement of each KKT solve: with CVXOPT's default (one) the GS2
+            # min-gamma solve stalls after 35 iterations (dual residual 1e-6 .. 5e-4, 100 iterations), with
+            # three it converges in 32
+            base = dict(abstol=eps, reltol=10 * eps, feastol=10 * eps, maxiters=o.solver_max_iter, refinement=3)
+            # a stalled solve is retried with more refinement, then with the relative gap relaxed
+            return [("CVXOPT", base), ("CVXOPT", dict(base, refinement=6)),
+                    ("CVXOPT", dict(base, refinement=6, reltol=1e2 * eps))]
+        # Clarabel: chordal decomposition off (Clarabel 0.11 panics in decomp_augment on some of these problems);
+        # faer, Clarabel's supernodal LDL, 2-6x faster than qdldl here; one thread (multi-threaded faer is not
+        # deterministic); then a larger static regularization, then no equilibration
+        base = dict(tol_gap_abs=eps, tol_gap_rel=eps, tol_feas=eps, max_iter=o.solver_max_iter,
+                    chordal_decomposition_enable=False, direct_solve_method="faer", max_threads=1)
+        return [("CLARABEL", base), ("CLARABEL", dict(base, static_regularization_constant=1e-7)),
+                ("CLARABEL", dict(base, equilibrate_enable=False))]
 
     def solve(self, gamma: float | None = None, *, stage: str) -> tuple[LPVSolution, SolveReport]:
         """One solve; ``gamma`` is required iff the problem was built with ``fixed_gamma``.
+
+        A solve that fails numerically (an exception, or a status other than optimal / infeasible) is
+        retried with the next settings of :meth:`_solver_attempts`; every attempt is counted in the report.
 
         Raises
         ------
         InfeasibleError
             The solver certified infeasibility.
         SolverError
-            The solver failed, or returned "optimal_inaccurate" with a residual
-            above 1e3 solver_eps gamma (or ``accept_inaccurate=False``).
+            The solver failed with every setting, or stopped inaccurately with a residual above
+            1e3 solver_eps gamma (or ``accept_inaccurate=False``).
         """
+        from gantry.synthesis.sdp import solve_cvxopt
+
         o = self.options
-        if self.fixed_gamma:
-            if gamma is None:
-                raise DimensionError("This DesignProblem has a fixed gamma: pass gamma.")
-            self.gamma.value = float(gamma)
+        if self.fixed_gamma and gamma is None:
+            raise DimensionError("This DesignProblem has a fixed gamma: pass gamma.")
         t0 = time.perf_counter()
-        attempts = self._solver_attempts()
-        for k, kwargs in enumerate(attempts):
+        tried: list[str] = []
+        res = None
+        best = None
+        # with the "bound" objective, feasibility first (c = 0: CVXOPT converges in ~25 iterations and its
+        # infeasibility verdict is reliable), then the objective (below)
+        cost = np.zeros_like(self.cost) if self.minimize_bound else self.cost
+        for solver, kwargs in self._solver_attempts():
+            run = solve_cvxopt if solver == "CVXOPT" else solve_clarabel
             try:
-                with warnings.catch_warnings():
-                    warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-                    self.problem.solve(solver=o.solver, verbose=o.verbose, **kwargs)
-                break
+                res = run(self.data, cost, gamma=None if gamma is None else float(gamma), settings=kwargs,
+                          minimize_gamma=not self.fixed_gamma)
             except (KeyboardInterrupt, SystemExit):
                 raise
-            except BaseException as exc:  # cvxpy SolverError, numerical failures, pyo3 PanicException
-                if k == len(attempts) - 1:
-                    raise SolverError(f"LPV LMI solve ({stage}) failed in {o.solver} ({len(attempts)} settings "
-                                      f"tried): {exc}") from exc
+            except BaseException as exc:  # numerical failures, pyo3 PanicException, ArithmeticError
+                tried.append(f"{type(exc).__name__}: {exc}"[:120])
+                continue
+            if res.status in ("optimal", "infeasible"):
+                break
+            tried.append(res.status)
+            best = best or res              # an inaccurate stop: kept, accepted if its residual passes
+            res = None
+        res = res or best
+        if self.minimize_bound and res is not None and res.status != "infeasible":
+            res = self._bounded(res, float(gamma), tried)
         elapsed = time.perf_counter() - t0
-        status = str(self.problem.status)
-        if status in ("infeasible", "infeasible_inaccurate"):
-            raise InfeasibleError(f"The LPV LMIs (4.15) are infeasible ({stage}, status {status}).")
-        if status not in ("optimal", "optimal_inaccurate"):
-            raise SolverError(f"LPV LMI solve ({stage}) ended with status {status!r}.")
-        gval = float(self.gamma.value)
-        sol = self._solution(gval)
+        if res is None:
+            raise SolverError(f"LPV LMI solve ({stage}) failed in {o.solver} ({len(tried)} settings tried: "
+                              f"{'; '.join(tried)}).")
+        if res.status in ("infeasible", "infeasible_inaccurate"):
+            raise InfeasibleError(f"The LPV LMIs (4.15) are infeasible ({stage}, status {res.status}).")
+        status = "optimal" if res.status == "optimal" else "optimal_inaccurate"
+        gval = res.gamma
+        sol = self._solution(res.x, gval)
         residual, cpl_min = self._residual(sol)
-        stats = self.problem.solver_stats
         report = SolveReport(stage=stage, variant=self.variant, status=status, gamma=gval, solve_time=elapsed,
-                             iterations=getattr(stats, "num_iters", None), residual=residual,
+                             iterations=res.iterations, residual=residual,
                              coupling_min_eig=cpl_min, n_variables=self.n_variables, n_lmis=self.n_lmis,
-                             design_points=int(self.points.shape[0]))
+                             design_points=int(self.points.shape[0]), attempts=len(tried) + (res is not best),
+                             solver=res.solver, detail="; ".join(tried))
         _log.debug("%s [%s] gamma=%.6g status=%s %.2fs residual %.2g", stage, self.variant, gval, status,
                    elapsed, residual)
         if status == "optimal_inaccurate":
             tol = 1e3 * o.solver_eps * max(1.0, gval)
-            if not o.accept_inaccurate or residual > tol:
-                raise SolverError(f"LPV LMI solve ({stage}) returned 'optimal_inaccurate' with residual "
+            if not o.accept_inaccurate or not residual <= tol:
+                raise SolverError(f"LPV LMI solve ({stage}) stopped inaccurately ({res.status}) with residual "
                                   f"{residual:.3g} (tolerance {tol:.3g}); not accepted.")
-            warnings.warn(f"LPV LMI solve ({stage}): solver status 'optimal_inaccurate'; residual "
+            warnings.warn(f"LPV LMI solve ({stage}): solver status {res.status!r}; residual "
                           f"{residual:.3g} passed the check.", SolverAccuracyWarning, stacklevel=3)
         return sol, report
 
-    def _solution(self, gval: float) -> LPVSolution:
+    def _bounded(self, feasible: Any, gamma: float, tried: list[str]) -> Any:
+        """The "bound" objective at a feasible gamma: minimize (r_X + r_Y) / 2 over X <= r_X I, Y <= r_Y I.
+
+        Small X and Y keep I - XY away from singular and the controller (4.17)-(4.21) moderate; the
+        feasibility point of the first solve lies deep inside the set, where X reaches 1e6 (GS2) and the
+        frozen loop with the 12th-order beam is unstable near x_H = 0.35 m (docs/gs_design.md, "Back-off
+        objective"). CVXOPT's iterates on this objective stall before its stopping test (dual residual
+        ~1e-1 after 100 iterations) and its infeasibility test fires on a feasible problem, so the solve is
+        stopped at ``objective_iter`` iterations with the infeasibility test off, and its point is taken
+        when our own residual passes; else the feasibility point stays.
+        """
+        from gantry.synthesis.sdp import solve_cvxopt
+
+        o = self.options
+        kwargs = dict(self._solver_attempts()[0][1], feastol=1e-12, maxiters=o.objective_iter)
+        try:
+            res = solve_cvxopt(self.data, self.cost, gamma=gamma, settings=kwargs)
+        except (ArithmeticError, ValueError) as exc:
+            tried.append(f"bound objective: {type(exc).__name__}")
+            return feasible
+        if res.status == "infeasible":
+            tried.append("bound objective: infeasible verdict (ignored, feasible point kept)")
+            return feasible
+        residual, _ = self._residual(self._solution(res.x, gamma))
+        if not residual <= 0.0:
+            tried.append(f"bound objective: residual {residual:.2g} (feasible point kept)")
+            return feasible
+        return replace(res, status="optimal", iterations=feasible.iterations + res.iterations,
+                       solve_seconds=feasible.solve_seconds + res.solve_seconds)
+
+    def _solution(self, x: np.ndarray, gval: float) -> LPVSolution:
         n, nu, ny = self.dims
         K = len(self.bases[2])
-
-        def val(Vs: list | None, shape: tuple[int, ...]) -> np.ndarray | None:
-            if Vs is None:
-                return None
-            # a basis term that enters no constraint (f_k = 0 at every grid point) has no value: 0
-            return np.stack([np.zeros(shape) if V.value is None else np.asarray(V.value, dtype=float) for V in Vs])
-
-        Xv, Yv = val(self.Xk, (n, n)), val(self.Yk, (n, n))
-        Dh = val(self.Dhk, (nu, ny))
+        v = {k: a[0] for k, a in self._prog.unpack(x[None, :]).items()}
         return LPVSolution(gamma=gval, basis_X=self.bases[0], basis_Y=self.bases[1], basis_hat=self.bases[2],
-                           Xk=0.5 * (Xv + np.swapaxes(Xv, 1, 2)), Yk=0.5 * (Yv + np.swapaxes(Yv, 1, 2)),
-                           Ahk=val(self.Ahk, (n, n)), Bhk=val(self.Bhk, (n, ny)), Chk=val(self.Chk, (nu, n)),
-                           Dhk=np.zeros((K, nu, ny)) if Dh is None else Dh, w0=self.w0, t=self.t.copy())
+                           Xk=v["X"], Yk=v["Y"], Ahk=v.get("Ah"), Bhk=v["Bh"], Chk=v["Ch"],
+                           Dhk=v.get("Dh", np.zeros((K, nu, ny))), w0=self.w0, t=self.t.copy())
 
     def _residual(self, sol: LPVSolution) -> tuple[float, float]:
         """Largest eigenvalue of the imposed LMIs + margin, and the smallest coupling eigenvalue (design grid)."""
