@@ -353,3 +353,31 @@ def test_no_control_input_is_a_dimension_error():
     P = GeneralizedPlant.from_matrices(A=[[-1.0]], B1=[[1.0]], B2=np.zeros((1, 0)), C1=[[1.0]], C2=[[1.0]], D21=[[1.0]])
     with pytest.raises(DimensionError, match="nu=0"):
         hinf_lmi(P)
+
+
+# ---- large optima and badly scaled data (issue 24, item 6) ---------------------------
+
+@pytest.mark.parametrize("seed", range(8))
+def test_large_optima_in_bad_units_are_certified_within_2_percent_of_riccati(seed):
+    # the random plant with its disturbances scaled so that gamma_opt is 1e4, 1e5 and 9e5 (T_zw scales with
+    # w: analytic), in units where states, u and y span 1e-3 .. 1e3; second algorithm: the Glover-Doyle
+    # Riccati bisection (SLICOT SB10FD). Certified within 2 % above it, never below, verified norm <= gamma.
+    from gantry.synthesis.scaling import transform_plant
+
+    P = rand_plant(seed)
+    base = hinf_riccati(P).gamma_opt
+    rng = np.random.default_rng(100 + seed)
+    units = dict(omega0=1.0, t=10.0 ** rng.integers(-3, 4, P.n), s_u=10.0 ** rng.integers(-3, 4, P.nu),
+                 s_y=10.0 ** rng.integers(-3, 4, P.ny))
+    for target in (1e4, 1e5, 9e5):
+        g = target / base
+        Q = transform_plant(GeneralizedPlant.from_matrices(
+            A=P.A, B1=P.B1 * g, B2=P.B2, C1=P.C1, C2=P.C2, D11=P.D11 * g, D12=P.D12, D21=P.D21 * g, D22=P.D22,
+            name=f"{P.name}x{target:g}"), **units)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SolverAccuracyWarning)
+            ric = hinf_riccati(Q, options=SynthesisOptions(gamma_max=1e8)).gamma_opt
+            lmi = hinf_lmi(Q)
+        assert ric == pytest.approx(target, rel=2e-3), Q.name
+        assert ric * (1 - 2e-3) <= lmi.gamma <= 1.02 * ric, Q.name
+        assert lmi.verified_norm <= lmi.gamma * 1.001, Q.name
