@@ -31,7 +31,7 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
-from small_experiments import small_lti
+from small_experiments import LTI_DESIGN as LTI_DESIGN_TEXT, small_lti
 from typer.testing import CliRunner
 
 from cli.main import app
@@ -242,6 +242,19 @@ CASES = [
          r"results path results/x exists and is not a folder"),
     Case("missing-experiment", {}, r"nope\.yaml: cannot read experiment file", args=("design", "nope.yaml")),
     Case("experiment-is-a-folder", {"exp.yaml/inner": "x"}, r"exp\.yaml: cannot read experiment file"),
+    # ---- numbers: the YAML 1.2 core schema (issue 25)
+    Case("subnormal-float", {"exp.yaml": "name: x\nmodel:\n  beam: {E: 1e-320}\n"},
+         r"exp\.yaml:3: .*1e-320 is outside the range of normal floating-point numbers"),
+    Case("float-overflow", {"exp.yaml": "name: x\nmodel:\n  beam: {E: 1e400}\n"},
+         r"exp\.yaml:3: .*1e400 is outside the range of normal floating-point numbers"),
+    Case("binary-integer", {"exp.yaml": "name: x\n" + "designs:\n  - {id: A, type: LTI, weights: {omega: 0b101}}\n"},
+         r"exp\.yaml:3: .*omega"),
+    Case("sexagesimal-integer", {"exp.yaml": "name: x\n" + "designs:\n  - {id: A, type: LTI, weights: {omega: 1:30}}\n"},
+         r"exp\.yaml:3: .*omega"),
+    Case("experiment-is-a-fifo", {}, r"exp\.yaml: cannot read experiment file \(it is a FIFO \(named pipe\), not a regular file\)",
+         setup=lambda work: os.mkfifo(work / "exp.yaml")),
+    Case("subnormal-set", {"exp.yaml": "name: x\n" + LTI}, r"--set designs\.A\.weights\.omega=1e-320: .*outside the range",
+         args=("run", "exp.yaml", "--results", "results", "--set", "designs.A.weights.omega=1e-320")),
 ]
 
 
@@ -476,3 +489,54 @@ def test_stray_temporaries_are_ignored_and_cleaned(cache_copy):
     assert "[cached]" in res.output          # the stray folder was not read as the design
     assert not stray_dir.exists() and not stray_file.exists()
     assert live.exists()
+
+
+def test_swapped_cache_entries_are_corrupt_not_each_others_design(tmp_path):
+    # issue 25: two intact entries whose folders were swapped (a restore gone wrong) pass their own content
+    # hashes; the entry's recorded design id and entry name (under the hash) must match what is asked for
+    text = ("name: two\ndesigns:\n" + LTI_DESIGN_TEXT
+            + "  - id: LTI-b\n    type: LTI\n    weights: {omega: 400, zeta: 0.9, c_I: 1000, W_d1: 2.0e4, W_d2: 0.1, "
+              "W_z2: 1.0e-10, W_z3: 6}\n")
+    (tmp_path / "two.yaml").write_text(text)
+    args = ["design", str(tmp_path / "two.yaml"), "--results", str(tmp_path / "results")]
+    first = runner.invoke(app, args)
+    assert first.exit_code == 0, first.output
+    from gantry.io.controller_store import load_design
+
+    cache = tmp_path / "results" / "cache" / "designs"
+    a, b = sorted(cache.iterdir(), key=lambda p: p.name)          # LTI-..., LTI-b-...
+    gammas = {p.name: load_design(p).record["gamma"] for p in (a, b)}
+    assert gammas[a.name] != pytest.approx(gammas[b.name], rel=1e-3)
+    tmp = a.with_name("swap")
+    a.rename(tmp)
+    b.rename(a)
+    tmp.rename(b)
+    res = runner.invoke(app, args)
+    assert res.exit_code == 0, res.output
+    assert "[cached]" not in res.output
+    for name in ("LTI", "LTI-b"):
+        assert re.search(rf"cached design {name} is corrupt: the entry holds design .*; redesigning", flat(res.output))
+    assert {p.name: load_design(p).record["gamma"] for p in (a, b)} == pytest.approx(gammas, rel=1e-9)
+
+
+
+def test_leading_zero_integers_are_decimal_as_in_yaml_1_2(tmp_path):
+    # issue 25: YAML 1.1 read "omega: 0400" as octal 256; the YAML 1.2 core schema reads 400
+    from gantry.io.experiment_loader import load_experiment
+
+    (tmp_path / "exp.yaml").write_text("name: x\ndesigns:\n  - {id: A, type: LTI, weights: {omega: 0400, W_z3: 0777}}\n")
+    w = load_experiment(tmp_path / "exp.yaml").designs[0].weights
+    assert (w.omega, w.W_z3) == (400, 777)
+
+
+
+def test_a_fifo_as_baseline_is_refused_not_waited_on(tmp_path):
+    # issue 25: open() of a FIFO blocks until a writer comes; the baseline is checked to be a regular file
+    from gantry.errors import ConfigError
+    from gantry.runner.regression import read_baseline
+
+    os.mkfifo(tmp_path / "b.json")
+    t0 = time.perf_counter()
+    with pytest.raises(ConfigError, match=r"b\.json: cannot read it \(it is a FIFO \(named pipe\), not a regular file\)"):
+        read_baseline(tmp_path / "b.json")
+    assert time.perf_counter() - t0 < 5.0

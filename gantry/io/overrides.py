@@ -13,7 +13,6 @@ specs and therefore the design cache keys (:func:`gantry.runner.designs.design_k
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -35,15 +34,16 @@ class Override:
 
 
 def parse_value(text: str) -> Any:
-    """``text`` as JSON, else as YAML (a plain word stays a string)."""
+    """``text`` as YAML with the YAML 1.2 core schema's numbers (JSON is YAML; a plain word stays a string;
+    ``0400`` is 400, not octal; a number outside the normal float range is refused,
+    :class:`~gantry.reference.Yaml12Loader`)."""
+    from gantry.reference import load_yaml
+
     try:
-        return json.loads(text)
-    except ValueError:
-        pass
-    try:
-        return yaml.safe_load(text)
+        return load_yaml(text)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"value {text!r} is neither JSON nor YAML ({exc}).") from None
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"value {text!r} is not a valid YAML / JSON value: {problem}.") from None
 
 
 def parse_override(text: str) -> Override:

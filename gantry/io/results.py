@@ -126,6 +126,33 @@ def inside(root: str | os.PathLike[str], *parts: str) -> Path:
     return path
 
 
+def read_regular(path: str | os.PathLike[str], max_bytes: int) -> bytes:
+    """Up to ``max_bytes`` + 1 bytes of an input file that must be a regular file.
+
+    Opened non-blocking and checked with ``fstat`` before it is read: a FIFO, a device or a socket given as an
+    experiment or a baseline would otherwise block ``open()`` or ``read()`` forever.
+
+    Raises
+    ------
+    OSError
+        The file cannot be opened, or is not a regular file (``strerror`` says which kind it is).
+    """
+    import stat
+
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = ("a folder" if stat.S_ISDIR(mode) else "a FIFO (named pipe)" if stat.S_ISFIFO(mode)
+                    else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "a socket" if stat.S_ISSOCK(mode)
+                    else "not a regular file")
+            raise OSError(0, f"it is {kind}, not a regular file", str(path))
+        with os.fdopen(os.dup(fd), "rb") as fh:
+            return fh.read(max_bytes + 1)
+    finally:
+        os.close(fd)
+
+
 def _json_default(obj: Any) -> Any:
     if isinstance(obj, np.ndarray):
         if np.iscomplexobj(obj):

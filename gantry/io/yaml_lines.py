@@ -36,9 +36,10 @@ _MERGE = "tag:yaml.org,2002:merge"
 
 def _read_text(path: Path) -> str:
     """The file's text: bounded size, UTF-8, no NUL bytes."""
+    from gantry.io.results import read_regular
+
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
+        raw = read_regular(path, MAX_FILE_BYTES)
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read experiment file ({exc.strerror or exc}).") from None
     if len(raw) > MAX_FILE_BYTES:

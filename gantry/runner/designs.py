@@ -96,6 +96,8 @@ def _work(item: tuple) -> str:
             return cache_dir
     record["wall_time_s"] = round(time.perf_counter() - t0, 3)
     record["solver_warnings"] = solver_warnings(caught)
+    # the entry's identity, under its content hash: loading compares it with what was asked for
+    record["cache_entry"] = Path(cache_dir).name
     save_design(cache_dir, record, arrays)
     return cache_dir
 
@@ -139,11 +141,22 @@ def _cached(spec: DesignSpec, directory: Path, opts: RunOptions) -> tuple[Stored
     if opts.force or not (directory.exists() or directory.is_symlink()):
         return None, None
     try:
-        return load_design(directory), None
+        stored = load_design(directory)
+        _check_identity(spec, directory, stored.record)
+        return stored, None
     except CorruptDesignError as exc:
         note = f"cached design {spec.id} is corrupt: {exc.reason}; redesigning"
         notice(opts, note)
         return None, note
+
+
+def _check_identity(spec: DesignSpec, directory: Path, record: dict[str, Any]) -> None:
+    """An intact entry must also be the one asked for: its recorded design id and cache entry name (both under
+    the content hash) against ``spec.id`` and the folder's name; a swapped or copied folder is corrupt."""
+    held = (record.get("id"), record.get("cache_entry"))
+    if held != (spec.id, directory.name):
+        raise CorruptDesignError(directory, f"the entry holds design {held[0]!r} (entry {held[1]!r}), not "
+                                            f"{spec.id!r} ({directory.name!r}): folders swapped or copied?")
 
 
 def design_or_load(spec: DesignSpec, params, cache_dir: str | Path, opts: RunOptions

@@ -91,12 +91,18 @@ def read_baseline(path: Path) -> dict[str, Any]:
         Unreadable, not JSON, or not ``{"designs": {id: {"gamma": x}}, "scenarios": {id: {key: x}}}``
         with numbers or null.
     """
+    from gantry.io.limits import MAX_FILE_BYTES
+    from gantry.io.results import read_regular
+
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        raw = read_regular(path, MAX_FILE_BYTES)
+        if len(raw) > MAX_FILE_BYTES:
+            raise ConfigError(f"baseline file {path}: larger than {MAX_FILE_BYTES} bytes; a baseline is a few kB.")
+        data = json.loads(raw.decode("utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"baseline file {path} does not exist (create it with `gantry check --update`).") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"baseline file {path}: cannot read it ({exc}).") from None
+        raise ConfigError(f"baseline file {path}: cannot read it ({getattr(exc, 'strerror', None) or exc}).") from None
     except ValueError as exc:
         raise ConfigError(f"baseline file {path}: not valid JSON ({exc}).") from None
     if not isinstance(data, dict):
