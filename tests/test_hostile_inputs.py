@@ -253,6 +253,13 @@ CASES = [
          r"exp\.yaml:3: .*omega"),
     Case("experiment-is-a-fifo", {}, r"exp\.yaml: cannot read experiment file \(it is a FIFO \(named pipe\), not a regular file\)",
          setup=lambda work: os.mkfifo(work / "exp.yaml")),
+    Case("complex-key", {"exp.yaml": "name: x\n? [a, b]\n: 1\n"}, r"exp\.yaml:2: a mapping key must be a plain name, not a list"),
+    Case("nul-in-include", {"exp.yaml": 'name: x\ninclude: ["a\\0b.yaml"]\n'},
+         r"exp\.yaml:2: include\.0: cannot resolve included file .*embedded null byte"),
+    Case("set-include", {"exp.yaml": "name: x\n" + LTI}, r"--set include=\[other\.yaml\]: includes are resolved when the file loads",
+         args=("run", "exp.yaml", "--results", "results", "--set", "include=[other.yaml]")),
+    Case("set-deeply-nested", {"exp.yaml": "name: x\n" + LTI}, r"nests too deeply",
+         args=("run", "exp.yaml", "--results", "results", "--set", "description=" + "[" * 3000 + "]" * 3000)),
     Case("subnormal-set", {"exp.yaml": "name: x\n" + LTI}, r"--set designs\.A\.weights\.omega=1e-320: .*outside the range",
          args=("run", "exp.yaml", "--results", "results", "--set", "designs.A.weights.omega=1e-320")),
 ]

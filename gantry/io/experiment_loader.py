@@ -59,6 +59,10 @@ def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experime
 
 def _overridden(exp: Experiment, source: Source, overrides: list[Override]) -> Experiment:
     """``exp`` with the overrides applied, schema-validated and checked; errors name the override."""
+    for o in overrides:
+        if o.key.split(".")[0] == "include":
+            raise ConfigError(f"{source.path}: --set {o.text}: includes are resolved when the file loads; --set "
+                              "changes fields of the resolved experiment (put the include into the file).")
     data = resolved_dict(exp)
     paths = apply_overrides(data, overrides)
     try:
@@ -102,7 +106,7 @@ def _merge_includes(path: Path, exp: Experiment, source: Source, chain: tuple[Pa
         target = path.parent / inc
         try:
             resolved = target.resolve()
-        except (OSError, RuntimeError) as exc:
+        except (OSError, RuntimeError, ValueError) as exc:    # ValueError: a NUL byte in the path
             raise ConfigError(source.message(loc, f"cannot resolve included file {str(target)!r} ({exc})")) from None
         if resolved in chain:
             cycle = " -> ".join(str(p) for p in chain[chain.index(resolved):] + (resolved,))

@@ -39,8 +39,12 @@ def parse_value(text: str) -> Any:
     :class:`~gantry.reference.Yaml12Loader`)."""
     from gantry.reference import load_yaml
 
+    if len(text) > 10_000:
+        raise ConfigError(f"value of {len(text)} characters; a --set value is a number, a word or a short list.")
     try:
         return load_yaml(text)
+    except RecursionError:
+        raise ConfigError(f"value {text[:40]!r}... nests too deeply.") from None
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ConfigError(f"value {text!r} is not a valid YAML / JSON value: {problem}.") from None

@@ -102,7 +102,11 @@ def _check_graph(path: Path, root: yaml.Node) -> None:
             seen: dict[str, int] = {}
             for k, v in node.value:
                 line = k.start_mark.line + 1
-                if isinstance(k, yaml.ScalarNode) and k.tag != _MERGE:
+                if not isinstance(k, yaml.ScalarNode):
+                    raise ConfigError(f"{path}:{line}: a mapping key must be a plain name, not a "
+                                      f"{'list' if isinstance(k, yaml.SequenceNode) else 'mapping'} ('? [a, b]' "
+                                      "or '{a: 1}: ...'); experiment keys are field names.")
+                if k.tag != _MERGE:
                     if k.value in seen:
                         raise ConfigError(f"{path}:{line}: duplicate key '{k.value}' (first given on line "
                                           f"{seen[k.value]}); give each key once.")
