@@ -260,6 +260,18 @@ CASES = [
          args=("run", "exp.yaml", "--results", "results", "--set", "include=[other.yaml]")),
     Case("set-deeply-nested", {"exp.yaml": "name: x\n" + LTI}, r"nests too deeply",
          args=("run", "exp.yaml", "--results", "results", "--set", "description=" + "[" * 3000 + "]" * 3000)),
+    # ---- scenario ids that would collide (issue 25: the second run was dropped, its row showed the first's)
+    Case("scenario-id-head-start", {"exp.yaml": "name: x\n" + LTI + (
+        "scenarios:\n"
+        "  - {controllers: [A], profiles: [{distance_mm: 500, type: smooth}], heads: [moving], head_start: 0.2}\n"
+        "  - {controllers: [A], profiles: [{distance_mm: 500, type: smooth}], heads: [moving], head_start: 0.35}\n")},
+         r"exp\.yaml:\d+: scenarios\.1\.heads\.0: scenario A-500mm-smooth-moving is also run by scenarios\.0 with "
+         r"another head_start"),
+    Case("scenario-id-F_max", {"exp.yaml": "name: x\n" + LTI + (
+        "scenarios:\n"
+        "  - {controllers: [A], profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 400}], heads: ['0.4'], horizon: 1.5}\n"
+        "  - {controllers: [A], profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 800}], heads: ['0.4'], horizon: 1.5}\n")},
+         r"scenarios\.1\.heads\.0: scenario A-500mm-optimal-0\.4 is also run by scenarios\.0 with another beam profile"),
     Case("subnormal-set", {"exp.yaml": "name: x\n" + LTI}, r"--set designs\.A\.weights\.omega=1e-320: .*outside the range",
          args=("run", "exp.yaml", "--results", "results", "--set", "designs.A.weights.omega=1e-320")),
 ]

@@ -182,8 +182,17 @@ def _check_drive(loc: tuple[Any, ...], p: Any, prof: Any, params, add: Add) -> N
                  "cannot follow it; lower a_max or v_max")
 
 
-def _profiles(loc: tuple[Any, ...], sc: ScenarioSpec, params, add: Add) -> list[tuple[float, str]]:
-    """(distance in mm, kind) of the scenario's feasible beam profiles; the others are reported."""
+def _spelled(v: Any) -> str:
+    """A spec as text (what a run's content is compared by)."""
+    import json
+
+    dump = v.model_dump(mode="json") if hasattr(v, "model_dump") else v
+    return json.dumps(dump, sort_keys=True, default=str)
+
+
+def _profiles(loc: tuple[Any, ...], sc: ScenarioSpec, params, add: Add) -> list[tuple[float, str, str]]:
+    """(distance in mm, kind, the profile as given) of the scenario's feasible beam profiles; the others are
+    reported."""
     out = []
     for i, p in enumerate(sc.profiles):
         ploc = loc + ("profiles", i)
@@ -203,7 +212,7 @@ def _profiles(loc: tuple[Any, ...], sc: ScenarioSpec, params, add: Add) -> list[
         _check_drive(ploc, p, prof, params, add)
         if duration > sc.horizon:
             add(loc + ("horizon",), f"must cover the motion: profiles.{i} lasts {duration:.4f} s; got {sc.horizon!r}")
-        out.append((dist_mm, kind))
+        out.append((dist_mm, kind, _spelled(p)))
     return out
 
 
@@ -259,6 +268,7 @@ def _check_scenarios(exp: Experiment, params, add: Add) -> None:
     specs = {d.id: d for d in exp.designs}
     l = params.beam.l
     horizons: dict[str, tuple[float, int]] = {}
+    contents: dict[str, tuple[tuple, int]] = {}
     n_runs = 0
     for i, sc in enumerate(exp.scenarios):
         loc = ("scenarios", i)
@@ -269,7 +279,7 @@ def _check_scenarios(exp: Experiment, params, add: Add) -> None:
         if sc.head_profile is not None and "moving" not in sc.heads:
             add(loc + ("head_profile",), "only used by the 'moving' head case, which 'heads' does not list")
         designs = [specs[c] for c in ctrl]
-        for dist_mm, kind in _profiles(loc, sc, params, add):
+        for dist_mm, kind, spelled in _profiles(loc, sc, params, add):
             for h, case in enumerate(sc.heads):
                 hloc = loc + ("heads", h)
                 try:
@@ -288,6 +298,17 @@ def _check_scenarios(exp: Experiment, params, add: Add) -> None:
                     if prev[0] != sc.horizon:
                         add(loc + ("horizon",), f"scenario {sid} is also run by scenarios.{prev[1]} with horizon "
                                                 f"{prev[0]} s; one run cannot have two horizons (got {sc.horizon})")
+                    # a run's content beyond its id: the profile as given, the head's start and motion (issue 25:
+                    # runs that differ only there got one id and the second was dropped from its table)
+                    content = (spelled, case, sc.head_start if case == "moving" else None,
+                               _spelled(sc.head_profile) if case == "moving" else None)
+                    first = contents.setdefault(sid, (content, i))
+                    if first[0] != content:
+                        what = [name for name, a, b in zip(("beam profile", "head case", "head_start",
+                                                            "head_profile"), first[0], content) if a != b]
+                        add(hloc, f"scenario {sid} is also run by scenarios.{first[1]} with another "
+                                  f"{' and '.join(what)}; runs with one id must be the same run (give one of them "
+                                  "another controller id or distance, or put it into another experiment)")
     if n_runs > L.SCENARIO_RUNS_MAX:
         add(("scenarios",), f"expand to {n_runs} simulated runs; at most {L.SCENARIO_RUNS_MAX} "
                             "(gantry.io.limits.SCENARIO_RUNS_MAX)")
@@ -371,7 +392,7 @@ def _check_sampling(exp: Experiment, params, add: Add) -> None:
         add(loc + ("profile",) + where[3:] if where[1:3] == ("profiles", 0) else where, msg)
 
     dist = _profiles(loc, sc, params, add_profile)
-    for dist_mm, _kind in dist:
+    for dist_mm, _kind, _spelled_p in dist:
         try:
             hp, hx, _label = head_case(sc, sp.head, dist_mm)
         except (GantryError, ArithmeticError, ValueError) as exc:
