@@ -272,6 +272,9 @@ CASES = [
         "  - {controllers: [A], profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 400}], heads: ['0.4'], horizon: 1.5}\n"
         "  - {controllers: [A], profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 800}], heads: ['0.4'], horizon: 1.5}\n")},
          r"scenarios\.1\.heads\.0: scenario A-500mm-optimal-0\.4 is also run by scenarios\.0 with another beam profile"),
+    Case("baseline-outside-project", {"exp.yaml": "name: x\n" + LTI + "check: {baseline: ../../../../etc/passwd}\n"},
+         r"exp\.yaml:4: check\.baseline: must be a relative path inside the project, without '\.\.'",
+         args=("check", "exp.yaml", "--results", "results")),
     Case("subnormal-set", {"exp.yaml": "name: x\n" + LTI}, r"--set designs\.A\.weights\.omega=1e-320: .*outside the range",
          args=("run", "exp.yaml", "--results", "results", "--set", "designs.A.weights.omega=1e-320")),
 ]

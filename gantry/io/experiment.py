@@ -119,7 +119,23 @@ class CheckSpec(StrictRecord):
     gamma_rtol: PositiveFloat = 0.01
     final_error_tol_um: PositiveFloat = Field(
         1.0, description="Tolerance on a scenario's final joint error (where the baseline has one) [um].")
-    baseline: str | None = Field(None, description="Baseline file (default results/baseline/<name>.json).")
+    baseline: str | None = Field(None, description="Baseline file (default results/baseline/<name>.json); a "
+                                                     "relative path without '..', from the working directory.")
+
+    @field_validator("baseline")
+    @classmethod
+    def _inside_project(cls, v: str | None) -> str | None:
+        """A baseline named by the experiment stays in the project: relative, no '..' (issue 25: ``../../../../etc/
+        passwd`` was read and compared); ``gantry check --baseline PATH`` names any other file."""
+        from pathlib import PurePath
+
+        if v is None:
+            return v
+        p = PurePath(v)
+        if not v.strip() or "\0" in v or p.is_absolute() or ".." in p.parts:
+            raise ValueError(f"must be a relative path inside the project, without '..' (for another file use "
+                             f"gantry check --baseline); got {v!r}")
+        return v
 
 
 TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head",
