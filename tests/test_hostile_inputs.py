@@ -562,3 +562,14 @@ def test_a_fifo_as_baseline_is_refused_not_waited_on(tmp_path):
     with pytest.raises(ConfigError, match=r"b\.json: cannot read it \(it is a FIFO \(named pipe\), not a regular file\)"):
         read_baseline(tmp_path / "b.json")
     assert time.perf_counter() - t0 < 5.0
+
+
+
+def test_a_huge_integer_in_a_baseline_is_refused_with_its_key(tmp_path):
+    # issue 25: a 400-digit integer raised OverflowError (exit 70)
+    from gantry.errors import ConfigError
+    from gantry.runner.regression import read_baseline
+
+    (tmp_path / "b.json").write_text('{"designs": {"LTI": {"gamma": 1' + "0" * 400 + '}}, "scenarios": {}}')
+    with pytest.raises(ConfigError, match=r"designs\.LTI\.gamma = 10+; allowed keys \['gamma'\] with a finite number"):
+        read_baseline(tmp_path / "b.json")

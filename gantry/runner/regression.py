@@ -79,7 +79,15 @@ def _final_failures(sid: str, ref: dict[str, Any], cur: dict[str, Any], tol_um: 
 
 
 def _number_or_null(v: Any) -> bool:
-    return v is None or (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v))
+    """None, or a finite number that a float holds (a 400-digit integer overflowed ``math.isfinite``)."""
+    if v is None:
+        return True
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
 
 
 def read_baseline(path: Path) -> dict[str, Any]:
