@@ -121,6 +121,12 @@ def _start_without_sigint(proc) -> None:
     if not hasattr(signal, "pthread_sigmask"):
         proc.start()
         return
+    # the resource tracker first: multiprocessing starts it in the first proc.start() and unblocks SIGINT
+    # after it (resource_tracker.ensure_running), so the first worker started with SIGINT unblocked and a
+    # Ctrl-C 20-100 ms after it printed "Fatal Python error: init_import_site" (issue 25)
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
     old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         proc.start()

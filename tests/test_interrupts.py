@@ -158,3 +158,23 @@ def test_worker_exits_when_its_parent_is_killed(tmp_path):
     finally:
         if parent.poll() is None:
             parent.kill()
+
+
+def test_the_first_worker_starts_with_sigint_blocked(tmp_path):
+    # issue 25: multiprocessing's first proc.start() starts the resource tracker and unblocks SIGINT after it,
+    # so the first worker began its imports with SIGINT unblocked; the mask a spawned child starts with is the
+    # one its target sees first (nothing changes it in between)
+    (tmp_path / "maskprobe.py").write_text(
+        "import signal\n\ndef report(c):\n    c.send(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))\n")
+    code = ("import multiprocessing as mp, maskprobe\n"
+            "from gantry.executor import _start_without_sigint\n"
+            "if __name__ == '__main__':\n"
+            "    ctx = mp.get_context('spawn'); a, b = ctx.Pipe()   # a pipe: no semaphore starts the tracker early\n"
+            "    p = ctx.Process(target=maskprobe.report, args=(b,)); _start_without_sigint(p)\n"
+            "    print('BLOCKED', a.recv()); p.join()\n")
+    (tmp_path / "probe_main.py").write_text(code)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(ROOT)]))
+    out = subprocess.run([sys.executable, str(tmp_path / "probe_main.py")], env=env, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "BLOCKED True" in out.stdout
