@@ -88,6 +88,16 @@ def _chain(n: int) -> dict[str, str]:
     return files
 
 
+def _link_below(sub: str):
+    """A link at results/<sub> to a folder outside the sandbox's work folder (with a user's index.json in it)."""
+    def setup(work: Path) -> None:
+        (work.parent / "outside").mkdir()
+        (work.parent / "outside" / "index.json").write_text("the user's own file")
+        (work / "results" / sub).parent.mkdir(parents=True)
+        (work / "results" / sub).symlink_to(work.parent / "outside")
+    return setup
+
+
 def _symlink_out(work: Path) -> None:
     (work.parent / "outside").mkdir()
     (work / "results").mkdir()
@@ -275,6 +285,14 @@ CASES = [
     Case("baseline-outside-project", {"exp.yaml": "name: x\n" + LTI + "check: {baseline: ../../../../etc/passwd}\n"},
          r"exp\.yaml:4: check\.baseline: must be a relative path inside the project, without '\.\.'",
          args=("check", "exp.yaml", "--results", "results")),
+    # ---- links inside the results tree that point outside it (issue 25: designs were copied through them)
+    Case("link-at-designs", {"exp.yaml": "name: x\n" + LTI}, r"results path results/x/designs is a link to .*outside"
+         r"|results/x/designs is a link to .*; gantry writes only inside the results root", setup=_link_below("x/designs")),
+    Case("link-at-cache-designs", {"exp.yaml": "name: x\n" + LTI},
+         r"results/cache/designs is a link to .*; gantry writes only inside the results root",
+         setup=_link_below("cache/designs")),
+    Case("link-at-figures", {"exp.yaml": "name: x\n" + LTI},
+         r"results/x/figures is a link to .*; gantry writes only inside the results root", setup=_link_below("x/figures")),
     Case("subnormal-set", {"exp.yaml": "name: x\n" + LTI}, r"--set designs\.A\.weights\.omega=1e-320: .*outside the range",
          args=("run", "exp.yaml", "--results", "results", "--set", "designs.A.weights.omega=1e-320")),
 ]

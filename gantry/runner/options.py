@@ -92,3 +92,31 @@ class RunOptions:
                               "with --results.") from None
         if not os.access(root, os.W_OK | os.X_OK):
             raise ConfigError(f"the results folder {root} is not writable; choose another with --results.")
+        self.check_no_links(*names)
+
+    #: The folders gantry writes into, below the results root and below each experiment folder.
+    _ROOT_FOLDERS = ("cache", "cache/designs", "baseline", "bench")
+    _EXPERIMENT_FOLDERS = ("", "designs", "scenarios", "figures", "sampling", "sampling/designs", "sweeps", "tune")
+
+    def check_no_links(self, *names: str) -> None:
+        """Refuse a symbolic link (or anything that resolves outside the results root) where gantry writes.
+
+        A link at ``results/<exp>/designs`` pointing elsewhere made every design copy, and the removal of an
+        ``index.json``, happen there (issue 25): the containment test joined the folder first and then
+        resolved links relative to it. Checked before any work, for the folders of the results tree.
+
+        Raises
+        ------
+        ConfigError
+            Naming the link and where it points.
+        """
+        root = Path(self.results_root)
+        base = root.resolve()
+        paths = [root / f for f in self._ROOT_FOLDERS]
+        for n in names:
+            paths += [root / n / f if f else root / n for f in self._EXPERIMENT_FOLDERS]
+        for path in paths:
+            if path.is_symlink() or (path.exists() and not path.resolve().is_relative_to(base)):
+                raise ConfigError(f"results path {path} is a link to {path.resolve()}; gantry writes only inside the "
+                                  f"results root {base} and does not follow links there. Remove the link, or "
+                                  "choose another --results.")
