@@ -591,3 +591,21 @@ def test_a_huge_integer_in_a_baseline_is_refused_with_its_key(tmp_path):
     (tmp_path / "b.json").write_text('{"designs": {"LTI": {"gamma": 1' + "0" * 400 + '}}, "scenarios": {}}')
     with pytest.raises(ConfigError, match=r"designs\.LTI\.gamma = 10+; allowed keys \['gamma'\] with a finite number"):
         read_baseline(tmp_path / "b.json")
+
+
+def test_a_users_file_where_a_run_writes_is_not_replaced(tmp_path):
+    # issue 25: a file the user put where a run's log or summary goes was replaced without a word
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    args = ["run", str(tmp_path / "sc.yaml"), "--results", str(tmp_path / "results")]
+    target = tmp_path / "results" / "sc" / "scenarios" / "LTI-10mm-smooth-moving.json"
+    target.parent.mkdir(parents=True)
+    target.write_text("my notes, not a gantry summary")
+    res = runner.invoke(app, args)
+    assert res.exit_code == 2, res.output
+    assert re.search(r"LTI-10mm-smooth-moving\.json exists and was not written by gantry .*does not replace it",
+                     flat(res.output)), res.output
+    assert target.read_text() == "my notes, not a gantry summary"
+    target.unlink()
+    again = runner.invoke(app, args)            # without it, the run goes through; a rerun replaces its own files
+    assert again.exit_code == 0, again.output
+    assert runner.invoke(app, args).exit_code == 0

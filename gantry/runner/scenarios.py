@@ -82,6 +82,7 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
                     hp, hx, label = head_case(spec, case, dist_mm)
                     sid = scenario_id(cid, dist_mm, kind, label)
                     inside(out, f"{sid}.json")  # a safe file name inside the results root (checked at load)
+                    _not_a_users_file(out, sid)
                     scen = Scenario(name=sid, beam_profile=prof, horizon=spec.horizon, controller=ctrl,
                                     head_profile=hp, head_fixed=hx, actuator=sim.actuator,
                                     friction=FrictionSplit(joint_fraction=sim.friction_joint_fraction),
@@ -104,6 +105,27 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
                     by_id[sid] = ScenarioJob(sid, cid, table, dist_mm, kind, label, scen, sim_params, str(out),
                                              sim.mcap, meta, run_start_ns)
     return list(by_id.values())
+
+
+#: What the files of a scenario run start with when gantry wrote them (MCAP magic, JSON object, npz = zip).
+_OWN_FILES = ((".mcap", b"\x89MCAP"), (".json", b"{"), (".traces.npz", b"PK"))
+
+
+def _not_a_users_file(out: Path, sid: str) -> None:
+    """Refuse, before any run, to replace a file at a run's output path that gantry did not write (issue 25:
+    a user's file where an MCAP log goes was replaced without a word)."""
+    for suffix, magic in _OWN_FILES:
+        f = out / f"{sid}{suffix}"
+        if f.is_symlink() or (f.exists() and not f.is_file()):
+            raise ConfigError(f"{f} exists and is not a regular file; gantry does not replace it. Move it away or "
+                              "choose another --results folder.")
+        if f.exists():
+            with open(f, "rb") as fh:
+                head = fh.read(len(magic))
+            if head != magic and f.stat().st_size > 0:
+                raise ConfigError(f"{f} exists and was not written by gantry (it does not start like a "
+                                  f"{suffix.lstrip('.')} file of a run); gantry does not replace it. Move it away "
+                                  "or choose another --results folder.")
 
 
 def _run_job(job: ScenarioJob) -> dict[str, Any]:
