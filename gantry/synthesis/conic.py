@@ -36,12 +36,9 @@ import scipy.sparse as sp
 
 from gantry.errors import DimensionError
 
-__all__ = ["AffineLMIProgram", "ConicData", "Cone", "ConicSolve", "svec", "smat", "solve_clarabel",
-           "clarabel_version"]
+__all__ = ["AffineLMIProgram", "ConicData", "Cone", "ConicSolve", "svec", "solve_clarabel"]
 
 _SQRT2 = math.sqrt(2.0)
-#: The cone kinds: "psd" (F <= -margin I), "nonneg" (f >= 0), "soc" (f_0 >= ||f_1..k||).
-CONE_KINDS = ("psd", "nonneg", "soc")
 
 
 def _svec_index(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -55,22 +52,6 @@ def svec(M: np.ndarray) -> np.ndarray:
     """Clarabel's scaled upper-triangle vector of the symmetric matrices M (..., m, m) -> (..., m(m+1)/2)."""
     r, c, s = _svec_index(M.shape[-1])
     return M[..., r, c] * s
-
-
-def smat(v: np.ndarray, m: int) -> np.ndarray:
-    """Inverse of :func:`svec` for one vector."""
-    r, c, s = _svec_index(m)
-    M = np.zeros((m, m))
-    M[r, c] = v / s
-    M[c, r] = v / s
-    return M
-
-
-def clarabel_version() -> str:
-    """The installed Clarabel version (for the records)."""
-    import clarabel
-
-    return str(getattr(clarabel, "__version__", "unknown"))
 
 
 @dataclass(frozen=True)
@@ -137,7 +118,6 @@ class ConicData:
 
     cones: tuple[Cone, ...]
     n_variables: int
-    assembly_seconds: float
 
     @property
     def n_lmis(self) -> int:
@@ -300,7 +280,6 @@ class AffineLMIProgram:
 
     def assemble(self) -> ConicData:
         """Probe every constraint in its local values; exact coefficients."""
-        t0 = time.perf_counter()
         cones = []
         for kind, fn, margin, label, local in self._constraints:
             layout, L = self._local_layout(local)
@@ -323,7 +302,7 @@ class AffineLMIProgram:
                 M = -M
                 F0 = M[0]
             cones.append(Cone(kind=kind, dim=M.shape[1], F=M[2:] - M[0], F0=F0, Fg=M[1] - M[0], L=L, label=label))
-        return ConicData(cones=tuple(cones), n_variables=self.n_variables, assembly_seconds=time.perf_counter() - t0)
+        return ConicData(cones=tuple(cones), n_variables=self.n_variables)
 
 
 def solve_clarabel(data: ConicData, c: np.ndarray, *, gamma: float | None, settings: Mapping[str, Any],

@@ -37,14 +37,7 @@ import scipy.sparse as sp
 
 from gantry.synthesis.conic import ConicData, ConicSolve
 
-__all__ = ["solve_cvxopt", "pivot_terms", "cvxopt_version"]
-
-
-def cvxopt_version() -> str:
-    """The installed CVXOPT version (for the records)."""
-    import cvxopt
-
-    return str(getattr(cvxopt, "__version__", "unknown"))
+__all__ = ["solve_cvxopt", "pivot_terms"]
 
 
 def pivot_terms(F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -161,7 +161,6 @@ class SampledCheck(_StabilityOverGrid):
     T: float = 1e-4
 
     _measure: ClassVar[str] = "spectral_radius"
-    _limit: ClassVar[float] = 1.0
     _name: ClassVar[str] = "sampled_stability"
     _condition: ClassVar[str] = f"spectral radius < exp(-{STABILITY_MARGIN:g} rad/s * T)"
 
@@ -271,7 +270,7 @@ def frozen_stability(synth: LPVSynthesisResult, weights: GSWeights, *, x_H: Sequ
     P = loop_stack(_loop_blocks(weights.kind == "GS3", params, N, actuator), xs)
     worst = np.max(np.linalg.eigvals(closed_loop_matrices(P, K)[0]).real, axis=1)
     return FrozenCheck(label=label or f"N={N}, {actuator} actuator", x_H=xs, max_real_pole=worst,
-                       stable=bool(np.all(worst < -STABILITY_MARGIN)))
+                       stable=bool(np.all(worst < FrozenCheck._limit)))
 
 
 def _zoh_stack(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:

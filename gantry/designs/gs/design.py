@@ -46,8 +46,9 @@ def default_gs_options(*, design_modes: int = 1, **changes: Any) -> LPVSynthesis
     * the pole region |s| < 3e3 rad/s (:data:`DEFAULT_POLE_REGION`) on the
       frozen closed loops at the design points, so that the 10 kHz loop is
       stable and the controller's gain bounded without z2 (the thesis's structure);
-    * gamma by bisection on fixed-gamma problems, certified on the dense grid,
-      special cases (X or Y constant) checked;
+    * gamma by the back-off search (``gamma_search="backoff"``, docs/gs_design.md, section 3): one
+      min-gamma solve, then certified feasibility solves (no objective, no variable bound) at 2 %, 5 %,
+      12.5 %, ... above it, each checked on the dense grid and by the frozen and 10 kHz acceptance test;
     * with a design model of ``design_modes`` > 1 flexible modes (the light beams of Section 5.3): a cubic
       basis and 2 rebalancing re-solves of the first min-gamma problem (``rebalance_iter``). With the
       second mode, the quadratic basis gives gamma ~ 90-110 where the frozen optimum is 4.9 (40 % beam of

@@ -29,8 +29,9 @@ from __future__ import annotations
 import logging
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -114,9 +115,22 @@ class _Search:
         self.progress = progress
         self.accept: Callable[[LPVSynthesisResult], str | Rejection | None] | None = None
         self.coordinates: Any = None
-        self.last_outcome = ""
         self.split = {"construction": 0.0, "solver": 0.0, "dense_check": 0.0, "acceptance": 0.0,
                       "reconstruction": 0.0}
+
+    @property
+    def last_outcome(self) -> str:
+        """The verdict of the last step ("certified", "rejected", "infeasible", "solver error", ...)."""
+        return self.steps[-1].outcome.split(":", 1)[0] if self.steps else ""
+
+    @contextmanager
+    def _timed(self, kind: str) -> Iterator[None]:
+        """Add the wall time of the block to ``split[kind]``."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.split[kind] += time.perf_counter() - t0
 
     def provisional(self, sol: LPVSolution, ver: LMIVerification | None) -> LPVSynthesisResult:
         """A result around a candidate solution (for the caller's acceptance test)."""
@@ -142,22 +156,18 @@ class _Search:
     def problem(self, variant: str, fixed: bool, opts: LPVSynthesisOptions) -> DesignProblem:
         key = (variant, fixed, id(opts))
         if key not in self.cache:
-            t0 = time.perf_counter()
-            self.cache[key] = DesignProblem(self.design, opts, self.w0, self.t,
-                                            _variant_bases(variant, self.base, self.design.names),
-                                            fixed_gamma=fixed, region_scale=self.region_scale, variant=variant,
-                                            region_points=self.region_points)
-            self.split["construction"] += time.perf_counter() - t0
+            with self._timed("construction"):
+                self.cache[key] = DesignProblem(self.design, opts, self.w0, self.t,
+                                                _variant_bases(variant, self.base, self.design.names),
+                                                fixed_gamma=fixed, region_scale=self.region_scale, variant=variant,
+                                                region_points=self.region_points)
         return self.cache[key]
 
     def min_gamma(self, variant: str, opts: LPVSynthesisOptions, stage: str = "min-gamma") -> float | None:
+        prob = self.problem(variant, False, opts)
         try:
-            prob = self.problem(variant, False, opts)
-            t0 = time.perf_counter()
-            try:
+            with self._timed("solver"):
                 sol, rep = prob.solve(stage=stage)
-            finally:
-                self.split["solver"] += time.perf_counter() - t0
         except (InfeasibleError, SolverError) as exc:
             self.solves.append(failed_report(stage, variant, float("nan"), exc, self.design.size))
             return None
@@ -168,8 +178,8 @@ class _Search:
 
     def rebalanced_min_gamma(self, variant: str, opts: LPVSynthesisOptions) -> float | None:
         """The min-gamma solve, then ``options.rebalance_iter`` re-solves in state coordinates that equalize the
-        diagonals of X and Y (:func:`~gantry.synthesis.lpv.coordinates.rebalance_factors`); the search goes on in the last coordinates whose solve
-        succeeded. Returns the last min-gamma value (None if the first solve failed)."""
+        diagonals of X and Y (:func:`~gantry.synthesis.lpv.coordinates.rebalance_factors`); the search goes on in
+        the last coordinates whose solve succeeded. Returns the last min-gamma value (None if the first solve failed)."""
         g = self.min_gamma(variant, opts)
         for _ in range(self.options.rebalance_iter if g is not None else 0):
             f = rebalance_factors(self.last_min, self.design.points)
@@ -222,34 +232,27 @@ class _Search:
         worst = None
         rejections = 0
         for rnd in range(self.options.refine_rounds + 1):
+            prob = self.problem(variant, True, opts)
             try:
-                prob = self.problem(variant, True, opts)
-                t0 = time.perf_counter()
-                try:
+                with self._timed("solver"):
                     sol, rep = prob.solve(gamma, stage=stage)
-                finally:
-                    self.split["solver"] += time.perf_counter() - t0
             except (InfeasibleError, SolverError) as exc:
                 self.solves.append(failed_report(stage, variant, gamma, exc, self.design.size))
                 outcome = "infeasible" if isinstance(exc, InfeasibleError) else "solver error"
                 self._step(stage, variant, gamma, outcome, worst)
-                self.last_outcome = outcome
                 return None
             self.solves.append(rep)
-            t0 = time.perf_counter()
-            ver = None if self.dense is None else verify_lpv(sol, self.dense)
-            worst = None if ver is None else float(np.max(ver.scores()))
-            self.split["dense_check"] += time.perf_counter() - t0
+            with self._timed("dense_check"):
+                ver = None if self.dense is None else verify_lpv(sol, self.dense)
+                worst = None if ver is None else float(np.max(ver.scores()))
             if ver is None or ver.passed:
-                t0 = time.perf_counter()
-                reason = self._reconstruction_failure(sol)
-                self.split["reconstruction"] += time.perf_counter() - t0
+                with self._timed("reconstruction"):
+                    reason = self._reconstruction_failure(sol)
                 # the caller's acceptance test applies to the final formulation only (not to phase 1 of a
                 # pole-region search)
                 if reason is None and self.accept is not None and opts is self.options:
-                    t0 = time.perf_counter()
-                    reason = self.accept(self.provisional(sol, ver))
-                    self.split["acceptance"] += time.perf_counter() - t0
+                    with self._timed("acceptance"):
+                        reason = self.accept(self.provisional(sol, ver))
                 if reason:
                     pts = getattr(reason, "points", None)
                     rejections += 1
@@ -258,16 +261,13 @@ class _Search:
                         self._step(stage, variant, gamma, f"refined: {reason}", worst)
                         continue
                     self._step(stage, variant, gamma, f"rejected: {reason}", worst)
-                    self.last_outcome = "rejected"
                     return None
                 self._step(stage, variant, gamma, "certified", worst)
-                self.last_outcome = "certified"
                 return _Cert(gamma, sol, ver, variant, self.design.points)
             if self.on_failure == "raise" or rnd == self.options.refine_rounds:
                 break
             self._refine(ver)
         self._step(stage, variant, gamma, "dense check failed", worst)
-        self.last_outcome = "dense check failed"
         return None
 
     def _reconstruction_failure(self, sol: LPVSolution) -> str | None:

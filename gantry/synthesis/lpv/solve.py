@@ -36,7 +36,6 @@ _log = logging.getLogger("gantry.synthesis.lpv")
 _PLANT_KEYS = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21")
 
 
-
 @dataclass(frozen=True)
 class SolveReport:
     """Status of one conic solve.
@@ -131,7 +130,6 @@ class DesignProblem:
         S = plant.stacked()
         if np.any(S["D22"] != 0):
             raise DimensionError("hinf_lpv needs D22 = 0 (no direct feedthrough from u to y); got a nonzero D22.")
-        t_build = time.perf_counter()
         self.options, self.w0, self.t, self.bases, self.variant = options, float(w0), np.asarray(t, float), bases, variant
         self.fixed_gamma = fixed_gamma
         self.Ps = scale_stack(S, self.w0, self.t)
@@ -236,7 +234,6 @@ class DesignProblem:
         self.cost = prog.cost_vector()
         self.n_lmis = self.data.n_lmis
         self.n_variables = self.data.n_variables
-        self.build_seconds = time.perf_counter() - t_build
 
     # ------------------------------------------------------------------ solve
     def _solver_attempts(self) -> list[tuple[str, dict[str, Any]]]:
