@@ -410,3 +410,15 @@ def test_cubic_basis_has_four_terms_per_parameter():
 
     b = _base_basis(LPVSynthesisOptions(basis="cubic", **PLAIN), toy_lpv(grid=(0.0, 0.25, 0.5, 0.75, 1.0)))
     assert len(b) == 4
+
+
+def test_clarabel_and_cvxopt_certify_the_same_gamma_on_a_regular_toy_plant():
+    # the two conic solvers of the engine on a small, well-scaled problem (second algorithm for the solver);
+    # with the default "bound" objective each solves it itself (CVXOPT in two stages, Clarabel directly)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = {s: hinf_lpv(_skewed_toy_lpv(1.0), options=LPVSynthesisOptions(solver=s, **PLAIN))
+               for s in ("CVXOPT", "CLARABEL")}
+    assert res["CLARABEL"].gamma == pytest.approx(res["CVXOPT"].gamma, rel=0.01)
+    assert {s.solver for s in res["CLARABEL"].solves if s.solver} == {"CLARABEL"}
+    assert not any("bound objective" in s.detail for s in res["CLARABEL"].solves)

@@ -281,9 +281,10 @@ class DesignProblem:
         tried: list[str] = []
         res = None
         best = None
-        # with the "bound" objective, feasibility first (c = 0: CVXOPT converges in ~25 iterations and its
-        # infeasibility verdict is reliable), then the objective (below)
-        cost = np.zeros_like(self.cost) if self.minimize_bound else self.cost
+        # with the "bound" objective and CVXOPT, feasibility first (c = 0: CVXOPT converges in ~25 iterations and
+        # its infeasibility verdict is reliable), then the objective (below); Clarabel solves the objective itself
+        two_stage = self.minimize_bound and o.solver == "CVXOPT"
+        cost = np.zeros_like(self.cost) if two_stage else self.cost
         for solver, kwargs in self._solver_attempts():
             run = solve_cvxopt if solver == "CVXOPT" else solve_clarabel
             try:
@@ -300,7 +301,7 @@ class DesignProblem:
             best = best or res              # an inaccurate stop: kept, accepted if its residual passes
             res = None
         res = res or best
-        if self.minimize_bound and res is not None and res.status != "infeasible":
+        if two_stage and res is not None and res.status != "infeasible":
             res = self._bounded(res, float(gamma), tried)
         elapsed = time.perf_counter() - t0
         if res is None:
@@ -329,7 +330,7 @@ class DesignProblem:
         return sol, report
 
     def _bounded(self, feasible: Any, gamma: float, tried: list[str]) -> Any:
-        """The "bound" objective at a feasible gamma: minimize (r_X + r_Y) / 2 over X <= r_X I, Y <= r_Y I.
+        """The "bound" objective at a feasible gamma (CVXOPT): minimize (r_X + r_Y) / 2 over X <= r_X I, Y <= r_Y I.
 
         Small X and Y keep I - XY away from singular and the controller (4.17)-(4.21) moderate; the
         feasibility point of the first solve lies deep inside the set, where X reaches 1e6 (GS2) and the
