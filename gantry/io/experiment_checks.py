@@ -32,6 +32,7 @@ designing, and reports it with the file, line and field
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from typing import Any, Callable
@@ -184,8 +185,6 @@ def _check_drive(loc: tuple[Any, ...], p: Any, prof: Any, params, add: Add) -> N
 
 def _spelled(v: Any) -> str:
     """A spec as text (what a run's content is compared by)."""
-    import json
-
     dump = v.model_dump(mode="json") if hasattr(v, "model_dump") else v
     return json.dumps(dump, sort_keys=True, default=str)
 

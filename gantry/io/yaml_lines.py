@@ -28,6 +28,7 @@ import yaml
 
 from gantry.errors import ConfigError
 from gantry.io.limits import MAX_ALIASES, MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES
+from gantry.io.results import read_regular
 from gantry.reference import Yaml12Loader
 
 Path_ = tuple[Any, ...]
@@ -36,8 +37,6 @@ _MERGE = "tag:yaml.org,2002:merge"
 
 def _read_text(path: Path) -> str:
     """The file's text: bounded size, UTF-8, no NUL bytes."""
-    from gantry.io.results import read_regular
-
     try:
         raw = read_regular(path, MAX_FILE_BYTES)
     except OSError as exc:

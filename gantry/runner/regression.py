@@ -33,7 +33,8 @@ from typing import Any
 
 from gantry.errors import ConfigError
 from gantry.io.experiment_loader import load_experiment
-from gantry.io.results import write_json
+from gantry.io.limits import MAX_FILE_BYTES
+from gantry.io.results import read_regular, write_json
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
 
@@ -99,9 +100,6 @@ def read_baseline(path: Path) -> dict[str, Any]:
         Unreadable, not JSON, or not ``{"designs": {id: {"gamma": x}}, "scenarios": {id: {key: x}}}``
         with numbers or null.
     """
-    from gantry.io.limits import MAX_FILE_BYTES
-    from gantry.io.results import read_regular
-
     try:
         raw = read_regular(path, MAX_FILE_BYTES)
         if len(raw) > MAX_FILE_BYTES:
