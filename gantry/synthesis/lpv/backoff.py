@@ -3,7 +3,6 @@ one min-gamma solve, then certified fixed-gamma solves on a fixed ladder of back
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from gantry.errors import VerificationError
@@ -42,7 +41,7 @@ def backoff_search(run: Any, main: str, options: LPVSynthesisOptions) -> tuple[A
 
     The certified gamma is (1 + delta) times the optimum of a convex problem, a continuous function of
     the plant data; no accept/reject decision near the optimum steers it.
-    ``run`` is the search state of :func:`~gantry.synthesis.lpv.search.hinf_lpv` (its ``certify``,
+    ``run`` is the search state of :func:`~gantry.synthesis.lpv.search.hinf_lpv` (its ``certify``, ``bisect``,
     ``min_gamma`` and ``rebalanced_min_gamma``). Returns (certificate, gamma_min on the final grid, first
     gamma_min).
     """
@@ -63,14 +62,8 @@ def backoff_search(run: Any, main: str, options: LPVSynthesisOptions) -> tuple[A
             if k == 0:
                 return cert, g_min, first
             # a rung above the first: bisect (geometric) between the rung below, not achieved, and this one
-            lo = (1.0 + ladder[k - 1]) * g_min
-            for _ in range(options.backoff_bisect):
-                mid = math.sqrt(lo * cert.gamma)
-                better = run.certify(main, mid, "back-off bisect", options)
-                if better is not None:
-                    cert = better
-                else:
-                    lo = mid
+            cert, _ = run.bisect(main, cert, (1.0 + ladder[k - 1]) * g_min, options, "back-off bisect",
+                                 options.backoff_bisect, rtol=0.0)
             return cert, g_min, first
         if run.last_outcome == "infeasible" and run.design.size > grid_of_min:
             # the refined grid costs gamma: its own optimum, then the same back-off again
