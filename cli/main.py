@@ -8,6 +8,7 @@ The help texts below are what a user reads: plain words, no markup.
 
 from __future__ import annotations
 
+import errno
 import sys
 from enum import Enum
 from pathlib import Path
@@ -17,6 +18,7 @@ import typer
 from rich.console import Console
 from rich.text import Text
 
+from cli.terminal import TerminalStream
 from gantry import __version__, errors
 
 HELP = """Reproduce J. M. Rieber's 2001 thesis on H-infinity and gain-scheduled control of a flexible
@@ -39,13 +41,19 @@ bench_app = typer.Typer(add_completion=False, help="Benchmarks against other pub
                         rich_markup_mode=None)
 app.add_typer(bench_app, name="bench")
 
-console = Console(width=None if sys.stdout.isatty() else 160)
-err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160, markup=False, highlight=False)
+# the terminal is written last and its failures never stop a stage (cli/terminal.py)
+stdout, stderr = TerminalStream("stdout"), TerminalStream("stderr")
+console = Console(file=stdout, width=None if stdout.isatty() else 160)
+err_console = Console(file=stderr, width=None if stderr.isatty() else 160, markup=False, highlight=False)
 
 DEFAULT_EXPERIMENT = Path("experiments/default.yaml")
 
 EXIT_OK, EXIT_CHECK, EXIT_INPUT, EXIT_SYNTHESIS, EXIT_SIMULATION, EXIT_INTERNAL = 0, 1, 2, 3, 4, 70
 EXIT_INTERRUPTED = 130
+#: OSError numbers that are the environment's fault (exit 2 with the path, not a traceback).
+ENVIRONMENT_ERRNOS = frozenset(getattr(errno, n) for n in ("ENOSPC", "EDQUOT", "EFBIG", "EROFS", "EACCES", "EPERM",
+                                                          "ENOTDIR", "EISDIR", "ENOENT", "ELOOP", "ENAMETOOLONG",
+                                                          "EMFILE", "ENFILE", "EIO") if hasattr(errno, n))
 
 
 class Executor(str, Enum):
@@ -92,6 +100,15 @@ def _run(fn, *args, **kwargs):
     except KeyboardInterrupt:
         err_console.print("interrupted")
         raise typer.Exit(EXIT_INTERRUPTED) from None
+    except OSError as exc:
+        if exc.errno not in ENVIRONMENT_ERRNOS:
+            raise
+        # the machine, not the input: a full disk, a quota, a read-only or vanished folder (nothing half-written)
+        where = f" ({exc.filename})" if exc.filename else ""
+        err_console.print(Text.assemble(("error:", "bold red"), f" {exc.strerror or exc}{where}; "
+                                        "nothing half-written is left. Free the space or choose another --results, "
+                                        "then rerun (finished work is kept)."), soft_wrap=True)
+        raise typer.Exit(EXIT_INPUT) from None
     except EOFError as exc:  # click would report it as "Aborted!" (exit 1); it is a bug
         raise RuntimeError(f"unexpected end of input: {exc}") from exc
 
@@ -110,7 +127,7 @@ ExperimentArg = typer.Argument(None, help="Experiment YAML file (default: experi
                                show_default=False)
 JobsOpt = typer.Option(1, "--jobs", "-j", min=1, help="Parallel worker processes.")
 ForceOpt = typer.Option(False, "--force", help="Redo cached designs.")
-ResultsOpt = typer.Option(Path("results"), "--results", help="Results root directory.")
+ResultsOpt = typer.Option("results", "--results", help="Results root directory.")
 ExecutorOpt = typer.Option(Executor.local, "--executor", help="Where scenarios and sweeps run: on this machine "
                                                               "(local) or on a Dask cluster (dask).")
 SchedulerOpt = typer.Option(None, "--scheduler", help="Dask scheduler address (with --executor dask).")
@@ -143,7 +160,7 @@ def _render():
     return render
 
 
-def _options(jobs: int, executor: Executor | str, scheduler: Optional[str], results: Path, force: bool = False,
+def _options(jobs: int, executor: Executor | str, scheduler: Optional[str], results: str | Path, force: bool = False,
              overrides: Optional[List[str]] = None):
     r = _runner()
     from cli.render import RichProgress
@@ -160,7 +177,7 @@ def _stage(name: str, experiment: Optional[Path], opts) -> None:
 
 
 @app.command()
-def validate(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt,
+def validate(experiment: Optional[Path] = ExperimentArg, results: str = ResultsOpt,
              overrides: Optional[List[str]] = SetOpt) -> None:
     """Check the experiment file (schema, limits, feasibility) without running or writing anything."""
     _stage("validate", experiment, _options(1, "local", None, results, overrides=overrides))
@@ -168,7 +185,7 @@ def validate(experiment: Optional[Path] = ExperimentArg, results: Path = Results
 
 @app.command()
 def design(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
-           results: Path = ResultsOpt, executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
+           results: str = ResultsOpt, executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
            overrides: Optional[List[str]] = SetOpt) -> None:
     """Synthesize, verify and store the experiment's controllers (cached by a hash of their inputs)."""
     _stage("design", experiment, _options(jobs, executor, scheduler, results, force, overrides))
@@ -176,21 +193,21 @@ def design(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, j
 
 @app.command()
 def simulate(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
-             results: Path = ResultsOpt, executor: Executor = ExecutorOpt,
+             results: str = ResultsOpt, executor: Executor = ExecutorOpt,
              scheduler: Optional[str] = SchedulerOpt, overrides: Optional[List[str]] = SetOpt) -> None:
     """Run the experiment's closed-loop scenarios and its sampling study; write MCAP logs and settling times."""
     _stage("simulate", experiment, _options(jobs, executor, scheduler, results, force, overrides))
 
 
 @app.command()
-def report(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt,
+def report(experiment: Optional[Path] = ExperimentArg, results: str = ResultsOpt, jobs: int = JobsOpt,
            overrides: Optional[List[str]] = SetOpt) -> None:
     """Write report.md, tables.json, CSV tables and figures; print the tables."""
     _stage("report", experiment, _options(jobs, "local", None, results, overrides=overrides))
 
 
 @app.command()
-def sweep(experiment: Optional[Path] = ExperimentArg, jobs: int = JobsOpt, results: Path = ResultsOpt,
+def sweep(experiment: Optional[Path] = ExperimentArg, jobs: int = JobsOpt, results: str = ResultsOpt,
           executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
           overrides: Optional[List[str]] = SetOpt) -> None:
     """Run the experiment's parameter sweeps (each value a derived experiment; local processes or Dask)."""
@@ -199,7 +216,7 @@ def sweep(experiment: Optional[Path] = ExperimentArg, jobs: int = JobsOpt, resul
 
 @app.command()
 def run(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs: int = JobsOpt,
-        results: Path = ResultsOpt, executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
+        results: str = ResultsOpt, executor: Executor = ExecutorOpt, scheduler: Optional[str] = SchedulerOpt,
         overrides: Optional[List[str]] = SetOpt) -> None:
     """Everything: design, simulate (with the sampling study), the parameter sweeps, then report."""
     _stage("run", experiment, _options(jobs, executor, scheduler, results, force, overrides))
@@ -208,7 +225,7 @@ def run(experiment: Optional[Path] = ExperimentArg, force: bool = ForceOpt, jobs
 @app.command()
 def check(experiment: Optional[Path] = ExperimentArg, baseline: Optional[Path] = typer.Option(
         None, "--baseline", help="Baseline JSON (default results/baseline/<name>.json)."),
-        jobs: int = JobsOpt, results: Path = ResultsOpt,
+        jobs: int = JobsOpt, results: str = ResultsOpt,
         update: bool = typer.Option(False, "--update", help="Write the current values as the new baseline."),
         overrides: Optional[List[str]] = SetOpt) -> None:
     """Rerun and compare settling times and gammas with the committed baseline (exit 1 if one moved)."""
@@ -226,7 +243,7 @@ def tune(experiment: Path = typer.Argument(..., show_default=False,
          trials: Optional[int] = typer.Option(None, "--trials", min=1,
                                               help="Budget: trials the study holds when done (default: tune.trials)."),
          restart: bool = typer.Option(False, "--restart", help="Delete the stored study and start anew."),
-         jobs: int = JobsOpt, results: Path = ResultsOpt, executor: Executor = ExecutorOpt,
+         jobs: int = JobsOpt, results: str = ResultsOpt, executor: Executor = ExecutorOpt,
          scheduler: Optional[str] = SchedulerOpt, overrides: Optional[List[str]] = SetOpt) -> None:
     """Tune a design's weights against closed-loop simulations (Optuna); resumes an interrupted study."""
     r = _runner()
@@ -236,7 +253,7 @@ def tune(experiment: Path = typer.Argument(..., show_default=False,
 
 
 @app.command()
-def robustness(experiment: Optional[Path] = ExperimentArg, results: Path = ResultsOpt, jobs: int = JobsOpt,
+def robustness(experiment: Optional[Path] = ExperimentArg, results: str = ResultsOpt, jobs: int = JobsOpt,
                overrides: Optional[List[str]] = SetOpt) -> None:
     """Structured-singular-value robustness margins of the experiment's controllers."""
     _stage("robustness", experiment, _options(jobs, "local", None, results, overrides=overrides))
@@ -256,7 +273,7 @@ def export(design: Path = typer.Argument(..., show_default=False,
            method: Optional[ExportMethod] = typer.Option(None, "--method", help="Which matrices: zoh (default, "
                                                          "the 10 kHz controller), tustin, cont (continuous) or disc "
                                                          "(a design synthesized in discrete time)."),
-           results: Path = ResultsOpt) -> None:
+           results: str = ResultsOpt) -> None:
     """Write a stored controller as a MATLAB, JSON or NumPy file (matrices over the grid, names, gamma, checks)."""
     r = _runner()
     out = _run(r.export, design, fmt.value, design_id=design_id, output=output,
@@ -279,7 +296,7 @@ def view(run: Path = typer.Argument(Path("results/default"), help="Results folde
 
 
 @bench_app.command("namerikawa")
-def bench_namerikawa(results: Path = ResultsOpt) -> None:
+def bench_namerikawa(results: str = ResultsOpt) -> None:
     """Namerikawa (1996) benchmark plants: computed vs printed values."""
     r = _runner()
     summary = _run(r.bench_namerikawa, _options(1, "local", None, results))
@@ -291,6 +308,10 @@ def _terminate_as_interrupt(signum, frame) -> None:  # pragma: no cover - signal
     raise KeyboardInterrupt
 
 
+def _why(exc: BaseException) -> str:
+    return getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
+
+
 def main() -> None:  # pragma: no cover - console entry
     import signal
 
@@ -298,6 +319,10 @@ def main() -> None:  # pragma: no cover - console entry
     try:
         app()
     except SystemExit:
+        if stdout.lost is not None and getattr(stdout.lost, "errno", None) != errno.EPIPE:
+            # the results are written; say once, where it can still be read (a closed pipe, `| head`, is no news)
+            err_console.print(f"gantry: the terminal output was lost ({_why(stdout.lost)}); the results are written "
+                              "as usual, see report.md and run.json in the results folder.")
         raise
     except KeyboardInterrupt:  # a second Ctrl-C while the first is handled
         sys.exit(EXIT_INTERRUPTED)

@@ -104,6 +104,11 @@ def _symlink_out(work: Path) -> None:
     (work / "results" / "x").symlink_to(work.parent / "outside")
 
 
+def _link_loop(work: Path) -> None:
+    (work / "loop1").symlink_to("loop2")
+    (work / "loop2").symlink_to("loop1")
+
+
 CASES = [
     # ---- names that become paths (the data-loss reports of the issue)
     Case("name-dot", {"exp.yaml": 'name: "."\n'}, r"exp\.yaml:1: name: must be 1-64 characters .* got '\.'"),
@@ -121,8 +126,8 @@ CASES = [
          r"exp\.yaml:5: sweeps\.0\.name: .* got '\.\./s'"),
     Case("controller-ref-escape", {"exp.yaml": 'name: x\n' + LTI + 'scenarios:\n  - controllers: ["../A"]\n'},
          r"exp\.yaml:5: scenarios\.0\.controllers\.0: .* got '\.\./A'"),
-    Case("results-link-outside", {"exp.yaml": "name: x\n"}, r"results/x resolves to .*outside the results root",
-         setup=_symlink_out),
+    Case("results-link-outside", {"exp.yaml": "name: x\n"},
+         r"results path results/x is a link to .*; gantry writes only inside the results root", setup=_symlink_out),
     # ---- parsing limits
     Case("alias-bomb", {"exp.yaml": _bomb()}, r"exp\.yaml:\d+: more than 64 alias uses"),
     Case("alias-expansion", {"exp.yaml": "name: x\na: &a [" + ", ".join(["1"] * 3000) + "]\nb: [*a, *a, *a, *a, *a, "
@@ -293,6 +298,19 @@ CASES = [
          setup=_link_below("cache/designs")),
     Case("link-at-figures", {"exp.yaml": "name: x\n" + LTI},
          r"results/x/figures is a link to .*; gantry writes only inside the results root", setup=_link_below("x/figures")),
+    # ---- the results tree itself (issue 25: tracebacks in a worker after the designs ran)
+    Case("results-empty", {"exp.yaml": "name: x\n" + LTI}, r"--results '': the results root must be a folder, not an "
+         r"empty name", args=("run", "exp.yaml", "--results", "")),
+    Case("results-link-loop", {"exp.yaml": "name: x\n" + LTI}, r"the results folder loop1 is a symbolic link loop",
+         args=("run", "exp.yaml", "--results", "loop1"), setup=_link_loop),
+    Case("results-not-utf8", {"exp.yaml": "name: x\n" + LTI}, r"--results 'r\\udcff': the results path is not valid "
+         r"UTF-8", args=("run", "exp.yaml", "--results", "r\udcff")),
+    Case("cache-is-a-file", {"exp.yaml": "name: x\n" + LTI, "results/cache": "a user's file"},
+         r"results path results/cache exists and is not a folder; gantry writes a folder there"),
+    Case("cache-designs-is-a-file", {"exp.yaml": "name: x\n" + LTI, "results/cache/designs": "a user's file"},
+         r"results path results/cache/designs exists and is not a folder"),
+    Case("experiment-designs-is-a-file", {"exp.yaml": "name: x\n" + LTI, "results/x/designs": "a user's file"},
+         r"results path results/x/designs exists and is not a folder"),
     Case("subnormal-set", {"exp.yaml": "name: x\n" + LTI}, r"--set designs\.A\.weights\.omega=1e-320: .*outside the range",
          args=("run", "exp.yaml", "--results", "results", "--set", "designs.A.weights.omega=1e-320")),
 ]
@@ -609,3 +627,269 @@ def test_a_users_file_where_a_run_writes_is_not_replaced(tmp_path):
     again = runner.invoke(app, args)            # without it, the run goes through; a rerun replaces its own files
     assert again.exit_code == 0, again.output
     assert runner.invoke(app, args).exit_code == 0
+
+
+# --------------------------------------------------------------------------- the machine, not the input (issue 25)
+GANTRY = [sys.executable, "-c", "from cli.main import main; main()"]
+
+
+def test_a_read_only_experiment_folder_is_refused_before_any_work(tmp_path, monkeypatch):
+    # root passes every permission test, so as root the read-only folder is what os.access reports
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    folder = tmp_path / "results" / "sc"
+    folder.mkdir(parents=True)
+    if os.geteuid() == 0:
+        real = os.access
+        monkeypatch.setattr(os, "access", lambda p, m, **kw: False if Path(p) == folder else real(p, m, **kw))
+    else:
+        folder.chmod(0o555)
+    before = snapshot(tmp_path)
+    res = runner.invoke(app, ["run", str(tmp_path / "sc.yaml"), "--results", str(tmp_path / "results")])
+    folder.chmod(0o755)
+    assert res.exit_code == 2, res.output
+    assert re.search(rf"the results folder {re.escape(str(folder))} is not writable; gantry writes there",
+                     flat(res.output)), res.output
+    assert snapshot(tmp_path) == before
+
+
+def _limit_file_size(limit: int) -> Callable[[], None]:
+    def apply() -> None:   # in the child: writes past `limit` bytes fail with EFBIG instead of killing it
+        import signal
+
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return apply
+
+
+def test_a_full_disk_is_exit_2_with_the_file_and_nothing_half_written(tmp_path):
+    # a file-size limit makes every write past 20 kB fail as a full disk would (EFBIG, like ENOSPC): the
+    # design's record.json (26 kB) cannot be written; before, a traceback from the worker (exit 70)
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    res = subprocess.run(GANTRY + ["run", "sc.yaml", "--results", "results"], cwd=tmp_path, capture_output=True,
+                         text=True, preexec_fn=_limit_file_size(20_000), timeout=300)
+    err = flat(res.stderr)
+    assert res.returncode == 2, res.stderr
+    assert re.search(r"error: File too large \(results/cache/designs/LTI-[0-9a-f]{16}\); nothing half-written is "
+                     r"left\.", err), err
+    assert "Traceback" not in res.stderr
+    left = [p for p in (tmp_path / "results").rglob("*") if p.is_file()]
+    assert left == [], left     # no temporary, no partial record, no design folder without its files
+
+
+def test_a_full_stdout_does_not_abort_a_run_whose_results_are_written(tmp_path):
+    # `gantry run > /dev/full`: every terminal write fails with ENOSPC; before, the simulate stage was aborted
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    with open("/dev/full", "w") as full:
+        res = subprocess.run(GANTRY + ["run", "sc.yaml", "--results", "results"], cwd=tmp_path, stdout=full,
+                             stderr=subprocess.PIPE, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert "Traceback" not in res.stderr
+    assert re.search(r"the terminal output was lost \(No space left on device\); the results are written",
+                     flat(res.stderr)), res.stderr
+    index = json.loads((tmp_path / "results" / "sc" / "scenarios" / "index.json").read_text())
+    assert [r["id"] for r in index] == ["LTI-10mm-smooth-moving"]     # the simulate stage finished
+    assert (tmp_path / "results" / "sc" / "report.md").read_text().startswith("# gantry report: sc")
+
+
+def test_the_terminal_shows_what_its_encoding_cannot_as_question_marks(monkeypatch):
+    # PYTHONIOENCODING=ascii: gamma, dashes and +- in a table raised UnicodeEncodeError after the results
+    import io
+
+    from cli import main as cli_main
+    from cli.terminal import TerminalStream
+
+    raw = io.BytesIO()
+    monkeypatch.setattr(sys, "stdout", io.TextIOWrapper(raw, encoding="ascii", errors="strict"))
+    out = TerminalStream("stdout")
+    assert out.write("γ = 2.97 — ±10 µm\n") == len("γ = 2.97 — ±10 µm\n")
+    out.flush()
+    assert out.lost is None and raw.getvalue() == b"? = 2.97 ? ?10 ?m\n"
+    assert isinstance(cli_main.console.file, TerminalStream) and isinstance(cli_main.err_console.file, TerminalStream)
+
+
+def test_a_link_put_into_the_tree_during_a_run_is_not_written_through(tmp_path, monkeypatch):
+    # check_tree looks before the run; a link made after it (here: when the scenarios are built) is refused
+    # when a file would be written through it (issue 25: containment at the moment of writing)
+    import gantry.runner.scenarios as scenarios
+
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "index.json").write_text("the user's own file")
+    real = scenarios.build_jobs
+
+    def swap_in_a_link(exp, opts):
+        jobs = real(exp, opts)
+        target = tmp_path / "results" / "sc" / "scenarios"
+        shutil.rmtree(target, ignore_errors=True)
+        target.symlink_to(outside)
+        return jobs
+
+    monkeypatch.setattr(scenarios, "build_jobs", swap_in_a_link)
+    res = runner.invoke(app, ["run", str(tmp_path / "sc.yaml"), "--results", str(tmp_path / "results")])
+    assert res.exit_code == 2, res.output
+    assert re.search(r"result path .*/results/sc/scenarios/LTI-10mm-smooth-moving\.(json|traces\.npz) resolves to "
+                     r".*/outside/.*, outside the results root", flat(res.output)), res.output
+    assert sorted(p.name for p in outside.iterdir()) == ["index.json"]
+    assert (outside / "index.json").read_text() == "the user's own file"
+
+
+def test_workers_check_the_same_results_root(tmp_path):
+    # the confinement travels to spawned workers (environment), so a design saved in a worker is checked too
+    from gantry.errors import ConfigError
+    from gantry.executor import map_in_processes
+    from gantry.io.results import remove_result, writes_confined_to
+
+    (tmp_path / "outside").mkdir()
+    (tmp_path / "outside" / "keep.json").write_text("{}")
+    (tmp_path / "root").mkdir()
+    (tmp_path / "root" / "link").symlink_to(tmp_path / "outside")
+    with writes_confined_to(tmp_path / "root"):
+        with pytest.raises(ConfigError, match=r"resolves to .*/outside/keep\.json, outside the results root"):
+            map_in_processes(remove_result, [tmp_path / "root" / "link" / "keep.json"], processes=1)
+    assert (tmp_path / "outside" / "keep.json").exists()
+    remove_result(tmp_path / "root" / "link" / "keep.json")   # outside a stage: a user's script is not confined
+    assert not (tmp_path / "outside" / "keep.json").exists()
+
+
+# --------------------------------------------------------------------------- experiments generated from the schema
+def _schema() -> tuple[dict, dict]:
+    from gantry.io.experiment import Experiment
+
+    s = Experiment.model_json_schema()
+    return s, s.get("$defs", {})
+
+
+_IDS = st.sampled_from(["LTI", "GS2", "A", "B", "moving", "0.4", "smooth", "bang-bang", "x"])
+_WRONG_TYPE = st.one_of(st.none(), st.booleans(), st.text(max_size=8), st.lists(st.integers(-3, 3), max_size=2),
+                        st.dictionaries(st.sampled_from(["a", "id", "type"]), st.integers(0, 3), max_size=2),
+                        st.sampled_from([float("nan"), float("inf"), -0.0, 10**400, 1e-320, 5e-324]))
+
+
+def _number(node: dict, integer: bool) -> st.SearchStrategy:
+    """A number inside the field's bounds, or just outside one of them (a range fault)."""
+    lo = node.get("minimum", node.get("exclusiveMinimum"))
+    hi = node.get("maximum", node.get("exclusiveMaximum"))
+    edges = [v for b in (lo, hi) if b is not None for v in (b, b - 1e-12 * max(1, abs(b)), b + 1e-12 * max(1, abs(b)))]
+    if integer:
+        inside_ = st.integers(min_value=None if lo is None else int(lo), max_value=None if hi is None else int(hi))
+        edges = [int(v) + d for v in edges for d in (-1, 0, 1)]
+    else:
+        inside_ = st.floats(min_value=lo, max_value=hi, allow_nan=False, allow_infinity=False,
+                            exclude_min="exclusiveMinimum" in node, exclude_max="exclusiveMaximum" in node)
+    return st.one_of(inside_, st.sampled_from(edges)) if edges else inside_
+
+
+def from_schema(node: dict, defs: dict, depth: int = 0) -> st.SearchStrategy:
+    """Instances of a JSON-schema ``node`` of the experiment (pydantic's), with a type fault now and then."""
+    if "$ref" in node:
+        return st.deferred(lambda: from_schema(defs[node["$ref"].rsplit("/", 1)[-1]], defs, depth))
+    if depth > 6:
+        return st.none()
+    for key in ("anyOf", "oneOf"):
+        if key in node:
+            return st.one_of([from_schema(n, defs, depth) for n in node[key]])
+    if "allOf" in node:
+        return from_schema(node["allOf"][0], defs, depth)
+    if "const" in node:
+        good = st.just(node["const"])
+    elif "enum" in node:
+        good = st.sampled_from(node["enum"])
+    else:
+        kind = node.get("type")
+        if kind == "object":
+            props = node.get("properties", {})
+            required = set(node.get("required", []))
+            good = st.fixed_dictionaries({k: from_schema(v, defs, depth + 1) for k, v in props.items() if k in required},
+                                         optional={k: from_schema(v, defs, depth + 1) for k, v in props.items()
+                                                   if k not in required})
+            extra = node.get("additionalProperties")
+            if isinstance(extra, dict) and not props:
+                good = st.dictionaries(_IDS, from_schema(extra, defs, depth + 1), max_size=3)
+        elif kind == "array":
+            if "prefixItems" in node:
+                good = st.tuples(*(from_schema(n, defs, depth + 1) for n in node["prefixItems"])).map(list)
+            else:
+                good = st.lists(from_schema(node.get("items", {}), defs, depth + 1),
+                                min_size=node.get("minItems", 0), max_size=min(node.get("maxItems", 3), 3))
+        elif kind in ("number", "integer"):
+            good = _number(node, kind == "integer")
+        elif kind == "string":
+            good = st.one_of(_IDS, st.text(max_size=12))
+        elif kind == "boolean":
+            good = st.booleans()
+        elif kind == "null":
+            good = st.none()
+        else:
+            good = _WRONG_TYPE
+    if depth == 0:                                      # the document itself is a mapping
+        return good
+    return st.one_of(*[good] * 9, _WRONG_TYPE)          # about one field in ten has the wrong type
+
+
+def _encode(text: str, fault: str, at: int) -> bytes:
+    """The experiment's YAML text as bytes, with one encoding fault."""
+    raw = text.encode("utf-8")
+    at = at % (len(raw) + 1)
+    return {"none": raw, "bom": b"\xef\xbb\xbf" + raw, "utf16": text.encode("utf-16"),
+            "latin1": text.encode("latin-1", "replace"), "invalid-byte": raw[:at] + b"\xff\xfe" + raw[at:],
+            "nul": raw[:at] + b"\x00" + raw[at:], "crlf": raw.replace(b"\n", b"\r\n"), "truncated": raw[:at],
+            "lone-surrogate": raw[:at] + b"\xed\xa0\x80" + raw[at:], "tab-indent": raw.replace(b"\n  ", b"\n\t")}[fault]
+
+
+_SCHEMA, _DEFS = _schema()
+EXPERIMENTS_FROM_SCHEMA = st.tuples(from_schema(_SCHEMA, _DEFS), st.booleans()).map(
+    lambda t: {**t[0], "name": "gen"} if t[1] else t[0])     # half with a valid name, to reach the deeper checks
+
+
+@pytest.fixture(scope="module")
+def watched(tmp_path_factory):
+    base = tmp_path_factory.mktemp("schema-fuzz")
+    (base / "work").mkdir()
+    (base / "outside").mkdir()
+    (base / "outside" / "index.json").write_text("the user's own file")
+    return base
+
+
+@settings(max_examples=400, deadline=5000, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(doc=EXPERIMENTS_FROM_SCHEMA,
+       fault=st.sampled_from(["none", "none", "bom", "utf16", "latin1", "invalid-byte", "nul", "crlf", "truncated",
+                              "lone-surrogate", "tab-indent"]),
+       at=st.integers(min_value=0), unicode=st.booleans())
+def test_experiments_generated_from_the_schema_exit_0_or_2_and_write_nothing_outside(watched, doc, fault, at,
+                                                                                     unicode):
+    # issue 25: experiment files built from the schema (pydantic's JSON schema of Experiment) with type faults
+    # (one field in ten), range faults (values at and just past each bound) and encoding faults: `gantry
+    # validate` exits 0 or 2, never with a traceback, and changes nothing outside the results root
+    work, outside = watched / "work", watched / "outside"
+    text = yaml.safe_dump(doc, sort_keys=False, allow_unicode=unicode)
+    target = work / "exp.yaml"
+    target.write_bytes(_encode(text, fault, at))
+    before = snapshot(outside)
+    res = runner.invoke(app, ["validate", str(target), "--results", str(work / "results")])
+    event(f"exit {res.exit_code}, fault {fault}")
+    assert res.exit_code in (0, 2), res.output
+    assert "Traceback" not in res.output
+    assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
+    if res.exit_code == 2:
+        assert res.output.lstrip().startswith("error: ") and str(target) in flat(res.output), res.output
+    assert snapshot(outside) == before
+    assert not (work / "results").exists()     # validate writes nothing
+
+
+@pytest.mark.parametrize("name", ["report.md", "tables.json", "run.json", "designs/index.json"])
+def test_a_users_file_where_a_report_or_index_goes_is_not_replaced(tmp_path, name):
+    # issue 25: the marker rule of design folders, extended to every file a stage writes (OWN_SIGNATURES)
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    args = ["run", str(tmp_path / "sc.yaml"), "--results", str(tmp_path / "results")]
+    assert runner.invoke(app, args).exit_code == 0
+    target = tmp_path / "results" / "sc" / name
+    assert target.is_file()
+    target.write_text("my notes about this run\n")
+    res = runner.invoke(app, args)
+    assert res.exit_code == 2, res.output
+    assert re.search(rf"{re.escape(name)} exists and was not written by gantry \(it does not begin like the "
+                     rf"{target.suffix[1:]} files gantry writes\); gantry does not replace it", flat(res.output))
+    assert target.read_text() == "my notes about this run\n"
+    assert not [p for p in target.parent.iterdir() if ".gantry-tmp-" in p.name]

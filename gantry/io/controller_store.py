@@ -47,7 +47,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gantry.errors import ConfigError, CorruptDesignError
-from gantry.io.results import file_mode, make_temp_dir, to_json
+from gantry.io.results import file_mode, make_temp_dir, result_dir, to_json, with_filename
 
 if TYPE_CHECKING:
     import control
@@ -321,7 +321,7 @@ def save_design(directory: str | os.PathLike[str], record: dict[str, Any], array
     arrays = {k: np.asarray(v) for k, v in arrays.items()}
     record = {**{k: v for k, v in record.items() if k != HASH_KEY}, "format": FORMAT}
     record[HASH_KEY] = {"record": record_digest(record), "arrays": arrays_digest(arrays)}
-    directory.parent.mkdir(parents=True, exist_ok=True)
+    result_dir(directory.parent)
     tmp = make_temp_dir(directory.parent, directory.name)
     try:
         buf = io.BytesIO()
@@ -330,8 +330,10 @@ def save_design(directory: str | os.PathLike[str], record: dict[str, Any], array
         _write(tmp / "record.json", to_json(record).encode("utf-8"))
         _write(tmp / MARKER, b"made by gantry: this folder may be replaced by gantry design\n")
         replace_folder(tmp, directory)
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
+        if isinstance(exc, OSError):       # name the design folder, not the temporary one that is gone
+            raise with_filename(exc, directory) from exc
         raise
     return directory
 
@@ -339,7 +341,7 @@ def save_design(directory: str | os.PathLike[str], record: dict[str, Any], array
 def copy_design(source: str | os.PathLike[str], directory: str | os.PathLike[str]) -> Path:
     """Copy a stored design folder to ``directory`` atomically (replacing only a gantry design folder)."""
     source, directory = Path(source), Path(directory)
-    directory.parent.mkdir(parents=True, exist_ok=True)
+    result_dir(directory.parent)
     tmp = make_temp_dir(directory.parent, directory.name)
     try:
         for name in ("record.json", "controller.npz", MARKER):

@@ -21,8 +21,9 @@ import os
 import re
 import shutil
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 import numpy as np
 
@@ -63,9 +64,120 @@ def temp_prefix(name: str) -> str:
     return f".{name}{TEMP_TAG}{os.getpid()}-"
 
 
+#: While a runner stage writes, the resolved results root (set by :func:`writes_confined_to`, inherited by workers).
+CONFINE_ENV = "GANTRY_WRITES_CONFINED_TO"
+
+
+@contextmanager
+def writes_confined_to(root: str | os.PathLike[str]) -> Iterator[Path]:
+    """Within the block, every result write and removal must land inside ``root`` (links resolved at that moment).
+
+    The runner wraps each stage in it. The root goes into the environment, so the worker processes the
+    stage spawns check the same root. A link put into the results tree while a run goes on (after
+    :meth:`gantry.runner.options.RunOptions.check_tree` looked) is then refused when a file would be
+    written through it, instead of writing outside (issue 25).
+    """
+    base = Path(root).resolve()
+    old = os.environ.get(CONFINE_ENV)
+    os.environ[CONFINE_ENV] = str(base)
+    try:
+        yield base
+    finally:
+        if old is None:
+            os.environ.pop(CONFINE_ENV, None)
+        else:
+            os.environ[CONFINE_ENV] = old
+
+
+def confined(path: str | os.PathLike[str]) -> Path:
+    """``path``, after checking that its folder, links resolved now, lies inside the confining results root.
+
+    Only the folder is resolved: a write replaces, and a removal removes, a link at ``path`` itself,
+    never its target. Without :func:`writes_confined_to` active (a user's own script) nothing is checked.
+
+    Raises
+    ------
+    ConfigError
+        If the folder resolves outside the root or through a link loop; nothing is written or removed.
+    """
+    path = Path(path)
+    root = os.environ.get(CONFINE_ENV)
+    if root:
+        try:
+            where = path.parent.resolve()
+        except RuntimeError:                 # Python 3.11: a symbolic link loop
+            raise ConfigError(f"result path {path} lies below a symbolic link loop; nothing was written.") from None
+        if not where.is_relative_to(root):
+            raise ConfigError(f"result path {path} resolves to {where / path.name}, outside the results root {root} "
+                              "(a link put into the results tree during the run?); gantry writes only inside the "
+                              "results root and wrote nothing there.")
+    return path
+
+
+def result_dir(path: str | os.PathLike[str]) -> Path:
+    """Create the result folder ``path`` (and its parents) inside the confining root (:func:`confined`)."""
+    path = confined(Path(path) / "_")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path.parent
+
+
+def remove_result(path: str | os.PathLike[str]) -> None:
+    """Remove the result file ``path`` if it is there, inside the confining root (:func:`confined`) and gantry's own
+    (:func:`check_replaceable`)."""
+    check_replaceable(confined(path))
+    Path(path).unlink(missing_ok=True)
+
+
+#: How each kind of file gantry writes begins. An existing file at a result path that does not begin so
+#: was put there by someone else and is never replaced (issue 25); an empty file is replaced.
+OWN_SIGNATURES: dict[str, re.Pattern[bytes]] = {
+    ".json": re.compile(rb"\s*[\[{]"),
+    ".npz": re.compile(rb"PK\x03\x04"),
+    ".mcap": re.compile(rb"\x89MCAP"),
+    ".png": re.compile(rb"\x89PNG\r\n"),
+    ".svg": re.compile(rb"<\?xml |<svg"),
+    ".md": re.compile(rb"# gantry "),
+    ".csv": re.compile(rb"[A-Za-z_][\w.:%()/ -]*(,[\w.:%()/ -]*)*\r?\n"),   # a header of column names
+    ".key": re.compile(rb"[0-9a-f]{16,64}\n"),
+    ".yaml": re.compile(rb"# [\w.+-]+: "),                                # "# GS2-tuned: tuned by gantry tune"
+    ".db": re.compile(rb"SQLite format 3\x00"),
+}
+
+
+def check_replaceable(path: str | os.PathLike[str], data: bytes | None = None) -> None:
+    """Refuse to replace ``path`` unless it is absent, empty, or begins like the file gantry writes there.
+
+    The rule of design folders (their ``.gantry-design`` marker) for single files: the beginning of each
+    kind of result file (:data:`OWN_SIGNATURES`, by suffix) is its marker; a file whose first line is that
+    of the new ``data`` (a CSV with the same header) is gantry's too. A link or a folder at the path is
+    refused. Files of other kinds are not checked.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file; gantry does not replace it.
+    """
+    path = Path(path)
+    if not (path.is_symlink() or path.exists()):
+        return
+    if path.is_symlink() or not path.is_file():
+        raise ConfigError(f"{path} exists and is not a regular file; gantry does not replace it. Move it away or "
+                          "choose another --results folder.")
+    sig = OWN_SIGNATURES.get(path.suffix)
+    if sig is None:
+        return
+    with open(path, "rb") as fh:
+        head = fh.read(512)
+    same_first_line = data is not None and head.split(b"\n", 1)[0] == data[:512].split(b"\n", 1)[0]
+    if head and not sig.match(head) and not same_first_line:
+        raise ConfigError(f"{path} exists and was not written by gantry (it does not begin like the "
+                          f"{path.suffix.lstrip('.')} files gantry writes); gantry does not replace it. Move it away "
+                          "or choose another --results folder.")
+
+
 def make_temp_dir(parent: Path, name: str) -> Path:
     """A new temporary folder beside ``parent/name`` (mode 0777 less the umask)."""
-    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(name), dir=parent))
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(name), dir=confined(Path(parent) / name).parent))
     os.chmod(tmp, dir_mode())
     return tmp
 
@@ -120,9 +232,12 @@ def inside(root: str | os.PathLike[str], *parts: str) -> Path:
         if not isinstance(part, str) or len(part) > 255 or not _COMPONENT.fullmatch(part):
             raise ConfigError(f"{part!r} is not a safe file or folder name for a result under {root}.")
     path = root.joinpath(*parts)
-    base = root.resolve()
-    if not path.resolve().is_relative_to(base):
-        raise ConfigError(f"result path {path} resolves to {path.resolve()}, outside the results root {base}.")
+    try:
+        base, resolved = root.resolve(), path.resolve()
+    except RuntimeError:                     # Python 3.11: a symbolic link loop
+        raise ConfigError(f"result path {path} is (or lies below) a symbolic link loop.") from None
+    if not resolved.is_relative_to(base):
+        raise ConfigError(f"result path {path} resolves to {resolved}, outside the results root {base}.")
     return path
 
 
@@ -173,7 +288,9 @@ def _json_default(obj: Any) -> Any:
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically; create parent directories."""
-    path = Path(path)
+    path = confined(path)
+    if os.environ.get(CONFINE_ENV):      # within a runner stage: never replace a user's file
+        check_replaceable(path, data)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path.name), dir=path.parent)
     try:
@@ -183,13 +300,20 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
             os.fsync(fh.fileno())
         os.chmod(tmp, file_mode())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError) and exc.filename is None:
+            raise with_filename(exc, path) from exc
         raise
     return path
+
+
+def with_filename(exc: OSError, path: str | os.PathLike[str]) -> OSError:
+    """``exc`` with ``path`` as its file name (a failed ``write`` or ``fsync`` names none; ENOSPC is one)."""
+    return type(exc)(exc.errno, exc.strerror, os.fspath(path))
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:

@@ -44,6 +44,8 @@ def _read_text(path: Path) -> str:
     if len(raw) > MAX_FILE_BYTES:
         raise ConfigError(f"{path}: experiment file larger than {MAX_FILE_BYTES} bytes (limit of "
                           "gantry.io.limits.MAX_FILE_BYTES); an experiment is a few kB of YAML.")
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff") or raw[:4] in (b"\0\0\xfe\xff", b"\xff\xfe\0\0"):
+        raise ConfigError(f"{path}:1: UTF-16 or UTF-32 text (byte-order mark); save the experiment file as UTF-8.")
     nul = raw.find(b"\0")
     if nul >= 0:
         line = raw[:nul].count(b"\n") + 1

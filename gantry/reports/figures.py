@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from gantry.io.results import result_dir
 from gantry.reports import figure_hooks
 from gantry.reports.canvas import UM, figure_bytes, new_figure
 from gantry.reports.figure_job import FigureJob
@@ -67,8 +68,7 @@ def draw_figure(job: FigureJob, out: Path, key: str | None = None) -> tuple[str,
     key = key or figure_key(job)
     if not figure_is_current(job, out, key):
         if job.writes_files:
-            figdir = out / "figures"
-            figdir.mkdir(parents=True, exist_ok=True)
+            figdir = result_dir(out / "figures")
             job.draw(*job.args, figdir / f"{job.stem}.png", figdir / f"{job.stem}.svg")
         else:
             _save(job.draw(*job.args), out, job.stem)
@@ -79,8 +79,7 @@ def draw_figure(job: FigureJob, out: Path, key: str | None = None) -> tuple[str,
 def _save(fig, out: Path, stem: str) -> list[str]:
     from gantry.io.results import atomic_write_bytes
 
-    figdir = out / "figures"
-    figdir.mkdir(parents=True, exist_ok=True)
+    figdir = result_dir(out / "figures")
     paths = []
     for ext in ("png", "svg"):   # atomic, with gantry's temporary names (cleaned if a run is killed)
         atomic_write_bytes(figdir / f"{stem}.{ext}", figure_bytes(fig, ext))

@@ -25,7 +25,7 @@ from typing import Any, Callable
 
 from gantry.io.experiment import Experiment, resolved_dict
 from gantry.io.experiment_loader import load_experiment
-from gantry.io.results import clean_stray_temporaries, inside, write_json
+from gantry.io.results import clean_stray_temporaries, inside, write_json, writes_confined_to
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
 from gantry.runner.summary import StageSummary
@@ -70,10 +70,11 @@ def _stage(stage: str, path: str | Path, opts: RunOptions | None,
     path = Path(path)
     exp = exp if exp is not None else load_experiment(path, opts.overrides)
     prepare(exp, opts)
-    t0 = time.perf_counter()
-    summary = work(exp, opts)
-    wall = time.perf_counter() - t0
-    _record_run(exp, path, opts, stage, wall)
+    with writes_confined_to(opts.results_root):
+        t0 = time.perf_counter()
+        summary = work(exp, opts)
+        wall = time.perf_counter() - t0
+        _record_run(exp, path, opts, stage, wall)
     return {"stage": stage, "experiment": exp.name, "out_dir": str(opts.out_dir(exp.name)), **summary,
             "wall_time_s": wall}
 
@@ -207,7 +208,8 @@ def bench_namerikawa(opts: RunOptions | None = None) -> StageSummary:
     opts.prepare()
     rows = run_namerikawa_bench()
     out = inside(opts.results_root, "bench", "namerikawa.json")
-    write_json(out, rows)
+    with writes_confined_to(opts.results_root):
+        write_json(out, rows)
     from gantry.reports.writer import TableSpec
 
     return {"stage": "bench", "out": str(out),

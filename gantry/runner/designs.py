@@ -27,7 +27,7 @@ from gantry.errors import CorruptDesignError, SolverAccuracyWarning
 from gantry.io.controller_store import StoredDesign, copy_design, load_design, save_design
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_designs import DesignSpec
-from gantry.io.results import inside, write_json
+from gantry.io.results import inside, remove_result, write_json
 from gantry.reference import thesis_tables
 from gantry.runner.options import RunOptions
 from gantry.runner.progress import map_items, notice
@@ -229,7 +229,7 @@ def run_designs(exp: Experiment, opts: RunOptions, *, designed: set[str] | None 
     params = exp.model.parameters()
     dirs = design_dirs(exp, opts, params)
     out = opts.out_dir(exp.name) / "designs"
-    (out / "index.json").unlink(missing_ok=True)
+    remove_result(out / "index.json")
     notes: dict[str, str] = {}
     fresh = run_design_work(design_work([exp], opts, notes), opts) | (designed or set())
     rows = []

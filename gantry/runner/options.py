@@ -47,7 +47,7 @@ class RunOptions:
     jobs: int = 1
     executor: str = "local"
     scheduler: str | None = None
-    results_root: Path = Path("results")
+    results_root: Path | str = Path("results")
     force: bool = False
     progress: ProgressReporter | None = None
     overrides: tuple[str, ...] = ()
@@ -62,6 +62,9 @@ class RunOptions:
             raise ConfigError("--scheduler is only valid with --executor dask.")
         if isinstance(self.jobs, bool) or not isinstance(self.jobs, int) or not 1 <= self.jobs <= JOBS_MAX:
             raise ConfigError(f"--jobs must be an integer in [1, {JOBS_MAX}]; got {self.jobs!r}.")
+        if isinstance(self.results_root, str) and not self.results_root.strip():
+            raise ConfigError("--results '': the results root must be a folder, not an empty name (it would be "
+                              "the working folder).")
         self.results_root = Path(self.results_root)
         self.overrides = tuple(self.overrides)
 
@@ -74,49 +77,74 @@ class RunOptions:
         return inside(self.results_root, "cache")
 
     def prepare(self, *names: str) -> None:
-        """Create the results root (and check it and ``results_root/<name>`` are writable folders), before any work.
+        """Create the results root and check every folder gantry writes into, before any work.
+
+        Checked for the root, ``cache/``, ``cache/designs/`` and each experiment folder with its
+        ``designs/``, ``scenarios/``, ``figures/``, ... (:meth:`check_tree`): a file where a folder
+        goes, a link, a link loop or a folder without write permission is refused here, with its
+        path, instead of failing in a worker after the designs ran (issue 25).
 
         Raises
         ------
         ConfigError
-            If the root or an experiment folder is a file, cannot be created or is not writable.
+            If the root cannot be created, or a folder of the tree is a file, a link or not writable.
         """
         root = self.results_root
-        for path in (root, *(self.out_dir(n) for n in names)):
-            if path.exists() and not path.is_dir():
-                raise ConfigError(f"results path {path} exists and is not a folder (--results {root}).")
         try:
-            root.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ConfigError(f"cannot create the results folder {root} ({exc.strerror or exc}); choose another "
-                              "with --results.") from None
-        if not os.access(root, os.W_OK | os.X_OK):
-            raise ConfigError(f"the results folder {root} is not writable; choose another with --results.")
-        self.check_no_links(*names)
+            str(root).encode("utf-8")
+        except UnicodeEncodeError:
+            raise ConfigError(f"--results {os.fsdecode(root)!a}: the results path is not valid UTF-8; the result "
+                              "files record it (JSON, MCAP are UTF-8). Choose a path with a UTF-8 name.") from None
+        self.check_tree(*names, create_root=True)
 
     #: The folders gantry writes into, below the results root and below each experiment folder.
     _ROOT_FOLDERS = ("cache", "cache/designs", "baseline", "bench")
     _EXPERIMENT_FOLDERS = ("", "designs", "scenarios", "figures", "sampling", "sampling/designs", "sweeps", "tune")
 
-    def check_no_links(self, *names: str) -> None:
-        """Refuse a symbolic link (or anything that resolves outside the results root) where gantry writes.
+    def check_tree(self, *names: str, create_root: bool = False) -> None:
+        """Refuse, where gantry writes, a file, a symbolic link (or anything resolving outside the root), or a folder it cannot write.
 
         A link at ``results/<exp>/designs`` pointing elsewhere made every design copy, and the removal of an
         ``index.json``, happen there (issue 25): the containment test joined the folder first and then
-        resolved links relative to it. Checked before any work, for the folders of the results tree.
+        resolved links relative to it. Parents come before their subfolders, so the first bad component
+        is the one named.
 
         Raises
         ------
         ConfigError
-            Naming the link and where it points.
+            Naming the path and what is wrong with it.
         """
         root = Path(self.results_root)
-        base = root.resolve()
-        paths = [root / f for f in self._ROOT_FOLDERS]
+        hint = f"choose another with --results (now {os.fsdecode(root)})"
+        try:
+            if root.is_symlink():
+                root.resolve(strict=True)        # a link to a folder is allowed as the root itself, a loop is not
+            if root.exists() and not root.is_dir():
+                raise ConfigError(f"results path {root} exists and is not a folder; {hint}.")
+            if create_root:
+                root.mkdir(parents=True, exist_ok=True)
+            base = root.resolve(strict=True)
+        except RuntimeError:
+            raise ConfigError(f"the results folder {root} is a symbolic link loop; {hint}.") from None
+        except OSError as exc:
+            raise ConfigError(f"cannot create the results folder {root} ({exc.strerror or exc}); {hint}.") from None
+        if not base.is_dir():
+            raise ConfigError(f"results path {root} exists and is not a folder; {hint}.")
+        paths = [root, *(root / f for f in self._ROOT_FOLDERS)]
         for n in names:
             paths += [root / n / f if f else root / n for f in self._EXPERIMENT_FOLDERS]
         for path in paths:
-            if path.is_symlink() or (path.exists() and not path.resolve().is_relative_to(base)):
-                raise ConfigError(f"results path {path} is a link to {path.resolve()}; gantry writes only inside the "
-                                  f"results root {base} and does not follow links there. Remove the link, or "
-                                  "choose another --results.")
+            if path != root and path.is_symlink():
+                raise ConfigError(f"results path {path} is a link to {os.readlink(path)}; gantry writes only inside "
+                                  f"the results root {base} and does not follow links there. Remove the link, or "
+                                  f"{hint}.")
+            if not path.exists():
+                continue
+            if not path.is_dir():
+                raise ConfigError(f"results path {path} exists and is not a folder; gantry writes a folder there. "
+                                  f"Move the file away, or {hint}.")
+            if not path.resolve().is_relative_to(base):
+                raise ConfigError(f"results path {path} resolves to {path.resolve()}, outside the results root {base}.")
+            if not os.access(path, os.W_OK | os.X_OK):
+                raise ConfigError(f"the results folder {path} is not writable; gantry writes there. Make it "
+                                  f"writable, or {hint}.")

@@ -34,7 +34,7 @@ from typing import Any
 from gantry.errors import ConfigError
 from gantry.io.experiment_loader import load_experiment
 from gantry.io.limits import MAX_FILE_BYTES
-from gantry.io.results import read_regular, write_json
+from gantry.io.results import read_regular, write_json, writes_confined_to
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
 
@@ -215,11 +215,12 @@ def run_check(path: Path, opts: RunOptions, *, baseline: str | Path | None = Non
         raise ConfigError(f"baseline file {base_path} is a folder.")
     ref = None if update else read_baseline(base_path)   # a bad baseline is reported before any work
     prepare(exp, opts)
-    designs = run_designs(exp, opts)
-    scenarios = run_scenarios(exp, opts) if exp.scenarios else []
+    with writes_confined_to(opts.results_root):
+        designs = run_designs(exp, opts)
+        scenarios = run_scenarios(exp, opts) if exp.scenarios else []
     now = current_values(designs, scenarios)
     produced = count_values(now)
-    if update:
+    if update:   # the one write a user may send outside the results root (--baseline names it)
         write_json(base_path, {**now, "provenance": provenance(experiment=str(path))})
         return {"passed": True, "updated": str(base_path), "n_compared": 0, "n_produced": produced,
                 "failures": [], "designs": designs, "scenarios": scenarios}

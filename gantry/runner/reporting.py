@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from gantry.io.experiment import Experiment, resolved_dict
+from gantry.io.results import result_dir
 from gantry.provenance import provenance
 from gantry.reports.writer import TableSpec, write_markdown, write_tables
 from gantry.runner.options import RunOptions
@@ -42,8 +43,7 @@ def _figures(exp: Experiment, out: Path, tables: list[TableSpec], opts: RunOptio
 
 def write_experiment_report(exp: Experiment, opts: RunOptions) -> dict[str, Any]:
     """Build the experiment's tables and figures; write tables.json, CSVs, report.md."""
-    out = opts.out_dir(exp.name)
-    out.mkdir(parents=True, exist_ok=True)
+    out = result_dir(opts.out_dir(exp.name))
     params = exp.model.parameters()
     ctx = {"out_dir": out, "experiment": exp, "notes": _notes()}
     tables = build_tables(exp.tables, params, ctx)

@@ -14,8 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from gantry.io.controller_store import load_design
+from gantry.io.experiment import Experiment
 from gantry.io.experiment_loader import load_experiment
-from gantry.io.results import write_csv, write_json
+from gantry.io.results import write_csv, write_json, writes_confined_to
 from gantry.provenance import provenance
 from gantry.reports.writer import TableSpec
 from gantry.runner.options import RunOptions
@@ -23,12 +24,18 @@ from gantry.runner.options import RunOptions
 
 def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
     """Run the robustness analysis for every design of the experiment at ``path``."""
-    from gantry.robustness.gantry_uncertainty import gantry_robustness, stored_controller
     from gantry.runner import prepare
-    from gantry.runner.designs import design_dirs, run_designs
 
     exp = load_experiment(path, opts.overrides)
     prepare(exp, opts)
+    with writes_confined_to(opts.results_root):
+        return _robustness(path, exp, opts)
+
+
+def _robustness(path: Path, exp: Experiment, opts: RunOptions) -> dict[str, Any]:
+    from gantry.robustness.gantry_uncertainty import gantry_robustness, stored_controller
+    from gantry.runner.designs import design_dirs, run_designs
+
     params = exp.model.parameters()
     run_designs(exp, opts)
     dirs = design_dirs(exp, opts, params)

@@ -44,7 +44,7 @@ import numpy as np
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_designs import DesignSpec
 from gantry.io.experiment_studies import SamplingSpec
-from gantry.io.results import write_json
+from gantry.io.results import remove_result, write_json
 from gantry.runner.options import RunOptions
 from gantry.runner.progress import map_items
 
@@ -337,7 +337,7 @@ def run_sampling(exp: Experiment, opts: RunOptions) -> dict[str, Any]:
     from gantry.runner.scenarios import compile_kernels
 
     index = opts.out_dir(exp.name) / "sampling" / "index.json"
-    index.unlink(missing_ok=True)
+    remove_result(index)
     design_study(exp, opts)
     jobs = build_sampling_jobs(exp, opts)
     if opts.jobs > 1 and len(jobs) > 1 and opts.executor == "local":

@@ -18,7 +18,7 @@ from gantry.errors import ConfigError
 from gantry.io.controller_store import load_design, position_controller
 from gantry.io.experiment import Experiment
 from gantry.io.motion_specs import beam_profile, head_case, scenario_id
-from gantry.io.results import inside, write_json
+from gantry.io.results import check_replaceable, inside, remove_result, write_json
 from gantry.runner.options import RunOptions
 from gantry.runner.progress import map_items
 
@@ -107,25 +107,11 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
     return list(by_id.values())
 
 
-#: What the files of a scenario run start with when gantry wrote them (MCAP magic, JSON object, npz = zip).
-_OWN_FILES = ((".mcap", b"\x89MCAP"), (".json", b"{"), (".traces.npz", b"PK"))
-
-
 def _not_a_users_file(out: Path, sid: str) -> None:
     """Refuse, before any run, to replace a file at a run's output path that gantry did not write (issue 25:
-    a user's file where an MCAP log goes was replaced without a word)."""
-    for suffix, magic in _OWN_FILES:
-        f = out / f"{sid}{suffix}"
-        if f.is_symlink() or (f.exists() and not f.is_file()):
-            raise ConfigError(f"{f} exists and is not a regular file; gantry does not replace it. Move it away or "
-                              "choose another --results folder.")
-        if f.exists():
-            with open(f, "rb") as fh:
-                head = fh.read(len(magic))
-            if head != magic and f.stat().st_size > 0:
-                raise ConfigError(f"{f} exists and was not written by gantry (it does not start like a "
-                                  f"{suffix.lstrip('.')} file of a run); gantry does not replace it. Move it away "
-                                  "or choose another --results folder.")
+    a user's file where an MCAP log goes was replaced without a word); the writer checks again."""
+    for suffix in (".mcap", ".json", ".traces.npz"):
+        check_replaceable(out / f"{sid}{suffix}")
 
 
 def _run_job(job: ScenarioJob) -> dict[str, Any]:
@@ -162,7 +148,7 @@ def run_scenarios(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
     rerun simulates every scenario again (their files are each written atomically).
     """
     index = opts.out_dir(exp.name) / "scenarios" / "index.json"
-    index.unlink(missing_ok=True)   # written again only when every scenario has run
+    remove_result(index)   # written again only when every scenario has run
     jobs = build_jobs(exp, opts)
     if not jobs:
         return []

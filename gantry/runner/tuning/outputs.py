@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 
 from gantry.io.experiment import Experiment
-from gantry.io.results import atomic_write_text, write_csv, write_json
+from gantry.io.results import atomic_write_text, remove_result, write_csv, write_json
 from gantry.io.tune_spec import TuneSpec
 from gantry.provenance import provenance
 from gantry.runner.tuning.objective import thesis_reference
@@ -105,7 +105,7 @@ def write_outputs(exp: Experiment, tune: TuneSpec, study: Any, folder: Path, *, 
         files["tuned.yaml"] = atomic_write_text(snippet, tuned_snippet(exp, tune, best, experiment_file=experiment_file,
                                                                        n_trials=len(counted)))
     else:
-        snippet.unlink(missing_ok=True)
+        remove_result(snippet)
     title = f"{tune.tuned_id}: {len(counted)} trials ({tune.sampler}, seed {tune.seed})"
     ref = meta["thesis_objective_ms"]
     files["convergence.png"] = convergence_figure(counted, folder / "convergence.png", title=title, reference_ms=ref)

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_studies import SweepSpec
-from gantry.io.results import inside, write_csv, write_json
+from gantry.io.results import inside, result_dir, write_csv, write_json
 from gantry.io.tune_spec import TuneSpec, weight_value
 from gantry.provenance import provenance
 from gantry.reports.beam_reference import thesis_beam_reference
@@ -137,8 +137,7 @@ def write_per_sweep(exp: Experiment, tune: TuneSpec, opts: Any, rows: list[dict[
     from gantry.io.results import atomic_write_text
     from gantry.reports.tuning import per_sweep_figure
 
-    folder = inside(opts.out_dir(exp.name), "tune")
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = result_dir(inside(opts.out_dir(exp.name), "tune"))
     sweep = sweep_of(exp, tune)
     _, best_ref = thesis_beam_reference()
     stem = f"per_{sweep.name}"

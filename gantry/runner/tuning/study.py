@@ -29,7 +29,7 @@ from typing import Any, Iterator
 from gantry.errors import ConfigError
 from gantry.io.experiment import Experiment
 from gantry.io.experiment_designs import DesignSpec
-from gantry.io.results import inside
+from gantry.io.results import check_replaceable, inside, remove_result, result_dir
 from gantry.io.tune_spec import TuneParameter, TuneSpec
 from gantry.runner.options import RunOptions
 from gantry.runner.progress import progress_bar
@@ -143,10 +143,10 @@ def _counted(t: Any) -> bool:
 def _open_study(optuna: Any, exp: Experiment, tune: TuneSpec, opts: RunOptions, restart: bool) -> dict[str, Any]:
     """Create or load the stored study of ``exp`` (settings check, start points, interrupted trials)."""
     folder = tune_folder(exp, opts)
-    folder.mkdir(parents=True, exist_ok=True)
-    db = folder / "study.db"
+    db = result_dir(folder) / "study.db"    # SQLite writes it in place: its folder is checked here
+    check_replaceable(db)                   # and a file there that is not a SQLite database is a user's
     if restart:
-        db.unlink(missing_ok=True)
+        remove_result(db)
     settings = study_settings(exp, tune)
     counts = {"new": 0, "resumed_interrupted": 0}
     storage = optuna.storages.RDBStorage(f"sqlite:///{db}")
