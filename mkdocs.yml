@@ -24,6 +24,7 @@ nav:
       - Weight tuning: tuning.md
       - Foxglove logs: foxglove.md
       - Report format: report.md
+      - Uncertainty and ensembles: uncertainty.md
       - Robustness: robustness.md
       - Namerikawa benchmarks: namerikawa.md
       - Reliability: reliability.md

@@ -13,6 +13,7 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
+from gantry.analysis.distribution import CellDistribution
 from gantry.reports.writer import TableSpec, fmt
 from gantry.runner.summary import StageSummary
 
@@ -98,7 +99,12 @@ def print_summary(summary: StageSummary, console: Console) -> None:
         def cell(k: str) -> str:
             v = st.get(k, {})
             return fmt(v.get("time_ms")) if v.get("settled") else "not settled"
-        say(f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms")
+        line = f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms"
+        ens = (s.get("ensemble") or {}).get("settling") or {}
+        if ens.get("joint") and ens.get("tip"):
+            joint, tip = CellDistribution(**ens["joint"]), CellDistribution(**ens["tip"])
+            line += f"  N={joint.members}: joint {joint.short_text()}, tip {tip.short_text()}"
+        say(line)
     if summary.get("stage") == "validate":
         say(("valid: ", "green"), f"experiment {summary['experiment']}: {summary['n_designs']} designs, "
             f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values, "
@@ -143,7 +149,9 @@ def print_summary(summary: StageSummary, console: Console) -> None:
         else:
             say(("check passed", "green") if summary["passed"] else ("check FAILED", "red"),
                 f" ({summary.get('n_compared', 0)} of {summary.get('n_produced', 0)} values compared"
-                f" with {summary.get('baseline')})")
+                f" with {summary.get('baseline')}"
+                + (f"; {summary['n_judged']} nominal values of controllers that differ from the baseline's judged "
+                   "by their ensembles" if summary.get("n_judged") else "") + ")")
         for f in summary.get("failures", []):
             say(f"  {f}")
     if summary.get("out_dir"):

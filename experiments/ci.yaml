@@ -16,5 +16,11 @@ scenarios:
     heads: [moving]
     horizon: 1.5
     table: "4.3"
+# Every run also as a 16-member ensemble (docs/uncertainty.md): with a controller designed elsewhere (its
+# content hash differs from the baseline's) a run's nominal settling times are judged by the ensemble's
+# median and settled share, to tolerances from the baseline's spread; with the baseline's own controllers
+# the nominal runs are compared to 1 ms as before.
+simulation:
+  ensemble: {members: 16, seed: 0}
 check: {settling_tol_ms: 1.0, gamma_rtol: 0.01}
 tables: ["gamma", "4.3"]

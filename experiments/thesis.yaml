@@ -44,7 +44,11 @@ sweeps:
     outputs: [gamma, settling]
     designs: [GS2]
     scenario_tables: ["5.3"]
+# every scenario also as a 32-member ensemble over the model's uncertainty (docs/uncertainty.md): the
+# tables show median [p10-p90], the settled share and where the thesis's measurement lies (sweeps: nominal)
+simulation:
+  ensemble: {members: 32, seed: 0}
 tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "tuned_weights", "4.1", "4.2", "4.3", "4.4",
-         "section_4_3", "gs_vs_lti", "head", "5.3",
+         "section_4_3", "gs_vs_lti", "head", "5.3", "ensemble_sensitivity",
          "sampling_summary", "sampling_limit", "sampling_designs", "sampling"]
-figures: ["4.19", "4.20", "5.2", "sensitivity", "responses", "sampling"]
+figures: ["4.19", "4.20", "5.2", "sensitivity", "responses", "sampling", "ensembles", "tornado"]

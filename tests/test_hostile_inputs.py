@@ -219,7 +219,7 @@ CASES = [
                                          "    values:\n      - 0.4\n      - 1.5\n"},
          r"exp\.yaml:9: sweeps\.0\.values\.1: with this value, designs\.0\.x_H: must lie on the beam \[0, 0\.8\] m"),
     Case("unknown-figure", {"exp.yaml": "name: x\nfigures: [sensitivity, fig9]\n"},
-         r"exp\.yaml:2: figures\.1: Input should be '4\.19', .* or 'responses' \(got 'fig9'\)"),
+         r"exp\.yaml:2: figures\.1: Input should be '4\.19', .* or 'tornado' \(got 'fig9'\)"),
     Case("unknown-table", {"exp.yaml": "name: x\ntables:\n  - '2.2'\n  - '9.9'\n"},
          r"exp\.yaml:4: tables\.1: Input should be '2\.2'"),
     Case("unknown-controller", {"exp.yaml": "name: x\n" + LTI + "scenarios:\n  - controllers: [B]\n"},

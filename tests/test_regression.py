@@ -174,3 +174,65 @@ def test_update_with_set_is_refused_without_an_explicit_baseline(tmp_path):
     with pytest.raises(ConfigError, match="overridden experiment"):
         check(tmp_path / "small.yaml", opts, update=True)
     assert not (tmp_path / "results").exists() or not list((tmp_path / "results").rglob("*.json"))
+
+
+# --------------------------------------------------------------------------- ensembles (issue 27)
+# 16 members 350, 352, ..., 380 ms: the 99.9 % interval of the median is [x_(2), x_(15)] = [352, 378] ms
+MEMBERS = [350.0 + 2 * i for i in range(16)]
+
+
+def _ens(joint=370.0, median=365.0, frac=1.0, sha="a" * 64, members=MEMBERS):
+    return {"designs": {"LTI": {"gamma": 2.0, "controller_sha256": sha}},
+            "scenarios": {"s1": {"controller": "LTI", "joint_ms": joint, "members": len(members),
+                                 "joint_median_ms": median, "joint_settled_frac": frac, "joint_members_ms": members,
+                                 "tip_median_ms": 380.0, "tip_settled_frac": 1.0, "tip_members_ms": [380.0] * 16}}}
+
+
+def test_the_interval_of_a_median_is_a_pair_of_order_statistics():
+    from scipy.stats import binom
+
+    from gantry.analysis.distribution import median_interval
+
+    assert median_interval(MEMBERS) == (352.0, 378.0)
+    # k = 2 for N = 16: P(B < 2) = 2.6e-4 <= 5e-4 < P(B < 3) = 2.1e-3
+    assert binom.cdf(1, 16, 0.5) <= 5e-4 < binom.cdf(2, 16, 0.5)
+    assert median_interval([1.0, None, 3.0, None] * 4) == (1.0, float("inf"))
+    assert median_interval([1.0, 2.0, 3.0]) == (float("-inf"), float("inf"))     # too few members for 99.9 %
+
+
+def test_with_the_baselines_controller_the_nominal_run_is_compared_exactly():
+    failures, n = compare(_ens(), _ens(joint=390.0), settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert failures == ["scenario s1: joint_ms 390.00 ms vs baseline 370.00 ms (tolerance 1.0 ms)"] and n == 6
+
+
+def test_with_another_controller_the_ensemble_judges_the_run():
+    notes: list[str] = []
+    failures, n = compare(_ens(), _ens(joint=520.0, median=378.9, sha="b" * 64), settling_tol_ms=1.0,
+                          gamma_rtol=0.01, notes=notes)
+    assert failures == [] and n == 5       # gamma + 2 medians + 2 settled shares; joint_ms judged by them
+    assert notes and "controller LTI differs from the baseline's" in notes[0]
+    failures, _ = compare(_ens(), _ens(median=379.1, sha="b" * 64), settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert len(failures) == 1 and "ensemble median joint 379.10 ms vs baseline 365.00 ms, outside the baseline's " \
+        "99.9% interval of the median [352.00 ms, 378.00 ms] over 16 members" in failures[0]
+    failures, _ = compare(_ens(), _ens(median=None, sha="b" * 64), settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert len(failures) == 1 and "median joint not settled" in failures[0]
+    # a settled share of 1 tolerates two flips of 16 (3 sqrt(0) + 2/16), not three
+    assert compare(_ens(), _ens(frac=14 / 16, sha="b" * 64), settling_tol_ms=1.0, gamma_rtol=0.01)[0] == []
+    failures, _ = compare(_ens(), _ens(frac=13 / 16, sha="b" * 64), settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert len(failures) == 1 and "settled in 0.8125 of the members vs 1.0" in failures[0]
+
+
+def test_an_ensemble_baseline_needs_an_ensemble_now(tmp_path):
+    now = _ens()
+    for k in [k for k in now["scenarios"]["s1"] if "median" in k or "frac" in k or "members" in k]:
+        del now["scenarios"]["s1"][k]
+    failures, _ = compare(_ens(), now, settling_tol_ms=1.0, gamma_rtol=0.01)
+    assert "ensemble statistics in the baseline but no ensemble now" in failures[0]
+    (tmp_path / "b.json").write_text(json.dumps(_ens()))
+    assert read_baseline(tmp_path / "b.json")["designs"]["LTI"]["controller_sha256"] == "a" * 64
+    (tmp_path / "c.json").write_text(json.dumps(_ens(sha="../../x")))
+    with pytest.raises(ConfigError, match=r"designs\.LTI\.controller_sha256 = '\.\./\.\./x'; must be a hash"):
+        read_baseline(tmp_path / "c.json")
+    (tmp_path / "d.json").write_text(json.dumps(_ens(members=["x"] * 16)))
+    with pytest.raises(ConfigError, match=r"scenarios\.s1\.joint_members_ms must be a list of finite numbers"):
+        read_baseline(tmp_path / "d.json")

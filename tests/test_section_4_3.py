@@ -59,3 +59,22 @@ def test_computed_times_read_the_scenario_index():
              "settling": {"joint": {"settled": True, "time_ms": 1.0}, "tip": {"settled": True, "time_ms": 1.0}}}]
     t = computed_times(scen, {"GS2": "GS2-tuned"})
     assert t == {("GS2", "4.1", "moving"): (400.0, None), ("GS2", "4.3", "500"): (400.0, None)}
+
+
+def test_claims_and_comparisons_are_counted_over_ensemble_members(printed):
+    # member m of every scenario together is one plausible machine: the thesis's own times hold every claim;
+    # a member in which LTI's bang-bang tip no longer lags breaks claim c (and d) in that member only
+    from gantry.runner.section_4_3 import ensemble_members
+
+    broken = dict(printed)
+    broken[("LTI", "4.2", "moving")] = (363.0, 370.0)
+    per = [printed, broken, printed]
+    rows = {r["claim"]: r for r in claim_rows(printed, {"x": printed}, {"x": per})}
+    assert rows["c"]["holds_in_members"] == "2 of 3" and rows["b"]["holds_in_members"] == "3 of 3"
+    comp = {r["table"]: r for r in comparison_rows(printed, {"x": printed}, {"x": per})}
+    assert comp["4.2"]["x (members)"] == "beats in 2, ties with in 1 of 3"
+    scen = [{"controller": "LTI", "tables": ["4.1"], "head": "moving", "distance_mm": 500.0,
+             "settling": {"joint": {"settled": True, "time_ms": 1.0}, "tip": {"settled": True, "time_ms": 2.0}},
+             "ensemble": {"runs": [{"joint_ms": 1.0, "tip_ms": 2.0}, {"joint_ms": 3.0, "tip_ms": None}]}}]
+    assert ensemble_members(scen) == 2 and ensemble_members([{**scen[0], "ensemble": None}]) == 0
+    assert computed_times(scen, {"LTI": "LTI"}, member=1) == {("LTI", "4.1", "moving"): (3.0, None)}

@@ -304,3 +304,20 @@ def test_settings_of_a_study_made_before_a_new_schema_field_still_match():
     assert not same_settings(stored, now, {"tune": {"seed": 1, "per": "beams", "parameters": [{}]}})
     assert not same_settings(stored, {"tune": {**now["tune"], "seed": 2}}, given)
     assert not same_settings({"tune": {**stored["tune"], "gone": 1}}, now, given)
+
+
+def test_an_ensemble_objective_is_the_quantile_of_the_members_values(tmp_path):
+    # objective.statistic: median over 5 members (issue 27): the run's value is the 3rd smallest of its
+    # members' values (inverted CDF), member 0 being the nominal run, and every member value is kept
+    from gantry.runner.tuning.objective import ensemble_value
+
+    obj = TuneObjective(statistic="median", members=5)
+    assert ensemble_value([5.0, 1.0, 4.0, 2.0, 3.0], obj) == 3.0
+    assert ensemble_value([1.0, 2.0, 9.0, 10.0], TuneObjective(statistic="p75", members=4)) == 9.0
+    p = _write(tmp_path, "ens_tune", trials=1)
+    p.write_text(p.read_text().replace("  trials: 1\n", "  trials: 1\n  objective: {statistic: median, members: 5}\n"))
+    out = run_tune(p, RunOptions(results_root=tmp_path / "results"))
+    (trial,) = out["trial_rows"]
+    (run,) = trial["runs"]
+    assert len(run["member_values"]) == 5 and run["member_values"][0] == run["nominal_value"]
+    assert trial["value"] == pytest.approx(sorted(run["member_values"])[2])

@@ -140,11 +140,11 @@ class CheckSpec(StrictRecord):
 
 TableId = Literal["2.2", "3.1", "5.1", "5.2", "A.1", "eig", "4.1", "4.2", "4.3", "4.4", "5.3", "gamma", "head",
                   "gs_claims", "sampling", "sampling_summary", "sampling_limit", "sampling_designs", "section_4_3",
-                  "gs_vs_lti", "tuned_weights", "sweeps"]
+                  "gs_vs_lti", "tuned_weights", "sweeps", "ensemble_sensitivity"]
 #: Figure names (gantry.reports.figures.make_figure; "settling_0_5m" and "settling_distance" are the
 #: long names of "4.19" and "4.20").
 FigureId = Literal["4.19", "settling_0_5m", "4.20", "settling_distance", "5.2", "sensitivity", "sampling",
-                   "responses"]
+                   "responses", "ensembles", "tornado"]
 
 
 class Experiment(StrictRecord):

@@ -39,7 +39,7 @@ from typing import Any, Callable
 
 from pydantic import ValidationError
 
-from gantry.errors import GantryError
+from gantry.errors import ConfigError, GantryError
 from gantry.io import limits as L
 from gantry.io.experiment import Experiment, validation_problems
 from gantry.io.experiment_designs import GS_READINGS, WEIGHTS_USED, DesignSpec
@@ -311,6 +311,19 @@ def _check_scenarios(exp: Experiment, params, add: Add) -> None:
     if n_runs > L.SCENARIO_RUNS_MAX:
         add(("scenarios",), f"expand to {n_runs} simulated runs; at most {L.SCENARIO_RUNS_MAX} "
                             "(gantry.io.limits.SCENARIO_RUNS_MAX)")
+    ens = exp.simulation.ensemble
+    if ens is not None:
+        from gantry.simulation.ensemble import check_bounds
+
+        try:            # against this experiment's model (a zeta factor must keep its damping below 1)
+            check_bounds(ens.bounds(), params)
+        except ConfigError as exc:
+            name, _, why = str(exc).partition(": ")
+            add(("simulation", "ensemble", "parameters", name), why)
+        if ens.members * len(horizons) > L.ENSEMBLE_RUNS_MAX:
+            add(("simulation", "ensemble", "members"),
+                f"{ens.members} members x {len(horizons)} scenario runs = {ens.members * len(horizons)} runs; at "
+                f"most {L.ENSEMBLE_RUNS_MAX} (gantry.io.limits.ENSEMBLE_RUNS_MAX)")
 
 
 def _check_sweep(exp: Experiment, s: int, sweep: SweepSpec, add: Add) -> None:

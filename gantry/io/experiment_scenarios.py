@@ -15,7 +15,7 @@ from gantry.io import limits as L
 from gantry.io.experiment_fields import PositiveFloat, SafeName, StrictRecord, move_length, within
 
 __all__ = ["ExplicitProfile", "NamedProfile", "OptimalProfile", "ProfileSpec", "ScenarioTable", "ScenarioSpec",
-           "SimulationSpec"]
+           "EnsembleSpec", "SimulationSpec"]
 
 
 class ExplicitProfile(StrictRecord):
@@ -79,6 +79,41 @@ class ScenarioSpec(StrictRecord):
     table: ScenarioTable | None = None
 
 
+class EnsembleSpec(StrictRecord):
+    """Every scenario run as an ensemble over the model's uncertainty (gantry.simulation.ensemble; docs/uncertainty.md).
+
+    ``parameters`` maps uncertain parameters to ``[low, high]`` bounds: factors of the nominal value, except
+    ``friction_joint_fraction`` (the share itself). Omitted: the documented defaults of every parameter; ``{}``:
+    the nuisance only. Member 0 is the nominal run.
+    """
+
+    members: Annotated[int, Field(ge=1), within(1, L.ENSEMBLE_MEMBERS_MAX, "each member is one more run of every "
+                                                                          "scenario")] = 32
+    seed: Annotated[int, Field(ge=0, le=2**63 - 1)] = 0
+    parameters: dict[str, Annotated[list[float], Field(min_length=2, max_length=2)]] | None = Field(
+        None, description="Bounds per uncertain parameter; null: every parameter with its default bounds.")
+    nuisance: bool = Field(True, description="Also vary the rest position within one encoder count and the motion "
+                                             "start within one sample.")
+
+    @field_validator("parameters")
+    @classmethod
+    def _known(cls, v: dict[str, list[float]] | None) -> dict[str, list[float]] | None:
+        from gantry.params import GantryParameters
+        from gantry.simulation.ensemble import check_bounds
+
+        if v is not None:
+            check_bounds({k: (b[0], b[1]) for k, b in v.items()}, GantryParameters())
+        return v
+
+    def bounds(self) -> dict[str, tuple[float, float]]:
+        """The bounds of every varied parameter (defaults filled in when ``parameters`` is null)."""
+        from gantry.simulation.ensemble import UNCERTAIN_PARAMETERS
+
+        if self.parameters is None:
+            return {k: p.bounds for k, p in UNCERTAIN_PARAMETERS.items()}
+        return {k: (float(b[0]), float(b[1])) for k, b in self.parameters.items()}
+
+
 class SimulationSpec(StrictRecord):
     """Simulation settings (docs/simulation.md).
 
@@ -102,6 +137,8 @@ class SimulationSpec(StrictRecord):
     log_rate_hz: Annotated[float, within(L.LOG_RATE_MIN, L.LOG_RATE_MAX, "at most the 10 kHz control rate",
                                           " Hz")] = 1000.0
     mcap: bool = True
+    ensemble: EnsembleSpec | None = Field(None, description="Run every scenario as an ensemble over the model's "
+                                                            "uncertainty (docs/uncertainty.md); null: nominal only.")
     delay_samples: Annotated[int, within(0, L.DELAY_SAMPLES_MAX, "computation delay of the digital controller "
                                                                   "in samples")] = Field(
         0, description="0: the command computed at t_k is applied at t_k (the thesis's simulation); 1: at t_k+1.")

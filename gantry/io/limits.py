@@ -63,6 +63,10 @@ PROFILE_FORCE_FACTOR = 1.5
 LOG_RATE_MIN, LOG_RATE_MAX = 1.0, 1.0e4
 #: Most simulated runs one experiment expands to (the whole thesis is 71).
 SCENARIO_RUNS_MAX = 2000
+#: Most members of an ensemble (simulation.ensemble.members; docs/uncertainty.md: 32 by default).
+ENSEMBLE_MEMBERS_MAX = 1024
+#: Most ensemble runs of one experiment (members x scenario runs): 64 000 runs of 1 s are about 1.5 h on 2 cores.
+ENSEMBLE_RUNS_MAX = 64_000
 #: Largest computation delay of the digital controller [samples] (the simulator supports 0 and 1).
 DELAY_SAMPLES_MAX = 1
 #: Most frozen head positions of the sampling study's spectral-radius check (an eigenvalue problem each).

@@ -158,18 +158,24 @@ def _utc_text(ns: int) -> str:
     return _dt.datetime.fromtimestamp(ns / 1e9, tz=_dt.timezone.utc).isoformat(timespec="microseconds")
 
 
-def write_mcap(result: Any, path: str | os.PathLike[str], *, metadata: Mapping[str, Any] | None = None,
-               decimation: int | None = None, compression: str = "zstd", start_time_ns: int | None = None,
-               namespace: str | None = None, scene: bool = True, scene_rate_hz: float | None = None,
-               exaggeration: float | None = None) -> Path:
-    """Write one simulation run as an MCAP file (atomic).
+def write_mcap(result: Any, path: str | os.PathLike[str], **options: Any) -> Path:
+    """Write one simulation run as an MCAP file at ``path`` (atomic; parent folders are created).
+
+    ``options`` are those of :func:`encode_mcap`.
+    """
+    return atomic_write_bytes(path, encode_mcap(result, **options))
+
+
+def encode_mcap(result: Any, *, metadata: Mapping[str, Any] | None = None,
+                decimation: int | None = None, compression: str = "zstd", start_time_ns: int | None = None,
+                namespace: str | None = None, scene: bool = True, scene_rate_hz: float | None = None,
+                exaggeration: float | None = None) -> bytes:
+    """One simulation run as the bytes of an MCAP file.
 
     Parameters
     ----------
     result : gantry.simulation.SimulationResult
         The run to log (traces at the control rate).
-    path : path-like
-        Target file (``.mcap``); parent directories are created.
     metadata : mapping, keyword-only
         Extra metadata (e.g. ``{"experiment": "table_4_1"}``); merged into the
         ``gantry`` record together with provenance, scenario and controller id.
@@ -263,9 +269,8 @@ def write_mcap(result: Any, path: str | os.PathLike[str], *, metadata: Mapping[s
     for key, val in (metadata or {}).items():
         meta[str(key)] = val if isinstance(val, str) else to_json(val).strip()
     units = {k: str(v) for k, v in result.units.items()}
-    data = mcap_bytes(groups, sparse=sparse, metadata={"gantry": meta, "gantry.units": units},
+    return mcap_bytes(groups, sparse=sparse, metadata={"gantry": meta, "gantry.units": units},
                       compression=compression)
-    return atomic_write_bytes(path, data)
 
 
 @lru_cache(maxsize=1)

@@ -129,6 +129,13 @@ class TuneObjective(StrictRecord):
     peak_error_weight: NonNegFloat = Field(
         0.0, description="ms added per mm of the largest |e_J| during the move (0 = settling time only).")
     prune_first: bool = Field(True, description="Stop a trial whose first run does not settle (Optuna: pruned).")
+    statistic: Literal["nominal", "median", "p75", "p90"] = Field(
+        "nominal", description="A run's value: its nominal run's, or that quantile of its values over an ensemble "
+                               "of `members` (bounds and seed of the experiment's simulation.ensemble, else the "
+                               "defaults and seed 0; docs/uncertainty.md), so that one stick does not win or lose "
+                               "a trial.")
+    members: Annotated[int, Field(ge=2), within(2, L.ENSEMBLE_MEMBERS_MAX, "each member is one more run of every "
+                                                                        "objective scenario per trial")] = 16
 
 
 class TuneSpec(StrictRecord):

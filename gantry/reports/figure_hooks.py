@@ -23,7 +23,7 @@ import numpy as np
 from gantry.errors import ConfigError
 from gantry.reports.figure_job import FigureJob
 
-KNOWN = ("4.19", "4.20", "5.2", "sensitivity", "responses", "sampling")
+KNOWN = ("4.19", "4.20", "5.2", "sensitivity", "responses", "sampling", "ensembles", "tornado")
 
 
 def _design_rows(out: Path) -> list[dict]:

@@ -199,6 +199,24 @@ def figure_jobs(name: str, *, out: Path, tables: dict[str, Any], experiment) -> 
                 jobs.append(FigureJob(f"fig_4_20_{tid}", ttl, settling_bars_figure,
                                       (tables[tid].rows, "distance_mm", ttl)))
         return jobs
+    if name == "ensembles":
+        from gantry.reports.ensemble_figure import ensemble_figure
+
+        for tid, key in (("4.1", "head"), ("4.2", "head"), ("4.3", "distance_mm"), ("4.4", "distance_mm")):
+            rows = tables[tid].rows if tid in tables else []
+            if any(r.get("joint_members_ms") for r in rows):
+                ttl = f"Table {tid}"
+                jobs.append(FigureJob(f"fig_ensemble_{tid.replace('.', '_')}", f"{ttl}: settling-time distributions",
+                                      ensemble_figure, (rows, key, ttl)))
+        return jobs
+    if name == "tornado":          # drawn from the table ensemble_sensitivity (list it in the experiment's tables)
+        from gantry.reports.ensemble_figure import tornado_figure
+
+        rows = tables["ensemble_sensitivity"].rows if "ensemble_sensitivity" in tables else []
+        for ctrl in dict.fromkeys(r["controller"] for r in rows):
+            jobs.append(FigureJob(f"fig_tornado_{ctrl}", f"{ctrl}: sensitivity of the 0.5 m settling times",
+                                  tornado_figure, (rows, ctrl)))
+        return jobs
     if name == "sampling":
         from gantry.reports.sampling import load_study
 

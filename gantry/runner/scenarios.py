@@ -128,17 +128,14 @@ def compile_kernels() -> None:
     later process loads them from there (~0.5 s). Called before parallel workers start, so that they
     load the cache instead of each compiling the kernels at the same time.
     """
-    import tempfile
-
-    from gantry.io.mcap_log import write_mcap
+    from gantry.io.mcap_log import encode_mcap
     from gantry.motion.profile import head_profile, thesis_profile
     from gantry.simulation import Scenario, simulate
     from gantry.simulation.baseline import baseline_pid
 
     sc = Scenario(name="compile-kernels", beam_profile=thesis_profile(10, "smooth"), horizon=0.08,
                   controller=baseline_pid(), head_profile=head_profile(x_start=0.2, x_end=0.21))
-    with tempfile.TemporaryDirectory() as tmp:
-        write_mcap(simulate(sc), Path(tmp) / "k.mcap")
+    encode_mcap(simulate(sc))     # the log's encoders too; nothing is written
 
 
 def run_scenarios(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
@@ -155,5 +152,11 @@ def run_scenarios(exp: Experiment, opts: RunOptions) -> list[dict[str, Any]]:
     if opts.jobs > 1 and len(jobs) > 1 and opts.executor == "local":
         compile_kernels()
     rows = map_items(opts, _run_job, jobs, f"simulating {len(jobs)} scenarios")
+    if exp.simulation.ensemble is not None:
+        from gantry.runner.ensembles import run_ensembles
+
+        rows = run_ensembles(exp, opts, jobs, rows)
+        for job, row in zip(jobs, rows, strict=True):     # the run's summary with its ensemble
+            write_json(Path(job.out_dir) / f"{job.id}.json", row)
     write_json(index, rows)
     return rows

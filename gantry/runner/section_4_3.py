@@ -18,6 +18,11 @@ d. bang-bang, moving head: LTI about 18 % slower than GS2 (worse of joint, tip);
 e. fixed heads: no large sensitivity to the head position, a tendency to slower settling at larger x_H.
 
 What "holds" means is stated per row (a tolerance where the thesis gives a number).
+
+With ensembles (``simulation.ensemble``, docs/uncertainty.md) each claim and comparison is also
+evaluated on every member's times (member m of every scenario together: one plausible machine), and
+the tables say in how many members it holds: a conclusion that holds in 3 of 32 members is a knife-edge,
+not a result.
 """
 
 from __future__ import annotations
@@ -27,8 +32,8 @@ from typing import Any, Callable, Mapping, Sequence
 from gantry.reference import thesis_tables
 from gantry.reports.writer import TableSpec
 
-__all__ = ["Times", "CLAIMS", "thesis_times", "computed_times", "claim_rows", "comparison_rows", "DESIGN_SETS",
-           "section_4_3_table", "gs_vs_lti_table"]
+__all__ = ["Times", "CLAIMS", "thesis_times", "computed_times", "ensemble_members", "claim_rows", "comparison_rows",
+           "DESIGN_SETS", "section_4_3_table", "gs_vs_lti_table"]
 
 #: (controller type, table id, case) -> (joint ms or None, tip ms or None)
 Times = Mapping[tuple[str, str, str], tuple[float | None, float | None]]
@@ -48,20 +53,36 @@ def thesis_times(ref: Mapping[str, Any]) -> dict[tuple[str, str, str], tuple[flo
     return out
 
 
-def computed_times(scenarios: Sequence[Mapping[str, Any]], ids: Mapping[str, str]
+def computed_times(scenarios: Sequence[Mapping[str, Any]], ids: Mapping[str, str], member: int | None = None
                    ) -> dict[tuple[str, str, str], tuple[float | None, float | None]]:
-    """Our settling times as :data:`Times` for the designs ``ids`` (type -> design id), from scenarios/index.json."""
+    """Our settling times as :data:`Times` for the designs ``ids`` (type -> design id), from scenarios/index.json.
+
+    ``member``: the times of that ensemble member (0 is the nominal run); scenarios without one are left out.
+    """
     by_id = {v: k for k, v in ids.items()}
     out = {}
     for s in scenarios:
         typ = by_id.get(s.get("controller"))
         if typ is None:
             continue
+        runs = (s.get("ensemble") or {}).get("runs") or []
+        if member is not None and member >= len(runs):
+            continue
         for table in s.get("tables", ()):
             case = s["head"] if table in ("4.1", "4.2") else f"{float(s['distance_mm']):g}"
-            st = s["settling"]
-            out[(typ, table, case)] = tuple(st[p]["time_ms"] if st[p]["settled"] else None for p in ("joint", "tip"))
+            if member is None:
+                st = s["settling"]
+                out[(typ, table, case)] = tuple(st[p]["time_ms"] if st[p]["settled"] else None
+                                                for p in ("joint", "tip"))
+            else:
+                out[(typ, table, case)] = (runs[member]["joint_ms"], runs[member]["tip_ms"])
     return out
+
+
+def ensemble_members(scenarios: Sequence[Mapping[str, Any]]) -> int:
+    """Members every scenario with an ensemble has (0: no ensemble)."""
+    sizes = [len(s["ensemble"]["runs"]) for s in scenarios if (s.get("ensemble") or {}).get("runs")]
+    return min(sizes) if sizes else 0
 
 
 class _Missing(Exception):
@@ -161,8 +182,13 @@ def _evaluate(fn: Callable[[Times], tuple[str, bool]], t: Times) -> tuple[str, s
     return text, "holds" if ok else "does not hold"
 
 
-def claim_rows(thesis: Times, ours: Mapping[str, Times]) -> list[dict[str, Any]]:
-    """One row per claim and design set: the thesis's numbers, ours, the verdict on each."""
+def claim_rows(thesis: Times, ours: Mapping[str, Times],
+               members: Mapping[str, Sequence[Times]] | None = None) -> list[dict[str, Any]]:
+    """One row per claim and design set: the thesis's numbers, ours, the verdict on each.
+
+    ``members``: per design set, the :data:`Times` of each ensemble member; the row then says in how many
+    members the claim holds.
+    """
     rows = []
     for cid, statement, criterion, fn in CLAIMS:
         t_text, t_verdict = _evaluate(fn, thesis)
@@ -170,9 +196,13 @@ def claim_rows(thesis: Times, ours: Mapping[str, Times]) -> list[dict[str, Any]]
             if not times:
                 continue
             o_text, o_verdict = _evaluate(fn, times)
-            rows.append({"claim": cid, "thesis_statement": statement, "designs": name, "criterion": criterion,
-                         "thesis_numbers": t_text, "thesis_verdict": t_verdict, "ours": o_text,
-                         "verdict": o_verdict})
+            row = {"claim": cid, "thesis_statement": statement, "designs": name, "criterion": criterion,
+                   "thesis_numbers": t_text, "thesis_verdict": t_verdict, "ours": o_text, "verdict": o_verdict}
+            per = (members or {}).get(name) or []
+            if per:
+                held = sum(_evaluate(fn, m)[1] == "holds" for m in per)
+                row["holds_in_members"] = f"{held} of {len(per)}"
+            rows.append(row)
     return rows
 
 
@@ -196,8 +226,10 @@ def _compare(t: Times, table: str, cases: Sequence[str], gs: str = "GS2", tie: f
     return f"{gs} {verdict} LTI ({beats} better, {ties} within {100 * tie:.0f} %, {loses} worse{extra})"
 
 
-def comparison_rows(thesis: Times, ours: Mapping[str, Times]) -> list[dict[str, Any]]:
-    """Per table of 4.1-4.4: whether GS2 beats, ties or loses to LTI, the thesis's and ours per design set."""
+def comparison_rows(thesis: Times, ours: Mapping[str, Times],
+                    members: Mapping[str, Sequence[Times]] | None = None) -> list[dict[str, Any]]:
+    """Per table of 4.1-4.4: whether GS2 beats, ties or loses to LTI, the thesis's and ours per design set
+    (with ``members``: the share of ensemble members in which GS2 beats, ties with or loses to LTI)."""
     cases = {"4.1": FIXED + ("moving",), "4.2": FIXED + ("moving",),
              "4.3": ("10", "25", "50", "100", "250", "500"), "4.4": ("10", "25", "50", "100", "250", "500")}
     rows = []
@@ -206,6 +238,12 @@ def comparison_rows(thesis: Times, ours: Mapping[str, Times]) -> list[dict[str, 
         for name, times in ours.items():
             if times:
                 row[name] = _compare(times, table, cs)
+            per = (members or {}).get(name) or []
+            if times and per:
+                verdicts = [_compare(m, table, cs).split(" LTI")[0].split(" ", 1)[1] for m in per]
+                said = {"beats": "beats", "ties with": "ties with", "loses to": "loses to", "-": "not settled"}
+                row[f"{name} (members)"] = ", ".join(f"{said[v]} in {verdicts.count(v)}" for v in said
+                                                     if verdicts.count(v)) + f" of {len(per)}"
         rows.append(row)
     return rows
 
@@ -218,13 +256,22 @@ def _times(ctx) -> tuple[Any, dict[str, Any]]:
     return thesis_times(thesis_tables()), {name: computed_times(scen, ids) for name, ids in DESIGN_SETS.items()}
 
 
+def _member_times(ctx) -> dict[str, list[Times]]:
+    from gantry.runner.tables import load_index
+
+    scen = load_index(ctx["out_dir"], "scenarios/index.json")
+    n = ensemble_members(scen)
+    return {name: [computed_times(scen, ids, m) for m in range(n)] for name, ids in DESIGN_SETS.items()} if n else {}
+
+
 def section_4_3_table(params, ctx) -> TableSpec:
     """The thesis's Section 4.3 conclusions, checked (gantry.runner.section_4_3)."""
     thesis, ours = _times(ctx)
+    members = _member_times(ctx)
     return TableSpec("section_4_3", "The thesis's Section 4.3 conclusions on Tables 4.1/4.2, checked",
-                     claim_rows(thesis, ours),
+                     claim_rows(thesis, ours, members),
                      ["claim", "thesis_statement", "designs", "criterion", "thesis_numbers", "thesis_verdict", "ours",
-                      "verdict"],
+                      "verdict"] + (["holds_in_members"] if members else []),
                      notes="Each claim is evaluated by the same function on the thesis's printed Tables 4.1/4.2 "
                            "(thesis_numbers, thesis_verdict) and on our settling times, per design set: the "
                            "thesis-weight designs (LTI, GS1-GS3) and the tuned ones (<type>-tuned, "
@@ -238,8 +285,9 @@ def section_4_3_table(params, ctx) -> TableSpec:
 def gs_vs_lti_table(params, ctx) -> TableSpec:
     """Per table of 4.1-4.4: GS2 against LTI, the thesis's comparison beside ours."""
     thesis, ours = _times(ctx)
-    rows = comparison_rows(thesis, ours)
-    cols = ["table", "thesis"] + [k for k in ours if any(k in r for r in rows)]
+    rows = comparison_rows(thesis, ours, _member_times(ctx))
+    names = [k for k in ours if any(k in r for r in rows)]
+    cols = ["table", "thesis"] + names + [f"{k} (members)" for k in names if any(f"{k} (members)" in r for r in rows)]
     return TableSpec("gs_vs_lti", "GS2 against LTI in Tables 4.1-4.4 (worse of joint and tip, 2 % = a tie)", rows,
                      cols, notes="Counts of head cases (4.1, 4.2) or distances (4.3, 4.4) where GS2 settles more "
                                  "than 2 % faster (better), within 2 % (tie) or more than 2 % slower (worse) than "

@@ -29,6 +29,8 @@ def _sweep_item(item: tuple[Any, Experiment, SweepSpec, RunOptions]) -> dict[str
     from gantry.errors import InfeasibleError, SolverError, VerificationError
 
     value, exp, sweep, opts = item
+    if exp.simulation.ensemble is not None:   # sweeps report nominal runs (an ensemble per value: docs/uncertainty.md)
+        exp = exp.model_copy(update={"simulation": exp.simulation.model_copy(update={"ensemble": None})})
     row: dict[str, Any] = {"value": value}
     try:
         designs = run_designs(exp, opts)

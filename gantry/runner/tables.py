@@ -223,6 +223,10 @@ def _settling_table(table_id: str, title: str, key: str):
             p = prev_rows.get(f"{s['controller']}|{row.get('head', row.get('distance_mm'))}")
             if p is not None:
                 row["joint_ms_prev"], row["tip_ms_prev"] = p.get("joint_ms"), p.get("tip_ms")
+            if s.get("ensemble"):
+                from gantry.runner.ensemble_tables import ensemble_cells
+
+                row.update(ensemble_cells(s["ensemble"], thesis_pair))
             row["tip_offset_um"] = s.get("metrics", {}).get("tip_offset_um")
             row["final_error_um"] = s.get("metrics", {}).get("final_error_um")
             row["peak_error_mm"] = s.get("metrics", {}).get("peak_error_motion_mm")
@@ -232,6 +236,11 @@ def _settling_table(table_id: str, title: str, key: str):
                 "tip_ms", "tip_ms_thesis", "tip_ms_diff", "tip_raw_ms", "tip_offset_um", "final_error_um", "head_y_ms",
                 "head_x_ms", "peak_error_mm"]
         notes = ctx.get("notes", {}).get(table_id, "")
+        if any("joint_ensemble" in r for r in rows):
+            from gantry.runner.ensemble_tables import ENSEMBLE_NOTE
+
+            cols[cols.index("tip_ms_diff") + 1:cols.index("tip_ms_diff") + 1] = ["joint_ensemble", "tip_ensemble"]
+            notes += ENSEMBLE_NOTE
         if any("joint_ms_prev" in r for r in rows):
             cols[cols.index("tip_ms_diff") + 1:cols.index("tip_ms_diff") + 1] = ["joint_ms_prev", "tip_ms_prev"]
             notes += _previous_note(table_id, rows, prev)
@@ -403,6 +412,8 @@ TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
     "sweeps": _tsweeps,
     "section_4_3": lambda params, ctx: _lazy("gantry.runner.section_4_3", "section_4_3_table")(params, ctx),
     "gs_vs_lti": lambda params, ctx: _lazy("gantry.runner.section_4_3", "gs_vs_lti_table")(params, ctx),
+    "ensemble_sensitivity": lambda params, ctx: _lazy("gantry.runner.ensemble_tables",
+                                                      "sensitivity_table")(params, ctx),
     "tuned_weights": lambda params, ctx: _lazy("gantry.runner.tuning.tables", "tuned_weights_table")(params, ctx),
     "head": _thead,
     "5.3": _t53,

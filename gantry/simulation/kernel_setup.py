@@ -94,6 +94,7 @@ class KernelSetup:
     t: np.ndarray
     r_dot: np.ndarray
     t_motion: float
+    t_start: float
     notes: list[str]
     args: dict[str, Any]
     info: dict[str, Any]
@@ -141,11 +142,12 @@ def prepare_scenario(scenario: Scenario, params: GantryParameters) -> KernelSetu
 
     # ---------------- reference
     t = np.arange(n_steps) * T
+    t_start = float(scenario.start_delay)
     if scenario.beam_profile is not None:
-        r, rdot, _, _ = scenario.beam_profile.evaluate(t)
+        r, rdot, _, _ = scenario.beam_profile.evaluate(np.maximum(t - t_start, 0.0) if t_start else t)
         r = np.asarray(r, dtype=float)
         rdot = np.asarray(rdot, dtype=float)
-        t_motion = float(scenario.beam_profile.duration)
+        t_motion = float(scenario.beam_profile.duration) + t_start
     else:
         r = np.zeros(n_steps)
         rdot = np.zeros(n_steps)
@@ -179,7 +181,8 @@ def prepare_scenario(scenario: Scenario, params: GantryParameters) -> KernelSetu
         controller_id = "open-loop"
 
     # ---------------- inner loop (3.5), ZOH-discretized, and drive limits
-    ad, bd0, bd1, ct, dt0, dt1, g = inner_loop_coefficients(params, scenario.inner_loop)
+    comp = scenario.compensator_params if scenario.compensator_params is not None else params
+    ad, bd0, bd1, ct, dt0, dt1, g = inner_loop_coefficients(comp, scenario.inner_loop)
     tc = params.transmission.torque_constant
     F_max = params.transmission.F_max
     i_max = g * F_max / tc if scenario.force_limit else math.inf
@@ -195,8 +198,9 @@ def prepare_scenario(scenario: Scenario, params: GantryParameters) -> KernelSetu
     # ---------------- initial state: at rest at y = r(0)
     n = plant.n_modes
     q0 = np.zeros(n)
-    q0[0] = y0 / plant.W0[0]
-    z0 = np.array([y0 / plant.r_1, 0.0]) if mode == 0 else np.zeros(2)
+    y_rest = y0 + float(scenario.initial_offset)
+    q0[0] = y_rest / plant.W0[0]
+    z0 = np.array([y_rest / plant.r_1, 0.0]) if mode == 0 else np.zeros(2)
     args = dict(n_steps=n_steps, T=T, n_sub=n_sub, om2=plant.omega ** 2, cd=2.0 * plant.zeta * plant.omega,
                 W0=plant.W0, Wl=plant.Wl, MH=plant.M_H,
                 r_ref=r, xHm=np.ascontiguousarray(head.x_meas), vHe=np.ascontiguousarray(head.v_est),
@@ -219,7 +223,7 @@ def prepare_scenario(scenario: Scenario, params: GantryParameters) -> KernelSetu
         "inner_loop_prewarp": scenario.inner_loop.prewarp, "head_axis_T": head.T_axis,
     }
     return KernelSetup(scenario=scenario, plant=plant, head=head, ctrl=ctrl, controller_id=controller_id, t=t,
-                  r_dot=rdot, t_motion=t_motion, notes=notes, args=args, info=info)
+                  r_dot=rdot, t_motion=t_motion, t_start=t_start, notes=notes, args=args, info=info)
 
 
 def run_kernel(setup: KernelSetup, kernel: str) -> tuple[np.ndarray, np.ndarray, float, float]:

@@ -202,14 +202,18 @@ def named_signals(out: np.ndarray, head: HeadTrajectory, rdot: np.ndarray, mode:
     return s
 
 
-def scenario_metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float, head: HeadTrajectory) -> ScenarioMetrics:
-    """The metrics record of one run (Section 4.3 settling, peaks, limits); pops the clamp channels from ``sig``."""
+def scenario_metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float, head: HeadTrajectory, *,
+                     t_start: float = 0.0) -> ScenarioMetrics:
+    """The metrics record of one run (Section 4.3 settling, peaks, limits); pops the clamp channels from ``sig``.
+
+    Settling times count from the start of the beam motion, ``t_start`` (0 but in ensemble members whose
+    motion starts within a sample, :attr:`gantry.simulation.scenario.Scenario.start_delay`)."""
     sch = int(np.sum(sig["schedule_clamped"] > 0.5))
     rcl = int(np.sum(sig["rate_clamped"] > 0.5))
     # settling is measured on the distance to the destination (the final
     # reference), from the start of the motion; after the motion this equals
     # the tracking error r(t) - y(t) shown in the thesis's error plots.
-    st = lambda e: settling_time(t, e, tol=SETTLING_TOL, t0=0.0)  # noqa: E731
+    st = lambda e: settling_time(t, e, tol=SETTLING_TOL, t0=t_start)  # noqa: E731
     r_end = sig["r"][-1]
     moving = t <= t_motion + 1e-12
     peak_err = float(np.max(np.abs(sig["e_J"][moving]))) if moving.any() else 0.0
@@ -219,7 +223,7 @@ def scenario_metrics(sig: dict[str, np.ndarray], t: np.ndarray, t_motion: float,
     head_offset = float(np.mean(sig["y_H"][last] - sig["y_J"][last]))
     return ScenarioMetrics(
         joint=st(r_end - sig["y_J"]), tip=st(r_end - sig["y_T"]), head_y=st(r_end - sig["y_H"]),
-        head_x=None if head.fixed else st(head.x_ref[-1] - head.x),
+        head_x=None if head.fixed else settling_time(t, head.x_ref[-1] - head.x, tol=SETTLING_TOL, t0=0.0),
         peak_error_motion=peak_err, peak_force=float(np.max(np.abs(sig["F_ty"]))),
         peak_command=float(np.max(np.abs(sig["u_K"]))), limit_hit=lim > 0, limit_samples=lim,
         schedule_clamped_samples=sch, rate_clamped_samples=rcl,

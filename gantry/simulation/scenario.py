@@ -188,6 +188,16 @@ class Scenario:
         outputs the result of one sampling period at the start of the next).
     inner_loop : Discretization
         How the inner-loop compensator (3.5) is discretized at T (default ZOH).
+    initial_offset : float
+        Position of the beam at t = 0 relative to r(0) [m] (an ensemble's encoder phase: the rest position
+        within one count of the linear encoder); the controller starts as if at r(0).
+    start_delay : float
+        The beam motion starts this late [s], 0 <= start_delay < T (an ensemble's phase of the motion start
+        within one sample); settling times are still measured from the start of the motion.
+    compensator_params : GantryParameters or None
+        Parameters the inner-loop compensator (3.5) was designed with, when they differ from the simulated
+        plant's (an ensemble member with another belt stiffness keeps the nominal compensator); None: the
+        plant's own.
     """
 
     name: str
@@ -208,6 +218,9 @@ class Scenario:
     experiment: str = ""
     delay_samples: int = 0
     inner_loop: Discretization = field(default_factory=Discretization)
+    initial_offset: float = 0.0
+    start_delay: float = 0.0
+    compensator_params: object | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -228,6 +241,10 @@ class Scenario:
         if self.head_fixed is not None:
             object.__setattr__(self, "head_fixed", require_finite("head_fixed", self.head_fixed))
         require_finite("initial_tip_impulse", self.initial_tip_impulse)
+        require_finite("initial_offset", self.initial_offset)
+        if not 0.0 <= require_finite("start_delay", self.start_delay) < 1e-3:
+            raise ConfigError(f"The 'start_delay' parameter must lie in [0, 1e-3) s (within one sample). "
+                              f"Got {self.start_delay!r} instead.")
         if isinstance(self.delay_samples, bool) or self.delay_samples not in DELAYS:
             raise ConfigError(f"The 'delay_samples' parameter must be one of {list(DELAYS)}. "
                               f"Got {self.delay_samples!r} instead.")

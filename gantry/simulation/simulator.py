@@ -85,7 +85,7 @@ def simulate(scenario: Scenario, *, params: GantryParameters = PROTOTYPE, kernel
     setup = prepare_scenario(scenario, params)
     out, q_out, t_kernel, c_kernel = run_kernel(setup, kernel)
     sig = named_signals(out, setup.head, setup.r_dot, setup.args["mode"])
-    metrics = scenario_metrics(sig, setup.t, setup.t_motion, setup.head)
+    metrics = scenario_metrics(sig, setup.t, setup.t_motion, setup.head, t_start=setup.t_start)
     notes = setup.notes + clamp_notes(setup.ctrl, sig, metrics)
     for msg in notes:
         warnings.warn(f"scenario '{scenario.name}': {msg}", GantryWarning, stacklevel=2)

@@ -13,7 +13,10 @@ profile x head case of ``tune.scenarios``). Each run gets a value in ms:
   "Settling") while a diverging loop does not dwarf every other value;
 
 plus ``peak_error_weight`` ms per mm of the largest joint error during the
-move. The trial's value is the maximum (default) or the mean over its runs.
+move. With ``statistic`` other than "nominal" a run's value is that quantile
+(median, p75, p90; inverted CDF, the value of one member) of its values over an
+ensemble of ``members`` (docs/uncertainty.md), member 0 being the nominal run.
+The trial's value is the maximum (default) or the mean over its runs.
 A trial whose design fails a verification check has no value: it is a failed
 trial with its reason, never a result.
 """
@@ -24,7 +27,10 @@ from typing import Any, Mapping, Sequence
 
 from gantry.io.tune_spec import TuneObjective
 
-__all__ = ["run_value", "trial_value", "MEASURE_KEYS", "thesis_reference"]
+__all__ = ["run_value", "trial_value", "ensemble_value", "MEASURE_KEYS", "QUANTILES", "thesis_reference"]
+
+#: The quantile of each ``objective.statistic`` over an ensemble.
+QUANTILES = {"median": 0.5, "p75": 0.75, "p90": 0.9}
 
 #: Settling-time key of each objective measure in :meth:`ScenarioMetrics.as_dict`.
 MEASURE_KEYS = {"joint": "joint_settling_ms", "tip": "tip_offset_removed_settling_ms",
@@ -40,6 +46,13 @@ def run_value(metrics: Mapping[str, Any], objective: TuneObjective) -> float:
         stuck = min(abs(float(metrics.get("final_error_um") or 0.0)), objective.unsettled_penalty_ms)
         value = objective.unsettled_penalty_ms + stuck
     return value + objective.peak_error_weight * float(metrics.get("peak_error_motion_mm") or 0.0)
+
+
+def ensemble_value(values: Sequence[float], objective: TuneObjective) -> float:
+    """A run's value over its ensemble members' values: the ``objective.statistic`` quantile (inverted CDF)."""
+    import numpy as np
+
+    return float(np.quantile(np.asarray(values, dtype=float), QUANTILES[objective.statistic], method="inverted_cdf"))
 
 
 def trial_value(values: Sequence[float], objective: TuneObjective) -> float:

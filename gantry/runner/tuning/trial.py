@@ -18,7 +18,9 @@ from typing import Any
 
 from gantry.io.experiment import Experiment
 from gantry.io.tune_spec import TuneObjective
-from gantry.runner.tuning.objective import MEASURE_KEYS, run_value, trial_value
+from gantry.runner.tuning.objective import MEASURE_KEYS, ensemble_value, run_value, trial_value
+from gantry.simulation.ensemble import (UNCERTAIN_PARAMETERS, Member, draw_members, member_parameters,
+                                        member_scenario)
 
 __all__ = ["TrialJob", "run_trial", "TRIAL_STATES"]
 
@@ -54,6 +56,16 @@ def _design(exp: Experiment, root: str) -> tuple[dict[str, Any] | None, str | No
     return (None if stored is None else stored.record), failed, time.perf_counter() - t0, cached
 
 
+def _members(job: TrialJob) -> list[Member]:
+    """The ensemble members of the objective's runs (none for ``statistic: nominal``)."""
+    if job.objective.statistic == "nominal":
+        return []
+    ens = job.experiment.simulation.ensemble
+    bounds = ens.bounds() if ens is not None else {k: p.bounds for k, p in UNCERTAIN_PARAMETERS.items()}
+    return draw_members(job.objective.members, ens.seed if ens is not None else 0, bounds,
+                        nuisance=True if ens is None else ens.nuisance)
+
+
 def run_trial(job: TrialJob) -> dict[str, Any]:
     """Run one trial; return its outcome (state, value, runs, the design's gamma and checks)."""
     from gantry.runner.designs import warning_count
@@ -74,13 +86,22 @@ def run_trial(job: TrialJob) -> dict[str, Any]:
     t0 = time.perf_counter()
     runs: list[dict[str, Any]] = []
     jobs = build_jobs(job.experiment, RunOptions(results_root=Path(job.results_root)))
+    members = _members(job)
     for k, sj in enumerate(jobs):
         m = simulate(sj.scenario, params=sj.params).metrics.as_dict()
         v = run_value(m, job.objective)
+        extra: dict[str, Any] = {}
+        if members:
+            values = [v] + [run_value(simulate(member_scenario(sj.scenario, mb, sj.params),
+                                               params=member_parameters(sj.params, mb)).metrics.as_dict(),
+                                      job.objective) for mb in members[1:]]
+            extra = {"nominal_value": v, "member_values": values}
+            v = ensemble_value(values, job.objective)
         runs.append({"id": sj.id, "value": v, "final_error_um": m.get("final_error_um"),
                      "peak_error_motion_mm": m.get("peak_error_motion_mm"),
-                     **{f"{name}_ms": m.get(key) for name, key in MEASURE_KEYS.items()}})
-        settled = all(m.get(MEASURE_KEYS[name]) is not None for name in job.objective.measures)
+                     **{f"{name}_ms": m.get(key) for name, key in MEASURE_KEYS.items()}, **extra})
+        settled = (v < job.objective.unsettled_penalty_ms if members else
+                   all(m.get(MEASURE_KEYS[name]) is not None for name in job.objective.measures))
         if k == 0 and job.objective.prune_first and not settled and len(jobs) > 1:
             return {**out, "state": "pruned", "reason": f"first run {sj.id} did not settle", "value": v,
                     "runs": runs, "sim_wall_time_s": round(time.perf_counter() - t0, 3)}
