@@ -86,11 +86,9 @@ def sensitivity_rows(scenarios: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
-def sensitivity_table(params: Any, ctx: dict[str, Any]) -> TableSpec:
-    """Table ``ensemble_sensitivity``: what moves the 0.5 m settling times (docs/uncertainty.md)."""
-    from gantry.runner.tables import load_index
-
-    rows = sensitivity_rows(load_index(ctx["out_dir"], "scenarios/index.json"))
+def sensitivity_table(scenarios: list[dict[str, Any]]) -> TableSpec:
+    """Table ``ensemble_sensitivity`` of the rows of ``scenarios/index.json``: what moves the 0.5 m settling times."""
+    rows = sensitivity_rows(scenarios)
     return TableSpec("ensemble_sensitivity", "What moves the 0.5 m settling times: Spearman's rho over the ensemble",
                      rows, ["controller", "table", "rank", "parameter", "rho", "rho_low", "rho_high", "resolved"],
                      notes="Per design and table (4.1 smooth, 4.2 bang-bang 0.5 m), the group's value of a member "

@@ -412,8 +412,8 @@ TABLES: dict[str, Callable[[Any, dict], TableSpec]] = {
     "sweeps": _tsweeps,
     "section_4_3": lambda params, ctx: _lazy("gantry.runner.section_4_3", "section_4_3_table")(params, ctx),
     "gs_vs_lti": lambda params, ctx: _lazy("gantry.runner.section_4_3", "gs_vs_lti_table")(params, ctx),
-    "ensemble_sensitivity": lambda params, ctx: _lazy("gantry.runner.ensemble_tables",
-                                                      "sensitivity_table")(params, ctx),
+    "ensemble_sensitivity": lambda params, ctx: _lazy("gantry.runner.ensemble_tables", "sensitivity_table")(
+        load_index(ctx["out_dir"], "scenarios/index.json")),
     "tuned_weights": lambda params, ctx: _lazy("gantry.runner.tuning.tables", "tuned_weights_table")(params, ctx),
     "head": _thead,
     "5.3": _t53,
