@@ -54,12 +54,14 @@ def print_tables(tables: Sequence[TableSpec], console: Console) -> None:
     A computed column ``x`` and its reference ``x_thesis`` share one cell,
     ``computed (thesis)``; ``_diff`` columns are left to the files.
     """
+    from gantry.reports.columns import header
+
     for t in tables:
         tab = Table(title=escape(f"Table {t.id}: {t.title}"), title_justify="left", show_lines=False)
-        cols = [c for c in t.display_columns if not c.endswith("_diff")]
+        cols = [c for c in t.shown_columns if not c.endswith("_diff")]
         shown = [c for c in cols if not (c.endswith("_thesis") and c[:-7] in cols)]
         for c in shown:
-            label = f"{c} (thesis)" if f"{c}_thesis" in cols else c
+            label = f"{header(c)} (thesis)" if f"{c}_thesis" in cols else header(c)
             tab.add_column(escape(label), justify="right", overflow="fold")
         for row in t.rows:
             cells = []

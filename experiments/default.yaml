@@ -1,6 +1,7 @@
 # The default experiment (`gantry run` with no argument): the foundation tables,
 # the thesis's LTI H-inf design, and its flagship scenario, the 0.5 m smooth
-# beam move with the head moving 0.2 -> 0.6 m. Runs in about a minute.
+# beam move with the head moving 0.2 -> 0.6 m. Runs in about 10 s (4 s with cached
+# designs; the first run in a fresh environment adds ~13 s of numba compilation).
 name: default
 description: >-
   Foundation tables (Chapters 2, 3, 5, Appendix A), the LTI H-inf design (Section 4.1.2) and the

@@ -35,6 +35,13 @@ class CorruptDesignError(ConfigError):
         return f"{self.path}: stored design is corrupt: {self.reason}"
 
 
+class MissingDesignError(CorruptDesignError):
+    """No stored design where one was asked for: the folder does not exist (nothing is corrupt)."""
+
+    def __str__(self) -> str:
+        return f"no stored design at {self.path}: {self.reason}"
+
+
 class ParameterError(ConfigError):
     """A physical or numerical parameter lies outside its allowed range."""
 

@@ -85,3 +85,28 @@ def test_validate_counts_without_writing(tmp_path):
     # thesis-weight designs and 64 of the tuned ones, the 7-beam sweep
     assert "valid: experiment thesis: 10 designs, 135 scenario runs, 7 sweep values" in " ".join(res.output.split())
     assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("body, text", [
+    # the nearest allowed key (letters that read as digits first), then every key allowed there (issue 28)
+    ("name: x\ndesigns:\n  - {id: A, type: LTI, weights: {W_dl: 3}}\n",
+     "designs.0.weights.W_dl: unknown key; did you mean 'W_d1'? allowed here: W_d1, W_d2, W_z1_mix, W_z2, W_z3, "
+     "c_I, omega, zeta"),
+    ("name: x\nsimulaton: {}\n", "simulaton: unknown key; did you mean 'simulation'? allowed here: check, "
+                                 "description, designs,"),
+    ("name: x\nmodel: {beam: {EE: 1}}\n", "model.beam.EE: unknown key; did you mean 'E'? allowed here: E, I_z,"),
+    ("name: x\nzzz: 1\n", "zzz: unknown key; allowed here: check,"),
+])
+def test_an_unknown_key_names_the_nearest_and_the_allowed_keys(tmp_path, body, text):
+    p = tmp_path / "bad.yaml"
+    p.write_text(body)
+    res = runner.invoke(app, ["validate", str(p)])
+    assert res.exit_code == 2 and text in " ".join(res.output.split()), res.output
+
+
+def test_a_design_folder_that_does_not_exist_is_no_stored_design(tmp_path):
+    res = runner.invoke(app, ["export", str(tmp_path / "results" / "x" / "designs" / "LTI"), "--format", "json"])
+    assert res.exit_code == 2, res.output
+    assert f"no stored design at {tmp_path / 'results' / 'x' / 'designs' / 'LTI'}: the folder does not exist" in \
+        " ".join(res.output.split())
+    assert "corrupt" not in res.output

@@ -121,7 +121,7 @@ def test_cli_export_writes_next_to_the_design(gs_design, tmp_path):
     f = _read(out, "mat")
     assert relative_response_error(_rebuild(f, 0.4, 0.0), gs_design.at(0.4, 0.0)) < 1e-9
     bad = CliRunner().invoke(app, ["export", str(tmp_path / "missing"), "--format", "json"])
-    assert bad.exit_code == 2 and "record.json is missing" in bad.output
+    assert bad.exit_code == 2 and "no stored design at" in bad.output
     wrong = CliRunner().invoke(app, ["export", str(gs_design.path), "--format", "xls"])
     assert wrong.exit_code == 2 and "'xls' is not one of" in wrong.output
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pickle
 
 import numpy as np
+import pytest
 
 from gantry.reports.figure_hooks import response_jobs
 from gantry.reports.figure_job import FigureJob
@@ -68,3 +69,56 @@ def test_response_pages_key_on_the_trace_arrays_not_the_npz_bytes(tmp_path):
     assert figure_key(response_jobs(tmp_path)[1]) == key
     write_npz(scen / "s4.traces.npz", t=np.linspace(0, 1, 11), e_J=np.full(11, 5e-6))
     assert figure_key(response_jobs(tmp_path)[1]) != key
+
+
+def test_every_settling_marker_sits_on_the_curve_its_time_was_measured_on():
+    # issue 28: "head y settled, 390 ms" was drawn on the raw head-y curve, 26 um outside the band, while
+    # the time was that of the offset-removed head y (the tables' head_y column)
+    from gantry.reports.canvas import new_figure
+    from gantry.reports.responses import error_panel
+
+    t = np.linspace(0.0, 800.0, 801)
+    decay = 40.0 * np.exp(-t / 80.0)
+    e_J, e_T, e_H = decay, decay - 20.0, decay - 30.9        # tip and head end 20 / 30.9 um off the joint
+    settling = {"joint": 300.0, "tip": 310.0, "tip_raw": None, "head_y": 390.0, "head_y_raw": None}
+    ax = new_figure(figsize=(6, 3)).subplots()
+    error_panel(ax, t, e_J, e_T, tip_offset_um=20.0, t_motion_ms=250.0, settling=settling, e_H_um=e_H,
+                head_offset_um=30.9)
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    curve_of = {"joint": "joint e_J", "tip (offset removed)": "tip e_T, offset y_T - y_J = +20.0 µm removed",
+                "head y (offset removed)": "head e_H (y), offset y_H - y_J = +30.9 µm removed"}
+    for name, curve in curve_of.items():
+        (marker,) = [ln for lab, ln in lines.items() if lab.startswith(f"{name} settled, ")]
+        x, y = marker.get_xdata()[0], marker.get_ydata()[0]
+        cx, cy = lines[curve].get_xdata(), lines[curve].get_ydata()
+        assert y == np.interp(x, cx, cy), name
+        assert abs(y) <= 10.0 + 1e-9 or name == "joint", (name, y)    # on the curve, inside the band
+    head = [ln for lab, ln in lines.items() if lab.startswith("head y (offset removed) settled")][0]
+    assert head.get_ydata()[0] == np.interp(390.0, t, e_H + 30.9)
+    assert "head y raw not settled" in ax.get_title() and "head y (offset removed) 390 ms" in ax.get_title()
+
+
+def test_settling_bars_one_color_per_design_and_unsettled_marked_at_the_top():
+    # issue 28: repeated colors, gaps for unsettled cells, no panels per design set
+    from matplotlib.colors import to_rgb
+
+    from gantry.reports.figures import settling_bars_figure
+
+    rows = [{"controller": "LTI", "head": "moving", "joint_ms": 380.0, "tip_ms": 376.0, "joint_ms_thesis": 363.0,
+             "tip_ms_thesis": 438.0},
+            {"controller": "GS2", "head": "moving", "joint_ms": None, "tip_ms": None, "joint_ms_thesis": 365.0,
+             "tip_ms_thesis": 370.0},
+            {"controller": "LTI-tuned", "head": "moving", "joint_ms": 355.0, "tip_ms": 357.0,
+             "joint_ms_thesis": 363.0, "tip_ms_thesis": 438.0}]
+    fig = settling_bars_figure(rows, "head", "test")
+    top, bottom = fig.axes[0], fig.axes[1]
+    assert (top.get_title(), bottom.get_title()) == ("thesis weights", "tuned (gantry tune)")
+    by_label = {c.get_label(): c.patches[0] for c in top.containers}
+    assert to_rgb(by_label["LTI simulated"].get_facecolor()) == to_rgb(by_label["LTI thesis (experiment)"].get_facecolor())
+    assert to_rgb(by_label["LTI simulated"].get_facecolor()) != to_rgb(by_label["GS2 simulated"].get_facecolor())
+    gs2 = by_label["GS2 simulated"]
+    assert gs2.get_height() == pytest.approx(1.12 * 438.0)                 # at the top of the axis, not a gap
+    assert [t.get_text() for t in top.texts] == ["n.s."]
+    assert "n.s. = not settled" in fig._suptitle.get_text()
+    nothing = settling_bars_figure([dict(rows[1])], "head", "empty")
+    assert "no simulated run settled" in nothing._suptitle.get_text()

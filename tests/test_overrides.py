@@ -76,7 +76,8 @@ def test_cli_design_with_set_records_the_override(tmp_path):
     res = CliRunner().invoke(app, ["design", str(exp), "--results", str(tmp_path / "r"),
                                    "--set", "designs.LTI.weights.W_d1=1e5"])
     assert res.exit_code == 0, res.output
-    run = json.loads((tmp_path / "r" / "ov" / "run.json").read_text())
+    (folder,) = [p for p in (tmp_path / "r").iterdir() if p.name.startswith("ov+")]   # kept apart (issue 28)
+    run = json.loads((folder / "run.json").read_text())
     assert run["overrides"] == ["designs.LTI.weights.W_d1=1e5"]
     assert run["experiment"]["designs"][0]["weights"]["W_d1"] == 1e5
     # the synthesis saw the new weight, and the design is cached under the overridden spec's key
@@ -86,3 +87,25 @@ def test_cli_design_with_set_records_the_override(tmp_path):
     assert record["parameters"]["W_d1"] == 1e5
     bad = CliRunner().invoke(app, ["validate", str(exp), "--set", "designs.LTI.weights.W_d1=abc"])
     assert bad.exit_code == 2 and "--set designs.LTI.weights.W_d1=abc" in bad.output
+
+
+def test_set_results_go_to_their_own_folder_and_the_report_lists_them(tmp_path):
+    # issue 28: `--set` results overwrote the unmodified experiment's folder, and report.md did not say so
+    import hashlib
+
+    from cli.main import app
+
+    exp = tmp_path / "ov.yaml"
+    exp.write_text(small_lti("ov", (10,), horizon=0.3))
+    plain = CliRunner().invoke(app, ["run", str(exp), "--results", str(tmp_path / "r")])
+    assert plain.exit_code == 0, plain.output
+    ov = "designs.LTI.weights.W_d1=1e5"
+    res = CliRunner().invoke(app, ["run", str(exp), "--results", str(tmp_path / "r"), "--set", ov])
+    assert res.exit_code == 0, res.output
+    folder = tmp_path / "r" / f"ov+{hashlib.sha256(ov.encode()).hexdigest()[:8]}"
+    assert f"results in {folder}" in " ".join(res.output.split())
+    report = (folder / "report.md").read_text()
+    assert f"**Changed by --set**" in report and f"`{ov}`" in report and f"overrides: ['{ov}']" in report
+    assert json.loads((folder / "run.json").read_text())["overrides"] == [ov]
+    assert "Changed by --set" not in (tmp_path / "r" / "ov" / "report.md").read_text()
+    assert json.loads((tmp_path / "r" / "ov" / "run.json").read_text())["overrides"] == []

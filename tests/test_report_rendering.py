@@ -83,7 +83,7 @@ def test_settling_table_marks_and_units(tmp_path):
     assert fixed[cols["joint (sim − thesis) [ms]"]] == f"{390.59 - ref:+.1f}"
     assert fixed[cols["tip_raw [ms]"]] == NOT_SETTLED and moving[cols["tip_raw [ms]"]] == "401.0"
     assert fixed[cols["head_x [ms]"]] == NOT_APPLICABLE and moving[cols["head_x [ms]"]] == "276.5"
-    assert fixed[cols["head_y [ms]"]] == NOT_SETTLED
+    assert fixed[cols["head_y (offset removed) [ms]"]] == NOT_SETTLED
     # the machine-readable rows keep the unrounded values and None for both kinds
     assert spec.rows[0]["joint_ms"] == 390.59 and spec.rows[0]["tip_raw_ms"] is None and "head_x_ms" not in spec.rows[0]
 
@@ -148,3 +148,16 @@ def test_drawing_never_selects_a_matplotlib_backend(tmp_path):
     assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
     src = Path(__file__).resolve().parent.parent / "gantry"
     assert not [p for p in src.rglob("*.py") if "matplotlib.use(" in p.read_text(encoding="utf-8")]
+
+
+def test_a_column_without_any_value_is_not_shown_but_an_unsettled_one_is():
+    # issue 28: an LTI-only report carried nine GS-only gamma columns full of n/a
+    from gantry.reports.writer import TableSpec, markdown_table
+
+    spec = TableSpec("t", "t", [{"controller": "LTI", "gamma": 2.97, "dense_max_eig": None, "joint_ms": None},
+                                {"controller": "LTI-1.67", "gamma": 1.67, "joint_ms": None}],
+                     ["controller", "gamma", "dense_max_eig", "joint_ms"], unsettled=("joint_ms",))
+    assert spec.shown_columns == ["controller", "gamma", "joint_ms"]
+    text = markdown_table(spec)
+    assert "dense_max_eig" not in text and text.count("not settled") == 2
+    assert spec.display_columns == ["controller", "gamma", "dense_max_eig", "joint_ms"]   # the CSV keeps it

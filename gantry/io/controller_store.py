@@ -46,7 +46,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gantry.errors import ConfigError, CorruptDesignError
+from gantry.errors import ConfigError, CorruptDesignError, MissingDesignError
 from gantry.io.results import file_mode, make_temp_dir, result_dir, to_json, with_filename
 
 if TYPE_CHECKING:
@@ -364,6 +364,9 @@ def load_design(directory: str | os.PathLike[str]) -> StoredDesign:
         missing, or a content hash does not match.
     """
     directory = Path(directory)
+    if not directory.is_dir():
+        raise MissingDesignError(directory, "the folder does not exist (a design folder is results/<experiment>/"
+                                            "designs/<id> after `gantry design`, or a cache entry)") from None
     try:
         text = (directory / "record.json").read_text(encoding="utf-8")
     except FileNotFoundError:

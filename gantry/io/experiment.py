@@ -27,6 +27,7 @@ the experiment record and the error formatting.
 
 from __future__ import annotations
 
+import functools
 import json
 from typing import Annotated, Any, Literal
 
@@ -210,6 +211,57 @@ def _short(v: Any, n: int = 80) -> str:
     return r if len(r) <= n else r[:n - 3] + "..."
 
 
+@functools.lru_cache(maxsize=1)
+def _schema() -> dict[str, Any]:
+    return Experiment.model_json_schema()
+
+
+def allowed_keys(path: tuple[Any, ...]) -> list[str]:
+    """The keys the schema allows in the mapping at ``path`` of an experiment (union members merged)."""
+    schema = _schema()
+    defs = schema.get("$defs", {})
+
+    def expand(nodes: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        out: list[dict[str, Any]] = []
+        todo = list(nodes)
+        while todo:
+            node = todo.pop()
+            if "$ref" in node:
+                todo.append(defs.get(node["$ref"].rsplit("/", 1)[-1], {}))
+            for key in ("anyOf", "oneOf", "allOf"):
+                todo += node.get(key, [])
+            out.append(node)
+        return out
+
+    nodes = [schema]
+    for part in path:
+        nxt: list[dict[str, Any]] = []
+        for node in expand(nodes):
+            if isinstance(part, int):
+                nxt += [node["items"]] if isinstance(node.get("items"), dict) else node.get("prefixItems", [])
+            elif part in node.get("properties", {}):
+                nxt.append(node["properties"][part])
+            elif isinstance(node.get("additionalProperties"), dict):
+                nxt.append(node["additionalProperties"])
+        nodes = nxt
+    return sorted({k for node in expand(nodes) for k in node.get("properties", {})})
+
+
+def unknown_key_message(path: tuple[Any, ...]) -> str:
+    """"unknown key", the nearest allowed key if one is close, and the allowed keys there."""
+    import difflib
+
+    key = str(path[-1]) if path else ""
+    allowed = allowed_keys(path[:-1])
+    if not allowed:
+        return "unknown key (not allowed here)"
+    look_alike = str.maketrans("lio", "110")      # W_dl for W_d1: letters that read as digits first
+    near = [a for a in allowed if a.lower().translate(look_alike) == key.lower().translate(look_alike)] or \
+        difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+    hint = f"did you mean {near[0]!r}? " if near else ""
+    return f"unknown key; {hint}allowed here: {', '.join(allowed)}"
+
+
 def validation_problems(exc: ValidationError, data: Any) -> list[tuple[tuple[Any, ...], str]]:
     """(field path in ``data``, message) for every pydantic error, without type tags, with the value received."""
     out = []
@@ -217,7 +269,7 @@ def validation_problems(exc: ValidationError, data: Any) -> list[tuple[tuple[Any
         msg = err.get("msg", "invalid")
         kind = err.get("type")
         if kind == "extra_forbidden":
-            msg = "unknown key (not allowed here)"
+            msg = unknown_key_message(_data_path(data, tuple(err.get("loc", ()))))
         elif kind == "value_error":
             msg = msg.removeprefix("Value error, ")
         got = err.get("input")

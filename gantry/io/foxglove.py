@@ -311,7 +311,8 @@ def log_events(result: Any) -> list[tuple[float, int, str]]:
         ev.append((t_motion, INFO, f"end of the beam motion (t = {t_motion * 1e3:.1f} ms)"))
     m = result.metrics
     for part, st in (("joint", m.joint), ("tip (offset removed)", m.tip_offset_removed), ("tip", m.tip),
-                     ("head y", m.head_y), ("head x", m.head_x)):
+                     ("head y (offset removed)", m.head_y_offset_removed), ("head y", m.head_y),
+                     ("head x", m.head_x)):
         if st is None:
             continue
         if st.settled and st.time_ms is not None:

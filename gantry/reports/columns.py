@@ -40,7 +40,8 @@ UNITS: dict[str, str] = {
 #: keys whose unit sits inside the name
 SPECIAL: dict[str, tuple[str, str]] = {"T_s_ms_at_thesis_params": ("T_s at the thesis's (a_max, v_max)", "ms"),
                                        "joint_ensemble": ("joint ensemble: median [p10-p90]", "ms"),
-                                       "tip_ensemble": ("tip ensemble: median [p10-p90]", "ms")}
+                                       "tip_ensemble": ("tip ensemble: median [p10-p90]", "ms"),
+                                       "head_y_ms": ("head_y (offset removed)", "ms")}
 #: unit suffixes of keys, longest first
 UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (("_rad_s", "rad/s"), ("_pct", "%"), ("_ms", "ms"), ("_mm", "mm"),
                                               ("_um", "µm"), ("_cm", "cm"), ("_N", "N"), ("_s", "s"))

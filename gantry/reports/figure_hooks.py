@@ -168,7 +168,8 @@ def response_page_figure(rows: list[dict], traces: list[str]):
             t = tr["t"] * 1e3
             e_H = tr["e_H"] * 1e6 if "e_H" in tr.files else None
             error_panel(ax, t, tr["e_J"] * 1e6, tr["e_T"] * 1e6, tip_offset_um=row["tip_offset_um"],
-                        t_motion_ms=row["t_motion_ms"], settling=row["settling"], e_H_um=e_H, label=row["id"])
+                        t_motion_ms=row["t_motion_ms"], settling=row["settling"], e_H_um=e_H,
+                        head_offset_um=row["head_y_offset_um"], label=row["id"])
     axes[-1, 0].set_xlabel("time from start of motion [ms]")
     fig.tight_layout()
     return fig
@@ -187,9 +188,11 @@ def response_jobs(out: Path) -> list:
     for r in json.loads(idx.read_text()):
         st = r["settling"]
         rows.append({"id": r["id"], "tip_offset_um": float(r.get("metrics", {}).get("tip_offset_um") or 0.0),
+                     "head_y_offset_um": float(r.get("metrics", {}).get("head_y_offset_um") or 0.0),
                      "t_motion_ms": 1e3 * float(r.get("info", {}).get("motion_duration") or 0.0),
-                     # "tip" is the offset-removed tip (the thesis's method), "tip_raw" the measured one
-                     "settling": {k: _settling_ms(st.get(k)) for k in ("joint", "tip", "tip_raw", "head_y") if k in st}})
+                     # "tip", "head_y": offset removed (the thesis's method, the tables' columns); "_raw": measured
+                     "settling": {k: _settling_ms(st.get(k)) for k in ("joint", "tip", "tip_raw", "head_y",
+                                                                       "head_y_raw") if k in st}})
     per_fig = 4
     jobs = []
     for start in range(0, len(rows), per_fig):

@@ -88,35 +88,60 @@ def _save(fig, out: Path, stem: str) -> list[str]:
 
 
 def settling_bars_figure(rows: list[dict], key: str, title: str):
-    """Figure 4.19/4.20 style: the worse of joint/tip settling per case, simulated vs thesis."""
-    cases = []
-    for r in rows:
-        c = str(r[key])
-        if c not in cases:
-            cases.append(c)
-    ctrls = []
-    for r in rows:
-        if r["controller"] not in ctrls:
-            ctrls.append(r["controller"])
-    fig = new_figure(figsize=(8, 3.6))
-    ax = fig.subplots()
-    width = 0.8 / max(1, 2 * len(ctrls))
+    """Figure 4.19/4.20 style: the worse of joint/tip settling per case, simulated beside the thesis's value.
+
+    One color per design (the thesis's value beside it in the same color, hatched); designs tuned by
+    `gantry tune` (ids ``*-tuned``) in their own panel below the thesis-weight designs; a run that did not
+    settle is a bar at the top of the axis marked "n.s."; the legend sits outside the data; a figure with no
+    computed time says so in its title.
+    """
+    cases = list(dict.fromkeys(str(r[key]) for r in rows))
+    ctrls = list(dict.fromkeys(r["controller"] for r in rows))
+    color = {c: f"C{k % 10}" if k < 10 else f"tab:{['olive', 'cyan', 'brown', 'pink', 'gray'][k % 5]}"
+             for k, c in enumerate(ctrls)}
+    sets = [("thesis weights", [c for c in ctrls if not c.endswith("-tuned")]),
+            ("tuned (gantry tune)", [c for c in ctrls if c.endswith("-tuned")])]
+    sets = [(name, cs) for name, cs in sets if cs]
+
+    def worse(r: dict | None, a: str, b: str) -> float | None:
+        vals = [r.get(a), r.get(b)] if r else [None]
+        return None if None in vals else max(vals)
+
+    found = [worse(r, "joint_ms", "tip_ms") for r in rows]
+    refs = [worse(r, "joint_ms_thesis", "tip_ms_thesis") for r in rows]
+    top = 1.12 * max([v for v in found + refs if v is not None] or [1.0])
+    fig = new_figure(figsize=(9, 3.0 * len(sets) + 0.6))
+    axes = np.atleast_1d(fig.subplots(len(sets), 1, squeeze=False)[:, 0])
     x = np.arange(len(cases))
-    for k, c in enumerate(ctrls):
-        sim, ref = [], []
-        for case in cases:
-            r = next((r for r in rows if r["controller"] == c and str(r[key]) == case), None)
-            vals = [r.get("joint_ms"), r.get("tip_ms")] if r else [None]
-            sim.append(max(vals) if r and None not in vals else np.nan)
-            tv = [r.get("joint_ms_thesis"), r.get("tip_ms_thesis")] if r else [None]
-            ref.append(max(tv) if r and None not in tv else np.nan)
-        ax.bar(x + (2 * k) * width, sim, width, label=f"{c} simulated")
-        ax.bar(x + (2 * k + 1) * width, ref, width, label=f"{c} thesis (experiment)", alpha=0.5, hatch="//")
-    ax.set_xticks(x + width * (len(ctrls) - 0.5))
-    ax.set_xticklabels(cases)
-    ax.set_ylabel("settling time [ms] (worse of joint, tip)")
-    ax.set_title(title)
-    ax.legend(fontsize=7, ncols=2)
+    for ax, (set_name, cs) in zip(axes, sets):
+        width = 0.8 / max(1, 2 * len(cs))
+        for k, c in enumerate(cs):
+            sim, ref, unsettled = [], [], []
+            for case in cases:
+                r = next((r for r in rows if r["controller"] == c and str(r[key]) == case), None)
+                v = worse(r, "joint_ms", "tip_ms")
+                sim.append(top if (r is not None and v is None) else (np.nan if v is None else v))
+                unsettled.append(r is not None and v is None)
+                tv = worse(r, "joint_ms_thesis", "tip_ms_thesis")
+                ref.append(np.nan if tv is None else tv)
+            pos = x + (2 * k) * width
+            bars = ax.bar(pos, sim, width, color=color[c], label=f"{c} simulated")
+            for b, ns in zip(bars, unsettled):
+                if ns:
+                    b.set_alpha(0.3)
+                    ax.text(b.get_x() + b.get_width() / 2, top, "n.s.", ha="center", va="bottom", fontsize=6,
+                            rotation=90)
+            ax.bar(pos + width, ref, width, color=color[c], alpha=0.45, hatch="//", edgecolor=color[c],
+                   label=f"{c} thesis (experiment)")
+        ax.set_xticks(x + width * (len(cs) - 0.5))
+        ax.set_xticklabels(cases)
+        ax.set_ylim(0, top * 1.1)
+        ax.set_ylabel("settling [ms]\n(worse of joint, tip)", fontsize=8)
+        ax.set_title(set_name, fontsize=8)
+        ax.legend(fontsize=6, ncols=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    computed = sum(v is not None for v in found)
+    fig.suptitle(title + ("" if computed else ": no simulated run settled (only the thesis's values are drawn)")
+                 + ("" if computed == len(found) else f"; n.s. = not settled within the horizon"), fontsize=9)
     return fig
 
 

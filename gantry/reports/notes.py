@@ -13,7 +13,9 @@ _COMMON = (
     "`_thesis`: the prototype measurement. `tip_ms` follows the thesis's method: its tables are read from "
     "plots in which the steady tip-joint offset (about 20 um, Section 4.1.3) was removed; gantry removes the "
     "mean tip-joint offset of the last 50 ms (`tip_offset_um`) and reports the uncorrected tip as `tip_raw_ms`. "
-    "A dash means the signal had not settled by the end of the horizon.\n\n"
+    "`head_y_ms` likewise with the steady head-joint offset removed (the runs' logs and the response figures "
+    "use the same definition and draw both curves). *not settled*: the signal had not entered the +-10 um band "
+    "for good by the end of the horizon.\n\n"
     "**Why simulation and experiment differ.** (i) *Friction.* The runner simulates friction (2.16) with "
     "stiction (`simulation.friction_model: stiction`, saturation slope 1e8 s/m instead of the thesis's "
     "1e4 s/m, docs/simulation.md): a beam end at rest sticks, as on the prototype. With the thesis's slope "
@@ -28,7 +30,11 @@ _COMMON = (
     "reconstructions*: Figures 4.1/4.7/4.8 are lost. `LTI` is the literal reading of Figure 4.1 (robustly "
     "stable with the 12th-order beam); `LTI-1.67` is the reading whose gamma reproduces the thesis's 1.67 "
     "(q_flex penalized as c_14 q_1), which destabilizes the second bending mode of the 12th-order beam "
-    "unless friction damps it (docs/lti_design.md). (v) *What costs the GS controllers time.* GS1 and GS2 are solved as the thesis did (no z2), with the "
+    "unless friction damps it (docs/lti_design.md)."
+)
+#: The paragraph on the GS designs: part of the settling tables' notes only where a GS design is in the table.
+GS_NOTE = (
+    " (v) *What costs the GS controllers time.* GS1 and GS2 are solved as the thesis did (no z2), with the "
     "pole region |s| < 3e3 rad/s that keeps the 10 kHz loop stable and the controller gain bounded, and a "
     "certified gamma below the thesis's (gamma table; docs/gs_design.md); GS3 keeps z2 = 1e-5 u_K and one noise "
     "per sensor (documented deviation). They track the 0.5 m move with peak errors of about 3 cm (thesis "
@@ -41,6 +47,7 @@ _COMMON = (
     "settled this case in 457 ms). GS3's error mix 0.75 e_J + 0.25 e_T (4.34) can come to rest with e_J "
     "and e_T of opposite sign and |e_J| > 10 um, as the thesis warns; such cells are reported as not settled."
 )
+_COMMON += GS_NOTE
 
 TABLE_NOTES: dict[str, str] = {
     "4.1": _COMMON,

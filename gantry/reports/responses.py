@@ -31,7 +31,7 @@ def _settled_text(ms: float | None) -> str:
 
 def error_panel(ax: Any, t_ms: np.ndarray, e_J_um: np.ndarray, e_T_um: np.ndarray, *, tip_offset_um: float,
                 t_motion_ms: float, settling: Mapping[str, float | None], e_H_um: np.ndarray | None = None,
-                span_um: float = 50.0, label: str = "") -> None:
+                head_offset_um: float = 0.0, span_um: float = 50.0, label: str = "") -> None:
     """One panel of position errors around the ±10 µm corridor (Figures 4.4/4.5 style).
 
     Draws the joint error, the tip error as measured ("raw") and with the steady tip-joint offset removed
@@ -51,10 +51,13 @@ def error_panel(ax: Any, t_ms: np.ndarray, e_J_um: np.ndarray, e_T_um: np.ndarra
     t_motion_ms : float, keyword-only
         End of the beam motion [ms].
     settling : mapping, keyword-only
-        Settling instants [ms] by curve: ``joint``, ``tip`` (offset removed), ``tip_raw``, ``head_y``;
-        None = not settled, a missing key = not computed (no marker, not in the title).
+        Settling instants [ms] by curve: ``joint``, ``tip`` (offset removed), ``tip_raw``, ``head_y`` (offset
+        removed, as the tables' head_y column), ``head_y_raw``; None = not settled, a missing key = not
+        computed (no marker, not in the title). Each marker sits on the curve its time was measured on.
     e_H_um : ndarray, keyword-only
-        Head y error [µm], drawn if given.
+        Head y error as measured [µm], drawn if given, raw and with the steady offset removed.
+    head_offset_um : float, keyword-only
+        The removed head offset: mean of y_H - y_J over the last 50 ms [µm].
     span_um : float, keyword-only
         Half-height of the error axis [µm].
     label : str, keyword-only
@@ -66,10 +69,12 @@ def error_panel(ax: Any, t_ms: np.ndarray, e_J_um: np.ndarray, e_T_um: np.ndarra
                       "removed", "tip (offset removed)", "D"),
               "tip_raw": (e_T_um, "C1", ":", "tip e_T, raw", "tip raw", "s")}
     if e_H_um is not None:
-        curves["head_y"] = (e_H_um, "C2", "-", "head e_H (y)", "head y", "^")
+        curves["head_y"] = (e_H_um + head_offset_um, "C2", "-", f"head e_H (y), offset y_H - y_J = "
+                            f"{head_offset_um:+.1f} {UM} removed", "head y (offset removed)", "^")
+        curves["head_y_raw"] = (e_H_um, "C2", ":", "head e_H (y), raw", "head y raw", "v")
     ax.axhspan(-TOL_UM, TOL_UM, color="0.88", lw=0, zorder=0, label=f"±{TOL_UM:g} {UM} corridor")
     for key, (e, color, ls, lab, _name, _m) in curves.items():
-        ax.plot(t_ms, e, color=color, ls=ls, lw=0.8 if key == "head_y" else 1.1, label=lab)
+        ax.plot(t_ms, e, color=color, ls=ls, lw=0.8 if key.startswith("head_y") else 1.1, label=lab)
     if t_motion_ms > 0:
         ax.axvline(t_motion_ms, color="k", ls="-.", lw=0.8, label=f"end of motion, {t_motion_ms:.0f} ms")
     parts = []
@@ -80,7 +85,7 @@ def error_panel(ax: Any, t_ms: np.ndarray, e_J_um: np.ndarray, e_T_um: np.ndarra
         parts.append(f"{name} {_settled_text(ms)}")
         if ms is not None:
             ax.plot([ms], [float(np.interp(ms, t_ms, e))], marker=marker, color=color, ms=6, ls="none",
-                    mfc="none" if key == "tip_raw" else color, label=f"{name} settled, {ms:.0f} ms")
+                    mfc="none" if key.endswith("_raw") else color, label=f"{name} settled, {ms:.0f} ms")
     ax.set_title((f"{label}: " if label else "") + "settling " + ", ".join(parts), fontsize=8)
     ax.set_ylim(-span_um, span_um)
     ax.set_ylabel(f"position error [{UM}]")
@@ -92,10 +97,10 @@ def result_settling(result: Any) -> dict[str, float | None]:
     """The settling instants of a run for :func:`error_panel` (None = not settled)."""
     m = result.metrics
     out = {"joint": m.joint.time_ms if m.joint.settled else None, "tip_raw": m.tip.time_ms if m.tip.settled else None,
-           "head_y": m.head_y.time_ms if m.head_y.settled else None}
-    if m.tip_offset_removed is not None:
-        st = m.tip_offset_removed
-        out["tip"] = st.time_ms if st.settled else None
+           "head_y_raw": m.head_y.time_ms if m.head_y.settled else None}
+    for key, st in (("tip", m.tip_offset_removed), ("head_y", m.head_y_offset_removed)):
+        if st is not None:
+            out[key] = st.time_ms if st.settled else None
     return out
 
 
@@ -170,7 +175,7 @@ def error_zoom_figure(results: Sequence, *, labels: Sequence[str] | None = None,
         t_end = float(res.info.get("motion_duration", 0.0))
         error_panel(ax, t_ms, res["e_J"] * 1e6, res["e_T"] * 1e6, tip_offset_um=1e6 * res.metrics.tip_offset,
                     t_motion_ms=1e3 * t_end, settling=result_settling(res), e_H_um=res["e_H"] * 1e6,
-                    span_um=span_um, label=lab)
+                    head_offset_um=1e6 * res.metrics.head_y_offset, span_um=span_um, label=lab)
         lo, hi = t_range or (max(0.0, t_end - 0.1), float(res.t[-1]))
         ax.set_xlim(1e3 * lo, 1e3 * hi)
     axes[-1, 0].set_xlabel("time from start of motion [ms]")

@@ -49,6 +49,14 @@ class TableSpec:
         return cols
 
     @property
+    def shown_columns(self) -> list[str]:
+        """The display columns that have a value in some row (report.md and the terminal; issue 28: an
+        LTI-only report showed nine GS-only columns of n/a). Settling columns (``unsettled``) always show:
+        an empty one means "not settled". CSV files and tables.json keep every column."""
+        return [c for i, c in enumerate(self.display_columns)
+                if i == 0 or c in self.unsettled or any(r.get(c) is not None for r in self.rows)]
+
+    @property
     def file_stem(self) -> str:
         return "table_" + self.id.replace(".", "_").replace(" ", "_").lower()
 
@@ -85,7 +93,7 @@ def markdown_table(spec: TableSpec) -> str:
     and "n/a" for the two kinds of empty cells (:mod:`gantry.reports.columns`)."""
     from gantry.reports.columns import cell, header
 
-    cols = spec.display_columns
+    cols = spec.shown_columns
     lines = ["| " + " | ".join(header(c) for c in cols) + " |", "|" + "|".join(" --- " for _ in cols) + "|"]
     for row in spec.rows:
         lines.append("| " + " | ".join(cell(row, c, spec.unsettled) for c in cols) + " |")

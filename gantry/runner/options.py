@@ -36,7 +36,8 @@ class RunOptions:
         passes one that draws on the terminal); None: silent. The runner itself never prints.
     overrides : tuple of str
         ``KEY=VALUE`` experiment-field overrides (``--set``, :mod:`gantry.io.overrides`), applied when
-        the experiment loads and recorded in run.json.
+        the experiment loads and recorded in run.json and report.md; the results then go to
+        ``results_root/<name>+<hash of the overrides>/`` (:meth:`folder_name`).
 
     Raises
     ------
@@ -69,8 +70,21 @@ class RunOptions:
         self.overrides = tuple(self.overrides)
 
     def out_dir(self, name: str) -> Path:
-        """``results_root/<name>`` (a safe name that stays inside the results root)."""
-        return inside(self.results_root, name)
+        """``results_root/<name>``, or ``results_root/<name>+<hash>`` with overrides (:meth:`folder_name`)."""
+        return inside(self.results_root, self.folder_name(name))
+
+    def folder_name(self, name: str) -> str:
+        """The experiment's results folder: its name, plus ``+`` and 8 hex digits of the overrides if any.
+
+        A run with ``--set`` is another experiment: its results must not replace those of the file as
+        written (issue 28). The hash is of the override texts in their order, so the same ``--set``
+        options reuse their folder; run.json and report.md list them.
+        """
+        if not self.overrides:
+            return name
+        import hashlib
+
+        return f"{name}+{hashlib.sha256(chr(10).join(self.overrides).encode()).hexdigest()[:8]}"
 
     @property
     def cache_dir(self) -> Path:
@@ -132,6 +146,7 @@ class RunOptions:
             raise ConfigError(f"results path {root} exists and is not a folder; {hint}.")
         paths = [root, *(root / f for f in self._ROOT_FOLDERS)]
         for n in names:
+            n = self.folder_name(n)
             paths += [root / n / f if f else root / n for f in self._EXPERIMENT_FOLDERS]
         for path in paths:
             if path != root and path.is_symlink():

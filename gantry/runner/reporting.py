@@ -48,9 +48,13 @@ def write_experiment_report(exp: Experiment, opts: RunOptions) -> dict[str, Any]
     ctx = {"out_dir": out, "experiment": exp, "notes": _notes()}
     tables = build_tables(exp.tables, params, ctx)
     prov = provenance(experiment=exp.name)
+    if opts.overrides:
+        prov["overrides"] = list(opts.overrides)
     write_tables(out, tables, experiment=resolved_dict(exp), provenance=prov)
     figs = _figures(exp, out, tables, opts)
     intro = (exp.description + "\n\n" if exp.description else "") + (
+        "**Changed by --set** (this run is not the experiment file as written; its results are kept apart, "
+        f"in {out.name}/): " + ", ".join(f"`{o}`" for o in opts.overrides) + ".\n\n" if opts.overrides else "") + (
         "Every number in these tables is computed by gantry; columns marked *(thesis)* are the values printed "
         "in the thesis, shown as references, and *(sim − thesis)* columns are computed minus thesis. Headers "
         "give the unit; the CSV files and `tables.json` keep the unrounded values under the keys of the "

@@ -236,6 +236,10 @@ def _settling_table(table_id: str, title: str, key: str):
                 "tip_ms", "tip_ms_thesis", "tip_ms_diff", "tip_raw_ms", "tip_offset_um", "final_error_um", "head_y_ms",
                 "head_x_ms", "peak_error_mm"]
         notes = ctx.get("notes", {}).get(table_id, "")
+        if not any(str(types.get(s["controller"], "")).startswith("GS") for s in scen):
+            from gantry.reports.notes import GS_NOTE
+
+            notes = notes.replace(GS_NOTE, "")      # an LTI-only table: the GS paragraph does not apply
         if any("joint_ensemble" in r for r in rows):
             from gantry.runner.ensemble_tables import ENSEMBLE_NOTE
 
