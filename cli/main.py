@@ -163,10 +163,10 @@ def _render():
 def _options(jobs: int, executor: Executor | str, scheduler: Optional[str], results: str | Path, force: bool = False,
              overrides: Optional[List[str]] = None):
     r = _runner()
-    from cli.render import RichProgress
+    from cli.render import progress_for
 
     return _run(r.RunOptions, jobs=jobs, executor=Executor(executor).value, scheduler=scheduler, results_root=results,
-                force=force, progress=RichProgress(console), overrides=tuple(overrides or ()))
+                force=force, progress=progress_for(console), overrides=tuple(overrides or ()))
 
 
 def _stage(name: str, experiment: Optional[Path], opts) -> None:
@@ -283,11 +283,21 @@ def export(design: Path = typer.Argument(..., show_default=False,
 
 @app.command()
 def view(run: Path = typer.Argument(Path("results/default"), help="Results folder (results/<experiment>), its "
-                                    "scenarios/ folder, or one .mcap file.")) -> None:
+                                    "scenarios/ folder, or one .mcap file."),
+         layout: Optional[Path] = typer.Option(None, "--layout", help="Also write a Foxglove layout (JSON, "
+                                                                      "'Import layout' in Foxglove) for these logs.")
+         ) -> None:
     """Print how to open a run's MCAP logs in Foxglove (3-D view, plots, log lines)."""
     from gantry.runner.view import view_plan
 
     plan = _run(view_plan, run)
+    if layout is not None:
+        from gantry.io.results import write_json
+        from gantry.runner.view import foxglove_layout
+
+        _run(write_json, layout, foxglove_layout(plan))
+        console.print(f"Foxglove layout: {layout} (Foxglove: Layouts -> Import from file)", markup=False,
+                      highlight=False)
     for log in plan.logs:
         console.print(f"{log.path}  topics {log.namespace}/...  t = 0 at {log.origin_utc}  "
                       f"bending x{log.exaggeration}", markup=False, highlight=False)

@@ -17,7 +17,7 @@ from gantry.analysis.distribution import CellDistribution
 from gantry.reports.writer import TableSpec, fmt
 from gantry.runner.summary import StageSummary
 
-__all__ = ["RichProgress", "print_summary", "print_tables"]
+__all__ = ["RichProgress", "LineProgress", "progress_for", "print_summary", "print_tables"]
 
 
 class _Bar:
@@ -46,6 +46,50 @@ class RichProgress:
     def notice(self, text: str) -> None:
         """Print a notice literally."""
         self.console.print(text, markup=False, highlight=False)
+
+
+class _LineBar:
+    def __init__(self, console: Console, description: str, total: int) -> None:
+        import time
+
+        self._c, self._d, self._total, self._done, self._t0 = console, description, total, 0, time.perf_counter()
+
+    def advance(self, n: int = 1) -> None:
+        import time
+
+        self._done += n
+        self._c.print(f"{self._d}: {self._done}/{self._total} done ({time.perf_counter() - self._t0:.1f} s)",
+                      markup=False, highlight=False, soft_wrap=True)
+
+
+class LineProgress:
+    """A :class:`gantry.runner.progress.ProgressReporter` for a log file or a pipe: one line per event.
+
+    A redirected run (``gantry run ... > run.log``) printed nothing for the whole run and then every bar at
+    once (issue 28); this one prints a line when a batch starts, each time an item of it is done (with
+    the elapsed time) and when it ends, flushed at once.
+    """
+
+    def __init__(self, console: Console) -> None:
+        self.console = console
+
+    @contextmanager
+    def bar(self, description: str, total: int) -> Iterator[_LineBar]:
+        import time
+
+        t0 = time.perf_counter()
+        self.console.print(f"{description}: started ({total} items)", markup=False, highlight=False, soft_wrap=True)
+        yield _LineBar(self.console, description, total)
+        self.console.print(f"{description}: finished in {time.perf_counter() - t0:.1f} s", markup=False,
+                           highlight=False, soft_wrap=True)
+
+    def notice(self, text: str) -> None:
+        self.console.print(text, markup=False, highlight=False, soft_wrap=True)
+
+
+def progress_for(console: Console) -> "RichProgress | LineProgress":
+    """Bars on a terminal, one line per event elsewhere (a log file, a pipe, CI)."""
+    return RichProgress(console) if console.is_terminal else LineProgress(console)
 
 
 def print_tables(tables: Sequence[TableSpec], console: Console) -> None:

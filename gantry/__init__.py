@@ -6,7 +6,7 @@ referred to throughout the docstrings as "the thesis"; equation numbers such as
 ``(2.17)`` refer to it.
 
 The public API (:mod:`gantry.api`): ``gantry.load_experiment``, ``gantry.design``,
-``gantry.simulate``, ``gantry.load_design``, ``gantry.export_design``, ``gantry.StoredDesign``
+``gantry.scenario`` (a run with the experiments' simulation settings), ``gantry.simulate``, ``gantry.load_design``, ``gantry.export_design``, ``gantry.StoredDesign``
 (the controller type) and ``gantry.Scenario``. They are imported on first use, so that
 ``import gantry`` (and ``gantry --help``) stays fast.
 """
@@ -18,7 +18,7 @@ from typing import Any
 __version__ = "0.1.0"
 
 #: Public name -> module that defines it (imported on first access).
-_LAZY = {"load_experiment": "gantry.api", "design": "gantry.api", "simulate": "gantry.api",
+_LAZY = {"load_experiment": "gantry.api", "design": "gantry.api", "simulate": "gantry.api", "scenario": "gantry.api",
          "load_design": "gantry.api", "export_design": "gantry.api", "StoredDesign": "gantry.api",
          "Scenario": "gantry.simulation.scenario"}
 

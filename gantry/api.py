@@ -22,7 +22,7 @@ for GS designs, ``.grid()`` (the controller grid K_{i,j} (4.23)).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from gantry.io.controller_store import StoredDesign, load_design
 from gantry.io.experiment_loader import load_experiment
@@ -63,6 +63,19 @@ def design(spec: "DesignSpec", params: "GantryParameters | None" = None) -> Stor
 
     record, arrays = run_design_spec(spec, PROTOTYPE if params is None else params)
     return StoredDesign(None, record, arrays)
+
+
+def scenario(name: str, beam_profile: Any, horizon: float, controller: Any, *, head_profile: Any = None,
+             head_fixed: float | None = None, simulation: Any = None, n_modes: int = 5) -> "Scenario":
+    """A run as ``gantry simulate`` builds it: the experiments' simulation settings, not the bare
+    :class:`Scenario` defaults (half the friction at each end, n_sub = 4, quantized encoders, the
+    compensated drive; ``simulation``: an experiment's ``simulation`` section to use instead).
+    With :func:`simulate` it gives the CLI's number for the same run (tests/test_api.py checks it).
+    """
+    from gantry.runner.scenarios import runner_scenario
+
+    return runner_scenario(name, beam_profile, horizon, controller, head_profile=head_profile, head_fixed=head_fixed,
+                           simulation=simulation, n_modes=n_modes)
 
 
 def simulate(scenario: "Scenario", *, params: "GantryParameters | None" = None,

@@ -24,7 +24,7 @@ def test_import_gantry_is_cheap_and_lazy():
             "if m in sys.modules]; print(heavy, sorted(n for n in gantry.__all__ if not n.startswith('_')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == ("[] ['Scenario', 'StoredDesign', 'design', 'export_design', 'load_design', "
-                           "'load_experiment', 'simulate']")
+                           "'load_experiment', 'scenario', 'simulate']")
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         gantry.nothing  # noqa: B018
 
@@ -101,3 +101,31 @@ def test_simulate_takes_a_design_and_the_experiments_friction(lti_design):
     assert res.metrics.joint.settled
     with pytest.raises(ConfigError, match=r"'friction_model' parameter must be one of \['stiction', 'thesis'\]"):
         gantry.simulate(sc, friction_model="coulomb")
+
+
+def test_a_scripted_run_gives_the_clis_number_to_the_last_digit(tmp_path):
+    # issue 27, item 6: gantry.scenario is the runner's own scenario builder, so a script that loads the
+    # CLI's stored design and simulates the same move gets the CLI's settling time bit for bit
+    import json
+
+    from small_experiments import small_lti
+    from typer.testing import CliRunner
+
+    from cli.main import app
+    from gantry.motion.profile import head_profile, thesis_profile
+
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    res = CliRunner().invoke(app, ["run", str(tmp_path / "sc.yaml"), "--results", str(tmp_path / "r")])
+    assert res.exit_code == 0, res.output
+    (row,) = json.loads((tmp_path / "r" / "sc" / "scenarios" / "index.json").read_text())
+    K = gantry.load_design(tmp_path / "r" / "sc" / "designs" / "LTI")
+    exp = gantry.load_experiment(tmp_path / "sc.yaml")
+    run = gantry.simulate(gantry.scenario("LTI-10mm-smooth-moving", thesis_profile(10, "smooth"), 0.3, K,
+                                          head_profile=head_profile(x_start=0.2, x_end=0.2 + 10 * 1e-3),
+                                          simulation=exp.simulation))
+    assert run.metrics.joint.time_ms == row["settling"]["joint"]["time_ms"]
+    assert run.metrics.tip_offset_removed.time_ms == row["settling"]["tip"]["time_ms"]
+    # the bare Scenario's defaults are another run (all friction at the joint, n_sub = 2)
+    bare = gantry.simulate(gantry.Scenario(name="bare", beam_profile=thesis_profile(10, "smooth"), horizon=0.3,
+                                           controller=K, head_profile=head_profile(x_start=0.2, x_end=0.21)))
+    assert bare.metrics.joint.time_ms != row["settling"]["joint"]["time_ms"]

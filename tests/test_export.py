@@ -145,3 +145,33 @@ def test_cli_export_from_an_experiment_and_design_id(lti_design, tmp_path):
     assert missing.exit_code == 2 and "--design None: give the id of one of its designs; allowed: ['LTI']" in missing.output
     unstored = CliRunner().invoke(app, ["export", str(exp), "--design", "LTI", "--results", str(tmp_path / "other")])
     assert unstored.exit_code == 2 and "run 'gantry design" in unstored.output
+
+
+@pytest.mark.parametrize("which", ["lti", "gs"])
+def test_the_matlab_recipe_shipped_with_the_mat_rebuilds_the_design(lti_design, gs_design, tmp_path, which):
+    # issue 28: the recipe lived in a docstring and failed for LTI designs (grid shape [1]); empty fields
+    # read back as [[None]]. Here the .m file's steps are done as MATLAB does them (column-major reshape).
+    from gantry.io.export import MATLAB_RECIPE
+
+    design = lti_design if which == "lti" else gs_design
+    path = gantry.export_design(design, tmp_path / "K.mat")
+    recipe = (tmp_path / "gantry_to_pss.m").read_text()
+    assert recipe == MATLAB_RECIPE and "sz = double(K.grid.shape(:)');" in recipe and "pss(sys, rgrid(" in recipe
+    K = scipy.io.loadmat(path, squeeze_me=False)["K"][0, 0]
+    grid = K["grid"][0, 0]
+    sz = [int(v) for v in np.ravel(grid["shape"])]
+    n = K["A"].shape[0]
+    A = K["A"].reshape((n, n, sz[0], sz[1]), order="F")            # reshape(K.A, n, n, sz(1), sz(2))
+    D = K["D"].reshape((K["D"].shape[0], -1, sz[0], sz[1]), order="F")
+    mats = design.matrices(design.default_method)
+    if which == "lti":
+        assert sz == [1, 1] and grid["names"].size == 0                          # isempty(K.grid.names): an ss
+        assert np.array_equal(A[:, :, 0, 0], mats[0]) and np.array_equal(D[:, :, 0, 0], mats[3])
+        assert K["rate_bounds"][0, 0]["x_H"].size == 0 and grid["x_H"].size == 0   # empty arrays, not [[None]]
+    else:
+        q = design.arrays["theta_grid"].size
+        assert sz == [q, 2]
+        for i in (0, q // 2, q - 1):
+            for j in (0, 1):
+                assert np.array_equal(A[:, :, i, j], mats[0][i, j]) and np.array_equal(D[:, :, i, j], mats[3][i, j])
+        assert [str(x[0]) for x in grid["names"].ravel()] == ["x_H", "x_H_dot"]

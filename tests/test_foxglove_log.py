@@ -234,3 +234,34 @@ def test_view_plan_lists_the_logs_and_how_to_open_them(log, tmp_path):
     out = CliRunner().invoke(app, ["view", str(log["path"])])
     assert out.exit_code == 0 and f"{g['topic_namespace']}/log" in out.output
     assert CliRunner().invoke(app, ["view", str(tmp_path / "missing")]).exit_code == 2
+
+
+def test_gantry_view_writes_a_layout_whose_topics_and_fields_are_in_the_run(tmp_path):
+    # issue 28: `gantry view` printed four manual steps; every topic and message path of the layout exists
+    import json
+
+    from mcap.reader import make_reader
+    from small_experiments import small_lti
+    from typer.testing import CliRunner
+
+    from cli.main import app
+    from gantry.io.mcap_log import read_mcap
+    from gantry.runner.view import layout_topics
+
+    (tmp_path / "v.yaml").write_text(small_lti("v", (10,), horizon=0.2).replace("mcap: false", "mcap: true"))
+    runner = CliRunner()
+    assert runner.invoke(app, ["simulate", str(tmp_path / "v.yaml"), "--results", str(tmp_path / "r")]).exit_code == 0
+    res = runner.invoke(app, ["view", str(tmp_path / "r" / "v"), "--layout", str(tmp_path / "layout.json")])
+    assert res.exit_code == 0, res.output
+    layout = json.loads((tmp_path / "layout.json").read_text())
+    assert set(layout["configById"]) == {"3D!gantry", "Plot!gantry", "RosOut!gantry"}
+    (mcap,) = (tmp_path / "r" / "v" / "scenarios").glob("*.mcap")
+    with open(mcap, "rb") as fh:
+        channels = {c.topic for c in make_reader(fh).get_summary().channels.values()}
+    messages, _ = read_mcap(mcap)
+    named = layout_topics(layout)
+    assert len(named) == 5       # scene, transforms, joint.e, tip.e, log
+    for topic, fld in named:
+        assert topic in channels, topic
+        if fld is not None:
+            assert fld in messages[topic][0], (topic, fld)

@@ -83,3 +83,24 @@ def test_the_library_never_prints():
 def test_the_print_finder_finds_prints():
     src = "import sys\ndef f():\n    print('x')\n    sys.stderr.write('y')\n    log.print('not stdout')\n"
     assert _printing_calls(src, "m.py") == ["m.py:3: print()", "m.py:4: sys.stderr.write()"]
+
+
+def test_a_run_into_a_log_prints_one_line_per_event(tmp_path):
+    # issue 28: a redirected run printed nothing until the end, then every bar at once
+    import re
+
+    from small_experiments import small_lti
+    from typer.testing import CliRunner
+
+    from cli.main import app
+
+    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10, 25), horizon=0.3))
+    res = CliRunner().invoke(app, ["run", str(tmp_path / "sc.yaml"), "--results", str(tmp_path / "r")])
+    assert res.exit_code == 0, res.output
+    lines = res.output.splitlines()
+    i = lines.index("designing LTI: started (1 items)")
+    assert re.fullmatch(r"designing LTI: 1/1 done \(\d+\.\d s\)", lines[i + 1])
+    assert re.fullmatch(r"designing LTI: finished in \d+\.\d s", lines[i + 2])
+    j = lines.index("simulating 2 scenarios: started (2 items)")
+    assert [ln.split(":")[1].split("(")[0].strip() for ln in lines[j + 1:j + 3]] == ["1/2 done", "2/2 done"]
+    assert "━" not in res.output          # no bar drawn into a file

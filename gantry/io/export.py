@@ -28,13 +28,9 @@ struct ``K``:
     Design id, "LTI" / "GS" / "LTI-discrete", the design type, and where it came from (folder,
     content hash, gantry version).
 
-In MATLAB (LPVTools)::
-
-    S = load('GS2.mat'); K = S.K; n = size(K.A, 1); sz = double(K.grid.shape);
-    sys = ss(reshape(K.A, n, n, sz(1), sz(2)), reshape(K.B, n, [], sz(1), sz(2)), ...
-             reshape(K.C, [], n, sz(1), sz(2)), reshape(K.D, size(K.D, 1), [], sz(1), sz(2)), K.Ts);
-    sys.InputName = K.InputName; sys.OutputName = K.OutputName;
-    Kpss = pss(sys, rgrid(K.grid.names, {K.grid.x_H, K.grid.x_H_dot}));
+In MATLAB: ``K = gantry_to_pss('GS2.mat')``. Every ``.mat`` export writes the function
+``gantry_to_pss.m`` (:data:`MATLAB_RECIPE`) beside it: it returns an ``ss`` for an LTI design (grid
+shape ``[1, 1]``) and, with LPVTools, a ``pss`` over an ``rgrid`` of (x_H, x_H_dot) for a GS design.
 
 JSON holds the arrays as nested lists of the same shapes (``A[i][j][k]``), is strict JSON (no NaN),
 and ``.npz`` holds one array per field, nested names joined by dots (``grid.x_H``, ``checks.verified_norm``).
@@ -56,7 +52,30 @@ from gantry.errors import ConfigError
 from gantry.io.controller_store import SCHEDULING, StoredDesign
 from gantry.io.results import atomic_write_bytes, atomic_write_text
 
-__all__ = ["FORMATS", "CHECK_KEYS", "export_fields", "export_design", "default_export_path"]
+__all__ = ["FORMATS", "CHECK_KEYS", "MATLAB_RECIPE", "export_fields", "export_design", "default_export_path"]
+
+#: ``gantry_to_pss.m``, written beside every ``.mat`` export (tests/test_export.py rebuilds a design as it does).
+MATLAB_RECIPE = """function sys = gantry_to_pss(file)
+%GANTRY_TO_PSS  The controller of a gantry .mat export: an ss (LTI design) or a pss over an rgrid (GS design).
+%   sys = gantry_to_pss('GS2.mat') needs LPVTools for a GS design (pss, rgrid); an LTI design is a plain ss.
+%   K.A is n x n x N with N = q * 2 grid points, x_H varying fastest (MATLAB's column-major order), so
+%   reshape(K.A, n, n, q, 2) is the q x 2 array of the grid (x_H, x_H_dot); written by gantry export.
+S = load(file);
+K = S.K;
+n = size(K.A, 1);
+sz = double(K.grid.shape(:)');
+A = reshape(K.A, n, n, sz(1), sz(2));
+B = reshape(K.B, n, [], sz(1), sz(2));
+C = reshape(K.C, [], n, sz(1), sz(2));
+D = reshape(K.D, size(K.D, 1), [], sz(1), sz(2));
+sys = ss(A, B, C, D, K.Ts);
+sys.InputName = K.InputName;
+sys.OutputName = K.OutputName;
+if ~isempty(K.grid.names)
+    sys = pss(sys, rgrid(K.grid.names, {K.grid.x_H, K.grid.x_H_dot}));
+end
+end
+"""
 
 #: Export formats (file suffixes).
 FORMATS = ("mat", "json", "npz")
@@ -110,9 +129,10 @@ def export_fields(design: StoredDesign, method: str | None = None) -> dict[str, 
                           "shape": np.array([th.size, rt.size], dtype=float),
                           "points": np.column_stack([xh.ravel(), xhd.ravel()])}
         fields["rate_bounds"] = {"x_H": rt.copy()}
-    else:
-        fields["grid"] = {"names": [], "shape": np.array([1.0]), "points": np.zeros((1, 0))}
-        fields["rate_bounds"] = {}
+    else:   # one grid point; empty fields are empty arrays (an empty struct read back as [[None]], issue 28)
+        fields["grid"] = {"names": [], "x_H": np.zeros(0), "x_H_dot": np.zeros(0), "shape": np.array([1.0, 1.0]),
+                          "points": np.zeros((1, 0))}
+        fields["rate_bounds"] = {"x_H": np.zeros(0)}
     gamma = design.gamma
     fields["gamma"] = float("nan") if gamma is None else gamma
     ref = thesis_tables()["designs"].get(str(design.record.get("type", "")), {}).get("gamma")
@@ -192,6 +212,9 @@ def export_design(design: StoredDesign, path: str | os.PathLike[str], fmt: str |
         import scipy.io
 
         scipy.io.savemat(buf, {"K": _mat_value(fields)}, oned_as="column", long_field_names=True)
+        recipe = path.with_name("gantry_to_pss.m")
+        if not (recipe.is_file() and recipe.read_text(encoding="utf-8", errors="replace") == MATLAB_RECIPE):
+            atomic_write_text(recipe, MATLAB_RECIPE)
     else:
         flat: dict[str, np.ndarray] = {}
         _flat("", fields, flat)

@@ -55,11 +55,34 @@ def simulation_parameters(params, friction_model: str):
     return replace(params, friction=replace(params.friction, sat_slope=STICTION_SAT_SLOPE))
 
 
+def runner_scenario(name: str, beam_profile: Any, horizon: float, controller: Any, *, head_profile: Any = None,
+                    head_fixed: float | None = None, simulation: Any = None, n_modes: int = 5,
+                    experiment: str = "") -> Any:
+    """The :class:`~gantry.simulation.scenario.Scenario` of one run with an experiment's simulation settings.
+
+    The one place a run's scenario is made: ``gantry simulate`` builds every job with it, and
+    ``gantry.scenario`` is this function, so that a script gets the CLI's number (issue 27: the API's
+    Scenario defaulted to all friction at the joint and n_sub = 2, the runner to half/half and n_sub = 4).
+    ``simulation`` is the experiment's ``simulation:`` section (:class:`gantry.io.experiment_scenarios.
+    SimulationSpec`; default: its defaults), ``n_modes`` its ``model.n_modes``.
+    """
+    from gantry.io.experiment_scenarios import SimulationSpec
+    from gantry.simulation.scenario import FrictionSplit, Scenario
+
+    sim = simulation if simulation is not None else SimulationSpec()
+    T = float(getattr(controller, "T", 1e-4) or 1e-4)
+    return Scenario(name=name, beam_profile=beam_profile, horizon=horizon, controller=controller,
+                    head_profile=head_profile, head_fixed=head_fixed, actuator=sim.actuator,
+                    friction=FrictionSplit(joint_fraction=sim.friction_joint_fraction),
+                    n_sub=sim.n_sub, N=n_modes, quantize=sim.quantize,
+                    log_decimation=max(1, int(round(1.0 / (sim.log_rate_hz * T)))),
+                    experiment=experiment, delay_samples=sim.delay_samples)
+
+
 def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
     """Expand the experiment's scenario specs into jobs (designs must exist in the cache)."""
     from gantry.provenance import provenance
     from gantry.runner.designs import design_dirs
-    from gantry.simulation.scenario import FrictionSplit, Scenario
 
     params = exp.model.parameters()
     dirs = design_dirs(exp, opts, params)
@@ -83,12 +106,8 @@ def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:
                     sid = scenario_id(cid, dist_mm, kind, label)
                     inside(out, f"{sid}.json")  # a safe file name inside the results root (checked at load)
                     _not_a_users_file(out, sid)
-                    scen = Scenario(name=sid, beam_profile=prof, horizon=spec.horizon, controller=ctrl,
-                                    head_profile=hp, head_fixed=hx, actuator=sim.actuator,
-                                    friction=FrictionSplit(joint_fraction=sim.friction_joint_fraction),
-                                    n_sub=sim.n_sub, N=exp.model.n_modes, quantize=sim.quantize,
-                                    log_decimation=max(1, int(round(1.0 / (sim.log_rate_hz * ctrl.T)))),
-                                    experiment=exp.name, delay_samples=sim.delay_samples)
+                    scen = runner_scenario(sid, prof, spec.horizon, ctrl, head_profile=hp, head_fixed=hx,
+                                           simulation=sim, n_modes=exp.model.n_modes, experiment=exp.name)
                     meta = {"experiment": exp.name, "scenario": sid, "controller_id": cid,
                             "controller_record": str(dirs[cid] / "record.json"),
                             "git_commit": prov["git_commit"], **{f"version.{k}": v for k, v in prov["versions"].items()}}

@@ -90,3 +90,45 @@ def view_plan(run: str | os.PathLike[str]) -> ViewPlan:
         f"Log panel: topic {ns}/log (settling instants, end of motion, drive limit and clamping warnings).",
     )
     return ViewPlan(logs=tuple(logs), steps=steps)
+
+
+#: The signals a layout plots per log: ``<namespace>/y_axis/<name>`` messages, field ``e`` (the error [m]).
+PLOT_SIGNALS = ("joint", "tip")
+
+
+def foxglove_layout(plan: ViewPlan) -> dict[str, object]:
+    """A Foxglove layout (the JSON of "Import layout") for the logs of ``plan``: a 3D panel with every log's
+    scene and transforms in the frame ``world``, a Plot panel of the joint and tip errors of every log, and a
+    Log panel of the first log's ``/log`` topic (docs/foxglove.md)."""
+    topics: dict[str, object] = {}
+    paths = []
+    for log in plan.logs:
+        ns = log.namespace
+        topics[f"{ns}/scene"] = {"visible": True}
+        topics[f"{ns}/transforms"] = {"visible": True}
+        paths += [{"value": f"{ns}/y_axis/{name}.e", "enabled": True, "timestampMethod": "receiveTime",
+                   "label": f"{ns.strip('/')} {name} error [m]"} for name in PLOT_SIGNALS]
+    return {
+        "configById": {
+            "3D!gantry": {"followTf": "world", "followMode": "follow-pose", "topics": topics, "layers": {},
+                          "scene": {}, "transforms": {}},
+            "Plot!gantry": {"paths": paths, "showLegend": True, "legendDisplay": "floating",
+                            "showPlotValuesInLegend": False, "isSynced": True, "xAxisVal": "timestamp"},
+            "RosOut!gantry": {"searchTerms": [], "minLogLevel": 1, "topicToRender": f"{plan.logs[0].namespace}/log"},
+        },
+        "globalVariables": {},
+        "userNodes": {},
+        "playbackConfig": {"speed": 1.0},
+        "layout": {"direction": "row", "first": "3D!gantry", "splitPercentage": 55,
+                   "second": {"direction": "column", "first": "Plot!gantry", "second": "RosOut!gantry",
+                              "splitPercentage": 65}},
+    }
+
+
+def layout_topics(layout: dict[str, object]) -> list[tuple[str, str | None]]:
+    """Every (topic, field or None) a layout of :func:`foxglove_layout` names (its test checks them in the MCAP)."""
+    cfg = layout["configById"]
+    out: list[tuple[str, str | None]] = [(t, None) for t in cfg["3D!gantry"]["topics"]]
+    out += [tuple(p["value"].rsplit(".", 1)) for p in cfg["Plot!gantry"]["paths"]]
+    out.append((cfg["RosOut!gantry"]["topicToRender"], None))
+    return out
