@@ -161,8 +161,8 @@ def test_the_runner_adds_an_ensemble_to_each_run_and_its_table_cells(tmp_path):
     report = (tmp_path / "results/ens/report.md").read_text()
     assert "joint ensemble: median [p10-p90]" in report and "figures/fig_ensemble_4_3.png" in report
     assert (tmp_path / "results/ens/figures/fig_ensemble_4_3.png").read_bytes()[:4] == b"\x89PNG"
-    again = runner.invoke(app, args)                                              # same seed: bit-identical
-    assert again.exit_code == 0
+    again = runner.invoke(app, ["simulate", str(exp), "--results", str(tmp_path / "results")])  # same seed:
+    assert again.exit_code == 0, again.output                                      # bit-identical
     assert json.loads((tmp_path / "results/ens/scenarios/index.json").read_text())[0]["ensemble"] == ens
 
 

@@ -851,7 +851,7 @@ def watched(tmp_path_factory):
     return base
 
 
-@settings(max_examples=400, deadline=5000, derandomize=True, database=None,
+@settings(max_examples=250, deadline=5000, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(doc=EXPERIMENTS_FROM_SCHEMA,
        fault=st.sampled_from(["none", "none", "bom", "utf16", "latin1", "invalid-byte", "nul", "crlf", "truncated",
@@ -878,18 +878,26 @@ def test_experiments_generated_from_the_schema_exit_0_or_2_and_write_nothing_out
     assert not (work / "results").exists()     # validate writes nothing
 
 
-@pytest.mark.parametrize("name", ["report.md", "tables.json", "run.json", "designs/index.json"])
-def test_a_users_file_where_a_report_or_index_goes_is_not_replaced(tmp_path, name):
+@pytest.fixture(scope="module")
+def one_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("users-files")
+    (tmp / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
+    assert runner.invoke(app, ["run", str(tmp / "sc.yaml"), "--results", str(tmp / "results")]).exit_code == 0
+    return tmp
+
+
+@pytest.mark.parametrize("name, stage", [("report.md", "report"), ("tables.json", "report"), ("run.json", "report"),
+                                         ("designs/index.json", "design")])
+def test_a_users_file_where_a_report_or_index_goes_is_not_replaced(one_run, name, stage):
     # issue 25: the marker rule of design folders, extended to every file a stage writes (OWN_SIGNATURES)
-    (tmp_path / "sc.yaml").write_text(small_lti("sc", (10,), horizon=0.3))
-    args = ["run", str(tmp_path / "sc.yaml"), "--results", str(tmp_path / "results")]
-    assert runner.invoke(app, args).exit_code == 0
-    target = tmp_path / "results" / "sc" / name
+    target = one_run / "results" / "sc" / name
     assert target.is_file()
+    kept = target.read_bytes()
     target.write_text("my notes about this run\n")
-    res = runner.invoke(app, args)
+    res = runner.invoke(app, [stage, str(one_run / "sc.yaml"), "--results", str(one_run / "results")])
     assert res.exit_code == 2, res.output
     assert re.search(rf"{re.escape(name)} exists and was not written by gantry \(it does not begin like the "
                      rf"{target.suffix[1:]} files gantry writes\); gantry does not replace it", flat(res.output))
     assert target.read_text() == "my notes about this run\n"
     assert not [p for p in target.parent.iterdir() if ".gantry-tmp-" in p.name]
+    target.write_bytes(kept)

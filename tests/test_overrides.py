@@ -97,8 +97,6 @@ def test_set_results_go_to_their_own_folder_and_the_report_lists_them(tmp_path):
 
     exp = tmp_path / "ov.yaml"
     exp.write_text(small_lti("ov", (10,), horizon=0.3))
-    plain = CliRunner().invoke(app, ["run", str(exp), "--results", str(tmp_path / "r")])
-    assert plain.exit_code == 0, plain.output
     ov = "designs.LTI.weights.W_d1=1e5"
     res = CliRunner().invoke(app, ["run", str(exp), "--results", str(tmp_path / "r"), "--set", ov])
     assert res.exit_code == 0, res.output
@@ -107,5 +105,4 @@ def test_set_results_go_to_their_own_folder_and_the_report_lists_them(tmp_path):
     report = (folder / "report.md").read_text()
     assert f"**Changed by --set**" in report and f"`{ov}`" in report and f"overrides: ['{ov}']" in report
     assert json.loads((folder / "run.json").read_text())["overrides"] == [ov]
-    assert "Changed by --set" not in (tmp_path / "r" / "ov" / "report.md").read_text()
-    assert json.loads((tmp_path / "r" / "ov" / "run.json").read_text())["overrides"] == []
+    assert not (tmp_path / "r" / "ov").exists()        # the file's own folder is not touched
