@@ -42,6 +42,7 @@ def main() -> None:
     from gantry.runner.ensembles import run_ensembles
     from gantry.runner.options import RunOptions
     from gantry.runner.scenarios import build_jobs, compile_kernels
+    from gantry.runner.sim_adapter import settling_record
     from gantry.simulation.simulator import simulate
 
     exp = load_experiment(ROOT / "experiments" / "ensemble.yaml",
@@ -56,11 +57,7 @@ def main() -> None:
     rows = []
     for job in jobs:
         res = simulate(job.scenario, params=job.params)
-        st = {k: {"settled": s is not None and s.settled, "time_ms": None if s is None else s.time_ms}
-              for k, s in (("joint", res.metrics.joint), ("tip", res.metrics.tip_offset_removed),
-                           ("tip_raw", res.metrics.tip), ("head_y", res.metrics.head_y_offset_removed),
-                           ("head_y_raw", res.metrics.head_y), ("head_x", res.metrics.head_x))}
-        rows.append({"settling": st, "metrics": {}})
+        rows.append({"settling": {k: settling_record(s) for k, s in res.metrics.by_signal().items()}, "metrics": {}})
     single = time.perf_counter() - t0
     horizon = sum(j.scenario.horizon for j in jobs)
 

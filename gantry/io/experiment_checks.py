@@ -39,7 +39,7 @@ from typing import Any, Callable
 
 from pydantic import ValidationError
 
-from gantry.errors import ConfigError, GantryError
+from gantry.errors import GantryError
 from gantry.io import limits as L
 from gantry.io.experiment import Experiment, validation_problems
 from gantry.io.experiment_designs import GS_READINGS, WEIGHTS_USED, DesignSpec
@@ -313,12 +313,10 @@ def _check_scenarios(exp: Experiment, params, add: Add) -> None:
                             "(gantry.io.limits.SCENARIO_RUNS_MAX)")
     ens = exp.simulation.ensemble
     if ens is not None:
-        from gantry.simulation.ensemble import check_bounds
+        from gantry.simulation.ensemble import bounds_problems
 
-        try:            # against this experiment's model (a zeta factor must keep its damping below 1)
-            check_bounds(ens.bounds(), params)
-        except ConfigError as exc:
-            name, _, why = str(exc).partition(": ")
+        # against this experiment's model (a zeta factor must keep its damping below 1)
+        for name, why in bounds_problems(ens.bounds(), params):
             add(("simulation", "ensemble", "parameters", name), why)
         if ens.members * len(horizons) > L.ENSEMBLE_RUNS_MAX:
             add(("simulation", "ensemble", "members"),

@@ -95,13 +95,8 @@ def error_panel(ax: Any, t_ms: np.ndarray, e_J_um: np.ndarray, e_T_um: np.ndarra
 
 def result_settling(result: Any) -> dict[str, float | None]:
     """The settling instants of a run for :func:`error_panel` (None = not settled)."""
-    m = result.metrics
-    out = {"joint": m.joint.time_ms if m.joint.settled else None, "tip_raw": m.tip.time_ms if m.tip.settled else None,
-           "head_y_raw": m.head_y.time_ms if m.head_y.settled else None}
-    for key, st in (("tip", m.tip_offset_removed), ("head_y", m.head_y_offset_removed)):
-        if st is not None:
-            out[key] = st.time_ms if st.settled else None
-    return out
+    return {k: (st.time_ms if st.settled else None) for k, st in result.metrics.by_signal().items()
+            if st is not None and k != "head_x"}
 
 
 def overview_figure(result, *, title: str | None = None):

@@ -73,12 +73,9 @@ def sensitivity_rows(scenarios: list[dict[str, Any]]) -> list[dict[str, Any]]:
             vals = [_worst(c["ensemble"]["runs"][m]) for c in cells]
             worst.append(None if None in vals else max(vals))
         runs = cells[0]["ensemble"]["runs"][:n]
-        names = [k for k in (*UNCERTAIN_PARAMETERS, *NUISANCE) if k in runs[1] and
-                 len({r.get(k) for r in runs[1:]}) > 1]
-        # member 0 (nominal) has no value of a share it does not vary: the experiment's own
-        samples = {k: [r.get(k) if r.get(k) is not None else runs[1][k] for r in runs] for k in names}
-        if "friction_joint_fraction" in samples:
-            samples["friction_joint_fraction"][0] = cells[0].get("info", {}).get("friction_joint_fraction", 0.5)
+        names = [k for k in (*UNCERTAIN_PARAMETERS, *NUISANCE) if all(k in r for r in runs) and
+                 len({r[k] for r in runs}) > 1]
+        samples = {k: [r[k] for r in runs] for k in names}
         for rank, sens in enumerate(rank_sensitivities(samples, worst), start=1):
             rows.append({"controller": ctrl, "table": table, "cells": len(cells), "members": n, "rank": rank,
                          "parameter": sens.parameter, "rho": sens.rho, "rho_low": sens.low, "rho_high": sens.high,

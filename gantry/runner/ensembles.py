@@ -36,16 +36,16 @@ def run_members(task: tuple[Any, list[Member]]) -> list[dict[str, Any]]:
     for m in members:
         res = simulate(member_scenario(job.scenario, m, job.params), params=member_parameters(job.params, m))
         mt = res.metrics
-        times = {"joint": mt.joint, "tip": mt.tip_offset_removed, "tip_raw": mt.tip,
-                 "head_y": mt.head_y_offset_removed, "head_y_raw": mt.head_y, "head_x": mt.head_x}
-        out.append({**m.as_dict(), **{f"{k}_ms": _settling(v) for k, v in times.items()},
+        out.append({**m.as_dict(), **{f"{k}_ms": _settling(v) for k, v in mt.by_signal().items()},
                     "final_error_um": mt.final_error * 1e6, "limit_hit": bool(mt.limit_hit)})
     return out
 
 
-def _nominal_member(row: dict[str, Any], member: Member) -> dict[str, Any]:
+def _nominal_member(row: dict[str, Any], member: Member, job: Any) -> dict[str, Any]:
+    """Member 0's record from the nominal run's summary; a share it does not vary is the run's own."""
     st = row["settling"]
-    return {**member.as_dict(), **{f"{k}_ms": (st[k]["time_ms"] if st.get(k) and st[k]["settled"] else None)
+    return {"friction_joint_fraction": job.scenario.friction.joint_fraction, **member.as_dict(),
+            **{f"{k}_ms": (st[k]["time_ms"] if st.get(k) and st[k]["settled"] else None)
                                    for k in SIGNALS},
             "final_error_um": row.get("metrics", {}).get("final_error_um"),
             "limit_hit": bool(row.get("metrics", {}).get("limit_hit"))}
@@ -65,7 +65,7 @@ def run_ensembles(exp: Experiment, opts: RunOptions, jobs: list[Any], rows: list
     for (job, _), res in zip(tasks, done, strict=True):
         per_job[job.id] += res
     for job, row in zip(jobs, rows, strict=True):
-        runs = [_nominal_member(row, members[0])] + per_job[job.id]
+        runs = [_nominal_member(row, members[0], job)] + per_job[job.id]
         row["ensemble"] = {
             "members": len(runs), "seed": spec.seed, "nuisance": spec.nuisance,
             "bounds": {k: list(v) for k, v in bounds.items()},

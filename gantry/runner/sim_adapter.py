@@ -14,7 +14,8 @@ from gantry.io.results import write_json, write_npz
 FIGURE_TRACES = ("r", "y_J", "y_T", "y_H", "e_J", "e_T", "e_H", "u_K", "F_ty", "theta", "theta_rate", "e_x")
 
 
-def _st(s) -> dict[str, Any] | None:
+def settling_record(s) -> dict[str, Any] | None:
+    """A run summary's record of one :class:`~gantry.analysis.settling.SettlingResult` (None stays None)."""
     if s is None:
         return None
     return {"settled": bool(s.settled), "time_ms": s.time_ms, "reason": s.reason}
@@ -35,9 +36,7 @@ def simulate_job(job) -> dict[str, Any]:
         "type": job.profile_type, "head": job.head,
         # "tip": the thesis's method (its tables come from plots with the ~20 um steady tip-joint offset
         # removed, Section 4.1.3); "tip_raw": without that correction. "head_y" (Figure 5.2) likewise.
-        "settling": {"joint": _st(m.joint), "tip": _st(m.tip_offset_removed), "tip_raw": _st(m.tip),
-                     "head_y": _st(m.head_y_offset_removed), "head_y_raw": _st(m.head_y),
-                     "head_x": _st(m.head_x)},
+        "settling": {k: settling_record(s) for k, s in m.by_signal().items()},
         "metrics": m.as_dict(), "warnings": list(res.warnings), "sim_wall_time_s": round(wall, 3),
         "info": {k: v for k, v in res.info.items() if isinstance(v, (int, float, str, bool))},
     }

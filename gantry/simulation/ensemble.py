@@ -33,7 +33,7 @@ from gantry.params import GantryParameters
 from gantry.simulation.scenario import Scenario
 
 __all__ = ["UncertainParameter", "UNCERTAIN_PARAMETERS", "NUISANCE", "Member", "draw_members",
-           "member_parameters", "member_scenario", "check_bounds"]
+           "member_parameters", "member_scenario", "bounds_problems", "check_bounds"]
 
 
 @dataclass(frozen=True)
@@ -102,34 +102,42 @@ class Member:
                 "start_phase": self.start_phase}
 
 
-def check_bounds(bounds: Mapping[str, tuple[float, float]], params: GantryParameters) -> dict[str, tuple[float, float]]:
-    """The bounds of an ensemble, defaults filled in, checked against the physical ranges.
+def bounds_problems(bounds: Mapping[str, tuple[float, float]], params: GantryParameters) -> list[tuple[str, str]]:
+    """(parameter, what is wrong) for every bound of an ensemble that is not allowed with the model ``params``.
 
-    A ``zeta`` factor must keep the damping ratio below 1 (an underdamped mode).
+    Refused: an unknown parameter, bounds not finite or low > high, bounds outside the parameter's
+    physical range (:attr:`UncertainParameter.allowed`), and a ``zeta`` factor that makes a mode
+    overdamped with this model's damping.
+    """
+    out: list[tuple[str, str]] = []
+    for name, (lo, hi) in bounds.items():
+        if name not in UNCERTAIN_PARAMETERS:
+            out.append((name, f"not an uncertain parameter of the ensemble; allowed: {', '.join(UNCERTAIN_PARAMETERS)}."))
+            continue
+        p = UNCERTAIN_PARAMETERS[name]
+        lo, hi = float(lo), float(hi)
+        if not (np.isfinite(lo) and np.isfinite(hi)) or lo > hi:
+            out.append((name, f"bounds must be finite with low <= high; got [{lo:g}, {hi:g}]."))
+        elif lo < p.allowed[0] or hi > p.allowed[1]:
+            out.append((name, f"bounds [{lo:g}, {hi:g}] leave the physical range [{p.allowed[0]:g}, "
+                              f"{p.allowed[1]:g}] ({p.unit}; {p.description})."))
+        elif name == "zeta" and params.beam.zeta * hi >= 1.0:
+            out.append((name, f"a factor {hi:g} on the modal damping {params.beam.zeta:g} gives zeta = "
+                              f"{params.beam.zeta * hi:g} >= 1; the factors must keep every mode underdamped "
+                              f"(high < {1.0 / params.beam.zeta:g})."))
+    return out
+
+
+def check_bounds(bounds: Mapping[str, tuple[float, float]], params: GantryParameters) -> None:
+    """Raise on the first of :func:`bounds_problems`.
 
     Raises
     ------
     ConfigError
-        An unknown parameter, unordered bounds, or bounds outside the parameter's physical range.
+        ``<parameter>: <what is wrong>``.
     """
-    out: dict[str, tuple[float, float]] = {}
-    for name, (lo, hi) in bounds.items():
-        if name not in UNCERTAIN_PARAMETERS:
-            raise ConfigError(f"{name}: not an uncertain parameter of the ensemble; allowed: "
-                              f"{', '.join(UNCERTAIN_PARAMETERS)}.")
-        p = UNCERTAIN_PARAMETERS[name]
-        lo, hi = float(lo), float(hi)
-        if not (np.isfinite(lo) and np.isfinite(hi)) or lo > hi:
-            raise ConfigError(f"{name}: bounds must be finite with low <= high; got [{lo:g}, {hi:g}].")
-        if lo < p.allowed[0] or hi > p.allowed[1]:
-            raise ConfigError(f"{name}: bounds [{lo:g}, {hi:g}] leave the physical range "
-                              f"[{p.allowed[0]:g}, {p.allowed[1]:g}] ({p.unit}; {p.description}).")
-        if name == "zeta" and params.beam.zeta * hi >= 1.0:
-            raise ConfigError(f"zeta: a factor {hi:g} on the modal damping {params.beam.zeta:g} gives "
-                              f"zeta = {params.beam.zeta * hi:g} >= 1; the factors must keep every mode "
-                              f"underdamped (high < {1.0 / params.beam.zeta:g}).")
-        out[name] = (lo, hi)
-    return out
+    for name, why in bounds_problems(bounds, params)[:1]:
+        raise ConfigError(f"{name}: {why}")
 
 
 def draw_members(n: int, seed: int, bounds: Mapping[str, tuple[float, float]], *,

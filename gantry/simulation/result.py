@@ -111,6 +111,15 @@ class ScenarioMetrics:
     head_y_offset: float = 0.0
     head_y_offset_removed: SettlingResult | None = None
 
+    def by_signal(self) -> dict[str, SettlingResult | None]:
+        """The settling result of each reported signal, by the name the tables, logs and figures use.
+
+        ``tip`` and ``head_y`` are the offset-removed ones (the thesis's tables, Section 4.1.3), ``tip_raw``
+        and ``head_y_raw`` the measured ones; ``head_x`` is None for a fixed head.
+        """
+        return {"joint": self.joint, "tip": self.tip_offset_removed, "tip_raw": self.tip,
+                "head_y": self.head_y_offset_removed, "head_y_raw": self.head_y, "head_x": self.head_x}
+
     def as_dict(self) -> dict:
         """Flat dict (ms / um / N) for tables and JSON."""
         def st(s: SettlingResult | None) -> float | None:

@@ -17,10 +17,10 @@ from pathlib import Path
 from typing import Any
 
 from gantry.io.experiment import Experiment
+from gantry.io.experiment_scenarios import EnsembleSpec
 from gantry.io.tune_spec import TuneObjective
 from gantry.runner.tuning.objective import MEASURE_KEYS, ensemble_value, run_value, trial_value
-from gantry.simulation.ensemble import (UNCERTAIN_PARAMETERS, Member, draw_members, member_parameters,
-                                        member_scenario)
+from gantry.simulation.ensemble import Member, draw_members, member_parameters, member_scenario
 
 __all__ = ["TrialJob", "run_trial", "TRIAL_STATES"]
 
@@ -60,10 +60,8 @@ def _members(job: TrialJob) -> list[Member]:
     """The ensemble members of the objective's runs (none for ``statistic: nominal``)."""
     if job.objective.statistic == "nominal":
         return []
-    ens = job.experiment.simulation.ensemble
-    bounds = ens.bounds() if ens is not None else {k: p.bounds for k, p in UNCERTAIN_PARAMETERS.items()}
-    return draw_members(job.objective.members, ens.seed if ens is not None else 0, bounds,
-                        nuisance=True if ens is None else ens.nuisance)
+    ens = job.experiment.simulation.ensemble or EnsembleSpec()      # the defaults: every parameter, seed 0
+    return draw_members(job.objective.members, ens.seed, ens.bounds(), nuisance=ens.nuisance)
 
 
 def run_trial(job: TrialJob) -> dict[str, Any]:
