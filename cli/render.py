@@ -5,6 +5,7 @@ Text prints literally: rich markup in a name or a message (``[low, high]``) is n
 
 from __future__ import annotations
 
+import time
 from contextlib import contextmanager
 from typing import Any, Iterator, Sequence
 
@@ -50,13 +51,9 @@ class RichProgress:
 
 class _LineBar:
     def __init__(self, console: Console, description: str, total: int) -> None:
-        import time
-
         self._c, self._d, self._total, self._done, self._t0 = console, description, total, 0, time.perf_counter()
 
     def advance(self, n: int = 1) -> None:
-        import time
-
         self._done += n
         self._c.print(f"{self._d}: {self._done}/{self._total} done ({time.perf_counter() - self._t0:.1f} s)",
                       markup=False, highlight=False, soft_wrap=True)
@@ -75,8 +72,6 @@ class LineProgress:
 
     @contextmanager
     def bar(self, description: str, total: int) -> Iterator[_LineBar]:
-        import time
-
         t0 = time.perf_counter()
         self.console.print(f"{description}: started ({total} items)", markup=False, highlight=False, soft_wrap=True)
         yield _LineBar(self.console, description, total)

@@ -53,17 +53,20 @@ class CellDistribution:
     settled_fraction: float
     thesis_percentile: float | None
 
+    def _range(self) -> str:
+        ms = lambda v: "n.s." if v is None else f"{v:.0f}"  # noqa: E731
+        return f"{ms(self.median_ms)} [{ms(self.p10_ms)}-{ms(self.p90_ms)}]"
+
     def text(self) -> str:
-        """``median [p10-p90] ms, settled %, thesis at p..`` (``n.s.``: not settled), as report.md shows a cell."""
-        out = self.short_text().replace("] ", "], ", 1) + " settled"
+        """``median [p10-p90], N% settled, thesis at pNN`` (``n.s.``: not settled), as report.md shows a cell."""
+        out = f"{self._range()}, {100 * self.settled_fraction:.0f}% settled"
         if self.thesis_percentile is not None:
             out += f", thesis at p{self.thesis_percentile:.0f}"
         return out
 
     def short_text(self) -> str:
         """``median [p10-p90] settled%`` for one terminal line."""
-        ms = lambda v: "n.s." if v is None else f"{v:.0f}"  # noqa: E731
-        return f"{ms(self.median_ms)} [{ms(self.p10_ms)}-{ms(self.p90_ms)}] {100 * self.settled_fraction:.0f}%"
+        return f"{self._range()} {100 * self.settled_fraction:.0f}%"
 
     def as_dict(self) -> dict[str, float | int | None]:
         return {"members": self.members, "nominal_ms": self.nominal_ms, "median_ms": self.median_ms,

@@ -20,6 +20,7 @@ import json
 import os
 import re
 import shutil
+import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -101,24 +102,32 @@ def confined(path: str | os.PathLike[str]) -> Path:
         If the folder resolves outside the root or through a link loop; nothing is written or removed.
     """
     path = Path(path)
-    root = os.environ.get(CONFINE_ENV)
-    if root:
-        try:
-            where = path.parent.resolve()
-        except RuntimeError:                 # Python 3.11: a symbolic link loop
-            raise ConfigError(f"result path {path} lies below a symbolic link loop; nothing was written.") from None
-        if not where.is_relative_to(root):
-            raise ConfigError(f"result path {path} resolves to {where / path.name}, outside the results root {root} "
-                              "(a link put into the results tree during the run?); gantry writes only inside the "
-                              "results root and wrote nothing there.")
+    _check_folder(path.parent, path)
     return path
+
+
+def _check_folder(folder: Path, named: Path) -> None:
+    """``folder``, links resolved now, lies inside the confining root (if one is active); ``named`` is reported."""
+    root = os.environ.get(CONFINE_ENV)
+    if not root:
+        return
+    try:
+        where = folder.resolve()
+    except RuntimeError:                 # Python 3.11: a symbolic link loop
+        raise ConfigError(f"result path {named} lies below a symbolic link loop; nothing was written.") from None
+    if not where.is_relative_to(root):
+        shown = where if named == folder else where / named.name
+        raise ConfigError(f"result path {named} resolves to {shown}, outside the results root {root} "
+                          "(a link put into the results tree during the run?); gantry writes only inside the "
+                          "results root and wrote nothing there.")
 
 
 def result_dir(path: str | os.PathLike[str]) -> Path:
     """Create the result folder ``path`` (and its parents) inside the confining root (:func:`confined`)."""
-    path = confined(Path(path) / "_")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return path.parent
+    path = Path(path)
+    _check_folder(path, path)
+    path.mkdir(parents=True, exist_ok=True)
+    return path
 
 
 def remove_result(path: str | os.PathLike[str]) -> None:
@@ -177,7 +186,8 @@ def check_replaceable(path: str | os.PathLike[str], data: bytes | None = None) -
 
 def make_temp_dir(parent: Path, name: str) -> Path:
     """A new temporary folder beside ``parent/name`` (mode 0777 less the umask)."""
-    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(name), dir=confined(Path(parent) / name).parent))
+    _check_folder(Path(parent), Path(parent) / name)
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(name), dir=parent))
     os.chmod(tmp, dir_mode())
     return tmp
 
@@ -252,8 +262,6 @@ def read_regular(path: str | os.PathLike[str], max_bytes: int) -> bytes:
     OSError
         The file cannot be opened, or is not a regular file (``strerror`` says which kind it is).
     """
-    import stat
-
     fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     try:
         mode = os.fstat(fd).st_mode

@@ -97,8 +97,10 @@ def settling_bars_figure(rows: list[dict], key: str, title: str):
     """
     cases = list(dict.fromkeys(str(r[key]) for r in rows))
     ctrls = list(dict.fromkeys(r["controller"] for r in rows))
-    color = {c: f"C{k % 10}" if k < 10 else f"tab:{['olive', 'cyan', 'brown', 'pink', 'gray'][k % 5]}"
-             for k, c in enumerate(ctrls)}
+    from matplotlib import colormaps
+
+    # one color per design: matplotlib's ten-color cycle, tab20 beyond ten designs
+    color = {c: f"C{k}" if len(ctrls) <= 10 else colormaps["tab20"](k % 20) for k, c in enumerate(ctrls)}
     sets = [("thesis weights", [c for c in ctrls if not c.endswith("-tuned")]),
             ("tuned (gantry tune)", [c for c in ctrls if c.endswith("-tuned")])]
     sets = [(name, cs) for name, cs in sets if cs]

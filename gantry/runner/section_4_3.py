@@ -206,8 +206,10 @@ def claim_rows(thesis: Times, ours: Mapping[str, Times],
     return rows
 
 
-def _compare(t: Times, table: str, cases: Sequence[str], gs: str = "GS2", tie: float = 0.02) -> str:
-    """How ``gs`` compares with LTI over the cases of ``table`` (worse of joint/tip; within ``tie``: a tie)."""
+def _tally(t: Times, table: str, cases: Sequence[str], gs: str = "GS2",
+           tie: float = 0.02) -> tuple[str, int, int, int, int]:
+    """(verdict, better, ties, worse, missing) of ``gs`` against LTI over the cases of ``table`` (worse of
+    joint/tip; within ``tie``: a tie); the verdict is "beats", "loses to", "ties with" or "-" (nothing settled)."""
     beats = ties = loses = missing = 0
     for c in cases:
         try:
@@ -222,6 +224,12 @@ def _compare(t: Times, table: str, cases: Sequence[str], gs: str = "GS2", tie: f
         else:
             ties += 1
     verdict = ("beats" if beats > loses else "loses to" if loses > beats else "ties with") if beats + ties + loses else "-"
+    return verdict, beats, ties, loses, missing
+
+
+def _compare(t: Times, table: str, cases: Sequence[str], gs: str = "GS2", tie: float = 0.02) -> str:
+    """How ``gs`` compares with LTI over the cases of ``table``, as text (:func:`_tally`)."""
+    verdict, beats, ties, loses, missing = _tally(t, table, cases, gs, tie)
     extra = f", {missing} not settled or missing" if missing else ""
     return f"{gs} {verdict} LTI ({beats} better, {ties} within {100 * tie:.0f} %, {loses} worse{extra})"
 
@@ -240,7 +248,7 @@ def comparison_rows(thesis: Times, ours: Mapping[str, Times],
                 row[name] = _compare(times, table, cs)
             per = (members or {}).get(name) or []
             if times and per:
-                verdicts = [_compare(m, table, cs).split(" LTI")[0].split(" ", 1)[1] for m in per]
+                verdicts = [_tally(m, table, cs)[0] for m in per]
                 said = {"beats": "beats", "ties with": "ties with", "loses to": "loses to", "-": "not settled"}
                 row[f"{name} (members)"] = ", ".join(f"{said[v]} in {verdicts.count(v)}" for v in said
                                                      if verdicts.count(v)) + f" of {len(per)}"
