@@ -90,7 +90,7 @@ def test_validate_counts_without_writing(tmp_path):
 @pytest.mark.parametrize("body, text", [
     # the nearest allowed key (letters that read as digits first), then every key allowed there (issue 28)
     ("name: x\ndesigns:\n  - {id: A, type: LTI, weights: {W_dl: 3}}\n",
-     "designs.0.weights.W_dl: unknown key; did you mean 'W_d1'? allowed here: W_d1, W_d2, W_z1_mix, W_z2, W_z3, "
+     "designs.A.weights.W_dl: unknown key; did you mean 'W_d1'? allowed here: W_d1, W_d2, W_z1_mix, W_z2, W_z3, "
      "c_I, omega, zeta"),
     ("name: x\nsimulaton: {}\n", "simulaton: unknown key; did you mean 'simulation'? allowed here: check, "
                                  "description, designs,"),

@@ -27,14 +27,14 @@ def test_default_experiment_exists():
 
 @pytest.mark.parametrize("body, match", [
     ("name: x\nfoo: 1\n", r":2: foo: unknown key"),
-    ("name: x\ndesigns:\n  - id: A\n    type: LTI\n    weights: {omega: -1}\n", r":5: designs\.0\.weights\.omega: Input should be greater than 0"),
-    ("name: x\ndesigns:\n  - id: A\n    type: LQR\n", r":4: designs\.0\.type: Input should be 'LTI', 'GS1', 'GS2' or 'GS3'"),
+    ("name: x\ndesigns:\n  - id: A\n    type: LTI\n    weights: {omega: -1}\n", r":5: designs\.A\.weights\.omega: Input should be greater than 0"),
+    ("name: x\ndesigns:\n  - id: A\n    type: LQR\n", r":4: designs\.A\.type: Input should be 'LTI', 'GS1', 'GS2' or 'GS3'"),
     ("name: x\nscenarios:\n  - profiles:\n      - {distance: 0, v_max: 1, a_max: 1, t_r: 0.1}\n", r":4: scenarios\.0\.profiles\.0\.distance: .*distance must be != 0"),
     ("name: x\nscenarios:\n  - profiles:\n      - {distance_mm: 7, type: smooth}\n", r"distance_mm: Input should be 10, 25, 50, 100, 250 or 500"),
     ("name: x\ndesigns:\n  - {id: A, type: LTI}\nscenarios:\n  - controllers: [B]\n", r":5: scenarios\.0\.controllers\.0: unknown design id 'B'; defined: \['A'\]"),
     ("name: x\nmodel:\n  beam:\n    M_J: -2\n", r":4: model\.beam\.M_J: Input should be greater than or equal to 0"),
-    ("name: x\ndesigns:\n  - {id: A, type: LTI, design_modes: 2}\n", r"designs\.0\.design_modes: only used by GS designs"),
-    ("name: x\ndesigns:\n  - {id: A, type: GS2, design_modes: 4}\n", r"designs\.0\.design_modes: Input should be less than or equal to 3"),
+    ("name: x\ndesigns:\n  - {id: A, type: LTI, design_modes: 2}\n", r"designs\.A\.design_modes: only used by GS designs"),
+    ("name: x\ndesigns:\n  - {id: A, type: GS2, design_modes: 4}\n", r"designs\.A\.design_modes: Input should be less than or equal to 3"),
     ("- 1\n- 2\n", r"must be a YAML mapping"),
     ("name: [unclosed\n", r"invalid YAML"),
 ])

@@ -51,8 +51,8 @@ def test_ids_with_dots_indices_and_top_level_fields():
 
 
 @pytest.mark.parametrize("override, match", [
-    ("designs.LTI.weights.W_d1=abc", r"--set designs.LTI.weights.W_d1=abc: designs.0.weights.W_d1: .*number.*'abc'"),
-    ("designs.LTI.weights.W_d1=-5", r"--set designs.LTI.weights.W_d1=-5: designs.0.weights.W_d1: .*greater than or equal to 0 \(got -5\)"),
+    ("designs.LTI.weights.W_d1=abc", r"--set designs.LTI.weights.W_d1=abc: designs.LTI.weights.W_d1: .*number.*'abc'"),
+    ("designs.LTI.weights.W_d1=-5", r"--set designs.LTI.weights.W_d1=-5: designs.LTI.weights.W_d1: .*greater than or equal to 0 \(got -5\)"),
     ("designs.GS9.weights.W_d1=2e4", r"no entry 'GS9' in designs; allowed: \['LTI', 'LTI-1.67'\] or an index 0..1"),
     ("designs.LTI.weights.W_x=1", r"--set designs.LTI.weights.W_x=1: .*'W_x' is not a field there; fields: \[.*'W_d1'"),
     ("designs.LTI.weights", r"expected KEY=VALUE"),

@@ -29,5 +29,5 @@ def test_beam_study_sweep_derives_one_experiment_per_beam():
 def test_bad_sweep_path_is_config_error_at_load(tmp_path):
     p = tmp_path / "s.yaml"
     p.write_text("name: s\nsweeps:\n  - name: x\n    parameter: model.beam.nonsense\n    values: [1]\n")
-    with pytest.raises(ConfigError, match=r"s\.yaml:4: sweeps\.0\.parameter: .*'nonsense' is not a field there"):
+    with pytest.raises(ConfigError, match=r"s\.yaml:4: sweeps\.x\.parameter: .*'nonsense' is not a field there"):
         load_experiment(p)

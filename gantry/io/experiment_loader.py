@@ -16,7 +16,7 @@ from gantry.io.experiment import Experiment, resolved_dict, validation_problems
 from gantry.io.tune_spec import TuningExperiment
 from gantry.io.experiment_checks import check_experiment
 from gantry.io.limits import MAX_INCLUDE_DEPTH
-from gantry.io.locations import Source
+from gantry.io.locations import Source, element_names
 from gantry.io.overrides import Override, apply_overrides, culprit, parse_override
 from gantry.io.yaml_lines import load_yaml_with_lines
 
@@ -68,7 +68,8 @@ def _overridden(exp: Experiment, source: Source, overrides: list[Override]) -> E
     try:
         new = type(exp).model_validate(data)
     except ValidationError as exc:
-        msgs = [f"{source.path}: {culprit(loc, overrides, paths)}: {'.'.join(map(str, loc)) or '(top level)'}: {msg}"
+        named = Source(source.path, {}, names=element_names(data))
+        msgs = [f"{source.path}: {culprit(loc, overrides, paths)}: {named.label(loc)}: {msg}"
                 for loc, msg in validation_problems(exc, data)]
         raise ConfigError("\n".join(dict.fromkeys(msgs))) from None
     try:
@@ -81,7 +82,7 @@ def _overridden(exp: Experiment, source: Source, overrides: list[Override]) -> E
 def _load(path: Path, chain: tuple[Path, ...]) -> tuple[Experiment, Source]:
     """Schema-validate one file and merge its includes (``chain``: the files that include it)."""
     data, lines = load_yaml_with_lines(path)
-    source = Source(path, lines)
+    source = Source(path, lines, names=element_names(data))
     if not isinstance(data, dict):
         what = "an empty file" if data is None else type(data).__name__
         raise ConfigError(f"{path}:{lines.get((), 1)}: (top level): an experiment file must be a YAML mapping of "

@@ -3,7 +3,9 @@
 An experiment's designs may come from ``include:`` files; a :class:`Source`
 remembers, for every merged design, the file and position it came from, so
 that an error about ``designs.3.x_H`` names the included file and the line
-there. :class:`Issues` collects the problems found in one pass and raises one
+there. A field of a design or a sweep is named by the element's id
+(``designs.LTI.weights.W_d1``, ``sweeps.heads.values.1``), as ``--set`` writes
+it, where that id is a valid name used once in its list; otherwise by index. :class:`Issues` collects the problems found in one pass and raises one
 :class:`~gantry.errors.ConfigError` listing them all.
 """
 
@@ -14,10 +16,31 @@ from pathlib import Path
 from typing import Any
 
 from gantry.errors import ConfigError
+from gantry.io.experiment_fields import safe_name_error
 from gantry.io.yaml_lines import line_of
 
 #: At most this many problems are listed in one error (the rest are counted).
 MAX_LISTED = 20
+
+#: Top-level lists whose elements a message names by this key of theirs instead of by index.
+NAMED_LISTS = {"designs": "id", "sweeps": "name"}
+
+
+def element_names(data: Any) -> dict[tuple[str, int], str]:
+    """``{(list, index): id}`` for the elements of :data:`NAMED_LISTS` in raw experiment ``data`` whose id is a
+    valid name (:func:`gantry.io.experiment_fields.safe_name_error`) used once in its list."""
+    out: dict[tuple[str, int], str] = {}
+    if not isinstance(data, dict):
+        return out
+    for key, by in NAMED_LISTS.items():
+        items = data.get(key)
+        if not isinstance(items, list):
+            continue
+        ids = [item.get(by) if isinstance(item, dict) else None for item in items]
+        for k, v in enumerate(ids):
+            if isinstance(v, str) and safe_name_error(v) is None and ids.count(v) == 1:
+                out[(key, k)] = v
+    return out
 
 
 @dataclass
@@ -34,15 +57,25 @@ class Source:
         For design ``k`` of the merged experiment: the file it was written in and its index there.
     sampling : Source or None
         The file the merged sampling study was written in (None: this one).
+    names : dict
+        ``names[(list, index)] = id`` for this file's designs and sweeps (:func:`element_names`).
     """
 
     path: Path
     lines: dict[tuple[Any, ...], int]
     designs: list[tuple["Source", int]] = field(default_factory=list)
     sampling: "Source | None" = None
+    names: dict[tuple[str, int], str] = field(default_factory=dict)
 
-    def locate(self, loc: tuple[Any, ...]) -> tuple[Path, int | None, tuple[Any, ...]]:
-        """(file, line, field path in that file) of the field path ``loc`` of the merged experiment."""
+    def label(self, loc: tuple[Any, ...]) -> str:
+        """The field path ``loc`` of this file as a message names it (module docstring)."""
+        parts = list(loc)
+        if len(parts) >= 2 and (parts[0], parts[1]) in self.names:
+            parts[1] = self.names[(parts[0], parts[1])]
+        return ".".join(str(p) for p in parts) or "(top level)"
+
+    def locate(self, loc: tuple[Any, ...]) -> tuple[Path, int | None, str]:
+        """(file, line, the field's label in that file) of the field path ``loc`` of the merged experiment."""
         loc = tuple(loc)
         if len(loc) >= 2 and loc[0] == "designs" and isinstance(loc[1], int) and loc[1] < len(self.designs):
             src, j = self.designs[loc[1]]
@@ -50,13 +83,12 @@ class Source:
                 return src.locate(("designs", j) + loc[2:])
         if loc[:1] == ("sampling",) and self.sampling is not None and self.sampling is not self:
             return self.sampling.locate(loc)
-        return self.path, line_of(self.lines, loc), loc
+        return self.path, line_of(self.lines, loc), self.label(loc)
 
     def message(self, loc: tuple[Any, ...], msg: str) -> str:
         """``file:line: field.path: msg``."""
-        path, line, local = self.locate(loc)
+        path, line, name = self.locate(loc)
         where = f"{path}:{line}" if line else f"{path}"
-        name = ".".join(str(p) for p in local) or "(top level)"
         return f"{where}: {name}: {msg}"
 
 
