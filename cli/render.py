@@ -24,9 +24,16 @@ __all__ = ["RichProgress", "LineProgress", "progress_for", "print_summary", "pri
 class _Bar:
     def __init__(self, progress: Any, task: Any) -> None:
         self._p, self._t = progress, task
+        self._now: dict[str, str] = {}
 
     def advance(self, n: int = 1) -> None:
         self._p.advance(self._t, n)
+
+    def note(self, text: str) -> None:
+        """Show what the items are doing now: the last event of each (keyed by the text before ': ')."""
+        key, _, rest = text.partition(": ")
+        self._now[key] = text
+        self._p.update(self._t, status=" | ".join(self._now.values()))
 
 
 class RichProgress:
@@ -41,8 +48,9 @@ class RichProgress:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
         with Progress(TextColumn("{task.description}", markup=False), BarColumn(), MofNCompleteColumn(),
-                      TimeElapsedColumn(), console=self.console, transient=False) as prog:
-            yield _Bar(prog, prog.add_task(description, total=total))
+                      TimeElapsedColumn(), TextColumn("{task.fields[status]}", markup=False),
+                      console=self.console, transient=False) as prog:
+            yield _Bar(prog, prog.add_task(description, total=total, status=""))
 
     def notice(self, text: str) -> None:
         """Print a notice literally."""
@@ -57,6 +65,10 @@ class _LineBar:
         self._done += n
         self._c.print(f"{self._d}: {self._done}/{self._total} done ({time.perf_counter() - self._t0:.1f} s)",
                       markup=False, highlight=False, soft_wrap=True)
+
+    def note(self, text: str) -> None:
+        self._c.print(f"  {text} ({time.perf_counter() - self._t0:.1f} s)", markup=False, highlight=False,
+                      soft_wrap=True)
 
 
 class LineProgress:

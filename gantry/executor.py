@@ -16,13 +16,20 @@ its exit code, never a hang.
 
 Work functions must be importable top-level functions and their arguments
 picklable. Results come back in input order.
+
+Events: a work function may call :func:`report_event` with a line of text (a
+design's solve k, its gamma and bracket); the executor hands it to the
+caller's ``on_event(index, text)`` while the item still runs -- through the
+worker's pipe for local processes, directly in this process. The Dask
+executor drops events (its workers have no channel back before the result).
 """
 
 from __future__ import annotations
 
 from collections import deque
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol, Sequence
+from typing import Any, Callable, Iterator, Protocol, Sequence
 
 from gantry.errors import ConfigError
 
@@ -38,11 +45,36 @@ class Executor(Protocol):
     name: str
 
     def map(self, fn: Callable[[Any], Any], items: Sequence[Any], *,
-            on_done: Callable[[int], None] | None = None) -> list[Any]:
+            on_done: Callable[[int], None] | None = None,
+            on_event: Callable[[int, str], None] | None = None) -> list[Any]:
         ...
 
     def close(self) -> None:
         ...
+
+
+#: Where :func:`report_event` sends text while a work item runs (None: nowhere).
+_event_sink: Callable[[str], None] | None = None
+
+
+def report_event(text: str) -> None:
+    """Tell the caller of the running work item something (module docstring); a no-op outside a work item."""
+    if _event_sink is not None:
+        _event_sink(text)
+
+
+@contextmanager
+def _events_to(sink: Callable[[str], None] | None) -> Iterator[None]:
+    global _event_sink
+    old, _event_sink = _event_sink, sink
+    try:
+        yield
+    finally:
+        _event_sink = old
+
+
+class _Event(tuple):
+    """``(index, text)`` of an event, sent from a worker process before the item's result."""
 
 
 class WorkerDiedError(RuntimeError):
@@ -95,8 +127,16 @@ def _worker_main(conn, parent: int | None = None) -> None:
         if msg is None:
             return
         i, fn, item = msg
+
+        def send_event(text: str, i: int = i) -> None:
+            try:
+                conn.send(_Event((i, str(text))))
+            except (BrokenPipeError, EOFError, OSError):   # the parent is gone: the watchdog ends us
+                pass
+
         try:
-            reply = (i, True, fn(item), None)
+            with _events_to(send_event):
+                reply = (i, True, fn(item), None)
         except BaseException as exc:  # noqa: BLE001 - every failure goes back to the parent
             reply = (i, False, exc, traceback.format_exc())
         try:
@@ -135,7 +175,8 @@ def _start_without_sigint(proc) -> None:
 
 
 def map_in_processes(fn: Callable[[Any], Any], items: Sequence[Any], *, processes: int,
-                     on_done: Callable[[int], None] | None = None) -> list[Any]:
+                     on_done: Callable[[int], None] | None = None,
+                     on_event: Callable[[int, str], None] | None = None) -> list[Any]:
     """Run ``fn`` over ``items`` in ``processes`` spawned workers (module docstring); results in input order."""
     import multiprocessing as mp
     import os
@@ -175,6 +216,10 @@ def map_in_processes(fn: Callable[[Any], Any], items: Sequence[Any], *, processe
                         reply = conn.recv()
                     except (EOFError, OSError):   # the worker died: its end of the pipe closed
                         proc.join(TERMINATE_GRACE_S)
+                if isinstance(reply, _Event):
+                    if on_event:
+                        on_event(*reply)
+                    continue
                 if reply is not None:
                     i, ok, value, tb = reply
                     del busy[w]
@@ -218,17 +263,19 @@ class LocalExecutor:
     isolate: bool = False
     name: str = "local"
 
-    def map(self, fn, items, *, on_done=None):
+    def map(self, fn, items, *, on_done=None, on_event=None):
         items = list(items)
         parallel = self.jobs > 1 and len(items) > 1
         if not items or not (parallel or self.isolate) or in_worker_process():
             out = []
             for i, it in enumerate(items):
-                out.append(fn(it))
+                sink = None if on_event is None else (lambda text, i=i: on_event(i, str(text)))
+                with _events_to(sink if sink is not None else _event_sink):
+                    out.append(fn(it))
                 if on_done:
                     on_done(i)
             return out
-        return map_in_processes(fn, items, processes=self.jobs, on_done=on_done)
+        return map_in_processes(fn, items, processes=self.jobs, on_done=on_done, on_event=on_event)
 
     def close(self) -> None:
         pass
@@ -256,7 +303,7 @@ class DaskExecutor:
                 self._client = Client(self._cluster)
         return self._client
 
-    def map(self, fn, items, *, on_done=None):
+    def map(self, fn, items, *, on_done=None, on_event=None):
         from distributed import as_completed
 
         client = self._ensure()

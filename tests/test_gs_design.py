@@ -113,11 +113,28 @@ def test_lpv_plant_rate_bounds():
     np.testing.assert_allclose(lpv.grid["x_H"], DESIGN_GRID)
 
 
+#: The progress texts of the gs2 fixture's design, in order.
+GS2_EVENTS: list[str] = []
+
+
 @pytest.fixture(scope="module")
 def gs2():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return design_gs("GS2")
+        return design_gs("GS2", progress=GS2_EVENTS.append)
+
+
+def test_progress_reports_each_solve_with_its_bracket(gs2):
+    # reference: the search's own record (its solves, its final bracket (lo, certified gamma))
+    import re
+
+    solves = [e for e in GS2_EVENTS if "; solve " in e]
+    numbers = [int(re.search(r"; solve (\d+),", e).group(1)) for e in solves]
+    assert numbers == sorted(numbers) and numbers[-1] == len(gs2.synthesis.solves)
+    lo, hi = map(float, re.search(r"bracket \[([^,]+), ([^\]]+)\]", solves[-1]).groups())
+    assert hi == pytest.approx(gs2.gamma, rel=1e-4) and lo == pytest.approx(gs2.synthesis.search.bracket[0], rel=1e-4)
+    assert solves[0].startswith("min-gamma") and "certified" in solves[-1]
+    assert GS2_EVENTS[-1].startswith(f"certified gamma {gs2.gamma:.5g} after {len(gs2.synthesis.solves)} solves")
 
 
 def test_gs2_end_to_end(gs2, thesis):

@@ -30,6 +30,7 @@ from gantry.io.experiment_designs import DesignSpec
 from gantry.io.results import inside, remove_result, write_json
 from gantry.reference import thesis_tables
 from gantry.runner.options import RunOptions
+from gantry.executor import report_event
 from gantry.runner.progress import map_items, notice
 
 
@@ -83,6 +84,7 @@ def _work(item: tuple) -> str:
     spec, params, cache_dir = item[:3]
     tolerate = len(item) > 3 and bool(item[3])
     t0 = time.perf_counter()
+    report_event(f"{spec.id}: {spec.type} design started")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SolverAccuracyWarning)
         try:
@@ -99,6 +101,7 @@ def _work(item: tuple) -> str:
     # the entry's identity, under its content hash: loading compares it with what was asked for
     record["cache_entry"] = Path(cache_dir).name
     save_design(cache_dir, record, arrays)
+    report_event(f"{spec.id}: done, gamma {record.get('gamma', float('nan')):.5g}, checks passed")
     return cache_dir
 
 

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from gantry.executor import report_event
 from gantry.io.experiment_designs import GS_READINGS, DesignSpec
 
 
@@ -44,7 +45,7 @@ def run_gs(spec: DesignSpec, params) -> tuple[dict[str, Any], dict[str, np.ndarr
     T = spec.discretization.T
     d = design_gs(spec.type, params, options=opts, q=spec.controller_grid.q, T=T, method="zoh",
                   controller_range=(spec.controller_grid.start, spec.controller_grid.stop),
-                  verify_step=spec.verify_step,
+                  verify_step=spec.verify_step, progress=lambda text: report_event(f"{spec.id}: {text}"),
                   design_grid=grid, rate_bounds=rates, **w)
     zoh = d.controller
     theta = np.asarray(zoh.theta_grid, float)

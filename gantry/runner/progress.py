@@ -2,8 +2,10 @@
 
 The runner reports through a :class:`ProgressReporter` given in
 :attr:`gantry.runner.options.RunOptions.progress`: a bar per batch of work
-(designs, scenarios, sweep values) and notices (e.g. a corrupt cache entry
-being redone). The CLI passes one that draws on the terminal
+(designs, scenarios, sweep values), events of an item while it runs (a
+design's solves: stage, gamma, bracket, time per solve; see
+:func:`gantry.executor.report_event`) as the bar's ``note``, and notices
+(e.g. a corrupt cache entry being redone). The CLI passes one that draws on the terminal
 (:class:`cli.render.RichProgress`); a script may pass its own, or None for
 silence.
 """
@@ -17,9 +19,12 @@ __all__ = ["Bar", "ProgressReporter", "progress_bar", "notice", "map_items"]
 
 
 class Bar(Protocol):
-    """One progress bar: ``advance(n)`` after n more items are done."""
+    """One progress bar: ``advance(n)`` after n more items are done; ``note(text)``: what an item is doing
+    now (optional: a bar without it gets no events)."""
 
     def advance(self, n: int = 1) -> None: ...
+
+    def note(self, text: str) -> None: ...
 
 
 class ProgressReporter(Protocol):
@@ -37,6 +42,9 @@ class ProgressReporter(Protocol):
 
 class _Null:
     def advance(self, n: int = 1) -> None:
+        pass
+
+    def note(self, text: str) -> None:
         pass
 
 
@@ -70,6 +78,8 @@ def map_items(opts: Any, fn: Callable[[Any], Any], items: Iterable[Any], descrip
                        isolate=isolate)
     try:
         with progress_bar(opts.progress, description, len(items)) as bar:
-            return ex.map(fn, items, on_done=lambda i: bar.advance())
+            note = getattr(bar, "note", None)
+            return ex.map(fn, items, on_done=lambda i: bar.advance(),
+                          on_event=None if note is None else (lambda i, text: note(text)))
     finally:
         ex.close()

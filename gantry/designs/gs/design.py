@@ -225,7 +225,8 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
         10 kHz sampled-data checks, run on every candidate); needs ``checks`` and
         ``controllers``.
     progress : callable, optional
-        Called with a short text after each conic solve.
+        Called with a short text after each conic solve (stage, gamma, verdict, bracket, time per solve)
+        and when the controllers are built and checked.
     **weights :
         Overrides of :func:`gs_weights` (omega, W_d1, ...).
 
@@ -301,6 +302,9 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
                      lower_bound=None if bound is None else bound.lower_bound, progress=progress,
                      accept=implementable if sampled_accept else None)
     timings["synthesis"] = time.perf_counter() - t1
+    say = progress or (lambda text: None)
+    say(f"certified gamma {synth.gamma:.5g} after {len(synth.solves)} solves; building and checking the "
+        f"controllers")
     t1 = time.perf_counter()
     # the certified result is an accepted candidate: its controller and 10 kHz checks are not redone
     reuse = accepted.get("solution") is synth.solution

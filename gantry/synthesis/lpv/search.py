@@ -148,10 +148,24 @@ class _Search:
                                   coordinates=self.coordinates, search=search, region=self.region,
                                   split=dict(self.split))
 
+    def bracket(self) -> tuple[float, float]:
+        """(lo, hi) of the search so far: hi the lowest certified gamma (inf before one), lo the highest of the
+        last min-gamma value and the gammas below hi found infeasible (0 before any); a rejected gamma (the
+        caller's acceptance test) is no bound. At the end of a back-off search this is the recorded
+        ``GammaSearch.bracket``."""
+        hi = min((s.gamma for s in self.steps if s.outcome == "certified"), default=math.inf)
+        lows = [s.gamma for s in self.steps if s.outcome == "infeasible" and s.gamma < hi]
+        if self.last_min is not None:
+            lows.append(float(self.last_min.gamma))
+        return max(lows, default=0.0), hi
+
     def _say(self, text: str) -> None:
         _log.debug(text)
         if self.progress is not None:
-            self.progress(text)
+            lo, hi = self.bracket()
+            n = len(self.solves)
+            self.progress(f"{text}; solve {n}, bracket [{lo:.5g}, {hi:.5g}], "
+                          f"{self.split['solver'] / max(n, 1):.1f} s per solve")
 
     def problem(self, variant: str, fixed: bool, opts: LPVSynthesisOptions) -> DesignProblem:
         key = (variant, fixed, id(opts))
@@ -172,8 +186,8 @@ class _Search:
             self.solves.append(failed_report(stage, variant, float("nan"), exc, self.design.size))
             return None
         self.solves.append(rep)
-        self._say(f"{variant}: min-gamma solve {sol.gamma:.4g}")
         self.last_min = sol
+        self._say(f"{stage} ({variant}): {sol.gamma:.5g}")
         return sol.gamma
 
     def rebalanced_min_gamma(self, variant: str, opts: LPVSynthesisOptions) -> float | None:
@@ -298,7 +312,8 @@ class _Search:
     def _step(self, stage: str, variant: str, gamma: float, outcome: str, worst: float | None) -> None:
         self.steps.append(SearchStep(stage=stage, variant=variant, gamma=float(gamma), outcome=outcome,
                                      design_points=self.design.size, worst_dense=worst))
-        self._say(f"{variant}: gamma {gamma:.4g} {outcome} ({self.design.size} design points)")
+        self._say(f"{stage} ({variant}): gamma {gamma:.5g} {outcome.split(' (')[0]} ({self.design.size} design "
+                  f"points)")
 
     def bisect(self, variant: str, best: _Cert, lo: float, opts: LPVSynthesisOptions, stage: str,
                steps: int, rtol: float | None = None) -> tuple[_Cert, float]:
