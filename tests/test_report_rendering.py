@@ -161,3 +161,16 @@ def test_a_column_without_any_value_is_not_shown_but_an_unsettled_one_is():
     text = markdown_table(spec)
     assert "dense_max_eig" not in text and text.count("not settled") == 2
     assert spec.display_columns == ["controller", "gamma", "dense_max_eig", "joint_ms"]   # the CSV keeps it
+
+
+def test_the_gamma_note_explains_only_the_columns_shown():
+    # issue 28: an LTI-only report explained GS-only columns (reference: the rows given)
+    from gantry.runner.tables import GAMMA_NOTES, _gamma_notes
+
+    lti = [{"controller": "LTI", "type": "LTI", "gamma": 2.97, "verified_norm": 2.94, "dense_max_eig": None}]
+    text = _gamma_notes(lti)
+    assert "GS" not in text.replace("(LTI", "") and "verified_norm" in text and "dense_max_eig" not in text
+    gs = lti + [{"controller": "GS2", "type": "GS2", "gamma": 4.9, "dense_max_eig": -2e-3}]
+    text = _gamma_notes(gs)
+    assert GAMMA_NOTES["gamma (GS)"] in text and GAMMA_NOTES["dense_max_eig"] in text
+    assert GAMMA_NOTES["frozen_norm_max"] not in text

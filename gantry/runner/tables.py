@@ -112,6 +112,37 @@ def failure_reason(error: str) -> str:
                        "'disk_center': None, 'disk_radius': None", "")[:300]
 
 
+#: The gamma table's columns, explained (the note lists those some row has a value for).
+GAMMA_NOTES = {
+    "gamma": "the bound certified by our LMI solution",
+    "gamma (GS)": "the smallest gamma of the search whose solution passed the dense-grid check of (4.15) and whose "
+                  "interpolated 10 kHz controller is stable",
+    "gamma_bracket_low": "the largest gamma not achieved (GS)",
+    "frozen_lower_bound": "the largest frozen-parameter Riccati optimum over the design grid, which no LPV "
+                          "controller can beat (GS)",
+    "gamma_opt": "the min-gamma solve's value, which stops above the optimum in these singular problems",
+    "verified_norm": "the independently computed closed-loop H-inf norm (LTI; Hamiltonian bisection)",
+    "frozen_norm_max": "largest Hamiltonian-bisection H-inf norm of the frozen loops K(x_H, 0) (GS; must be <= gamma)",
+    "dense_max_eig": "largest eigenvalue of (4.15) over x_H = 0.2:0.001:0.6 x the rate bounds (GS; must be < 0)",
+    "sampled_max_spectral_radius": "worst 10 kHz ZOH loop (GS; must be < 1)",
+    "max_pole_modulus": "fastest frozen closed-loop pole [rad/s] (GS; pole region |s| < 3e3 rad/s by default, "
+                        "imposed at the design points)",
+    "variable_bound": "the bound on the LMI variables' norm (LTI; docs/lti_design.md)",
+    "solver_status": "the conic solver's status of the final solve",
+}
+
+
+def _gamma_notes(rows: list[dict[str, Any]]) -> str:
+    """The explanations of :data:`GAMMA_NOTES` for the columns some row has a value in (``gamma (GS)`` where a
+    row is a GS design)."""
+    def shown(key: str) -> bool:
+        if key == "gamma (GS)":
+            return any(str(r.get("type", "")).startswith("GS") and r.get("gamma") is not None for r in rows)
+        return any(r.get(key) is not None for r in rows)
+
+    return "; ".join(f"{k}: {text}" for k, text in GAMMA_NOTES.items() if shown(k)) + "."
+
+
 def _tgamma(params, ctx) -> TableSpec:
     designs = load_index(ctx["out_dir"], "designs/index.json")
     ref = thesis_tables()["designs"]
@@ -130,18 +161,7 @@ def _tgamma(params, ctx) -> TableSpec:
                       "gamma_opt", "verified_norm", "frozen_norm_max", "dense_max_eig",
                       "sampled_max_spectral_radius", "max_pole_modulus", "variable_bound", "solver_status"]
                      + (["design_error"] if any("design_error" in r for r in rows) else []),
-                     notes="gamma: the bound certified by our LMI solution (GS: the smallest gamma of the "
-                           "bisection whose solution passed the dense-grid check of (4.15) and whose interpolated "
-                           "10 kHz controller is stable; gamma_bracket_low: the largest gamma not achieved; "
-                           "frozen_lower_bound: the largest frozen-parameter Riccati optimum over the design grid, "
-                           "which no LPV controller can beat; gamma_opt: the min-gamma solve's value, which stops "
-                           "above the optimum in these singular problems). verified_norm (LTI): the independently "
-                           "computed closed-loop H-inf norm; frozen_norm_max (GS): largest Hamiltonian-bisection "
-                           "H-inf norm of the frozen loops K(x_H, 0) (must be <= gamma); dense_max_eig (GS): largest "
-                           "eigenvalue of (4.15) over x_H = 0.2:0.001:0.6 x the rate bounds (must be < 0); "
-                           "sampled_max_spectral_radius (GS): worst 10 kHz ZOH loop (must be < 1); max_pole_modulus "
-                           "(GS): fastest frozen closed-loop pole [rad/s] (pole region |s| < 3e3 rad/s by default, imposed at the "
-                           "design points).")
+                     notes=_gamma_notes(rows))
 
 
 def previous_baseline(ctx: dict) -> dict[str, Any] | None:
