@@ -2,7 +2,8 @@
 # ("has been tuned for desired behavior"). `gantry tune experiments/tune_beams.yaml` runs one Optuna study
 # per beam of the sweep below (Table 5.2's mass and I_z pairs), each with the same budget and seed, all
 # through one executor (--jobs, or --executor dask with a scheduler: the seven beams' trials in parallel).
-# Each study starts from the weights tuned on the prototype beam (GS2-tuned, experiments/tuned_fast.yaml),
+# Each study starts from the weights tuned on the prototype beam (GS2-tuned, experiments/tuned_fast.yaml; re-tuned
+# with the back-off engine of issue 24),
 # once with a negligible control weight W_z2 = 1e-6 (the thesis's GS2 has no z2) and once with W_z2 = 3e-4:
 # the 30 % and 20 % beams' second bending mode (1.8-3.3 krad/s) is destabilized or left undamped by the
 # designs without a control weight (docs/tuning.md, "Per-beam tuning"), so W_z2 is tuned as well. The
@@ -17,7 +18,7 @@ description: GS2 tuned per beam of the design study (Section 5.3, Figure 5.2), g
 designs:
   - id: GS2
     type: GS2
-    weights: {omega: 826.0, W_d1: 69600.0, W_d2: 0.5, W_z3: 2.14}
+    weights: {omega: 737.0, W_d1: 128000.0, W_d2: 0.5, W_z3: 2.57}
     design_grid: [0.18, 0.2, 0.3, 0.4, 0.5, 0.6, 0.65]
 scenarios:
   - controllers: [GS2]
@@ -43,8 +44,8 @@ tune:
     - {path: weights.W_z3, low: 1.0, high: 15.0, log: true}
     - {path: weights.W_z2, low: 1.0e-6, high: 1.0e-3, log: true}
   start:
-    - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14, weights.W_z2: 1.0e-6}
-    - {weights.W_d1: 69600.0, weights.omega: 826.0, weights.W_z3: 2.14, weights.W_z2: 3.0e-4}
+    - {weights.W_d1: 128000.0, weights.omega: 737.0, weights.W_z3: 2.57, weights.W_z2: 1.0e-6}
+    - {weights.W_d1: 128000.0, weights.omega: 737.0, weights.W_z3: 2.57, weights.W_z2: 3.0e-4}
     - {weights.W_d1: 1.07e5, weights.omega: 806.0, weights.W_z3: 13.4, weights.W_z2: 1.0e-6}
   scenarios:
     profiles: [{optimal_distance: 0.5, t_r: 0.01, F_max: 890}]

@@ -19,6 +19,7 @@ import numpy as np
 from gantry.io.results import result_dir
 from gantry.reports import figure_hooks
 from gantry.reports.canvas import UM, figure_bytes, new_figure
+from gantry.reports.columns import WEIGHT_PREFIX
 from gantry.reports.figure_job import FigureJob
 
 
@@ -148,24 +149,53 @@ def settling_bars_figure(rows: list[dict], key: str, title: str):
 
 
 def beam_study_figure(rows: list[dict]):
-    """Figure 5.2 style: head y settling time (and joint, tip) against beam mass, beside the thesis's
-    reference (:mod:`gantry.reports.beam_reference`)."""
+    """Figure 5.2 style: head y settling time (and joint, tip) against beam mass, one panel per design (the
+    thesis's weights, tuned per beam), beside the thesis's reference (:mod:`gantry.reports.beam_reference`);
+    a beam whose loop did not settle is a hatched bar at the top marked "n.s."."""
+    from gantry.analysis.distribution import summarize
     from gantry.reports.beam_reference import draw_thesis_beam_reference
 
-    fig = new_figure(figsize=(7, 3.4))
-    ax = fig.subplots()
-    x = np.arange(len(rows))
-    for k, (key, lab) in enumerate((("head_y_ms", "head (y)"), ("joint_ms", "joint"), ("tip_ms", "tip"))):
-        vals = [r.get(key) if r.get(key) is not None else np.nan for r in rows]
-        ax.bar(x + (k - 1) * 0.27, vals, 0.27, label=lab)
-    masses = [float(r["beam_mass_pct"]) for r in rows]
-    draw_thesis_beam_reference(ax, masses, x_of=lambda m: masses.index(float(m)))
-    ax.set_xticks(x)
-    ax.set_xticklabels([f"{r['beam_mass_pct']:g} %" for r in rows])
-    ax.set_xlabel("beam mass M_B / M_B,0")
-    ax.set_ylabel(f"±10 {UM} settling time [ms]")
-    ax.set_title("Figure 5.2 style: beam design study (GS2 per beam), simulated")
-    ax.legend(fontsize=8)
+    designs = list(dict.fromkeys(r.get("controller", "GS2") for r in rows))
+    fig = new_figure(figsize=(7.5, 3.0 * len(designs)))
+    axes = np.atleast_1d(fig.subplots(len(designs), 1, squeeze=False)[:, 0])
+    done = [r.get(k) for r in rows for k in ("head_y_ms", "joint_ms", "tip_ms") if r.get(k) is not None]
+    top = max(done, default=1000.0) * 1.08
+    for ax, design in zip(axes, designs, strict=True):
+        mine = [r for r in rows if r.get("controller", "GS2") == design]
+        x = np.arange(len(mine))
+        for k, (key, lab) in enumerate((("head_y_ms", "head (y)"), ("joint_ms", "joint"), ("tip_ms", "tip"))):
+            pos = x + (k - 1) * 0.27
+            vals = [r.get(key) for r in mine]
+            bars = ax.bar(pos, [v if v is not None else np.nan for v in vals], 0.27, label=lab)
+            unsettled = [j for j, v in enumerate(vals) if v is None]
+            if unsettled:
+                ax.bar(pos[unsettled], [top] * len(unsettled), 0.27, fill=False, hatch="//",
+                       edgecolor=bars.patches[0].get_facecolor())
+                for j in unsettled:
+                    ax.text(pos[j], top, "n.s.", ha="center", va="bottom", fontsize=6)
+        ens = [summarize(r["worst_members_ms"]) if r.get("worst_members_ms") else None for r in mine]
+        if any(e is not None for e in ens):
+            # the ensemble: median [p10-p90] of the worst of joint, tip, head y (unsettled members: at the top)
+            med = [min(e.median_ms, top) if e and e.median_ms is not None else (top if e else np.nan) for e in ens]
+            lo = [m - (e.p10_ms if e and e.p10_ms is not None else m) if e else 0 for m, e in zip(med, ens)]
+            hi = [(min(e.p90_ms, top) if e and e.p90_ms is not None else top) - m if e else 0
+                  for m, e in zip(med, ens)]
+            ax.errorbar(x + 0.45, med, yerr=[lo, hi], fmt="D", color="k", ms=3, lw=0.8, capsize=2,
+                        label="ensemble: worst, median [p10-p90]")
+        masses = [float(r["beam_mass_pct"]) for r in mine]
+        draw_thesis_beam_reference(ax, masses, x_of=lambda m, masses=masses: masses.index(float(m)))
+        ax.set_xticks(x)
+        ax.set_xticklabels([f"{r['beam_mass_pct']:g} %" for r in mine])
+        ax.set_ylim(0, top * 1.1)
+        ax.set_ylabel(f"±10 {UM} settling [ms]")
+        tuned = any(k.startswith(WEIGHT_PREFIX) for r in mine for k in r)
+        ax.set_title(design + (" (weights tuned per beam)" if tuned else " (one set of weights)"), fontsize=9)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    axes[-1].set_xlabel("beam mass M_B / M_B,0")
+    computed = any(r.get("worst_ms") is not None for r in rows)
+    fig.suptitle("Figure 5.2 style: beam design study (one GS2 design per beam), simulated"
+                 + ("" if computed else ": no beam's loop settled (only the thesis's reference is drawn)"),
+                 fontsize=9)
     return fig
 
 

@@ -7,6 +7,10 @@ item, so ``--jobs N`` or ``--executor dask`` spread a sweep over processes or
 machines (inside a work item, the designs and scenarios run in that worker).
 Results go to ``results/<experiment>/sweeps/<sweep name>.json``. The derived
 experiments are those of :mod:`gantry.io.sweep_values`.
+
+With an ensemble (``simulation.ensemble``) each value's scenarios are run as ensembles too, and a row keeps,
+per scenario, every member's settling times (``<scenario>.members``: joint, tip, head_y in ms, None = not
+settled): Table 5.3 shows them as distributions.
 """
 
 from __future__ import annotations
@@ -22,6 +26,10 @@ from gantry.runner.options import RunOptions
 from gantry.runner.progress import map_items
 
 
+#: The settling signals a sweep row keeps of each ensemble member.
+MEMBER_SIGNALS = ("joint", "tip", "head_y")
+
+
 def _sweep_item(item: tuple[Any, Experiment, SweepSpec, RunOptions]) -> dict[str, Any]:
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
@@ -29,8 +37,6 @@ def _sweep_item(item: tuple[Any, Experiment, SweepSpec, RunOptions]) -> dict[str
     from gantry.errors import InfeasibleError, SolverError, VerificationError
 
     value, exp, sweep, opts = item
-    if exp.simulation.ensemble is not None:   # sweeps report nominal runs (an ensemble per value: docs/uncertainty.md)
-        exp = exp.model_copy(update={"simulation": exp.simulation.model_copy(update={"ensemble": None})})
     row: dict[str, Any] = {"value": value}
     try:
         designs = run_designs(exp, opts)
@@ -47,6 +53,9 @@ def _sweep_item(item: tuple[Any, Experiment, SweepSpec, RunOptions]) -> dict[str
                 st = s["settling"].get(part)
                 if st is not None:
                     row[f"{s['id']}.{part}_ms"] = st["time_ms"] if st["settled"] else None
+            if s.get("ensemble"):
+                row[f"{s['id']}.members"] = [{k: r.get(f"{k}_ms") for k in MEMBER_SIGNALS}
+                                             for r in s["ensemble"]["runs"]]
     return row
 
 
