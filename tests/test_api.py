@@ -67,7 +67,7 @@ def test_gs_at_grid_point_and_cell_centre(gs_design):
     # (4.28) at eta = eta_d = 1/2 is the mean of the four corner controllers' matrices
     mid = gs_design.at(0.5 * (th[1] + th[2]), 0.0, method="cont")
     corners = [gs_design.arrays[f"cont_{m}"][1:3] for m in "ABCD"]
-    for M, corner in zip((mid.A, mid.B, mid.C, mid.D), corners):
+    for M, corner in zip((mid.A, mid.B, mid.C, mid.D), corners, strict=True):
         np.testing.assert_allclose(M, corner.mean(axis=(0, 1)), rtol=1e-12, atol=1e-9)
     assert mid.dt == 0
 

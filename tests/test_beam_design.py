@@ -129,7 +129,7 @@ def test_shear_yield_message():
 def test_report_rows(thesis):
     rows52, rowsA1 = table_5_2_rows(), table_a_1_rows()
     assert [r["beam_mass_pct"] for r in rows52] == [r["beam_mass_pct"] for r in thesis["table_5_2_and_a_1"]]
-    for r52, rA1 in zip(rows52, rowsA1):
+    for r52, rA1 in zip(rows52, rowsA1, strict=True):
         assert "tau_max_1" not in r52 and "tau_max_1" in rA1
         assert r52["b_cm"] == pytest.approx(r52["b_cm_thesis"], abs=0.01)
         assert rA1["tau_max_2"] == pytest.approx(rA1["tau_max_2_thesis"], rel=0.01)

@@ -40,7 +40,7 @@ def test_matches_control_c2d(method):
     s = _random_ss()
     a = discretize(s, 2e-3, method=method)
     b = control.c2d(s, 2e-3, method)
-    for M, N in zip((a.A, a.B, a.C, a.D), (b.A, b.B, b.C, b.D)):
+    for M, N in zip((a.A, a.B, a.C, a.D), (b.A, b.B, b.C, b.D), strict=True):
         np.testing.assert_allclose(M, N, atol=1e-12)
     assert a.input_labels == s.input_labels and a.output_labels == s.output_labels
 
@@ -116,7 +116,7 @@ def _controller_like(seed: int = 7):
 
 
 def _close(ours, ref, tol=1e-10):
-    for M, N in zip(ours, ref):
+    for M, N in zip(ours, ref, strict=True):
         M, N = np.asarray(M), np.asarray(N)
         assert np.max(np.abs(M - N)) <= tol * max(1.0, float(np.max(np.abs(N))))
 

@@ -128,7 +128,7 @@ def test_scene_draws_the_deflection_line(log, run):
     tfs = [(lt, m) for t, lt, _p, m in log["messages"] if t.endswith("/transforms")]
     assert len(scenes) == len(tfs) == len(range(0, run.t.size, 50))          # 200 Hz
     bend_max = 0.0
-    for (lt, scene), (lt2, tf) in zip(scenes, tfs):
+    for (lt, scene), (lt2, tf) in zip(scenes, tfs, strict=True):
         assert lt == lt2
         i = int(round((lt - origin) / 1e9 / 1e-4))                            # control sample
         yJ, yT, yH, xH = (float(run[n][i]) for n in ("y_J", "y_T", "y_H", "x_H"))

@@ -122,7 +122,7 @@ def test_the_algebras_agree_entry_by_entry_on_figure_4_1():
     exact = build_generalized_plant(blocks, **kw)
     pc = build_generalized_plant(blocks, **kw, algebra="python-control")
     assert exact.state_names == pc.state_names
-    for a, b in zip(exact.packed(), pc.packed()):
+    for a, b in zip(exact.packed(), pc.packed(), strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=0)
 
 

@@ -36,7 +36,7 @@ def test_bilinear_matrices_are_reproduced_exactly():
     # analytic: (4.28) is exact for matrices bilinear in (theta, theta_dot) on each cell
     K = _ctrl()
     for th, thd in [(0.2, -3.5), (0.33, 1.2), (0.6, 3.5), (0.451, 0.0)]:
-        for got, exp in zip(K.matrices(th, thd), _bilinear(th, thd)):
+        for got, exp in zip(K.matrices(th, thd), _bilinear(th, thd), strict=True):
             np.testing.assert_allclose(got, exp, atol=1e-12)
 
 
@@ -60,7 +60,7 @@ def test_out_of_range_raises_or_clamps():
     Kc = _ctrl(out_of_range="clamp")
     with pytest.warns(GantryWarning, match="clamped"):
         got = Kc.matrices(0.7, -5.0)
-    for g, e in zip(got, _bilinear(0.6, -3.5)):
+    for g, e in zip(got, _bilinear(0.6, -3.5), strict=True):
         np.testing.assert_allclose(g, e, atol=1e-12)
 
 

@@ -48,3 +48,13 @@ def test_the_count_sees_a_long_module(tmp_path, n, over):
     (tmp_path / "gantry" / "sub" / "long.py").write_text("x = 1\n" * n)
     (tmp_path / "cli" / "short.py").write_text("x = 1\n")
     assert _too_long(tmp_path) == ({"gantry/sub/long.py": n} if over else {})
+
+
+def test_test_loops_over_zip_check_the_lengths():
+    # issue 26: loops over zip(a, b) passed on nothing when one side was empty or shorter
+    import re
+
+    here = Path(__file__).resolve().parent
+    loose = [f"{p.name}:{i}" for p in sorted(here.glob("*.py")) for i, ln in enumerate(p.read_text().splitlines(), 1)
+             if re.search(r"\bfor\b.*\bin zip\(", ln) and "strict=True" not in ln]
+    assert loose == [], "zip loops without strict=True: " + ", ".join(loose)

@@ -32,20 +32,20 @@ def test_section_5_1_problem_data(thesis):
 
 def test_T_s_within_1_percent(study, thesis):
     # Table 5.1 T_s (printed in ms)
-    for case, row in zip(study, thesis["table_5_1"]):
+    for case, row in zip(study, thesis["table_5_1"], strict=True):
         assert case.optimum.T_s * 1e3 == pytest.approx(row["T_s_ms"], rel=0.01), row
 
 
 def test_mass_ratios(study, thesis):
     # Table 5.1 M/M_0 (printed to 0.1 %)
-    for case, row in zip(study, thesis["table_5_1"]):
+    for case, row in zip(study, thesis["table_5_1"], strict=True):
         assert case.mass_ratio * 100 == pytest.approx(row["total_mass_pct"], rel=1e-3)
 
 
 def test_optimum_parameters_near_thesis(study, thesis):
     # the thesis rounds a_max to 0.5-1 m/s^2 and v_max to 0.1 m/s; the optimum is flat
     # (30 % row: ours 30.9 m/s^2, 3.12 m/s vs printed 30, 3.2 -- 3 % apart)
-    for case, row in zip(study, thesis["table_5_1"]):
+    for case, row in zip(study, thesis["table_5_1"], strict=True):
         assert case.optimum.a_max == pytest.approx(row["a_max"], rel=0.035)
         assert case.optimum.v_max == pytest.approx(row["v_max"], rel=0.035)
         assert case.optimum.peak_force == pytest.approx(890.0, rel=1e-9)  # constraint active
@@ -55,7 +55,7 @@ def test_optimum_beats_thesis_rounded_parameters(study, thesis):
     # thesis's own (a_max, v_max): feasible and no faster than our optimum,
     # except the 40 % row: 29.5 m/s^2 with 3.1 m/s needs 890.1 N (0.1 N, 0.01 % over the limit)
     p = SECTION_5_1
-    for case, row in zip(study, thesis["table_5_1"]):
+    for case, row in zip(study, thesis["table_5_1"], strict=True):
         prof = jerk_limited_profile(p["distance"], v_max=row["v_max"], a_max=row["a_max"], t_r=p["t_r"])
         F = peak_force(prof, M=case.M, F_v=p["F_v"], F_c=p["F_c"]).F_peak
         if row["beam_mass_pct"] == 40:
@@ -123,7 +123,7 @@ def test_no_viscous_friction_analytic():
 def test_table_5_1_rows(thesis):
     rows = table_5_1_rows()
     assert len(rows) == len(thesis["table_5_1"])
-    for r, ref in zip(rows, thesis["table_5_1"]):
+    for r, ref in zip(rows, thesis["table_5_1"], strict=True):
         for key in ("total_mass_pct", "a_max", "v_max", "T_s_ms"):
             assert r[f"{key}_thesis"] == ref[key]
         assert r["T_s_ms"] == pytest.approx(r["T_s_ms_thesis"], rel=0.01)

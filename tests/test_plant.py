@@ -44,7 +44,7 @@ def test_roundtrip_statespace():
     sys = P.to_statespace()
     assert isinstance(sys, control.StateSpace) and list(sys.input_labels) == ["r", "u_K"]
     Q = GeneralizedPlant(sys, w=["r"], u=["u_K"], z=["z1"], y=["eps"])
-    for a, b in zip(P.packed(), Q.packed()):
+    for a, b in zip(P.packed(), Q.packed(), strict=True):
         np.testing.assert_array_equal(a, b)
     assert Q.u_names == ("u_K",)
 

@@ -32,7 +32,7 @@ def test_table_3_1_definitions_match_thesis(thesis):
     # the program's Table 3.1 data vs the transcribed thesis table
     ref = thesis["table_3_1"]
     assert len(THESIS_PROFILES) == len(ref)
-    for spec, row in zip(THESIS_PROFILES, ref):
+    for spec, row in zip(THESIS_PROFILES, ref, strict=True):
         assert (spec.distance_mm, spec.kind) == (row["distance_mm"], row["type"])
         assert spec.v_max == pytest.approx(row["v_max"])
         assert spec.a_max == pytest.approx(row["a_max"])

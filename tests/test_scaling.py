@@ -132,7 +132,7 @@ def test_scaling_dimension_errors():
 def test_identity_scaling_is_identity():
     P = _badly_scaled_plant()
     Ps = PlantScaling.identity(P).apply(P)
-    for a, b in zip(P.packed(), Ps.packed()):
+    for a, b in zip(P.packed(), Ps.packed(), strict=True):
         np.testing.assert_array_equal(a, b)
 
 

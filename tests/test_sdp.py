@@ -111,7 +111,7 @@ def test_pivot_terms_rebuild_the_coefficient_matrices_exactly():
             F[j, :, r] += g
     owner, pivot, g = pivot_terms(F)
     R = np.zeros_like(F)
-    for o, p, gv in zip(owner, pivot, g):
+    for o, p, gv in zip(owner, pivot, g, strict=True):
         R[o, p, :] += gv
         R[o, :, p] += gv
     assert np.array_equal(np.sort(owner), owner)

@@ -123,7 +123,7 @@ def test_settling_times_converge_when_halving_h(pid, split):
                       head_profile=hp, friction=split, quantize=False, n_sub=n_sub)
         out.append(_settling_triplet(simulate(sc)))
     n_settled = 0
-    for a, b in zip(*out):
+    for a, b in zip(*out, strict=True):
         assert a.settled == b.settled
         if a.settled:
             n_settled += 1
@@ -252,7 +252,7 @@ def test_simulate_many_parallel_equals_sequential(pid):
                     head_fixed=x) for x in (0.2, 0.6)]
     seq = simulate_many(scs, jobs=1)
     par = simulate_many(scs, jobs=2)
-    for a, b in zip(seq, par):
+    for a, b in zip(seq, par, strict=True):
         assert a.name == b.name
         np.testing.assert_array_equal(a["y_J"], b["y_J"])
 
@@ -401,8 +401,8 @@ def test_interpolated_controller_of_the_gs_module_matches_4_28():
     sg = as_position_controller(ic)
     assert isinstance(sg, ScheduledGrid)
     rng = np.random.default_rng(3)
-    for th, thd in zip(rng.uniform(0.2, 0.6, 20), rng.uniform(-3.5, 3.5, 20)):
-        for mine, theirs in zip(sg.matrices(th, thd), ic.matrices(th, thd)):
+    for th, thd in zip(rng.uniform(0.2, 0.6, 20), rng.uniform(-3.5, 3.5, 20), strict=True):
+        for mine, theirs in zip(sg.matrices(th, thd), ic.matrices(th, thd), strict=True):
             np.testing.assert_allclose(mine, theirs, rtol=1e-12, atol=1e-12)
 
 

@@ -16,7 +16,7 @@ def test_beam_study_sweep_derives_one_experiment_per_beam():
     (sweep,) = exp.sweeps
     derived = derived_experiments(exp, sweep)
     assert len(derived) == len(sweep.values) == 7
-    for (mass, iz), (_, e) in zip(sweep.values, derived):
+    for (mass, iz), (_, e) in zip(sweep.values, derived, strict=True):
         p = e.model.parameters()
         # M_B = beam_mass_pct % of 8.72 kg and I_z = I_z_pct % of 3.868e-7 m^4 (Table 2.1, Table 5.2)
         assert p.beam.M_B == pytest.approx(8.72 * mass / 100)

@@ -278,7 +278,7 @@ def test_per_sweep_study_is_one_study_per_value(tmp_path):
     gen = load_experiment(root / "per" / "tune" / "per_beam_mass.yaml")
     derived = derived_experiments(gen, gen.sweeps[0])
     assert [v[:2] for v, _ in derived] == [[100, 100.0], [50, 64.5]]
-    for (value, e), r in zip(derived, rows):
+    for (value, e), r in zip(derived, rows, strict=True):
         assert e.designs[0].weights.W_d1 == r["w:weights.W_d1"] == value[2]
         entry = design_dirs(e, RunOptions(results_root=root))[e.designs[0].id]
         assert json.loads((entry / "record.json").read_text())["gamma"] == pytest.approx(r["gamma"], rel=1e-12)
