@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from gantry.io.experiment_loader import load_experiment
-from gantry.runner.tables import _t53
+from gantry.runner.beam_table import _t53
 
 BEAMS = [[100, 100.0], [50, 64.5], [20, 15.8]]
 EXP = """name: b

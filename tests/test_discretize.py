@@ -147,7 +147,7 @@ def test_rediscretized_stored_design_matches_control_sample_system(T, method, pr
     assert c.T == T
     _close((c.A, c.B, c.C, c.D), (ref.A, ref.B, ref.C, ref.D))
     grid = {f"cont_{m}": np.stack([np.stack([M * (1 + 0.1 * i + 0.01 * j) if m == "B" else M for j in range(2)])
-                                   for i in range(3)]) for m, M in zip("ABCD", (A, B, C, D))}
+                                   for i in range(3)]) for m, M in zip("ABCD", (A, B, C, D), strict=True)}
     gs = StoredDesign(path=None, record={"kind": "GS", "inputs": ["r", "e_J"], "outputs": ["u_K"], "T": 5e-5},
                       arrays={**grid, "theta_grid": np.array([0.2, 0.4, 0.6]), "rate_pair": np.array([-3.5, 3.5])})
     g = position_controller(gs, method=method, T=T, prewarp=prewarp)
@@ -164,7 +164,7 @@ def test_stored_matrices_are_used_at_the_stored_T():
 
     A, B, C, D = _controller_like()
     arrays = {"cont_A": A, "cont_B": B, "cont_C": C, "cont_D": D}
-    arrays.update({f"zoh_{m}": M + 1.0 for m, M in zip("ABCD", (A, B, C, D))})
+    arrays.update({f"zoh_{m}": M + 1.0 for m, M in zip("ABCD", (A, B, C, D), strict=True)})
     st = StoredDesign(path=None, record={"kind": "LTI", "inputs": ["r", "e_J"], "outputs": ["u_K"], "T": 1e-4},
                       arrays=arrays)
     c = position_controller(st, method="zoh", T=1e-4)

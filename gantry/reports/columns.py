@@ -157,3 +157,17 @@ def heading(table_id: str, title: str) -> str:
     gantry's own (whose ids, e.g. ``eig`` or ``gamma``, only name the CSV file)."""
     t = prose(title)
     return f"Table {table_id}: {t}" if is_thesis_number(table_id) else t
+
+
+#: the columns of settling times: an empty cell there means "not settled" (report.md)
+SETTLING_COLUMNS = ("joint_ms", "tip_ms", "tip_raw_ms", "head_y_ms", "head_x_ms", "joint_ms_prev", "tip_ms_prev",
+                    "worst_ms")
+
+
+def failure_reason(error: str) -> str:
+    """A design failure's reason for a table cell: without the cache-file preamble and the unset region fields."""
+    err = str(error)
+    for cls in ("VerificationError: ", "InfeasibleError: ", "SolverError: "):
+        err = err.split(cls, 1)[-1]
+    return err.replace(", 'min_decay': None, 'max_decay': None, 'max_angle_deg': None, "
+                       "'disk_center': None, 'disk_radius': None", "")[:300]

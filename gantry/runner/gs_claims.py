@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from gantry.reports.columns import failure_reason
 from gantry.reports.writer import TableSpec
 
 __all__ = ["GS_CLAIMS", "gs_claims_table"]
@@ -33,7 +34,7 @@ def gs_claims_table(params, ctx) -> TableSpec:
     A design that failed (optional designs of experiments/gs_claims.yaml) has no gamma: it is shown with
     its failure and counts as worse than any certified gamma.
     """
-    from gantry.runner.tables import failure_reason, load_index   # tables imports this module's builder lazily
+    from gantry.runner.tables import load_index   # tables imports this module's builder lazily
 
     designs = {d["id"]: d for d in load_index(ctx["out_dir"], "designs/index.json")}
     settle: dict[str, float | None] = {}

@@ -12,9 +12,9 @@ import json
 from pathlib import Path
 from typing import Any, Callable
 
-from gantry.io.experiment_studies import SweepSpec
+from gantry.runner.beam_table import _t53
 from gantry.reference import thesis_tables
-from gantry.reports.columns import WEIGHT_PREFIX
+from gantry.reports.columns import SETTLING_COLUMNS, WEIGHT_PREFIX, failure_reason
 from gantry.reports.writer import TableSpec
 
 # --------------------------------------------------------------------------- foundation
@@ -101,15 +101,6 @@ def load_index(out_dir: Path, name: str) -> list[dict[str, Any]]:
     if not p.exists():
         return []
     return json.loads(p.read_text())
-
-
-def failure_reason(error: str) -> str:
-    """A design failure's reason for a table cell: without the cache-file preamble and the unset region fields."""
-    err = str(error)
-    for cls in ("VerificationError: ", "InfeasibleError: ", "SolverError: "):
-        err = err.split(cls, 1)[-1]
-    return err.replace(", 'min_decay': None, 'max_decay': None, 'max_angle_deg': None, "
-                       "'disk_center': None, 'disk_radius': None", "")[:300]
 
 
 #: The gamma table's columns, explained (the note lists those some row has a value for).
@@ -203,9 +194,6 @@ def _previous_note(table_id: str, rows: list[dict[str, Any]], prev: dict[str, An
             + "), previous -> now: " + "; ".join(lines) + ".")
 
 
-#: the columns of settling times: an empty cell there means "not settled" (report.md)
-SETTLING_COLUMNS = ("joint_ms", "tip_ms", "tip_raw_ms", "head_y_ms", "head_x_ms", "joint_ms_prev", "tip_ms_prev",
-                    "worst_ms")
 
 
 def _settling_table(table_id: str, title: str, key: str):
@@ -270,115 +258,6 @@ def _settling_table(table_id: str, title: str, key: str):
             notes += _previous_note(table_id, rows, prev)
         return TableSpec(table_id, title, rows, cols, notes=notes, unsettled=SETTLING_COLUMNS)
     return build
-
-
-def beam_study_sweeps(ctx: dict) -> list[Path]:
-    """The result files of the experiment's sweeps that feed Table 5.3 (``scenario_tables: ["5.3"]``): the beam
-    study with the thesis's weights (``beam_mass``) and, in ``thesis.yaml``, the one with each beam's tuned
-    weights."""
-    exp = ctx.get("experiment")
-    names = [sw.name for sw in exp.sweeps if "5.3" in (sw.scenario_tables or [])] if exp is not None else []
-    return [p for p in (ctx["out_dir"] / "sweeps" / f"{n}.json" for n in names or ["beam_mass"]) if p.exists()]
-
-
-def _beam_rows(path: Path) -> list[dict[str, Any]]:
-    """Table 5.3's rows of one beam-study sweep (its design, each beam's mass, I_z, weights and times)."""
-    data = json.loads(path.read_text())
-    sweep = SweepSpec.model_validate(data["sweep"])
-    design = (sweep.designs or ["GS2"])[0]
-    rows: list[dict[str, Any]] = []
-    for r in data["rows"]:
-        vals = dict(sweep.assignments(r["value"]))
-        # the beam's mass and I_z among the sweep's parameters (the tuned sweep also sets the weights)
-        row: dict[str, Any] = {"controller": design, "beam_mass_pct": vals.get("model.beam.beam_mass_pct"),
-                               "I_z_pct": vals.get("model.beam.I_z_pct")}
-        row.update({f"{WEIGHT_PREFIX}{k.rsplit('.', 1)[-1]}": v for k, v in vals.items() if ".weights." in k})
-        for k, v in r.items():
-            if k.endswith(".gamma"):
-                row["gamma"] = v
-            for part in ("joint", "tip", "head_y"):
-                if k.endswith(f".{part}_ms"):
-                    row[f"{part}_ms"] = v
-        times = [row.get(k) for k in ("joint_ms", "tip_ms", "head_y_ms")]
-        row["worst_ms"] = max(times) if times and None not in times else None
-        members = next((v for k, v in r.items() if k.endswith(".members")), None)
-        if members:
-            row.update(_beam_distribution(members))
-        if r.get("error"):
-            row["design_error"] = failure_reason(r["error"])
-        rows.append(row)
-    settled = [r for r in rows if r.get("worst_ms") is not None]
-    best = min(settled, key=lambda r: r["worst_ms"])["beam_mass_pct"] if settled else None
-    for r in rows:
-        r["best"] = r["beam_mass_pct"] == best
-    if any("worst_median_ms" in r for r in rows):
-        # the robust verdict: the beam whose members' median worst time is the shortest
-        ranked = [r for r in rows if r.get("worst_median_ms") is not None]
-        best_m = min(ranked, key=lambda r: r["worst_median_ms"])["beam_mass_pct"] if ranked else None
-        for r in rows:
-            r["best_median"] = r["beam_mass_pct"] == best_m
-    return rows
-
-
-def _beam_distribution(members: list[dict[str, Any]]) -> dict[str, Any]:
-    """Table 5.3's ensemble columns of one beam: per signal and for the worst of the three, median [p10-p90]
-    and settled share (:func:`gantry.analysis.distribution.summarize`; no thesis value: Figure 5.2 is lost),
-    and every member's times."""
-    from gantry.analysis.distribution import summarize
-
-    out: dict[str, Any] = {}
-    worst = []
-    for m in members:
-        t = [m.get(k) for k in ("joint", "tip", "head_y")]
-        worst.append(None if None in t else max(t))
-    for part, times in (("joint", [m.get("joint") for m in members]), ("tip", [m.get("tip") for m in members]),
-                        ("head_y", [m.get("head_y") for m in members]), ("worst", worst)):
-        d = summarize(times)
-        out[f"{part}_ensemble"] = d.text()
-        out[f"{part}_members_ms"] = times
-        if part == "worst":
-            out.update({"worst_median_ms": d.median_ms, "worst_settled_pct": 100.0 * d.settled_fraction})
-    return out
-
-
-BEAM_ENSEMBLE_NOTE = (" worst_ensemble: the worst of joint, tip and head y of each member of the ensemble "
-                      "(docs/uncertainty.md), median [p10-p90] in ms and the share of members in which all three "
-                      "settled; best_median: the beam with the shortest median (the verdict that one stick of the "
-                      "joint does not decide). tables.json keeps every member's times per signal.")
-
-
-def _t53(params, ctx) -> TableSpec:
-    """Figure 5.2 study: settling time against beam mass, one block of rows per beam-study sweep (design)."""
-    rows = [r for path in beam_study_sweeps(ctx) for r in _beam_rows(path)]
-    ref = thesis_tables()["beam_design_study"]["best_beam_mass_pct"]
-    verdicts = []
-    for design in dict.fromkeys(r["controller"] for r in rows):
-        mine = [r for r in rows if r["controller"] == design]
-        best = next((r["beam_mass_pct"] for r in mine if r["best"]), None)
-        txt = (f"{best} % of M_B,0" if best is not None else
-               "none: no beam's closed loop settled within the horizon (see the notes of Table 4.1)")
-        failed = [r["beam_mass_pct"] for r in mine if r.get("design_error")]
-        if failed:
-            txt += (f"; the design failed for the beams of {failed} % mass with these weights (column "
-                    "design_error: the search's reason)")
-        verdicts.append(f"{design}: {txt}")
-    best_txt = "; ".join(verdicts) or "none: no beam study was run"
-    notes = (f"Best beam mass (shortest worst-of-joint/tip/head settling time) per design: {best_txt} "
-             f"(thesis, Figure 5.2: about {ref} %). One GS2 design per beam (Section 5.3), 0.5 m move on the "
-             "beam's own time-optimal profile (Table 5.1), head 0.2 -> 0.6 m with v_max 3 m/s, a_max 30 m/s^2, "
-             "t_r 0.01 s. A design with weights columns was tuned per beam by the thesis's method (`gantry tune "
-             "experiments/tune_beams.yaml`, its weights in experiments/beam_tuned.yaml); the thesis's own tuned "
-             "weights per beam are not printed. Tip and head y: settling with the steady offset from the joint "
-             "(the beam's static bend under friction at the tip) removed, as the thesis's tip times "
-             "(Section 4.1.3).")
-    return TableSpec("5.3", "Beam design study: settling times [ms] vs beam mass (Figure 5.2)", rows,
-                     ["controller", "beam_mass_pct", "I_z_pct"]
-                     + sorted({k for r in rows for k in r if k.startswith(WEIGHT_PREFIX)})
-                     + ["gamma", "joint_ms", "tip_ms", "head_y_ms", "worst_ms", "best"]
-                     + (["worst_ensemble", "best_median"] if any("worst_ensemble" in r for r in rows) else [])
-                     + (["design_error"] if any("design_error" in r for r in rows) else []),
-                     notes=notes + (BEAM_ENSEMBLE_NOTE if any("worst_ensemble" in r for r in rows) else ""),
-                     unsettled=SETTLING_COLUMNS)
 
 
 def _thead(params, ctx) -> TableSpec:
