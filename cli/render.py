@@ -160,7 +160,9 @@ def print_summary(summary: StageSummary, console: Console) -> None:
         say(line)
     if summary.get("stage") == "validate":
         say(("valid: ", "green"), f"experiment {summary['experiment']}: {summary['n_designs']} designs, "
-            f"{summary['n_scenario_runs']} scenario runs, {summary['n_sweep_values']} sweep values, "
+            f"{summary['n_scenario_runs']} scenario runs"
+            + (f" (each an ensemble of {summary['n_ensemble_members']} members)" if summary.get('n_ensemble_members')
+               else "") + f", {summary['n_sweep_values']} sweep values, "
             f"{summary.get('n_sampling_runs', 0)} sampling-study runs; results would go to {summary['would_write']}")
     if summary.get("sampling"):
         say(f"sampling study: {summary['sampling']['runs']} runs -> {summary['sampling']['index']}")

@@ -13,5 +13,10 @@ scenarios:
     heads: [moving]
     horizon: 0.8
     table: "4.1"
+# each scenario also as a 16-member ensemble over the model's uncertainty (docs/uncertainty.md): the 4.1 cells
+# show median [p10-p90] and the settled share beside the nominal run, and `gantry check` judges a controller
+# designed on another machine by them (results/baseline/default.json)
+simulation:
+  ensemble: {members: 16, seed: 0}
 tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "head"]
 figures: ["sensitivity", "responses"]

@@ -16,5 +16,10 @@ scenarios:
     profiles: [{distance_mm: 500, type: smooth}]
     heads: [moving]
     table: "4.1"
+# each scenario also as a 16-member ensemble over the model's uncertainty (docs/uncertainty.md): the 4.1 cells
+# show median [p10-p90] and the settled share beside the nominal run, and `gantry check` judges a controller
+# designed on another machine by them (results/baseline/gs1.json)
+simulation:
+  ensemble: {members: 16, seed: 0}
 tables: ["gamma", "4.1"]
 figures: ["sensitivity", "responses"]

@@ -139,3 +139,15 @@ def test_a_sweep_keeps_each_members_settling_times(tmp_path):
     direct = run_scenarios(derived, opts)[0]["ensemble"]["runs"]
     assert row[key] == [{k: r[f"{k}_ms"] for k in ("joint", "tip", "head_y")} for r in direct]
     assert len(row[key]) == 3
+
+
+def test_the_thesis_runs_the_per_beam_weights_of_beam_tuned():
+    # reference: experiments/beam_tuned.yaml (the tuning study's snippet), which thesis.yaml repeats
+    root = Path(__file__).resolve().parent.parent / "experiments"
+    thesis, tuned = load_experiment(root / "thesis.yaml"), load_experiment(root / "beam_tuned.yaml")
+    sweep = next(s for s in thesis.sweeps if s.name == "beam_mass_tuned")
+    (own,) = tuned.sweeps
+    assert sweep.parameters == own.parameters and sweep.values == own.values and len(sweep.values) == 7
+    assert sweep.designs == own.designs == ["GS2-beam-tuned"]
+    ids = {d.id: d for d in thesis.designs}
+    assert ids["GS2-beam-tuned"] == tuned.designs[0]

@@ -81,9 +81,11 @@ def test_missing_file_exit_code(tmp_path):
 def test_validate_counts_without_writing(tmp_path):
     res = runner.invoke(app, ["validate", str(ROOT / "experiments" / "thesis.yaml"), "--results", str(tmp_path / "r")])
     assert res.exit_code == 0, res.output
-    # the whole thesis: its 5 designs and the 5 tuned ones (tuned.yaml), 71 distinct simulated runs of the
-    # thesis-weight designs and 64 of the tuned ones, the 7-beam sweep
-    assert "valid: experiment thesis: 10 designs, 135 scenario runs, 7 sweep values" in " ".join(res.output.split())
+    # the whole thesis: its 5 designs, the 5 tuned ones (tuned.yaml) and the per-beam tuned GS2 (beam_tuned.yaml);
+    # 71 distinct simulated runs of the thesis-weight designs, 64 of the tuned ones, 1 of the per-beam design on
+    # the prototype beam, each a 32-member ensemble; the 7-beam sweep twice (thesis weights, tuned per beam)
+    assert ("valid: experiment thesis: 11 designs, 136 scenario runs (each an ensemble of 32 members), 14 sweep "
+            "values") in " ".join(res.output.split())
     assert not (tmp_path / "r").exists()
 
 

@@ -137,6 +137,7 @@ def validate(path: str | Path, opts: RunOptions | None = None) -> StageSummary:
     sampling_runs = 0 if exp.sampling is None else exp.sampling.n_runs(len(exp.designs))
     return {"stage": "validate", "experiment": exp.name, "valid": True, "n_designs": len(exp.designs),
             "n_scenario_runs": runs, "n_sweep_values": sum(len(s.values) for s in exp.sweeps),
+            "n_ensemble_members": 0 if exp.simulation.ensemble is None else exp.simulation.ensemble.members,
             "n_sampling_runs": sampling_runs, "would_write": str(opts.out_dir(exp.name))}
 
 

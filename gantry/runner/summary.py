@@ -65,8 +65,9 @@ class StageSummary(TypedDict, total=False):
         Table ids and the report file (report, run).
     sampling : dict
         The sampling study's run count and index file (simulate; :func:`gantry.runner.sampling.run_sampling`).
-    valid, n_designs, n_scenario_runs, n_sweep_values, n_sampling_runs, would_write
-        What ``validate`` found and where results would go.
+    valid, n_designs, n_scenario_runs, n_ensemble_members, n_sweep_values, n_sampling_runs, would_write
+        What ``validate`` found (``n_ensemble_members``: members per scenario run, 0 without an ensemble) and
+        where results would go.
     passed, failures, n_compared, n_produced, baseline, updated
         The regression check: whether it passed, what moved, the baseline file (or the one written).
     out : str
@@ -94,6 +95,7 @@ class StageSummary(TypedDict, total=False):
     valid: bool
     n_designs: int
     n_scenario_runs: int
+    n_ensemble_members: int
     n_sweep_values: int
     n_sampling_runs: int
     would_write: str
