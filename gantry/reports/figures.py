@@ -163,16 +163,18 @@ def beam_study_figure(rows: list[dict]):
     for ax, design in zip(axes, designs, strict=True):
         mine = [r for r in rows if r.get("controller", "GS2") == design]
         x = np.arange(len(mine))
+        failed = [j for j, r in enumerate(mine) if r.get("design_error")]
         for k, (key, lab) in enumerate((("head_y_ms", "head (y)"), ("joint_ms", "joint"), ("tip_ms", "tip"))):
             pos = x + (k - 1) * 0.27
             vals = [r.get(key) for r in mine]
-            bars = ax.bar(pos, [v if v is not None else np.nan for v in vals], 0.27, label=lab)
-            unsettled = [j for j, v in enumerate(vals) if v is None]
+            ax.bar(pos, [v if v is not None else np.nan for v in vals], 0.27, label=lab, color=f"C{k}")
+            unsettled = [j for j, v in enumerate(vals) if v is None and j not in failed]
             if unsettled:
-                ax.bar(pos[unsettled], [top] * len(unsettled), 0.27, fill=False, hatch="//",
-                       edgecolor=bars.patches[0].get_facecolor())
+                ax.bar(pos[unsettled], [top] * len(unsettled), 0.27, fill=False, hatch="//", edgecolor=f"C{k}")
                 for j in unsettled:
                     ax.text(pos[j], top, "n.s.", ha="center", va="bottom", fontsize=6)
+        for j in failed:
+            ax.text(x[j], 0.05 * top, "no design", ha="center", va="bottom", fontsize=7, rotation=90)
         ens = [summarize(r["worst_members_ms"]) if r.get("worst_members_ms") else None for r in mine]
         if any(e is not None for e in ens):
             # the ensemble: median [p10-p90] of the worst of joint, tip, head y (unsettled members: at the top)
@@ -192,6 +194,7 @@ def beam_study_figure(rows: list[dict]):
         ax.set_title(design + (" (weights tuned per beam)" if tuned else " (one set of weights)"), fontsize=9)
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     axes[-1].set_xlabel("beam mass M_B / M_B,0")
+    fig.subplots_adjust(hspace=0.45)
     computed = any(r.get("worst_ms") is not None for r in rows)
     fig.suptitle("Figure 5.2 style: beam design study (one GS2 design per beam), simulated"
                  + ("" if computed else ": no beam's loop settled (only the thesis's reference is drawn)"),
