@@ -151,8 +151,8 @@ def print_summary(summary: StageSummary, console: Console) -> None:
 
         def cell(k: str) -> str:
             v = st.get(k, {})
-            return fmt(v.get("time_ms")) if v.get("settled") else "not settled"
-        line = f"scenario {s['id']:<40} joint {cell('joint'):>8} ms  tip {cell('tip'):>8} ms"
+            return f"{fmt(v.get('time_ms')):>8} ms" if v.get("settled") else "not settled"
+        line = f"scenario {s['id']:<40} joint {cell('joint'):>11}  tip {cell('tip'):>11}"
         ens = (s.get("ensemble") or {}).get("settling") or {}
         if ens.get("joint") and ens.get("tip"):
             joint, tip = CellDistribution(**ens["joint"]), CellDistribution(**ens["tip"])

@@ -1,7 +1,7 @@
 # The default experiment (`gantry run` with no argument): the foundation tables,
 # the thesis's LTI H-inf design, and its flagship scenario, the 0.5 m smooth
-# beam move with the head moving 0.2 -> 0.6 m. Runs in about 10 s (4 s with cached
-# designs; the first run in a fresh environment adds ~13 s of numba compilation).
+# beam move with the head moving 0.2 -> 0.6 m, each run also as a 16-member ensemble. Runs in about
+# 13 s (6 s with cached designs; the first run in a fresh environment adds ~13 s of numba compilation).
 name: default
 description: >-
   Foundation tables (Chapters 2, 3, 5, Appendix A), the LTI H-inf design (Section 4.1.2) and the
@@ -19,4 +19,4 @@ scenarios:
 simulation:
   ensemble: {members: 16, seed: 0}
 tables: ["2.2", "eig", "3.1", "5.1", "5.2", "A.1", "gamma", "4.1", "head"]
-figures: ["sensitivity", "responses"]
+figures: ["sensitivity", "responses", "ensembles"]

@@ -30,4 +30,4 @@ scenarios:
 simulation:
   ensemble: {members: 16, seed: 0}
 tables: ["gamma", "4.1", "head"]
-figures: ["sensitivity", "responses"]
+figures: ["sensitivity", "responses", "ensembles"]
