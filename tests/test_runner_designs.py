@@ -63,7 +63,7 @@ def test_design_cache_hit(lti_designs):
 
 
 def test_design_work_of_experiment_and_sweeps_is_one_list_longest_first(tmp_path):
-    # gantry run schedules the thesis's 5 designs and the beam-mass sweep's 7 GS2 designs in one pass
+    # gantry run schedules the thesis's designs and the two beam-mass sweeps' 7 GS2 designs each in one pass
     from gantry.io.experiment_loader import load_experiment
     from gantry.runner.designs import DESIGN_COST, design_work
     from gantry.runner.sweeps import derived_experiments
@@ -73,13 +73,14 @@ def test_design_work_of_experiment_and_sweeps_is_one_list_longest_first(tmp_path
     opts = RunOptions(results_root=tmp_path)
     items = design_work([exp, *swept, exp], opts)           # the experiment twice: no duplicates
     n = len(exp.designs)                                    # the thesis's 5 and the tuned designs
-    assert n >= 5 and len(items) == n + 7
+    assert [len(sw.values) for sw in exp.sweeps] == [7, 7]
+    assert n >= 5 and len(items) == n + 14
     kinds = [spec.type for spec, _, _ in items]
     n_lti = sum(d.type == "LTI" for d in exp.designs)
     assert kinds[0] == "GS1" and kinds[-n_lti:] == ["LTI"] * n_lti
     costs = [DESIGN_COST[k] for k in kinds]
     assert costs == sorted(costs, reverse=True)
-    assert len({cache for _, _, cache in items}) == n + 7   # the sweep's beams have their own cache keys
+    assert len({cache for _, _, cache in items}) == n + 14  # the sweeps' beams have their own cache keys
     assert design_work([exp], RunOptions(results_root=tmp_path, force=True))[0][0].type == "GS1"
 
 

@@ -128,7 +128,7 @@ def test_study_tables_need_a_study_and_discrete_synthesis_is_lti_only(tmp_path):
     with pytest.raises(ConfigError, match=r":6: tables\.0: 'sampling' needs a sampling study"):
         load_experiment(p)
     p.write_text("name: t\ndesigns:\n  - {id: G, type: GS2, synthesis: {domain: discrete}}\n")
-    with pytest.raises(ConfigError, match=r"designs\.0\.synthesis\.domain: only LTI designs"):
+    with pytest.raises(ConfigError, match=r"designs\.G\.synthesis\.domain: only LTI designs"):
         load_experiment(p)
 
 

@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def test_beam_study_sweep_derives_one_experiment_per_beam():
     exp = load_experiment(ROOT / "experiments" / "thesis.yaml")
-    (sweep,) = exp.sweeps
+    assert [s.name for s in exp.sweeps] == ["beam_mass", "beam_mass_tuned"]
+    sweep = exp.sweeps[0]
     derived = derived_experiments(exp, sweep)
     assert len(derived) == len(sweep.values) == 7
     for (mass, iz), (_, e) in zip(sweep.values, derived, strict=True):
