@@ -17,7 +17,7 @@ import pytest
 from gantry.errors import ConfigError, GantryWarning, SimulationError
 from gantry.motion.profile import head_profile, jerk_limited_profile, thesis_profile
 from gantry.params import PROTOTYPE
-from gantry.simulation import (DiscreteLTI, FrictionSplit, Scenario, ScheduledGrid, simulate,
+from gantry.simulation import (DiscreteLTI, FrictionSplit, ModelTerms, Scenario, ScheduledGrid, simulate,
                                simulate_many)
 from gantry.simulation import kernel_setup
 from gantry.simulation.baseline import baseline_pid
@@ -481,7 +481,8 @@ def _varying_grid(pid, q: int = 9) -> ScheduledGrid:
 STICTION = dataclasses.replace(PROTOTYPE, friction=dataclasses.replace(PROTOTYPE.friction, sat_slope=1e8))
 
 
-@pytest.mark.parametrize("case", ["gs-moving-rails-stiction", "lti-fixed-bang-bang", "ideal-moving-impulse"])
+@pytest.mark.parametrize("case", ["gs-moving-rails-stiction", "lti-fixed-bang-bang", "ideal-moving-impulse",
+                                  "lti-moving-model-terms"])
 def test_fused_kernel_equals_the_reference_kernel(pid, case):
     # reference: the previous kernel (gantry.simulation._kernel_reference), which reads W(x_H) and the
     # Sherman-Morrison data from stage tables built in numpy; the fused kernel evaluates them itself
@@ -494,6 +495,12 @@ def test_fused_kernel_equals_the_reference_kernel(pid, case):
         params = PROTOTYPE
         sc = Scenario(name=case, beam_profile=thesis_profile(25, "bang-bang"), horizon=0.6, controller=pid,
                       head_fixed=0.4)
+    elif case == "lti-moving-model-terms":
+        # every optional unmodelled term on (issue 27, item 5)
+        params = STICTION
+        sc = Scenario(name=case, beam_profile=thesis_profile(50, "bang-bang"), horizon=0.6, controller=pid,
+                      head_profile=head_profile(x_start=0.2, x_end=0.3),
+                      model_terms=ModelTerms(current_loop_tau=5e-4, belt_stiffness_change=0.4, joint_clearance=3e-5))
     else:
         params = PROTOTYPE
         sc = Scenario(name=case, beam_profile=thesis_profile(25, "smooth"), horizon=0.6, controller=pid,

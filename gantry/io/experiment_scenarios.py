@@ -114,6 +114,17 @@ class EnsembleSpec(StrictRecord):
         return {k: (float(b[0]), float(b[1])) for k, b in self.parameters.items()}
 
 
+class ModelTermsSpec(StrictRecord):
+    """Optional prototype effects the thesis's model leaves out (docs/uncertainty.md, "The thesis's LTI
+    degradation"; :class:`gantry.simulation.scenario.ModelTerms`). All 0 (default): the thesis's model."""
+
+    current_loop_tau_ms: Annotated[float, within(0, 2, "time constant of the current loop as a first-order lag",
+                                                  " ms")] = 0.0
+    belt_stiffness_change: Annotated[float, within(-0.5, 0.5, "relative change of the belt stiffness over the "
+                                                               "0.5 m stroke")] = 0.0
+    joint_clearance_um: Annotated[float, within(0, 100, "clearance in the belt and joint coupling", " um")] = 0.0
+
+
 class SimulationSpec(StrictRecord):
     """Simulation settings (docs/simulation.md).
 
@@ -139,6 +150,8 @@ class SimulationSpec(StrictRecord):
     mcap: bool = True
     ensemble: EnsembleSpec | None = Field(None, description="Run every scenario as an ensemble over the model's "
                                                             "uncertainty (docs/uncertainty.md); null: nominal only.")
+    model_terms: ModelTermsSpec = Field(default_factory=ModelTermsSpec,
+                                        description="Optional unmodelled prototype effects (all 0: none).")
     delay_samples: Annotated[int, within(0, L.DELAY_SAMPLES_MAX, "computation delay of the digital controller "
                                                                   "in samples")] = Field(
         0, description="0: the command computed at t_k is applied at t_k (the thesis's simulation); 1: at t_k+1.")

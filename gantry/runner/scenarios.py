@@ -67,16 +67,20 @@ def runner_scenario(name: str, beam_profile: Any, horizon: float, controller: An
     SimulationSpec`; default: its defaults), ``n_modes`` its ``model.n_modes``.
     """
     from gantry.io.experiment_scenarios import SimulationSpec
-    from gantry.simulation.scenario import FrictionSplit, Scenario
+    from gantry.simulation.scenario import FrictionSplit, ModelTerms, Scenario
 
     sim = simulation if simulation is not None else SimulationSpec()
+    mt = sim.model_terms
     T = float(getattr(controller, "T", 1e-4) or 1e-4)
     return Scenario(name=name, beam_profile=beam_profile, horizon=horizon, controller=controller,
                     head_profile=head_profile, head_fixed=head_fixed, actuator=sim.actuator,
                     friction=FrictionSplit(joint_fraction=sim.friction_joint_fraction),
                     n_sub=sim.n_sub, N=n_modes, quantize=sim.quantize,
                     log_decimation=max(1, int(round(1.0 / (sim.log_rate_hz * T)))),
-                    experiment=experiment, delay_samples=sim.delay_samples)
+                    experiment=experiment, delay_samples=sim.delay_samples,
+                    model_terms=ModelTerms(current_loop_tau=mt.current_loop_tau_ms * 1e-3,
+                                           belt_stiffness_change=mt.belt_stiffness_change,
+                                           joint_clearance=mt.joint_clearance_um * 1e-6))
 
 
 def build_jobs(exp: Experiment, opts: RunOptions) -> list[ScenarioJob]:

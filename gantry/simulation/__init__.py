@@ -6,10 +6,10 @@ Public API::
 """
 
 from gantry.simulation.controller import DiscreteLTI, PositionController, ScheduledGrid, as_position_controller
-from gantry.simulation.scenario import FrictionSplit, HeadAxis, Scenario
+from gantry.simulation.scenario import FrictionSplit, HeadAxis, ModelTerms, Scenario
 from gantry.simulation.result import ScenarioMetrics, SimulationResult
 from gantry.simulation.simulator import simulate, simulate_many
 
 __all__ = ["DiscreteLTI", "ScheduledGrid", "PositionController", "as_position_controller",
-           "FrictionSplit", "HeadAxis", "Scenario", "ScenarioMetrics", "SimulationResult",
+           "FrictionSplit", "HeadAxis", "ModelTerms", "Scenario", "ScenarioMetrics", "SimulationResult",
            "simulate", "simulate_many"]

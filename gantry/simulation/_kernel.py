@@ -163,9 +163,39 @@ def _solve_friction2(v0J, v0T, G00, G01, G10, G11, dt, FcJ, FvJ, FcT, FvT, ks):
     return _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks)
 
 
+#: The stroke over which ``belt_stiffness_change`` is the relative change of the belt stiffness [m].
+BELT_STROKE = 0.5
+
+
+@njit(cache=True, inline="always")
+def _belt_force(k, r1, phi, yJ, kappa, clear):
+    """Belt force F_ty = k (r_1 phi_1 - y_J) (2.23), with the optional unmodelled terms (docs/uncertainty.md,
+    item 5): stiffness k (1 + kappa y_J / BELT_STROKE) (the belt tension varying along the stroke) and a
+    clearance ``clear`` [m] in the belt and joint coupling (no force within +-clear/2). Both 0: (2.23)."""
+    d = r1 * phi - yJ
+    if clear > 0.0:
+        half = 0.5 * clear
+        if d > half:
+            d -= half
+        elif d < -half:
+            d += half
+        else:
+            d = 0.0
+    if kappa != 0.0:
+        return k * (1.0 + kappa * yJ / BELT_STROKE) * d
+    return k * d
+
+
+@njit(cache=True, inline="always")
+def _current_lag(a, u_lag, u_in):
+    """The current loop as a first-order lag of the motor torque, ZOH at the sample rate:
+    u_lag <- a u_lag + (1 - a) u_in, a = exp(-T / tau_i) (docs/uncertainty.md, item 5; a = 0: no lag)."""
+    return a * u_lag + (1.0 - a) * u_in
+
+
 @njit(cache=True, inline="always")
 def _actuator_command(mode, closed_loop, uK, z0, yJ, yJm, xt, k, r1, qrot, ad, bd0, bd1, ct, dt0, dt1, g, tc,
-                      i_max, F_max_ideal):
+                      i_max, F_max_ideal, kappa, clear):
     """Actuator input over the next sample: inner loop (3.5) from r~ = u_K / k and y~ = r_1 phi_1 - y_J
     (measured), torque and current command (2.26) with the drive limit (mode 0), or the ideal actuator
     (3.6) driven by u_K (mode 1). z0: phi_1 or the actuator state. Returns (u_in, F_ty, limit active,
@@ -186,7 +216,7 @@ def _actuator_command(mode, closed_loop, uK, z0, yJ, yJm, xt, k, r1, qrot, ad, b
         iq, sat = _limit(T1 / tc, i_max)
         T1 = iq * tc
         u_in = T1
-        Fty = k * (r1 * z0 - yJ)
+        Fty = _belt_force(k, r1, z0, yJ, kappa, clear)
     else:
         u_in, sat = _limit(uK, F_max_ideal)
         Fty = z0
@@ -286,9 +316,10 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
-               xi0, q0, qd0, z0, scheme, delay, out, q_out):
+               xi0, q0, qd0, z0, scheme, delay, terms, out, q_out):
     """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps) and ``q_out`` (N+1, n_steps), the
-    modal coordinates q(t_k) of (2.17).
+    modal coordinates q(t_k) of (2.17). ``terms`` = (a, kappa, clearance): the optional unmodelled terms
+    (:func:`_current_lag`, :func:`_belt_force`; all 0: the nominal model).
 
     ``x_st`` is the head position at the stage times (module docstring);
     with ``w_fixed`` non-empty the head is fixed and ``w_fixed = W(x_H)``
@@ -310,6 +341,8 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
     xi_new = np.zeros(nk)
     xt = 0.0
     u_held = 0.0   # actuator command held over the first sample with delay = 1 (at rest: 0)
+    lag_a, kappa, clear = terms[0], terms[1], terms[2]
+    u_lag = 0.0    # the lagged motor torque (at rest: 0)
     yv = np.zeros(ny)
     # interpolated controller matrices (4.28), recomputed only when the weights change
     Ab = np.zeros((nk, nk)); Bb = np.zeros((nk, ny)); Cb = np.zeros(nk); Db = np.zeros(ny)
@@ -449,12 +482,16 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
                 xi[a] = xi_new[a]
         # ---------------- actuator command
         u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
-                                                           ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal)
+                                                           ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal,
+                                                           kappa, clear)
         if delay > 0:
             # computation delay of one sample: the command computed at t_k is applied from t_k+1 on
             u_now = u_in
             u_in = u_held
             u_held = u_now
+        if lag_a > 0.0 and mode == 0:
+            u_lag = _current_lag(lag_a, u_lag, u_in)
+            u_in = u_lag
         # ---------------- log the sample
         rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
                              _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,
@@ -515,7 +552,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
                     for i in range(n):
                         yJs += W0[i] * Yq[st, i]
                     if mode == 0:
-                        Ftys = k * (r1 * Yz[st, 0] - yJs)
+                        Ftys = _belt_force(k, r1, Yz[st, 0], yJs, kappa, clear)
                         SEz[st, 0] = Yz[st, 1]
                         SEz[st, 1] = (-r1 * Ftys + u_in) / J1
                     else:

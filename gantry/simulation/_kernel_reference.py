@@ -24,8 +24,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gantry.simulation._kernel import (ARS_AE, ARS_AI, ARS_ROW, ROWS_PER_STEP, _actuator_command, _controller_input,
-                                       _corner_weights, _friction, _grid_weights, _quant, _sample_record,
+from gantry.simulation._kernel import (ARS_AE, ARS_AI, ARS_ROW, ROWS_PER_STEP, _actuator_command, _belt_force,
+                                       _controller_input, _current_lag, _corner_weights, _friction, _grid_weights, _quant, _sample_record,
                                        _solve_friction2, _write_record)
 
 
@@ -84,7 +84,7 @@ def _friction_step(qd, a0, al, G, W0, Wl, dt, FcJ, FvJ, FcT, FvT, ks, corr):
 
 @njit(cache=True)
 def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz, tmp, tmp2,
-           Wl, FcJ, FvJ, FcT, FvT, ks, fr_in):
+           Wl, FcJ, FvJ, FcT, FvT, ks, fr_in, kappa, clear):
     """y-axis dynamics; friction included only if ``fr_in`` (explicit scheme)."""
     n = q.size
     yJ = 0.0
@@ -101,7 +101,7 @@ def _deriv(q, qd, z, w, u, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, dq, dqd, dz
     for i in range(n):
         yJ += W0[i] * q[i]
     if mode == 0:
-        Fty = k * (r1 * z[0] - yJ)
+        Fty = _belt_force(k, r1, z[0], yJ, kappa, clear)
         dz[0] = z[1]
         dz[1] = (-r1 * Fty + u) / J1
     else:
@@ -123,7 +123,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                ad, bd0, bd1, ct, dt0, dt1, wt, zt,
                FcJ, FvJ, FcT, FvT, ks, qlin, qrot,
                KA, KB, KC, KD, th0, dth, rate0, rate1, in_idx, closed_loop,
-               xi0, q0, qd0, z0, scheme, delay, out, q_out):
+               xi0, q0, qd0, z0, scheme, delay, terms, out, q_out):
     """Closed-loop y-axis simulation; fills ``out`` (N_CH, n_steps) and ``q_out`` (N+1, n_steps), the
     modal coordinates q(t_k) of (2.17).
 
@@ -141,6 +141,8 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
     xi_new = np.zeros(nk)
     xt = 0.0
     u_held = 0.0   # actuator command held over the first sample with delay = 1 (at rest: 0)
+    lag_a, kappa, clear = terms[0], terms[1], terms[2]
+    u_lag = 0.0
     yv = np.zeros(ny)
     # RK4 work arrays
     k1q = np.zeros(n); k1v = np.zeros(n); k1z = np.zeros(2)
@@ -201,12 +203,16 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                 xi[a] = xi_new[a]
         # ---------------- actuator command
         u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
-                                                           ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal)
+                                                           ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal,
+                                                           kappa, clear)
         if delay > 0:
             # computation delay of one sample: the command computed at t_k is applied from t_k+1 on
             u_now = u_in
             u_in = u_held
             u_held = u_now
+        if lag_a > 0.0 and mode == 0:
+            u_lag = _current_lag(lag_a, u_lag, u_in)
+            u_in = u_lag
         # ---------------- log the sample
         rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
                              _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,
@@ -239,7 +245,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                                            FcJ, FvJ, FcT, FvT, ks, SIv[st])
                     if st < 4:
                         _deriv(Yq[st], Yv[st], Yz[st], w_st, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt,
-                               SEq[st], SEv[st], SEz[st], tmp, tmp2, Wl, FcJ, FvJ, FcT, FvT, ks, False)
+                               SEq[st], SEv[st], SEz[st], tmp, tmp2, Wl, FcJ, FvJ, FcT, FvT, ks, False, kappa, clear)
                 for i in range(n):
                     q[i] = Yq[4, i]
                     qd[i] = Yv[4, i]
@@ -251,28 +257,28 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
                 else:
                     wa = Wtab[j0]; wm = Wtab[j0 + 1]; wb = Wtab[j0 + ROWS_PER_STEP]
                 _deriv(q, qd, z, wa, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k1q, k1v, k1z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True, kappa, clear)
                 for i in range(n):
                     qs[i] = q[i] + 0.5 * h * k1q[i]
                     vs[i] = qd[i] + 0.5 * h * k1v[i]
                 zs[0] = z[0] + 0.5 * h * k1z[0]
                 zs[1] = z[1] + 0.5 * h * k1z[1]
                 _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k2q, k2v, k2z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True, kappa, clear)
                 for i in range(n):
                     qs[i] = q[i] + 0.5 * h * k2q[i]
                     vs[i] = qd[i] + 0.5 * h * k2v[i]
                 zs[0] = z[0] + 0.5 * h * k2z[0]
                 zs[1] = z[1] + 0.5 * h * k2z[1]
                 _deriv(qs, vs, zs, wm, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k3q, k3v, k3z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True, kappa, clear)
                 for i in range(n):
                     qs[i] = q[i] + h * k3q[i]
                     vs[i] = qd[i] + h * k3v[i]
                 zs[0] = z[0] + h * k3z[0]
                 zs[1] = z[1] + h * k3z[1]
                 _deriv(qs, vs, zs, wb, u_in, om2, cd, W0, MH, mode, k, r1, J1, wt, zt, k4q, k4v, k4z, tmp, tmp2,
-                       Wl, FcJ, FvJ, FcT, FvT, ks, True)
+                       Wl, FcJ, FvJ, FcT, FvT, ks, True, kappa, clear)
                 for i in range(n):
                     q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i])
                     qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])

@@ -211,7 +211,7 @@ def prepare_scenario(scenario: Scenario, params: GantryParameters) -> KernelSetu
                 FcJ=FcJ, FvJ=FvJ, FcT=FcT, FvT=FvT, ks=ks, qlin=qlin, qrot=qrot,
                 KA=KA, KB=KB, KC=KC, KD=KD, th0=th0, dth=dth, rate0=rate0, rate1=rate1, in_idx=in_idx,
                 closed_loop=ctrl is not None, xi0=xi0, q0=q0, qd0=np.zeros(n), z0=z0, scheme=SCHEME,
-                delay=scenario.delay_samples)
+                delay=scenario.delay_samples, terms=scenario.model_terms.kernel_terms(T))
     info = {
         "T": T, "n_sub": n_sub, "h": T / n_sub, "N": scenario.N, "actuator": scenario.actuator,
         "friction_joint_fraction": fs.joint_fraction, "friction_scale": fs.scale,
@@ -220,6 +220,9 @@ def prepare_scenario(scenario: Scenario, params: GantryParameters) -> KernelSetu
         "i_max": i_max, "head": "fixed" if head.fixed else "moving",
         "head_fixed": scenario.head_fixed, "motion_duration": t_motion, "horizon": scenario.horizon,
         "delay_samples": scenario.delay_samples, "inner_loop": scenario.inner_loop.label,
+        "current_loop_tau": scenario.model_terms.current_loop_tau,
+        "belt_stiffness_change": scenario.model_terms.belt_stiffness_change,
+        "joint_clearance": scenario.model_terms.joint_clearance,
         "inner_loop_prewarp": scenario.inner_loop.prewarp, "head_axis_T": head.T_axis,
     }
     return KernelSetup(scenario=scenario, plant=plant, head=head, ctrl=ctrl, controller_id=controller_id, t=t,

@@ -81,6 +81,42 @@ class FrictionSplit:
         return cls(scale=0.0)
 
 
+#: Bounds of the optional unmodelled terms (:class:`ModelTerms`), physical ranges (docs/uncertainty.md, item 5).
+MODEL_TERM_BOUNDS = {"current_loop_tau": (0.0, 2e-3), "belt_stiffness_change": (-0.5, 0.5),
+                     "joint_clearance": (0.0, 1e-4)}
+
+
+@dataclass(frozen=True)
+class ModelTerms:
+    """Prototype effects the thesis's model (Chapter 2) leaves out, each optional (all 0: the nominal model).
+
+    Attributes
+    ----------
+    current_loop_tau : float
+        Time constant [s] of the motor's current loop as a first-order lag of the torque command (the thesis
+        takes the current loop as ideal, Section 2.2); in [0, 2e-3] s (a 80 Hz - infinite bandwidth loop).
+    belt_stiffness_change : float
+        Relative change kappa of the belt stiffness over the 0.5 m stroke, k(y_J) = k (1 + kappa y_J / 0.5 m)
+        (the belt tension that varies, Chapter 6); in [-0.5, 0.5].
+    joint_clearance : float
+        Clearance [m] in the belt and joint coupling: no belt force within +-clearance/2 of the unstretched
+        belt; in [0, 1e-4] m.
+    """
+
+    current_loop_tau: float = 0.0
+    belt_stiffness_change: float = 0.0
+    joint_clearance: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, (lo, hi) in MODEL_TERM_BOUNDS.items():
+            object.__setattr__(self, name, require_in_range(name, getattr(self, name), lo, hi))
+
+    def kernel_terms(self, T: float) -> np.ndarray:
+        """(a, kappa, clearance) for the kernel: a = exp(-T / tau) of the current loop (0: none)."""
+        a = float(np.exp(-T / self.current_loop_tau)) if self.current_loop_tau > 0 else 0.0
+        return np.array([a, float(self.belt_stiffness_change), float(self.joint_clearance)])
+
+
 @dataclass(frozen=True)
 class HeadAxis:
     """x-axis model and position controller of the head (2.25), Section 3.6.
@@ -198,6 +234,9 @@ class Scenario:
         Parameters the inner-loop compensator (3.5) was designed with, when they differ from the simulated
         plant's (an ensemble member with another belt stiffness keeps the nominal compensator); None: the
         plant's own.
+    model_terms : ModelTerms
+        The optional unmodelled prototype effects (current-loop lag, belt stiffness along the stroke, joint
+        clearance); default: none (the thesis's model).
     """
 
     name: str
@@ -221,6 +260,7 @@ class Scenario:
     initial_offset: float = 0.0
     start_delay: float = 0.0
     compensator_params: object | None = None
+    model_terms: ModelTerms = field(default_factory=ModelTerms)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -248,6 +288,9 @@ class Scenario:
         if isinstance(self.delay_samples, bool) or self.delay_samples not in DELAYS:
             raise ConfigError(f"The 'delay_samples' parameter must be one of {list(DELAYS)}. "
                               f"Got {self.delay_samples!r} instead.")
+        if not isinstance(self.model_terms, ModelTerms):
+            raise ConfigError(f"The 'model_terms' parameter must be a ModelTerms. Got "
+                              f"{type(self.model_terms).__name__} instead.")
         if not isinstance(self.inner_loop, Discretization):
             raise ConfigError(f"The 'inner_loop' parameter must be a Discretization. Got "
                               f"{type(self.inner_loop).__name__} instead.")
