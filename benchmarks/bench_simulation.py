@@ -13,7 +13,10 @@ the medians of the per-round ratios are printed:
 * the previous kernel, kept as the reference (``simulate(..., kernel="reference")``) -> previous /
   current, for simulate() and for the kernels;
 * ``write_mcap`` of the run: its serialization (with the Foxglove scene, uncompressed, and without
-  the scene) and its atomic file write, against simulate() (target: serialization < 10 %).
+  the scene) and its atomic file write, against simulate() (target: serialization < 10 %);
+* the same move at the runner's own settings (``gantry.scenario`` with ``experiments/gs2.yaml``'s
+  simulation section: n_sub = 4, friction half at the joint), ``simulate()`` against the limit loop at the
+  same step (its 4 substeps) -> target <= 2 (issue 27).
 
 Run:  python benchmarks/bench_simulation.py [--rounds 9]
       python benchmarks/bench_simulation.py --scaling    (+ cost vs the number of modes N)
@@ -42,6 +45,7 @@ from limit_loop import limit_loop  # noqa: E402
 TARGET_RT = 50.0        # simulate() of 1 s at least 50x faster than real time
 TARGET_LIMIT = 3.0      # kernel within 3x of the limit loop
 TARGET_MCAP = 0.10      # MCAP serialization below 10 % of simulate()
+TARGET_RUNNER = 2.0     # issue 27: one run at the runner's own settings within 2x of the limit loop at the same step
 
 
 def gs2_controller():
@@ -65,6 +69,19 @@ def gs2_scenario(horizon: float = 1.0, **kw) -> tuple[Scenario, object]:
     sc = Scenario(name="bench-gs2", beam_profile=thesis_profile(500, "smooth"), horizon=horizon,
                   controller=gs2_controller(), head_profile=head_profile(), **kw)
     return sc, simulation_parameters(PROTOTYPE, "stiction")
+
+
+def runner_gs2_scenario(horizon: float = 1.0) -> tuple[Scenario, object]:
+    """(scenario, simulation parameters) of the same run as ``gantry simulate experiments/gs2.yaml`` builds it
+    (``gantry.scenario``: the experiment's simulation settings, n_sub = 4, friction half at the joint)."""
+    import gantry
+    from gantry.io.experiment_loader import load_experiment
+    from gantry.runner.scenarios import simulation_parameters
+
+    exp = load_experiment(ROOT / "experiments" / "gs2.yaml")
+    sc = gantry.scenario("bench-gs2-runner", thesis_profile(500, "smooth"), horizon, gs2_controller(),
+                         head_profile=head_profile(), simulation=exp.simulation)
+    return sc, simulation_parameters(exp.model.parameters(), exp.simulation.friction_model)
 
 
 def limit_call(setup):
@@ -97,6 +114,8 @@ def main(rounds: int) -> None:
     sc, params = gs2_scenario()
     setup = S.prepare_scenario(sc, params)
     limit = limit_call(setup)
+    rsc, rparams = runner_gs2_scenario()
+    rlimit = limit_call(S.prepare_scenario(rsc, rparams))    # the limit loop's 4 substeps = the runner's n_sub
     written: dict[str, float] = {}
     orig_write = mcap_log.atomic_write_bytes
 
@@ -110,13 +129,22 @@ def main(rounds: int) -> None:
     res = simulate(sc, params=params)             # compile / load the numba caches
     simulate(sc, params=params, kernel="reference")
     limit()
+    simulate(rsc, params=rparams)
+    rlimit()
     import tempfile
 
     tmp = Path(tempfile.mkdtemp())
     mcap_log.write_mcap(res, tmp / "warm.mcap")
     t = {k: [] for k in ("sim", "kernel", "limit", "ref_sim", "ref_kernel", "mcap_ser", "mcap_file", "mcap_raw",
-                         "mcap_noscene")}
+                         "mcap_noscene", "runner_sim", "runner_kernel", "runner_limit")}
     for _ in range(rounds):
+        t0 = time.perf_counter()
+        rres = simulate(rsc, params=rparams)
+        t["runner_sim"].append(time.perf_counter() - t0)
+        t["runner_kernel"].append(rres.info["kernel_time_s"])
+        t0 = time.perf_counter()
+        rlimit()
+        t["runner_limit"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         res = simulate(sc, params=params)
         t["sim"].append(time.perf_counter() - t0)
@@ -166,10 +194,23 @@ def main(rounds: int) -> None:
     print(_ratio_line("MCAP serialization, no 3-D scene / simulate()", t["mcap_noscene"], t["sim"]))
     print(_ratio_line("MCAP serialization + file write / simulate()", np.add(t["mcap_ser"], t["mcap_file"]),
                       t["sim"]))
+    print(f"the runner's own settings (gantry.scenario with experiments/gs2.yaml's simulation: n_sub = {rsc.n_sub}, "
+          f"friction {rsc.friction.joint_fraction:g} at the joint, stiction):")
+    for k, lab in (("runner_sim", "simulate()"), ("runner_kernel", "  fused kernel alone"),
+                   ("runner_limit", "limit loop (RK4, 4 substeps: the same step)")):
+        print(f"  {lab:44s} {1e3 * med[k]:8.2f}")
+    rr = float(np.median(np.asarray(t["runner_sim"]) / np.asarray(t["runner_limit"])))
+    print(f"  {'real-time factor of simulate()':44s} {1.0 / med['runner_sim']:7.1f}x")
+    print(f"  {'simulate() / limit loop, same step':44s} {rr:7.2f}   target <= {TARGET_RUNNER:.0f} -> "
+          f"{'OK' if rr <= TARGET_RUNNER else 'MISSED'}")
+    print(_ratio_line("fused kernel / limit loop, same step", t["runner_kernel"], t["runner_limit"]))
     diff = max(float(np.max(np.abs(res[k] - ref[k]))) / max(float(np.max(np.abs(ref[k]))), 1e-300)
                for k in ("y_J", "y_T", "y_H", "v_J", "u_K", "i_q"))
+    def ms(st) -> str:
+        return f"{st.time_ms:.4f} ms" if st.settled else "not settled"
+
     print(f"fused vs reference: largest trace difference {diff:.1e} of the peak; joint settling "
-          f"{res.metrics.joint.time_ms:.4f} / {ref.metrics.joint.time_ms:.4f} ms")
+          f"{ms(res.metrics.joint)} / {ms(ref.metrics.joint)}")
 
 
 def scaling(rounds: int = 5) -> None:
