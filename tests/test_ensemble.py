@@ -227,3 +227,44 @@ def test_sensitivity_rows_group_the_head_cases_of_a_table_by_their_worst_member(
     assert (row["controller"], row["table"], row["parameter"], row["cells"], row["members"]) == \
         ("LTI", "4.1", "k", 2, 6)
     assert row["rho"] == pytest.approx(1.0)
+    assert row["S1"] is None                       # 6 members: too few for the first-order index (8)
+
+
+def test_sensitivity_rows_carry_the_first_order_index_of_the_same_members():
+    # reference: first_order_indices called on the same members' worst times
+    from gantry.analysis.sensitivity import first_order_indices
+    from gantry.runner.ensemble_tables import sensitivity_rows
+
+    rng = np.random.default_rng(5)
+    k, fc = rng.uniform(0.5, 1.5, 16), rng.uniform(0.5, 1.5, 16)
+    times = (300 + 80 * k).tolist()
+    runs = [{"member": i, "k": k[i], "F_c": fc[i], "joint_ms": t, "tip_ms": t} for i, t in enumerate(times)]
+    rows = sensitivity_rows([{"controller": "LTI", "tables": ["4.2"], "head": "moving", "ensemble": {"runs": runs}}])
+    ref = {f.parameter: f for f in first_order_indices({"k": k, "F_c": fc}, times)}
+    assert {r["parameter"]: r["S1"] for r in rows} == {p: f.rho for p, f in ref.items()}
+    assert next(r for r in rows if r["parameter"] == "k")["S1_resolved"]
+
+
+def test_first_order_indices_against_the_analytic_sobol_indices():
+    # reference: Y = X1 + 0.5 X2 with X1, X2 ~ U(0, 1) independent and X3 without effect: first-order indices
+    # S1 = 1 / 1.25 = 0.8, S2 = 0.25 / 1.25 = 0.2, S3 = 0 (variance shares of a linear model); on ranks and
+    # with bins of width 1/M the estimate is S (1 - 1/M^2) for a linear effect (within-bin variance), so M = 16
+    from gantry.analysis.sensitivity import first_order_indices
+
+    rng = np.random.default_rng(3)
+    x = rng.uniform(size=(3, 1024))
+    y = x[0] + 0.5 * x[1]
+    out = {s.parameter: s for s in first_order_indices({"x1": x[0], "x2": x[1], "x3": x[2]}, y.tolist(),
+                                                       bins=16, n_boot=200)}
+    assert out["x1"].rho == pytest.approx(0.8, abs=0.05) and out["x2"].rho == pytest.approx(0.2, abs=0.05)
+    assert abs(out["x3"].rho) < 0.03 and not out["x3"].resolved and out["x1"].resolved
+    # a non-monotone effect: Spearman's rho near 0, the first-order index clearly not
+    from gantry.analysis.sensitivity import rank_sensitivities
+
+    u = rng.uniform(-1, 1, 256)
+    v = (u ** 2).tolist()
+    (rho,) = rank_sensitivities({"u": u}, v, n_boot=200)
+    (s1,) = first_order_indices({"u": u}, v, n_boot=200)
+    assert not rho.resolved and s1.rho > 0.7 and s1.resolved
+    with pytest.raises(ValueError, match="at least 8 members"):
+        first_order_indices({"a": [1, 2, 3]}, [1.0, 2.0, 3.0])

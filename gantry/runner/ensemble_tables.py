@@ -4,7 +4,8 @@
   the thesis's percentile (:func:`gantry.analysis.distribution.summarize`), and every member's time.
 * :func:`sensitivity_rows` / :func:`sensitivity_table` (table ``ensemble_sensitivity``): per design and
   0.5 m table (4.1 smooth, 4.2 bang-bang), Spearman's rho of each uncertain parameter against the group's
-  worst settling time over its head cases (:func:`gantry.analysis.sensitivity.rank_sensitivities`).
+  worst settling time over its head cases (:func:`gantry.analysis.sensitivity.rank_sensitivities`), and the
+  first-order variance-based index of each (:func:`gantry.analysis.sensitivity.first_order_indices`).
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def sensitivity_rows(scenarios: list[dict[str, Any]]) -> list[dict[str, Any]]:
     The group's value of member m is the worst over the group's cells (head cases) of the worse of joint and
     tip; a member that does not settle in one of them ranks last.
     """
-    from gantry.analysis.sensitivity import rank_sensitivities
+    from gantry.analysis.sensitivity import first_order_indices, rank_sensitivities
 
     rows: list[dict[str, Any]] = []
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
@@ -76,10 +77,15 @@ def sensitivity_rows(scenarios: list[dict[str, Any]]) -> list[dict[str, Any]]:
         names = [k for k in (*UNCERTAIN_PARAMETERS, *NUISANCE) if all(k in r for r in runs) and
                  len({r[k] for r in runs}) > 1]
         samples = {k: [r[k] for r in runs] for k in names}
+        first = {f.parameter: f for f in first_order_indices(samples, worst)} if n >= 8 else {}
         for rank, sens in enumerate(rank_sensitivities(samples, worst), start=1):
+            f = first.get(sens.parameter)
             rows.append({"controller": ctrl, "table": table, "cells": len(cells), "members": n, "rank": rank,
                          "parameter": sens.parameter, "rho": sens.rho, "rho_low": sens.low, "rho_high": sens.high,
-                         "resolved": sens.resolved})
+                         "resolved": sens.resolved,
+                         "S1": None if f is None else f.rho, "S1_low": None if f is None else f.low,
+                         "S1_high": None if f is None else f.high,
+                         "S1_resolved": None if f is None else f.resolved})
     return rows
 
 
@@ -87,12 +93,15 @@ def sensitivity_table(scenarios: list[dict[str, Any]]) -> TableSpec:
     """Table ``ensemble_sensitivity`` of the rows of ``scenarios/index.json``: what moves the 0.5 m settling times."""
     rows = sensitivity_rows(scenarios)
     return TableSpec("ensemble_sensitivity", "What moves the 0.5 m settling times: Spearman's rho over the ensemble",
-                     rows, ["controller", "table", "rank", "parameter", "rho", "rho_low", "rho_high", "resolved"],
+                     rows, ["controller", "table", "rank", "parameter", "rho", "rho_low", "rho_high", "resolved",
+                            "S1", "S1_low", "S1_high", "S1_resolved"],
                      notes="Per design and table (4.1 smooth, 4.2 bang-bang 0.5 m), the group's value of a member "
                            "is its worst settling time (worse of joint and tip) over the head cases; rho is "
                            "Spearman's rank correlation of each uncertain parameter with it (+1: slower with a "
                            "larger value), with a 90 % percentile-bootstrap interval over the members; "
                            "'resolved': the interval excludes 0. Parameters are factors of the nominal value "
                            "(friction_joint_fraction: the share at the joint; encoder_phase, start_phase: the "
-                           "numerical nuisance). gantry/analysis/sensitivity.py says why rank correlations and not "
-                           "Sobol indices.")
+                           "numerical nuisance). S1: the first-order variance-based index of the parameter on the "
+                           "members' ranks (given-data estimator, bias-corrected: 0 = no effect; it also sees a "
+                           "non-monotone effect), with a 90 % subsampling interval; 'S1_resolved': the interval "
+                           "excludes 0 (gantry/analysis/sensitivity.py: why no Saltelli design).")
