@@ -25,9 +25,10 @@ from typing import Any, Callable
 
 from gantry.io.experiment import Experiment, resolved_dict
 from gantry.io.experiment_loader import load_experiment
-from gantry.io.results import clean_stray_temporaries, inside, write_json, writes_confined_to
+from gantry.io.results import inside, write_json, writes_confined_to
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
+from gantry.runner.preparation import prepare
 from gantry.runner.summary import StageSummary
 
 __all__ = ["RunOptions", "design", "simulate", "sweep", "report", "run", "check", "robustness", "bench_namerikawa",
@@ -54,13 +55,6 @@ def _record_run(exp: Experiment, path: Path, opts: RunOptions, stage: str, wall:
     if extra:
         rec.setdefault("stages", {})[stage] = extra
     write_json(run_file, rec)
-
-
-def prepare(exp: Experiment, opts: RunOptions) -> None:
-    """Check the results folder and remove stray temporaries of killed runs (before a stage's work)."""
-    opts.prepare(exp.name)
-    for folder in (opts.out_dir(exp.name), opts.cache_dir):
-        clean_stray_temporaries(folder)
 
 
 def _stage(stage: str, path: str | Path, opts: RunOptions | None,

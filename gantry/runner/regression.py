@@ -55,6 +55,7 @@ from gantry.io.limits import MAX_FILE_BYTES
 from gantry.io.results import read_regular, write_json, writes_confined_to
 from gantry.provenance import provenance
 from gantry.runner.options import RunOptions
+from gantry.runner.preparation import prepare
 
 SETTLING_KEYS = ("joint_ms", "tip_ms", "head_y_ms", "head_x_ms")
 #: Mean joint distance to the destination over the last 50 ms [um] (ScenarioMetrics.final_error).
@@ -311,7 +312,6 @@ def baseline_path(path: Path, exp, opts: RunOptions, baseline: str | Path | None
 def run_check(path: Path, opts: RunOptions, *, baseline: str | Path | None = None,
               update: bool = False) -> dict[str, Any]:
     """Rerun the experiment's designs and scenarios and compare with the baseline (``update``: rewrite it)."""
-    from gantry.runner import prepare
     from gantry.runner.designs import run_designs
     from gantry.runner.scenarios import run_scenarios
 

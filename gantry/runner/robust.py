@@ -20,11 +20,11 @@ from gantry.io.results import write_csv, write_json, writes_confined_to
 from gantry.provenance import provenance
 from gantry.reports.writer import TableSpec
 from gantry.runner.options import RunOptions
+from gantry.runner.preparation import prepare
 
 
 def run_robustness(path: Path, opts: RunOptions) -> dict[str, Any]:
     """Run the robustness analysis for every design of the experiment at ``path``."""
-    from gantry.runner import prepare
 
     exp = load_experiment(path, opts.overrides)
     prepare(exp, opts)
