@@ -137,36 +137,28 @@ def main(rounds: int) -> None:
     mcap_log.write_mcap(res, tmp / "warm.mcap")
     t = {k: [] for k in ("sim", "kernel", "limit", "ref_sim", "ref_kernel", "mcap_ser", "mcap_file", "mcap_raw",
                          "mcap_noscene", "runner_sim", "runner_kernel", "runner_limit")}
+
+    def timed(key: str, fn, *args, **kw):
+        """fn(*args, **kw), its wall time appended to t[key]."""
+        t0 = time.perf_counter()
+        out = fn(*args, **kw)
+        t[key].append(time.perf_counter() - t0)
+        return out
+
     for _ in range(rounds):
-        t0 = time.perf_counter()
-        rres = simulate(rsc, params=rparams)
-        t["runner_sim"].append(time.perf_counter() - t0)
-        t["runner_kernel"].append(rres.info["kernel_time_s"])
-        t0 = time.perf_counter()
-        rlimit()
-        t["runner_limit"].append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        res = simulate(sc, params=params)
-        t["sim"].append(time.perf_counter() - t0)
+        t["runner_kernel"].append(timed("runner_sim", simulate, rsc, params=rparams).info["kernel_time_s"])
+        timed("runner_limit", rlimit)
+        res = timed("sim", simulate, sc, params=params)
         t["kernel"].append(res.info["kernel_time_s"])
-        t0 = time.perf_counter()
-        limit()
-        t["limit"].append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        ref = simulate(sc, params=params, kernel="reference")
-        t["ref_sim"].append(time.perf_counter() - t0)
+        timed("limit", limit)
+        ref = timed("ref_sim", simulate, sc, params=params, kernel="reference")
         t["ref_kernel"].append(ref.info["kernel_time_s"])
-        t0 = time.perf_counter()
-        mcap_log.write_mcap(res, tmp / "run.mcap")
-        total = time.perf_counter() - t0
-        t["mcap_file"].append(written["file"])
-        t["mcap_ser"].append(total - written["file"])
-        t0 = time.perf_counter()
-        mcap_log.write_mcap(res, tmp / "raw.mcap", compression="none")
-        t["mcap_raw"].append(time.perf_counter() - t0 - written["file"])
-        t0 = time.perf_counter()
-        mcap_log.write_mcap(res, tmp / "noscene.mcap", scene=False)
-        t["mcap_noscene"].append(time.perf_counter() - t0 - written["file"])
+        # write_mcap: the serialization is its time minus the atomic file write (timed_write)
+        for key, kw in (("mcap_ser", {}), ("mcap_raw", {"compression": "none"}), ("mcap_noscene", {"scene": False})):
+            timed(key, mcap_log.write_mcap, res, tmp / f"{key}.mcap", **kw)
+            t[key][-1] -= written["file"]
+            if key == "mcap_ser":
+                t["mcap_file"].append(written["file"])
     med = {k: float(np.median(v)) for k, v in t.items()}
     print(f"1 s moving-head GS2 scenario (GS2 of experiments/gs2.yaml, q = {sc.controller.theta_grid.size}, "
           f"{sc.controller.n_states} states, stiction, n_sub = {sc.n_sub}); medians of {rounds} rounds [ms]:")

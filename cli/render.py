@@ -31,8 +31,7 @@ class _Bar:
 
     def note(self, text: str) -> None:
         """Show what the items are doing now: the last event of each (keyed by the text before ': ')."""
-        key, _, rest = text.partition(": ")
-        self._now[key] = text
+        self._now[text.partition(": ")[0]] = text
         self._p.update(self._t, status=" | ".join(self._now.values()))
 
 

@@ -208,3 +208,10 @@ class GantryParameters:
 
 PROTOTYPE = GantryParameters()
 """The Siemens prototype gantry robot of the thesis (Table 2.1)."""
+
+
+#: Bounds of the optional unmodelled prototype effects (SI: s, -, m), their physical ranges
+#: (docs/uncertainty.md, "The thesis's LTI degradation"): checked by
+#: :class:`gantry.simulation.scenario.ModelTerms` and by the experiment field ``simulation.model_terms``.
+MODEL_TERM_BOUNDS = {"current_loop_tau": (0.0, 2e-3), "belt_stiffness_change": (-0.5, 0.5),
+                     "joint_clearance": (0.0, 1e-4)}

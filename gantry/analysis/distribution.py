@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
@@ -74,9 +74,16 @@ class CellDistribution:
                 "thesis_percentile": self.thesis_percentile}
 
 
-def _times(times_ms: Sequence[float | None]) -> np.ndarray:
+def settling_array(times_ms: Sequence[float | None]) -> np.ndarray:
     """Settling times with None (not settled) as +inf."""
     return np.array([math.inf if t is None else float(t) for t in times_ms], dtype=float)
+
+
+def worst_of(times_ms: Iterable[float | None]) -> float | None:
+    """The latest of several settling times (a cell's joint and tip, a member's signals); None (not settled)
+    when any of them did not settle, or there are none."""
+    vals = list(times_ms)
+    return None if not vals or any(v is None for v in vals) else max(vals)
 
 
 def _finite(v: float) -> float | None:
@@ -87,7 +94,7 @@ def thesis_percentile(times_ms: Sequence[float | None], thesis_ms: float | None)
     """Percentile of ``thesis_ms`` among the members' times: 100 * (#earlier + #equal / 2) / #members."""
     if thesis_ms is None or len(times_ms) == 0:
         return None
-    t = _times(times_ms)
+    t = settling_array(times_ms)
     below = float(np.count_nonzero(t < thesis_ms))
     equal = float(np.count_nonzero(t == thesis_ms))
     return 100.0 * (below + 0.5 * equal) / t.size
@@ -103,7 +110,7 @@ def median_interval(times_ms: Sequence[float | None], confidence: float = 0.999)
     """
     from scipy.stats import binom
 
-    t = np.sort(_times(times_ms))
+    t = np.sort(settling_array(times_ms))
     n = t.size
     if n == 0:
         raise ValueError("median_interval: no members.")
@@ -123,7 +130,7 @@ def summarize(times_ms: Sequence[float | None], thesis_ms: float | None = None) 
     """
     if len(times_ms) == 0:
         raise ValueError("summarize: an ensemble has at least one member (the nominal run).")
-    t = _times(times_ms)
+    t = settling_array(times_ms)
     p10, p50, p90 = np.quantile(t, [0.1, 0.5, 0.9], method="inverted_cdf")
     return CellDistribution(members=int(t.size), nominal_ms=_finite(t[0]), median_ms=_finite(p50),
                             p10_ms=_finite(p10), p90_ms=_finite(p90),

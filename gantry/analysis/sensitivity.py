@@ -33,6 +33,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from gantry.analysis.distribution import settling_array
+
 __all__ = ["Sensitivity", "rank_sensitivities", "first_order_indices"]
 
 
@@ -75,7 +77,7 @@ def rank_sensitivities(samples: Mapping[str, Sequence[float]], times_ms: Sequenc
     ValueError
         Fewer than 4 members, or a parameter with another number of values than there are times.
     """
-    y = np.array([math.inf if t is None else float(t) for t in times_ms])
+    y = settling_array(times_ms)
     n = y.size
     if n < 4:
         raise ValueError(f"rank_sensitivities: at least 4 members are needed; got {n}.")
@@ -126,7 +128,7 @@ def first_order_indices(samples: Mapping[str, Sequence[float]], times_ms: Sequen
     """
     from scipy.stats import rankdata
 
-    y = np.array([math.inf if t is None else float(t) for t in times_ms])
+    y = settling_array(times_ms)
     n = y.size
     if n < 8:
         raise ValueError(f"first_order_indices: at least 8 members are needed; got {n}.")

@@ -13,6 +13,7 @@ from pydantic import AfterValidator, Discriminator, Field, Tag, field_validator
 
 from gantry.io import limits as L
 from gantry.io.experiment_fields import PositiveFloat, SafeName, StrictRecord, move_length, within
+from gantry.params import MODEL_TERM_BOUNDS
 
 __all__ = ["ExplicitProfile", "NamedProfile", "OptimalProfile", "ProfileSpec", "ScenarioTable", "ScenarioSpec",
            "EnsembleSpec", "SimulationSpec"]
@@ -114,15 +115,22 @@ class EnsembleSpec(StrictRecord):
         return {k: (float(b[0]), float(b[1])) for k, b in self.parameters.items()}
 
 
+def _term_bounds(name: str, unit: float) -> tuple[float, float]:
+    """The bounds of a model term (:data:`gantry.params.MODEL_TERM_BOUNDS`, SI) in the field's unit."""
+    lo, hi = MODEL_TERM_BOUNDS[name]
+    return lo * unit, hi * unit
+
+
 class ModelTermsSpec(StrictRecord):
     """Optional prototype effects the thesis's model leaves out (docs/uncertainty.md, "The thesis's LTI
     degradation"; :class:`gantry.simulation.scenario.ModelTerms`). All 0 (default): the thesis's model."""
 
-    current_loop_tau_ms: Annotated[float, within(0, 2, "time constant of the current loop as a first-order lag",
-                                                  " ms")] = 0.0
-    belt_stiffness_change: Annotated[float, within(-0.5, 0.5, "relative change of the belt stiffness over the "
-                                                               "0.5 m stroke")] = 0.0
-    joint_clearance_um: Annotated[float, within(0, 100, "clearance in the belt and joint coupling", " um")] = 0.0
+    current_loop_tau_ms: Annotated[float, within(*_term_bounds("current_loop_tau", 1e3), "time constant of the "
+                                                  "current loop as a first-order lag", " ms")] = 0.0
+    belt_stiffness_change: Annotated[float, within(*_term_bounds("belt_stiffness_change", 1.0), "relative change "
+                                                   "of the belt stiffness over the 0.5 m stroke")] = 0.0
+    joint_clearance_um: Annotated[float, within(*_term_bounds("joint_clearance", 1e6), "clearance in the belt and "
+                                                "joint coupling", " um")] = 0.0
 
 
 class SimulationSpec(StrictRecord):

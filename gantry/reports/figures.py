@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from gantry.analysis.distribution import summarize, worst_of
 from gantry.io.results import result_dir
 from gantry.reports import figure_hooks
 from gantry.reports.canvas import UM, figure_bytes, new_figure
@@ -107,8 +108,7 @@ def settling_bars_figure(rows: list[dict], key: str, title: str):
     sets = [(name, cs) for name, cs in sets if cs]
 
     def worse(r: dict | None, a: str, b: str) -> float | None:
-        vals = [r.get(a), r.get(b)] if r else [None]
-        return None if None in vals else max(vals)
+        return worst_of((r.get(a), r.get(b))) if r else None
 
     found = [worse(r, "joint_ms", "tip_ms") for r in rows]
     refs = [worse(r, "joint_ms_thesis", "tip_ms_thesis") for r in rows]
@@ -152,7 +152,6 @@ def beam_study_figure(rows: list[dict]):
     """Figure 5.2 style: head y settling time (and joint, tip) against beam mass, one panel per design (the
     thesis's weights, tuned per beam), beside the thesis's reference (:mod:`gantry.reports.beam_reference`);
     a beam whose loop did not settle is a hatched bar at the top marked "n.s."."""
-    from gantry.analysis.distribution import summarize
     from gantry.reports.beam_reference import draw_thesis_beam_reference
 
     designs = list(dict.fromkeys(r.get("controller", "GS2") for r in rows))
@@ -175,15 +174,15 @@ def beam_study_figure(rows: list[dict]):
                     ax.text(pos[j], top, "n.s.", ha="center", va="bottom", fontsize=6)
         for j in failed:
             ax.text(x[j], 0.05 * top, "no design", ha="center", va="bottom", fontsize=7, rotation=90)
-        ens = [summarize(r["worst_members_ms"]) if r.get("worst_members_ms") else None for r in mine]
-        if any(e is not None for e in ens):
-            # the ensemble: median [p10-p90] of the worst of joint, tip, head y (unsettled members: at the top)
-            med = [min(e.median_ms, top) if e and e.median_ms is not None else (top if e else np.nan) for e in ens]
-            lo = [m - (e.p10_ms if e and e.p10_ms is not None else m) if e else 0 for m, e in zip(med, ens)]
-            hi = [(min(e.p90_ms, top) if e and e.p90_ms is not None else top) - m if e else 0
-                  for m, e in zip(med, ens)]
-            ax.errorbar(x + 0.45, med, yerr=[lo, hi], fmt="D", color="k", ms=3, lw=0.8, capsize=2,
-                        label="ensemble: worst, median [p10-p90]")
+        ens = [(j, summarize(r["worst_members_ms"])) for j, r in enumerate(mine) if r.get("worst_members_ms")]
+        if ens:
+            # the ensemble: median [p10-p90] of the worst of joint, tip, head y (unsettled: at the top)
+            def at(v: float | None) -> float:
+                return top if v is None else min(v, top)
+            med = np.array([at(e.median_ms) for _, e in ens])
+            p10, p90 = np.array([at(e.p10_ms) for _, e in ens]), np.array([at(e.p90_ms) for _, e in ens])
+            ax.errorbar(x[[j for j, _ in ens]] + 0.45, med, yerr=[med - p10, p90 - med], fmt="D", color="k",
+                        ms=3, lw=0.8, capsize=2, label="ensemble: worst, median [p10-p90]")
         masses = [float(r["beam_mass_pct"]) for r in mine]
         draw_thesis_beam_reference(ax, masses, x_of=lambda m, masses=masses: masses.index(float(m)))
         ax.set_xticks(x)

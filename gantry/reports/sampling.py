@@ -25,6 +25,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Iterable
 
+from gantry.analysis.distribution import worst_of
+
 #: Two settling times within max(SAME_MS, SAME_REL x the later one) [ms] count as the same performance.
 SAME_MS = 2.0
 SAME_REL = 0.01
@@ -34,8 +36,7 @@ METHOD_ORDER = ("zoh", "tustin", "tustin_prewarp", "discrete")
 
 def worst_ms(row: dict[str, Any]) -> float | None:
     """The worse of joint and tip settling [ms] (None unless both settled)."""
-    a, b = row.get("joint_ms"), row.get("tip_ms")
-    return None if a is None or b is None else max(a, b)
+    return worst_of((row.get("joint_ms"), row.get("tip_ms")))
 
 
 def _cell(row: dict[str, Any] | None) -> str:

@@ -12,11 +12,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from gantry.analysis.distribution import summarize
+from gantry.analysis.distribution import summarize, worst_of
 from gantry.io.experiment_studies import SweepSpec
 from gantry.reference import thesis_tables
 from gantry.reports.columns import SETTLING_COLUMNS, WEIGHT_PREFIX, failure_reason
 from gantry.reports.writer import TableSpec
+from gantry.runner.sweeps import MEMBER_SIGNALS
 
 
 def beam_study_sweeps(ctx: dict) -> list[Path]:
@@ -43,28 +44,29 @@ def _beam_rows(path: Path) -> list[dict[str, Any]]:
         for k, v in r.items():
             if k.endswith(".gamma"):
                 row["gamma"] = v
-            for part in ("joint", "tip", "head_y"):
+            for part in MEMBER_SIGNALS:
                 if k.endswith(f".{part}_ms"):
                     row[f"{part}_ms"] = v
-        times = [row.get(k) for k in ("joint_ms", "tip_ms", "head_y_ms")]
-        row["worst_ms"] = max(times) if times and None not in times else None
+        row["worst_ms"] = worst_of(row.get(f"{part}_ms") for part in MEMBER_SIGNALS)
         members = next((v for k, v in r.items() if k.endswith(".members")), None)
         if members:
             row.update(_beam_distribution(members))
         if r.get("error"):
             row["design_error"] = failure_reason(r["error"])
         rows.append(row)
-    settled = [r for r in rows if r.get("worst_ms") is not None]
-    best = min(settled, key=lambda r: r["worst_ms"])["beam_mass_pct"] if settled else None
-    for r in rows:
-        r["best"] = r["beam_mass_pct"] == best
+    _mark_best(rows, "worst_ms", "best")
     if any("worst_median_ms" in r for r in rows):
         # the robust verdict: the beam whose members' median worst time is the shortest
-        ranked = [r for r in rows if r.get("worst_median_ms") is not None]
-        best_m = min(ranked, key=lambda r: r["worst_median_ms"])["beam_mass_pct"] if ranked else None
-        for r in rows:
-            r["best_median"] = r["beam_mass_pct"] == best_m
+        _mark_best(rows, "worst_median_ms", "best_median")
     return rows
+
+
+def _mark_best(rows: list[dict[str, Any]], key: str, flag: str) -> None:
+    """``row[flag]``: the row is the beam with the shortest ``key`` (none if no beam has a value)."""
+    ranked = [r for r in rows if r.get(key) is not None]
+    best = min(ranked, key=lambda r: r[key])["beam_mass_pct"] if ranked else None
+    for r in rows:
+        r[flag] = r["beam_mass_pct"] == best
 
 
 def _beam_distribution(members: list[dict[str, Any]]) -> dict[str, Any]:
@@ -72,12 +74,9 @@ def _beam_distribution(members: list[dict[str, Any]]) -> dict[str, Any]:
     and settled share (:func:`gantry.analysis.distribution.summarize`; no thesis value: Figure 5.2 is lost),
     and every member's times."""
     out: dict[str, Any] = {}
-    worst = []
-    for m in members:
-        t = [m.get(k) for k in ("joint", "tip", "head_y")]
-        worst.append(None if None in t else max(t))
-    for part, times in (("joint", [m.get("joint") for m in members]), ("tip", [m.get("tip") for m in members]),
-                        ("head_y", [m.get("head_y") for m in members]), ("worst", worst)):
+    series = {part: [m.get(part) for m in members] for part in MEMBER_SIGNALS}
+    series["worst"] = [worst_of(m.get(part) for part in MEMBER_SIGNALS) for m in members]
+    for part, times in series.items():
         d = summarize(times)
         out[f"{part}_ensemble"] = d.text()
         out[f"{part}_members_ms"] = times

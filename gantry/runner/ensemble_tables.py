@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from gantry.analysis.distribution import worst_of
 from gantry.reports.writer import TableSpec
 from gantry.simulation.ensemble import NUISANCE, UNCERTAIN_PARAMETERS
 
@@ -47,8 +48,7 @@ SENSITIVITY_TABLES = ("4.1", "4.2")
 
 def _worst(run: dict[str, Any]) -> float | None:
     """The worse of joint and tip of one member (None: one of them did not settle)."""
-    joint, tip = run.get("joint_ms"), run.get("tip_ms")
-    return None if joint is None or tip is None else max(joint, tip)
+    return worst_of((run.get("joint_ms"), run.get("tip_ms")))
 
 
 def sensitivity_rows(scenarios: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -71,8 +71,7 @@ def sensitivity_rows(scenarios: list[dict[str, Any]]) -> list[dict[str, Any]]:
             continue
         worst = []
         for m in range(n):
-            vals = [_worst(c["ensemble"]["runs"][m]) for c in cells]
-            worst.append(None if None in vals else max(vals))
+            worst.append(worst_of(_worst(c["ensemble"]["runs"][m]) for c in cells))
         runs = cells[0]["ensemble"]["runs"][:n]
         names = [k for k in (*UNCERTAIN_PARAMETERS, *NUISANCE) if all(k in r for r in runs) and
                  len({r[k] for r in runs}) > 1]

@@ -194,6 +194,20 @@ def _current_lag(a, u_lag, u_in):
 
 
 @njit(cache=True, inline="always")
+def _applied_command(u_in, u_held, u_lag, delay, lag_a, mode):
+    """The actuator input applied over the next sample, from the command ``u_in`` just computed: with
+    ``delay`` = 1 the one computed a sample earlier (``u_held``; the command computed at t_k is applied from
+    t_k+1 on), then through the current-loop lag (:func:`_current_lag`, drive mode 0 only). Returns
+    (applied input, the command held for the next sample, the lag's state)."""
+    if delay > 0:
+        u_in, u_held = u_held, u_in
+    if lag_a > 0.0 and mode == 0:
+        u_lag = _current_lag(lag_a, u_lag, u_in)
+        u_in = u_lag
+    return u_in, u_held, u_lag
+
+
+@njit(cache=True, inline="always")
 def _actuator_command(mode, closed_loop, uK, z0, yJ, yJm, xt, k, r1, qrot, ad, bd0, bd1, ct, dt0, dt1, g, tc,
                       i_max, F_max_ideal, kappa, clear):
     """Actuator input over the next sample: inner loop (3.5) from r~ = u_K / k and y~ = r_1 phi_1 - y_J
@@ -484,14 +498,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, x_st, w_fixed, Wg, dWg, g
         u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
                                                            ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal,
                                                            kappa, clear)
-        if delay > 0:
-            # computation delay of one sample: the command computed at t_k is applied from t_k+1 on
-            u_now = u_in
-            u_in = u_held
-            u_held = u_now
-        if lag_a > 0.0 and mode == 0:
-            u_lag = _current_lag(lag_a, u_lag, u_in)
-            u_in = u_lag
+        u_in, u_held, u_lag = _applied_command(u_in, u_held, u_lag, delay, lag_a, mode)
         # ---------------- log the sample
         rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
                              _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,

@@ -24,9 +24,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gantry.simulation._kernel import (ARS_AE, ARS_AI, ARS_ROW, ROWS_PER_STEP, _actuator_command, _belt_force,
-                                       _controller_input, _current_lag, _corner_weights, _friction, _grid_weights, _quant, _sample_record,
-                                       _solve_friction2, _write_record)
+from gantry.simulation._kernel import (ARS_AE, ARS_AI, ARS_ROW, ROWS_PER_STEP, _actuator_command, _applied_command,
+                                       _belt_force, _controller_input, _corner_weights, _friction, _grid_weights,
+                                       _quant, _sample_record, _solve_friction2, _write_record)
 
 
 def trajectory_tables(plant, x_stages: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -205,14 +205,7 @@ def run_y_axis(n_steps, T, n_sub, om2, cd, W0, Wl, MH, Wtab, A0tab, ALtab, Gtab,
         u_in, Fty, sat, ut, T1, iq, xt = _actuator_command(mode, closed_loop, uK, z[0], yJ, yJm, xt, k, r1, qrot,
                                                            ad, bd0, bd1, ct, dt0, dt1, g, tc, i_max, F_max_ideal,
                                                            kappa, clear)
-        if delay > 0:
-            # computation delay of one sample: the command computed at t_k is applied from t_k+1 on
-            u_now = u_in
-            u_in = u_held
-            u_held = u_now
-        if lag_a > 0.0 and mode == 0:
-            u_lag = _current_lag(lag_a, u_lag, u_in)
-            u_in = u_lag
+        u_in, u_held, u_lag = _applied_command(u_in, u_held, u_lag, delay, lag_a, mode)
         # ---------------- log the sample
         rec = _sample_record(kk * T, r, yJ, yT, yH, yJm, yTm, vJ, vT, (yJm - yJm_prev) / T, uK, ut, T1, iq, Fty,
                              _friction(vJ, FcJ, FvJ, ks), _friction(vT, FcT, FvT, ks), theta, rate, z[0], sat, sch,

@@ -33,6 +33,7 @@ from gantry._validate import (require_finite, require_in_range, require_int_at_l
                               require_one_of, require_positive)
 from gantry.controllers.discretize import Discretization
 from gantry.errors import ConfigError
+from gantry.params import MODEL_TERM_BOUNDS
 
 #: Computation delays of the digital controller the simulator supports [samples].
 DELAYS = (0, 1)
@@ -79,11 +80,6 @@ class FrictionSplit:
     def off(cls) -> "FrictionSplit":
         """No friction (free-response checks)."""
         return cls(scale=0.0)
-
-
-#: Bounds of the optional unmodelled terms (:class:`ModelTerms`), physical ranges (docs/uncertainty.md, item 5).
-MODEL_TERM_BOUNDS = {"current_loop_tau": (0.0, 2e-3), "belt_stiffness_change": (-0.5, 0.5),
-                     "joint_clearance": (0.0, 1e-4)}
 
 
 @dataclass(frozen=True)

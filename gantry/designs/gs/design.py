@@ -302,9 +302,9 @@ def design_gs(kind: str = "GS2", params: GantryParameters = PROTOTYPE, *,
                      lower_bound=None if bound is None else bound.lower_bound, progress=progress,
                      accept=implementable if sampled_accept else None)
     timings["synthesis"] = time.perf_counter() - t1
-    say = progress or (lambda text: None)
-    say(f"certified gamma {synth.gamma:.5g} after {len(synth.solves)} solves; building and checking the "
-        f"controllers")
+    if progress is not None:
+        progress(f"certified gamma {synth.gamma:.5g} after {len(synth.solves)} solves; building and checking the "
+                 "controllers")
     t1 = time.perf_counter()
     # the certified result is an accepted candidate: its controller and 10 kHz checks are not redone
     reuse = accepted.get("solution") is synth.solution
